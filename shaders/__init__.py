@@ -1,0 +1,1 @@
+"""GLSL sources of shadeview, installed as the package data shadeview.shaders."""

@@ -1,0 +1,104 @@
+// The Phong illumination model, evaluated at one point: the only copy of it.
+//   I = ka*Ia + sum f_att * f_spot * (kd*Ip*max(N.L,0) + ks*Ip*max(R.V,0)^n)
+// Provides: vec3 illuminate(vec3 P, vec3 N) with P relative to the mesh centre
+// and N of unit length. The flat, Gouraud and Phong programs differ only in
+// where they call it. Reads the defines of lights_pars.glsl.
+#include "lights_pars.glsl"
+
+// 0^0 is 1 by the formula's convention; GLSL leaves pow(0, 0) undefined.
+float phong_power(float x, float n) {
+    return n == 0.0 ? 1.0 : pow(max(x, 0.0), n);
+}
+
+// One light's diffuse and specular term, before attenuation and the cone.
+// The specular lobe is 0 wherever the surface faces away from the light.
+vec3 direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip) {
+    float ndotl = dot(N, L);
+    if (ndotl <= 0.0) return vec3(0.0);
+    vec3 I = u_kd * Ip * ndotl;
+#if HAS_SPECULAR
+    vec3 R = 2.0 * ndotl * N - L;
+    I += u_ks * Ip * phong_power(dot(R, V), u_shininess);
+#endif
+    return I;
+}
+
+#if HAS_ATTENUATION
+float attenuation(vec3 att, float d) {
+    float denom = 0.0;
+#if ATT_CONSTANT
+    denom += att.x;
+#else
+    denom += 1.0;
+#endif
+#if ATT_LINEAR
+    denom += att.y * d;
+#endif
+#if ATT_QUADRATIC
+    denom += att.z * d * d;
+#endif
+    // A light exactly on the surface with c = 0 would divide by zero; the
+    // largest finite float keeps inf*0 = NaN out, and the clamp absorbs it.
+    return 1.0 / max(denom, 1e-38);
+}
+#endif
+
+// Unit vector from P towards a light at Q, and the distance; zero when P == Q,
+// where the light has no defined direction and contributes nothing.
+vec3 towards(vec3 Q, vec3 P, out float d) {
+    vec3 D = Q - P;
+    d = length(D);
+    return d > 0.0 ? D / d : vec3(0.0);
+}
+
+vec3 illuminate(vec3 P, vec3 N) {
+    vec3 I = vec3(0.0);
+#if HAS_AMBIENT
+    I += u_ambient;
+#endif
+#if HAS_SPECULAR
+    float eye_d;
+    vec3 V = towards(u_eye, P, eye_d);
+#else
+    vec3 V = vec3(0.0);
+#endif
+#if NUM_DIR_LIGHTS > 0
+    for (int i = 0; i < NUM_DIR_LIGHTS; ++i) {
+        I += direct_light(N, u_dir_L[i], V, u_dir_I[i]);
+    }
+#endif
+#if NUM_POINT_LIGHTS > 0
+    for (int i = 0; i < NUM_POINT_LIGHTS; ++i) {
+        float d;
+        vec3 L = towards(u_point_pos[i], P, d);
+        vec3 c = direct_light(N, L, V, u_point_I[i]);
+#if HAS_ATTENUATION
+        c *= attenuation(u_point_att[i], d);
+#endif
+        I += c;
+    }
+#endif
+#if NUM_SPOT_LIGHTS > 0
+    for (int i = 0; i < NUM_SPOT_LIGHTS; ++i) {
+        float d;
+        vec3 L = towards(u_spot_pos[i], P, d);
+        float cos_g = dot(-L, u_spot_dir[i]);
+        if (cos_g < u_spot_cos_cutoff[i]) continue;
+        float f = 1.0;
+#if SPOT_EXPONENT
+        f *= phong_power(cos_g, u_spot_exponent[i]);
+#endif
+#if SPOT_SMOOTH
+        // inner == cutoff means a hard edge, where smoothstep is undefined.
+        if (u_spot_cos_inner[i] > u_spot_cos_cutoff[i])
+            f *= smoothstep(u_spot_cos_cutoff[i], u_spot_cos_inner[i], cos_g);
+#endif
+        vec3 c = direct_light(N, L, V, u_spot_I[i]) * f;
+#if HAS_ATTENUATION
+        c *= attenuation(u_spot_att[i], d);
+#endif
+        I += c;
+    }
+#endif
+    return I;
+}

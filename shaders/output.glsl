@@ -1,0 +1,28 @@
+// The last step of every lit fragment: the single clamp to [0, 1], then the
+// optional sRGB encoding. Reads CLAMP_OUTPUT (default 1), SRGB_OUTPUT (0).
+// Provides: vec4 encode_output(vec3 I) and the fragment output f_color.
+#ifndef CLAMP_OUTPUT
+#define CLAMP_OUTPUT 1
+#endif
+#ifndef SRGB_OUTPUT
+#define SRGB_OUTPUT 0
+#endif
+
+layout(location = 0) out vec4 f_color;  // alpha 1 marks covered pixels
+
+vec3 srgb_encode(vec3 c) {
+    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+
+vec4 encode_output(vec3 I) {
+#if CLAMP_OUTPUT
+    vec3 c = clamp(I, 0.0, 1.0);
+#if SRGB_OUTPUT
+    c = srgb_encode(c);
+#endif
+#else
+    // Unclamped (HDR) output stays finite: overflow saturates at the float maximum.
+    vec3 c = min(I, vec3(3.4e38));
+#endif
+    return vec4(c, 1.0);
+}

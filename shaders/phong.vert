@@ -1,0 +1,15 @@
+#version 330 core
+// Phong shading: position and normal are interpolated (perspective-correct)
+// and the illumination is evaluated per fragment in phong.frag.
+#include "transform.glsl"
+
+in vec3 a_pos;
+in vec3 a_normal;
+out vec3 v_pos;
+out vec3 v_normal;
+
+void main() {
+    gl_Position = project(a_pos);
+    v_pos = a_pos;
+    v_normal = a_normal;
+}

@@ -1,0 +1,16 @@
+"""shadeview: flat, Gouraud and Phong shading of triangle meshes, exact and headless."""
+
+from .errors import BackendError, MeshError, SceneError, ShaderError, ShadeviewError
+from .mesh import Mesh, load_mesh
+from .primitives import make_primitive
+from .renderer import Frame, Renderer
+from .scene import (AmbientLight, Camera, DirectionalLight, Material, PointLight, RenderSettings, Scene,
+                    SpotLight)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AmbientLight", "BackendError", "Camera", "DirectionalLight", "Frame", "Material", "Mesh", "MeshError",
+    "PointLight", "RenderSettings", "Renderer", "Scene", "SceneError", "ShaderError", "ShadeviewError",
+    "SpotLight", "load_mesh", "make_primitive",
+]

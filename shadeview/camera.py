@@ -1,0 +1,68 @@
+"""Camera matrices in float64: GL look-at, GL perspective, near/far fitting.
+
+Conventions (the tests and the CPU reference rely on them): right-handed eye
+space looking down -Z, clip-space depth in [-1, 1], pixel centres at +0.5,
+row 0 of every returned image at the top.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# The smallest near/far ratio the fit allows: with a 24-bit depth buffer this
+# still separates surfaces 1e-3 of the scene's size apart at the far plane.
+MIN_NEAR_RATIO = 1e-4
+
+
+def _unit(v: np.ndarray, what: str) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    if not n > 0 or not math.isfinite(n):
+        raise ValueError(f"{what} has zero length")
+    return v / n
+
+
+def look_at(eye, target, up) -> np.ndarray:
+    """World-to-eye 4×4 matrix (column vectors: p_eye = M @ p_world)."""
+    eye = np.asarray(eye, dtype=np.float64)
+    f = _unit(np.asarray(target, dtype=np.float64) - eye, "camera target - eye")
+    s = np.cross(f, np.asarray(up, dtype=np.float64))
+    s = _unit(s, "camera up × view direction (up is parallel to the view direction)")
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """GL perspective projection (the gluPerspective matrix)."""
+    f = 1.0 / math.tan(math.radians(fov_y_deg) / 2.0)
+    m = np.zeros((4, 4))
+    m[0, 0] = f / aspect
+    m[1, 1] = f
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def fit_near_far(view: np.ndarray, center, radius: float) -> tuple[float, float]:
+    """Near and far planes that enclose a bounding sphere, as tight as is safe."""
+    c_eye = view[:3, :3] @ np.asarray(center, dtype=np.float64) + view[:3, 3]
+    depth = -c_eye[2]
+    far = (depth + radius) * 1.01
+    if not far > 0:
+        far = radius * 1e-3  # everything is behind the eye: any valid planes will do
+    near = max((depth - radius) * 0.99, far * MIN_NEAR_RATIO)
+    return near, far
+
+
+def frame_sphere(center, radius: float, fov_y_deg: float, aspect: float, direction=(0.0, 0.0, 1.0)):
+    """Eye position that shows the whole bounding sphere from ``direction``."""
+    half = math.radians(fov_y_deg) / 2.0
+    half = min(half, math.atan(math.tan(half) * aspect))  # the narrower of the two fields
+    distance = radius / math.sin(half) * 1.05
+    d = np.asarray(direction, dtype=np.float64)
+    return np.asarray(center, dtype=np.float64) + d / np.linalg.norm(d) * distance

@@ -1,0 +1,181 @@
+"""The one place that makes OpenGL contexts.
+
+Backends, tried in this order by ``auto``:
+
+* ``egl``: moderngl's standalone EGL context (Mesa llvmpipe, or the GPU's
+  driver); the fast path and the default.
+* ``osmesa``: Mesa's off-screen renderer through GLFW's null platform, which
+  glcontext itself cannot make (shared/NOTES.md). Needs Debian's libosmesa6.
+
+``SHADEVIEW_BACKEND`` picks one when the caller says ``auto``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import moderngl
+
+from .errors import BackendError
+
+BACKENDS = ("auto", "egl", "osmesa")
+REQUIRED_GL = 330
+_PACKAGES = {"egl": "libegl1 libegl-mesa0 libgl1-mesa-dri", "osmesa": "libosmesa6"}
+
+
+@dataclass
+class GLContext:
+    """A moderngl context plus whatever keeps it alive (a GLFW window for OSMesa)."""
+
+    ctx: moderngl.Context
+    backend: str
+    _window: object = field(default=None, repr=False)
+
+    @property
+    def info(self) -> dict[str, str]:
+        i = self.ctx.info
+        return {"vendor": i["GL_VENDOR"], "renderer": i["GL_RENDERER"], "version": i["GL_VERSION"]}
+
+    @property
+    def max_size(self) -> int:
+        i = self.ctx.info
+        return int(min(i["GL_MAX_RENDERBUFFER_SIZE"], i["GL_MAX_TEXTURE_SIZE"], *i["GL_MAX_VIEWPORT_DIMS"]))
+
+    def release(self) -> None:
+        if self.ctx is not None:
+            self.ctx.release()
+            self.ctx = None
+        if self._window is not None:
+            import glfw
+
+            glfw.destroy_window(self._window)
+            self._window = None
+
+
+def create_context(backend: str = "auto", *, libegl: str | None = None, quiet: bool = False) -> GLContext:
+    """A headless OpenGL 3.3+ core context from the first backend that works."""
+    if backend == "auto":
+        backend = os.environ.get("SHADEVIEW_BACKEND", "auto") or "auto"
+        if backend not in BACKENDS:
+            raise BackendError(f"SHADEVIEW_BACKEND={backend!r}: expected one of {', '.join(BACKENDS)}")
+    if backend not in BACKENDS:
+        raise BackendError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+    order = ("egl", "osmesa") if backend == "auto" else (backend,)
+    failures = []
+    for name in order:
+        try:
+            gl = _MAKERS[name](libegl) if name == "egl" else _MAKERS[name]()
+        except Exception as exc:  # each backend fails in its own way; report them all
+            failures.append(f"{name}: {_one_line(exc)} (install {_PACKAGES[name]})")
+            continue
+        if failures and not quiet:
+            import sys
+
+            print(f"shadeview: note: {failures[0]}; using {name}", file=sys.stderr)
+        return gl
+    raise BackendError("no OpenGL backend works; tried " + "; ".join(failures))
+
+
+def _egl(libegl: str | None) -> GLContext:
+    settings = {"backend": "egl"}
+    if libegl or os.environ.get("SHADEVIEW_LIBEGL"):
+        settings["libegl"] = libegl or os.environ["SHADEVIEW_LIBEGL"]
+    ctx = moderngl.create_context(standalone=True, require=REQUIRED_GL, **settings)
+    return GLContext(ctx, "egl")
+
+
+class _GlfwLoader:
+    """What moderngl.init_context needs: GL function addresses and make-current."""
+
+    def __init__(self, window):
+        self.window = window
+
+    def load_opengl_function(self, name):
+        import glfw
+
+        return glfw.get_proc_address(name) or 0
+
+    def __enter__(self):
+        import glfw
+
+        glfw.make_context_current(self.window)
+
+    def __exit__(self, *args):
+        pass
+
+    def release(self):
+        pass
+
+
+def _osmesa() -> GLContext:
+    import glfw
+
+    window = open_glfw_window(1, 1, "shadeview", headless=True)
+    glfw.make_context_current(window)
+    moderngl.init_context(loader=_GlfwLoader(window))
+    ctx = moderngl.get_context()
+    if ctx.version_code < REQUIRED_GL:
+        glfw.destroy_window(window)
+        raise BackendError(f"OSMesa gives OpenGL {ctx.version_code}, shadeview needs {REQUIRED_GL}")
+    return GLContext(ctx, "osmesa", window)
+
+
+_glfw_platform: str | None = None
+
+
+def open_glfw_window(width: int, height: int, title: str, *, headless: bool, visible: bool = False):
+    """A GLFW window with a 3.3 core context: OSMesa on the null platform, or a real one.
+
+    GLFW's platform is chosen once per process, at ``glfw.init``, so a process
+    holds headless windows or desktop windows, not both.
+    """
+    import glfw
+
+    global _glfw_platform
+    want = "null" if headless else "desktop"
+    if _glfw_platform is None:
+        if headless:
+            glfw.init_hint(glfw.PLATFORM, glfw.PLATFORM_NULL)
+        if not glfw.init():
+            raise BackendError(f"GLFW could not initialise the {want} platform: {_glfw_error()}")
+        _glfw_platform = want
+    elif _glfw_platform != want:
+        raise BackendError(f"GLFW already runs the {_glfw_platform} platform in this process; cannot open a {want} window")
+    glfw.default_window_hints()
+    if headless:
+        glfw.window_hint(glfw.CONTEXT_CREATION_API, glfw.OSMESA_CONTEXT_API)
+    glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
+    glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+    glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
+    glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
+    glfw.window_hint(glfw.VISIBLE, visible)
+    window = glfw.create_window(width, height, title, None, None)
+    if not window:
+        raise BackendError(f"GLFW could not create a {want} OpenGL 3.3 window: {_glfw_error()}")
+    return window
+
+
+def _glfw_error() -> str:
+    import glfw
+
+    code, text = glfw.get_error()
+    if text:
+        return text.decode() if isinstance(text, bytes) else str(text)
+    return f"error {code}" if code else "no reason given"
+
+
+def _one_line(exc: Exception) -> str:
+    text = str(exc).strip().splitlines()
+    return text[-1] if text else type(exc).__name__
+
+
+_MAKERS = {"egl": _egl, "osmesa": _osmesa}
+
+
+def probe(backend: str) -> tuple[GLContext | None, str | None]:
+    """Try one backend for ``shadeview doctor``: the context, or why it failed."""
+    try:
+        return create_context(backend, quiet=True), None
+    except BackendError as exc:
+        return None, str(exc)

@@ -1,0 +1,25 @@
+"""The one exception family shadeview raises for bad input or a missing GL.
+
+Every message is a single line that names the file, key or argument at fault,
+so the command line can print it as is and exit with code 2.
+"""
+
+
+class ShadeviewError(Exception):
+    """Base of every error shadeview reports to its users."""
+
+
+class MeshError(ShadeviewError):
+    """A mesh file that cannot be read or holds no usable triangles."""
+
+
+class SceneError(ShadeviewError):
+    """A scene file, or a scene built in Python, that fails validation."""
+
+
+class BackendError(ShadeviewError):
+    """No OpenGL context could be made with the requested backend."""
+
+
+class ShaderError(ShadeviewError):
+    """A GLSL file that cannot be assembled or compiled, or a misused uniform."""

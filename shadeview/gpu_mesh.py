@@ -1,0 +1,107 @@
+"""A mesh's GPU buffers, uploaded once and only as the shading model needs them.
+
+Flat shading uses positions, indices and one (centroid, normal) record per
+facet; Gouraud and Phong add vertex normals. Positions are sent relative to
+the mesh centre, converted from float64 once.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+
+import moderngl
+import numpy as np
+
+from .mesh import Mesh
+
+FACE_TEXTURE_WIDTH = 2048  # facets per row of the per-facet textures
+
+
+class GpuMesh:
+    def __init__(self, ctx: moderngl.Context, mesh: Mesh):
+        self.ctx = ctx
+        self._mesh = weakref.ref(mesh)
+        self.n_faces = mesh.n_faces
+        self.origin = mesh.center.copy()
+        self._buffers: dict[str, moderngl.Buffer] = {}
+        self._textures: dict[str, moderngl.Texture] = {}
+        self._vaos: dict[tuple, moderngl.VertexArray] = {}
+        self.uploads = 0  # for tests: bytes objects sent to the GPU
+        self.face_state: bytes | None = None  # uniforms of the last per-facet pass
+
+    def alive_for(self, mesh: Mesh) -> bool:
+        return self._mesh() is mesh
+
+    @property
+    def mesh(self) -> Mesh:
+        m = self._mesh()
+        assert m is not None, "GpuMesh outlived its Mesh"
+        return m
+
+    def buffer(self, name: str) -> moderngl.Buffer:
+        buf = self._buffers.get(name)
+        if buf is None:
+            buf = self._buffers[name] = self.ctx.buffer(self._host_data(name))
+            self.uploads += 1
+        return buf
+
+    def _host_data(self, name: str) -> bytes:
+        m = self.mesh
+        if name == "positions":
+            return (m.positions - self.origin).astype("f4").tobytes()
+        if name == "normals":
+            return m.vertex_normals.astype("f4").tobytes()
+        if name == "indices":
+            return m.faces.astype("u4").tobytes()
+        if name == "faces":
+            centroids = m.positions[m.faces].mean(axis=1) - self.origin
+            return np.hstack([centroids, m.face_normals]).astype("f4").tobytes()
+        if name == "face_feedback":  # transform-feedback target, padded to whole texture rows
+            return bytes(self.face_texture_size[0] * self.face_texture_size[1] * 12)
+        raise KeyError(name)
+
+    @property
+    def face_texture_size(self) -> tuple[int, int]:
+        w = min(self.n_faces, FACE_TEXTURE_WIDTH)
+        return w, math.ceil(self.n_faces / w)
+
+    def face_texture(self, name: str) -> moderngl.Texture:
+        """A float RGB texture with one texel per facet, row by row."""
+        tex = self._textures.get(name)
+        if tex is None:
+            if name == "face_normal":
+                w, h = self.face_texture_size
+                data = np.zeros((w * h, 3), "f4")
+                data[: self.n_faces] = self.mesh.face_normals
+                tex = self.ctx.texture((w, h), 3, data.tobytes(), dtype="f4")
+                self.uploads += 1
+            else:
+                tex = self.ctx.texture(self.face_texture_size, 3, dtype="f4")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._textures[name] = tex
+        return tex
+
+    def vao(self, program: moderngl.Program, attributes: tuple[str, ...], indexed: bool = True) -> moderngl.VertexArray:
+        key = (program.glo, attributes, indexed)
+        vao = self._vaos.get(key)
+        if vao is None:
+            layout = {
+                "a_pos": ("positions", "3f"),
+                "a_normal": ("normals", "3f"),
+            }
+            if attributes == ("a_centroid", "a_face_normal"):
+                content = [(self.buffer("faces"), "3f 3f", "a_centroid", "a_face_normal")]
+            else:
+                content = [(self.buffer(layout[a][0]), layout[a][1], a) for a in attributes]
+            index = self.buffer("indices") if indexed else None
+            vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
+            self._vaos[key] = vao
+        return vao
+
+    def release(self) -> None:
+        for obj in (*self._vaos.values(), *self._buffers.values(), *self._textures.values()):
+            obj.release()
+        self._vaos.clear()
+        self._buffers.clear()
+        self._textures.clear()

@@ -1,0 +1,180 @@
+"""Triangle meshes on the host: loading through trimesh, validation, normals.
+
+Positions stay float64 here; the renderer decides what goes to the GPU.
+No GL import, so everything in this module is testable without a context.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .errors import MeshError
+from .normals import WEIGHTINGS, face_normals, unitize_file_normals, vertex_normals
+
+NORMAL_MODES = WEIGHTINGS + ("file", "exact")
+SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+
+
+@dataclass(eq=False)
+class Mesh:
+    """An indexed triangle mesh with unit vertex and face normals (float64)."""
+
+    positions: np.ndarray
+    faces: np.ndarray
+    vertex_normals: np.ndarray
+    face_normals: np.ndarray
+    face_ok: np.ndarray  # False for degenerate faces, which shade with a fallback normal
+    source: str = "<array>"
+    normals: str = "angle"
+    _version: int = field(default=0, repr=False)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        positions,
+        faces,
+        *,
+        normals: str = "angle",
+        file_normals=None,
+        source: str = "<array>",
+    ) -> "Mesh":
+        """Validate raw arrays and compute normals with the chosen mode.
+
+        ``file_normals`` carries the normals a file stored (mode ``file``) or the
+        analytic ones of a primitive (mode ``exact``).
+        """
+        p = np.array(positions, dtype=np.float64, copy=True)
+        f = np.asarray(faces)
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise MeshError(f"{source}: positions must have shape (N, 3), got {p.shape}")
+        if f.size == 0:
+            raise MeshError(f"{source}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
+        if f.ndim != 2 or f.shape[1] != 3:
+            raise MeshError(f"{source}: faces must have shape (F, 3), got {f.shape}")
+        if not np.issubdtype(f.dtype, np.integer):
+            raise MeshError(f"{source}: face indices must be integers, got {f.dtype}")
+        f = f.astype(np.int64)
+        if f.min() < 0 or f.max() >= len(p):
+            raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
+        if not np.isfinite(p).all():
+            raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
+        fn, ok = face_normals(p, f)
+        if normals in WEIGHTINGS:
+            vn = vertex_normals(p, f, normals)
+        elif normals in ("file", "exact"):
+            if file_normals is None:
+                what = "stores no vertex normals" if normals == "file" else "has no analytic normals (exact is for primitives)"
+                raise MeshError(f"{source}: normals = {normals!r} but the mesh {what}")
+            fn_arr = np.asarray(file_normals, dtype=np.float64)
+            if fn_arr.shape != p.shape:
+                raise MeshError(f"{source}: {len(fn_arr)} stored normals for {len(p)} vertices")
+            vn = unitize_file_normals(fn_arr, vertex_normals(p, f, "angle"))
+        else:
+            raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
+        return cls(p, f, vn, fn, ok, source=source, normals=normals)
+
+    @property
+    def n_faces(self) -> int:
+        return len(self.faces)
+
+    @cached_property
+    def bounds(self) -> np.ndarray:
+        """(2, 3) float64: min and max corner of the axis-aligned box."""
+        return np.stack([self.positions.min(axis=0), self.positions.max(axis=0)])
+
+    @cached_property
+    def center(self) -> np.ndarray:
+        """Centre of the bounding box: the origin that GPU positions are relative to."""
+        return self.bounds.mean(axis=0)
+
+    @cached_property
+    def radius(self) -> float:
+        """Radius of the bounding sphere centred on ``center`` (never zero)."""
+        r = float(np.max(np.linalg.norm(self.positions - self.center, axis=1)))
+        return r if r > 0 else 1.0
+
+    @cached_property
+    def is_closed(self) -> bool:
+        """True when every directed edge meets its reverse exactly once.
+
+        That makes the surface closed and consistently wound, the only case where
+        back-face culling cannot remove a visible face.
+        """
+        # Weld by exact position first: seams and split corners (a UV sphere's
+        # meridian, a cube's 24 vertices) are not holes.
+        _, weld = np.unique(self.positions, axis=0, return_inverse=True)
+        f = weld.reshape(-1)[self.faces]
+        directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+        n = np.int64(len(self.positions))
+        key = directed[:, 0] * n + directed[:, 1]
+        rev = directed[:, 1] * n + directed[:, 0]
+        uniq, counts = np.unique(key, return_counts=True)
+        if (counts != 1).any():
+            return False
+        return bool(np.isin(rev, uniq, assume_unique=False).all())
+
+
+def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
+    """Read any mesh trimesh reads, flattening a multi-geometry scene into one mesh."""
+    src = os.fspath(path)
+    if not os.path.exists(src):
+        raise MeshError(f"{src}: no such file")
+    if os.path.isdir(src):
+        raise MeshError(f"{src}: is a directory, not a mesh file")
+    if not os.access(src, os.R_OK):
+        raise MeshError(f"{src}: permission denied")
+    if os.path.getsize(src) == 0:
+        raise MeshError(f"{src}: the file is empty")
+    suffix = os.path.splitext(src)[1].lower()
+    if suffix not in SUFFIXES:
+        raise MeshError(f"{src}: unsupported mesh format {suffix or '(no suffix)'}; expected one of {' '.join(SUFFIXES)}")
+    positions, faces, stored = _read_flattened(src)
+    return Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src)
+
+
+def _read_flattened(src: str):
+    import trimesh  # deferred: importing trimesh costs ~0.3 s and pure-math users may not need it
+
+    # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
+    logging.getLogger("trimesh").setLevel(logging.ERROR)
+    try:
+        scene = trimesh.load_scene(src, process=False)
+    except Exception as exc:  # trimesh raises many types for a broken file
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise MeshError(f"{src}: cannot read the mesh ({reason[:200]})") from None
+    parts_p, parts_f, parts_n = [], [], []
+    offset = 0
+    for node in scene.graph.nodes_geometry:
+        transform, name = scene.graph[node]
+        geom = scene.geometry.get(name)
+        if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
+            continue
+        t = np.asarray(transform, dtype=np.float64)
+        v = np.asarray(geom.vertices, dtype=np.float64)
+        parts_p.append(v @ t[:3, :3].T + t[:3, 3])
+        parts_f.append(np.asarray(geom.faces, dtype=np.int64) + offset)
+        # Reading the cache, not the property: the property would compute normals.
+        stored = geom._cache.cache.get("vertex_normals")
+        if stored is not None and np.shape(stored) == v.shape:
+            parts_n.append(_transform_normals(np.asarray(stored, dtype=np.float64), t[:3, :3]))
+        else:
+            parts_n.append(None)
+        offset += len(v)
+    if not parts_f:
+        raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
+    stored_all = None if any(n is None for n in parts_n) else np.concatenate(parts_n)
+    return np.concatenate(parts_p), np.concatenate(parts_f), stored_all
+
+
+def _transform_normals(normals: np.ndarray, linear: np.ndarray) -> np.ndarray:
+    """Normals follow the inverse transpose so they stay perpendicular under non-uniform scale."""
+    try:
+        inv_t = np.linalg.inv(linear).T
+    except np.linalg.LinAlgError:
+        raise MeshError("a scene node has a singular transform") from None
+    return normals @ inv_t.T

@@ -1,0 +1,93 @@
+"""Compiled programs, cached by variant key, with strict uniform setting.
+
+A compile error names the GLSL file and line (through ``shaderlib``'s
+``#line`` map). Setting a uniform the program lacks raises instead of being
+ignored, and so does leaving one of its uniforms unset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from .errors import ShaderError
+from .shaderlib import assemble
+from .variants import VariantKey
+
+
+@dataclass(eq=False)
+class Program:
+    key: VariantKey
+    program: moderngl.Program
+    uniforms: frozenset[str]
+    samplers: frozenset[str] = field(default_factory=frozenset)
+
+    def set_uniforms(self, values: dict[str, object]) -> None:
+        """Write every non-sampler uniform; unknown or missing names are errors."""
+        unknown = set(values) - self.uniforms
+        if unknown:
+            raise ShaderError(f"{self.key.files[0]}: program has no uniform {', '.join(sorted(unknown))}")
+        missing = self.uniforms - self.samplers - set(values)
+        if missing:
+            raise ShaderError(f"{self.key.files[0]}: uniform {', '.join(sorted(missing))} left unset")
+        for name, value in values.items():
+            self.program[name].write(np.ascontiguousarray(value, dtype=np.float32).tobytes())
+
+    def set_sampler(self, name: str, unit: int) -> None:
+        if name not in self.samplers:
+            raise ShaderError(f"{self.key.files[0]}: program has no sampler {name}")
+        self.program[name].value = unit
+
+    def release(self) -> None:
+        self.program.release()
+
+
+class ProgramCache:
+    """Maps a VariantKey to its compiled Program; compiles each key once."""
+
+    def __init__(self, ctx: moderngl.Context, read=None):
+        self.ctx = ctx
+        self._read = read
+        self._programs: dict[VariantKey, Program] = {}
+        self.compiles = 0  # for tests: how often a compiler ran
+
+    def get(self, key: VariantKey) -> Program:
+        prog = self._programs.get(key)
+        if prog is None:
+            prog = self._programs[key] = self.compile(key)
+        return prog
+
+    def compile(self, key: VariantKey) -> Program:
+        vert_name, frag_name = key.files
+        defines = key.defines()
+        vert = assemble(vert_name, defines, read=self._read)
+        frag = assemble(frag_name, defines, read=self._read) if frag_name else None
+        try:
+            if frag is None:
+                program = self.ctx.program(vertex_shader=vert.text, varyings=["v_intensity"])
+            else:
+                program = self.ctx.program(vertex_shader=vert.text, fragment_shader=frag.text)
+        except moderngl.Error as exc:
+            log = str(exc)
+            where = frag if frag is not None and "fragment_shader" in log else vert
+            detail = where.describe_log(log).replace("\n", " ").strip()
+            raise ShaderError(f"GLSL compile failed for {where.files[0]}: {' '.join(detail.split())}") from None
+        self.compiles += 1
+        names, samplers = set(), set()
+        for name in program:
+            member = program[name]
+            if isinstance(member, moderngl.Uniform):
+                names.add(name)
+                if member.gl_type in (0x8B5E,):  # GL_SAMPLER_2D
+                    samplers.add(name)
+        return Program(key, program, frozenset(names), frozenset(samplers))
+
+    def clear(self) -> None:
+        for prog in self._programs.values():
+            prog.release()
+        self._programs.clear()
+
+    def __len__(self) -> int:
+        return len(self._programs)

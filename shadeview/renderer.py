@@ -1,0 +1,247 @@
+"""The renderer: one GL context, cached programs and meshes, exact float frames.
+
+Every front end (command line, viewer, benchmark, tests) draws through
+``Renderer``; there is no second render path.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from .camera import fit_near_far, look_at, perspective
+from .context import create_context
+from .errors import ShadeviewError
+from .gpu_mesh import GpuMesh
+from .mesh import Mesh
+from .programs import ProgramCache
+from .scene import SHADINGS, Scene
+from .variants import key_for, light_uniforms
+
+MAX_CACHED_MESHES = 8
+
+
+@dataclass
+class Frame:
+    """What one render returns. Row 0 is the top of the picture."""
+
+    color: np.ndarray  # (H, W, 3) float32, linear unless the scene asks for sRGB
+    mask: np.ndarray | None = None  # (H, W) bool: pixels the mesh covers
+    depth: np.ndarray | None = None  # (H, W) float32 eye-space depth, 0 off the mesh
+    normal: np.ndarray | None = None  # (H, W, 3) float32 unit world normal, 0 off the mesh
+
+
+@dataclass(frozen=True)
+class View:
+    """Float64 matrices of one frame, with positions relative to ``origin``."""
+
+    origin: np.ndarray
+    view: np.ndarray  # world-relative -> eye
+    projection: np.ndarray
+    near: float
+    far: float
+
+    @property
+    def mvp(self) -> np.ndarray:
+        return self.projection @ self.view
+
+    @property
+    def world_view(self) -> np.ndarray:
+        """The world-to-eye matrix for absolute world coordinates."""
+        t = np.eye(4)
+        t[:3, 3] = -self.origin
+        return self.view @ t
+
+
+def view_for(scene: Scene, width: int, height: int) -> View:
+    """The camera of ``scene`` as float64 matrices, near/far fitted when not given."""
+    cam = scene.camera
+    origin = scene.mesh.center
+    view = look_at(np.subtract(cam.eye, origin), np.subtract(cam.target, origin), cam.up)
+    near, far = fit_near_far(view, np.zeros(3), scene.mesh.radius)
+    near = cam.near if cam.near is not None else near
+    far = cam.far if cam.far is not None else far
+    return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)
+
+
+class Renderer:
+    """Headless renderer. ``width``/``height`` of None follow each scene's own size."""
+
+    def __init__(self, width: int | None = None, height: int | None = None, backend: str = "auto", **context_args):
+        for name, value in (("width", width), ("height", height)):
+            if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < 1):
+                raise ShadeviewError(f"{name} must be a positive integer, got {value!r}")
+        self._gl = create_context(backend, **context_args)
+        self.ctx: moderngl.Context = self._gl.ctx
+        self.backend = self._gl.backend
+        self.size = (width, height)
+        self.programs = ProgramCache(self.ctx)
+        self._meshes: OrderedDict[int, GpuMesh] = OrderedDict()
+        self._targets: dict[tuple, moderngl.Framebuffer] = {}
+        self.max_size = self._gl.max_size
+
+    # --- public API ----------------------------------------------------------
+
+    def render(self, scene: Scene, shading: str | None = None, *, clamp: bool = True) -> np.ndarray:
+        """The colour image as float32 (H, W, 3); linear and in [0, 1] unless clamp=False."""
+        return self.render_frame(scene, shading, clamp=clamp).color
+
+    def render_frame(self, scene: Scene, shading: str | None = None, *, clamp: bool = True,
+                     mask: bool = False, depth: bool = False, normal: bool = False) -> Frame:
+        """Colour plus, on request, the coverage mask, depth and normal buffers."""
+        shading = self._check_shading(scene, shading)
+        w, h = self._frame_size(scene)
+        view = view_for(scene, w, h)
+        with self.ctx:
+            gpu = self._gpu_mesh(scene.mesh)
+            fbo = self._target("color", w, h)
+            fbo.use()
+            self._prepare_state()
+            bg = np.asarray(scene.render.background, dtype=np.float64)
+            if scene.render.srgb and clamp:
+                bg = _srgb(np.clip(bg, 0.0, 1.0))
+            self.ctx.clear(*bg, 0.0, depth=1.0)
+            self._draw_shaded(scene, shading, gpu, view, clamp)
+            frame = Frame(self._read(fbo, w, h, 3))
+            if mask:
+                frame.mask = self._read(fbo, w, h, 4)[..., 3] > 0.5
+            if depth or normal:
+                buf = self._draw_buffers(scene, shading, gpu, view, w, h)
+                covered = buf[..., 3] > 0.0
+                if depth:
+                    frame.depth = np.where(covered, buf[..., 3], 0.0).astype("f4")
+                if normal:
+                    frame.normal = np.where(covered[..., None], buf[..., :3], 0.0).astype("f4")
+        return frame
+
+    def close(self) -> None:
+        if self._gl is None:
+            return
+        with self.ctx:
+            for gpu in self._meshes.values():
+                gpu.release()
+            for fbo in self._targets.values():
+                for att in (*fbo.color_attachments, fbo.depth_attachment):
+                    att.release()
+                fbo.release()
+            self.programs.clear()
+        self._meshes.clear()
+        self._targets.clear()
+        self._gl.release()
+        self._gl = None
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    @property
+    def info(self) -> dict[str, str]:
+        return {"backend": self.backend, **self._gl.info}
+
+    # --- frame pieces --------------------------------------------------------
+
+    def _check_shading(self, scene: Scene, shading: str | None) -> str:
+        if self._gl is None:
+            raise ShadeviewError("the renderer is closed")
+        if not isinstance(scene, Scene):
+            raise ShadeviewError(f"expected a shadeview.Scene, got {type(scene).__name__}")
+        shading = shading or scene.render.shading
+        if shading not in SHADINGS:
+            raise ShadeviewError(f"unknown shading {shading!r}; expected one of {', '.join(SHADINGS)}")
+        return shading
+
+    def _frame_size(self, scene: Scene) -> tuple[int, int]:
+        w = self.size[0] or scene.render.width
+        h = self.size[1] or scene.render.height
+        if max(w, h) > self.max_size:
+            raise ShadeviewError(f"size {w}x{h} exceeds this GL's maximum of {self.max_size} pixels a side")
+        return w, h
+
+    def _prepare_state(self) -> None:
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        self.ctx.depth_func = "<"
+
+    def _gpu_mesh(self, mesh: Mesh) -> GpuMesh:
+        gpu = self._meshes.get(id(mesh))
+        if gpu is not None and gpu.alive_for(mesh):
+            self._meshes.move_to_end(id(mesh))
+            return gpu
+        if gpu is not None:  # the id was reused by a new object
+            gpu.release()
+        gpu = self._meshes[id(mesh)] = GpuMesh(self.ctx, mesh)
+        while len(self._meshes) > MAX_CACHED_MESHES:
+            self._meshes.popitem(last=False)[1].release()
+        return gpu
+
+    def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
+        # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.
+        fbo = self._targets.get((kind, w, h))
+        if fbo is None:
+            for key in [k for k in self._targets if k[0] == kind]:
+                old = self._targets.pop(key)
+                for att in (*old.color_attachments, old.depth_attachment):
+                    att.release()
+                old.release()
+            color = self.ctx.renderbuffer((w, h), 4, dtype="f4")
+            fbo = self._targets[(kind, w, h)] = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h)))
+        return fbo
+
+    def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool) -> None:
+        eye = np.asarray(scene.camera.eye, dtype=np.float64)
+        mvp = {"u_mvp": view.mvp.T}
+        if shading == "flat":
+            self._face_pass(scene, gpu, eye)
+            prog = self.programs.get(key_for(scene, "flat", clamp=clamp))
+            prog.set_uniforms(mvp)
+            gpu.face_texture("face_intensity").use(0)
+            prog.set_sampler("u_face_intensity", 0)
+            gpu.vao(prog.program, ("a_pos",)).render(moderngl.TRIANGLES)
+            return
+        prog = self.programs.get(key_for(scene, shading, clamp=clamp))
+        prog.set_uniforms({**mvp, **light_uniforms(prog.key, scene, gpu.origin, eye)})
+        gpu.vao(prog.program, ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
+
+    def _face_pass(self, scene: Scene, gpu: GpuMesh, eye: np.ndarray) -> None:
+        """Flat shading's per-facet illumination, skipped when nothing it reads changed."""
+        prog = self.programs.get(key_for(scene, "face"))
+        values = light_uniforms(prog.key, scene, gpu.origin, eye)
+        state = repr(prog.key).encode() + b"".join(
+            k.encode() + np.asarray(v, "f4").tobytes() for k, v in sorted(values.items())
+        )
+        if state == gpu.face_state:
+            return
+        prog.set_uniforms(values)
+        feedback = gpu.buffer("face_feedback")
+        gpu.vao(prog.program, ("a_centroid", "a_face_normal"), indexed=False).transform(
+            feedback, mode=moderngl.POINTS, vertices=gpu.n_faces
+        )
+        gpu.face_texture("face_intensity").write(feedback)
+        gpu.face_state = state
+
+    def _draw_buffers(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, w: int, h: int) -> np.ndarray:
+        fbo = self._target("buffers", w, h)
+        fbo.use()
+        self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        flat = shading == "flat"
+        prog = self.programs.get(key_for(scene, "buffers", face_normals=flat))
+        prog.set_uniforms({"u_mvp": view.mvp.T, "u_view_z": view.view[2]})
+        if flat:
+            gpu.face_texture("face_normal").use(0)
+            prog.set_sampler("u_face_normal", 0)
+        gpu.vao(prog.program, ("a_pos",) if flat else ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
+        return self._read(fbo, w, h, 4)
+
+    def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:
+        out = np.empty((h, w, components), dtype="f4")
+        fbo.read_into(out, components=components, dtype="f4")
+        return out
+
+
+def _srgb(c: np.ndarray) -> np.ndarray:
+    return np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)

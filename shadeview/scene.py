@@ -1,0 +1,348 @@
+"""Scene description: mesh, material, lights, camera and render settings.
+
+``Scene.load`` reads TOML or JSON (the same keys), validates every value with
+its key path in the error, and loads the mesh. ``Scene.from_mesh`` gives the
+documented default scene for a bare mesh. Pure Python and numpy; no GL.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import schema as S
+from .camera import frame_sphere
+from .errors import MeshError, SceneError
+from .mesh import NORMAL_MODES, Mesh, load_mesh
+from .primitives import PARAMETERS, make_primitive
+
+SHADINGS = ("flat", "gouraud", "phong")
+LIGHT_TYPES = ("ambient", "directional", "point", "spot")
+MAX_SIZE = 16384  # the renderer also checks the context's own limit
+
+RGB = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Material:
+    ka: RGB = (0.2, 0.2, 0.2)
+    kd: RGB = (0.7, 0.7, 0.7)
+    ks: RGB = (0.3, 0.3, 0.3)
+    shininess: float = 32.0
+
+
+@dataclass(frozen=True)
+class AmbientLight:
+    intensity: RGB = (0.3, 0.3, 0.3)
+    type: str = field(default="ambient", init=False)
+
+
+@dataclass(frozen=True)
+class DirectionalLight:
+    direction: tuple[float, float, float] = (-1.0, -1.0, -1.0)  # the way the light travels
+    intensity: RGB = (1.0, 1.0, 1.0)
+    type: str = field(default="directional", init=False)
+
+
+@dataclass(frozen=True)
+class PointLight:
+    position: tuple[float, float, float] = (3.0, 3.0, 5.0)
+    intensity: RGB = (1.0, 1.0, 1.0)
+    attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)  # f_att = 1/(c + l d + q d²)
+    type: str = field(default="point", init=False)
+
+
+@dataclass(frozen=True)
+class SpotLight:
+    position: tuple[float, float, float] = (0.0, 4.0, 0.0)
+    direction: tuple[float, float, float] = (0.0, -1.0, 0.0)
+    intensity: RGB = (1.0, 1.0, 1.0)
+    cutoff: float = 30.0  # half-angle of the cone, degrees
+    inner: float | None = None  # None: equal to cutoff, a hard edge
+    exponent: float = 0.0
+    attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    type: str = field(default="spot", init=False)
+
+    @property
+    def inner_deg(self) -> float:
+        return self.cutoff if self.inner is None else self.inner
+
+
+Light = AmbientLight | DirectionalLight | PointLight | SpotLight
+
+
+@dataclass(frozen=True)
+class Camera:
+    eye: tuple[float, float, float] = (0.0, 0.0, 4.0)
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov: float = 45.0  # vertical, degrees
+    near: float | None = None  # None: fitted to the mesh's bounds
+    far: float | None = None
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    shading: str = "phong"
+    width: int = 512
+    height: int = 512
+    background: RGB = (0.0, 0.0, 0.0)
+    srgb: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    mesh: Mesh
+    material: Material = Material()
+    lights: tuple[Light, ...] = ()
+    camera: Camera = Camera()
+    render: RenderSettings = RenderSettings()
+    source: str = "<scene>"
+
+    replace = dataclasses.replace
+
+    def __post_init__(self):
+        # Scenes built in Python get the same checks as scene files, where they enter.
+        if not isinstance(self.mesh, Mesh):
+            raise SceneError(f"{self.source}: mesh: expected a shadeview Mesh, got {type(self.mesh).__name__}")
+        try:
+            material = Material(**S.check_table(dataclasses.asdict(self.material), _MATERIAL, "material"))
+            render = RenderSettings(**S.check_table(dataclasses.asdict(self.render), _RENDER, "render"))
+            cam = {k: v for k, v in dataclasses.asdict(self.camera).items() if v is not None}
+            camera = Camera(**S.check_table(cam, _CAMERA, "camera"))
+        except S.Invalid as exc:
+            raise S.scene_error(self.source, exc) from None
+        object.__setattr__(self, "material", material)
+        object.__setattr__(self, "render", render)
+        object.__setattr__(self, "camera", camera)
+        object.__setattr__(self, "lights", validate_lights(self.lights, self.source))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "Scene":
+        """Read a ``.toml`` or ``.json`` scene file, or a bare mesh file."""
+        src = os.fspath(path)
+        suffix = os.path.splitext(src)[1].lower()
+        if suffix not in (".toml", ".json"):
+            return cls.from_mesh(src)
+        data = _read_document(src, suffix)
+        try:
+            return _build(data, src)
+        except S.Invalid as exc:
+            raise S.scene_error(src, exc) from None
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "<dict>", base_dir: str = ".") -> "Scene":
+        try:
+            return _build(data, source, base_dir)
+        except S.Invalid as exc:
+            raise S.scene_error(source, exc) from None
+
+    @classmethod
+    def from_mesh(cls, mesh: Mesh | str | os.PathLike, normals: str = "angle", **overrides) -> "Scene":
+        """The default scene: framing camera, default material, ambient + a point light by the eye."""
+        if not isinstance(mesh, Mesh):
+            mesh = load_mesh(mesh, normals=normals)
+        render = overrides.pop("render", RenderSettings())
+        camera = overrides.pop("camera", None) or default_camera(mesh, render)
+        lights = overrides.pop("lights", None)
+        if lights is None:
+            lights = default_lights(mesh, camera)
+        return cls(mesh=mesh, camera=camera, lights=tuple(lights), render=render, source=mesh.source, **overrides)
+
+    def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
+        r = self.render
+        r = dataclasses.replace(
+            r,
+            shading=shading or r.shading,
+            width=width or r.width,
+            height=height or r.height,
+        )
+        return dataclasses.replace(self, render=r)
+
+
+def default_camera(mesh: Mesh, render: RenderSettings = RenderSettings(), fov: float = 45.0) -> Camera:
+    """A camera on +Z of the mesh's centre that frames its bounding sphere."""
+    eye = frame_sphere(mesh.center, mesh.radius, fov, render.width / render.height)
+    return Camera(eye=tuple(eye), target=tuple(mesh.center), up=(0.0, 1.0, 0.0), fov=fov)
+
+
+def default_lights(mesh: Mesh, camera: Camera) -> tuple[Light, ...]:
+    """Ambient plus a white point light above and to the right of the eye."""
+    eye = np.asarray(camera.eye)
+    offset = np.array([0.5, 0.5, 0.0]) * mesh.radius
+    return (AmbientLight(), PointLight(position=tuple(eye + offset)))
+
+
+# --- parsing -----------------------------------------------------------------
+
+def _read_document(src: str, suffix: str) -> dict:
+    try:
+        with open(src, "rb") as fh:
+            raw = fh.read()
+    except FileNotFoundError:
+        raise SceneError(f"{src}: no such file") from None
+    except IsADirectoryError:
+        raise SceneError(f"{src}: is a directory, not a scene file") from None
+    except OSError as exc:
+        raise SceneError(f"{src}: cannot read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+        return tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except UnicodeDecodeError:
+        raise SceneError(f"{src}: not a text file (invalid UTF-8)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{src}: TOML syntax error: {exc}") from None
+    except json.JSONDecodeError as exc:
+        raise SceneError(f"{src}: JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+
+
+_MATERIAL = {
+    "ka": (S.rgb(1.0), Material.ka),
+    "kd": (S.rgb(1.0), Material.kd),
+    "ks": (S.rgb(1.0), Material.ks),
+    "shininess": (S.number(0.0), Material.shininess),
+}
+_ATTENUATION = S.vec3()
+_LIGHT_FIELDS = {
+    "ambient": {"intensity": (S.rgb(), S.REQUIRED)},
+    "directional": {"direction": (S.vec3(nonzero=True), S.REQUIRED), "intensity": (S.rgb(), S.REQUIRED)},
+    "point": {
+        "position": (S.vec3(), S.REQUIRED),
+        "intensity": (S.rgb(), S.REQUIRED),
+        "attenuation": (_ATTENUATION, (1.0, 0.0, 0.0)),
+    },
+    "spot": {
+        "position": (S.vec3(), S.REQUIRED),
+        "direction": (S.vec3(nonzero=True), S.REQUIRED),
+        "intensity": (S.rgb(), S.REQUIRED),
+        "cutoff": (S.number(0.0, 180.0), S.REQUIRED),
+        "inner": (S.number(0.0, 180.0), None),
+        "exponent": (S.number(0.0), 0.0),
+        "attenuation": (_ATTENUATION, (1.0, 0.0, 0.0)),
+    },
+}
+_LIGHT_CLASSES = {"ambient": AmbientLight, "directional": DirectionalLight, "point": PointLight, "spot": SpotLight}
+_CAMERA = {
+    "eye": (S.vec3(), None),
+    "target": (S.vec3(), None),
+    "up": (S.vec3(nonzero=True), Camera.up),
+    "fov": (S.number(0.0, 180.0, lo_open=True, hi_open=True), Camera.fov),
+    "near": (S.number(0.0, lo_open=True), None),
+    "far": (S.number(0.0, lo_open=True), None),
+}
+_RENDER = {
+    "shading": (S.choice(*SHADINGS), RenderSettings.shading),
+    "width": (S.integer(1, MAX_SIZE), RenderSettings.width),
+    "height": (S.integer(1, MAX_SIZE), RenderSettings.height),
+    "background": (S.rgb(), RenderSettings.background),
+    "srgb": (S.boolean, RenderSettings.srgb),
+}
+_TOP = {"mesh": None, "material": None, "lights": None, "camera": None, "render": None}
+
+
+def _build(data, source: str, base_dir: str | None = None) -> Scene:
+    if base_dir is None:
+        base_dir = os.path.dirname(os.path.abspath(source))
+    top = S.check_table(data, {k: (lambda v, p: v, None) for k in _TOP}, "")
+    if top["mesh"] is None:
+        raise S.Invalid("mesh", "missing required table (give path = ... or primitive = ...)")
+    mesh = _build_mesh(top["mesh"], base_dir, source)
+    material = Material(**S.check_table(top["material"] or {}, _MATERIAL, "material"))
+    render = RenderSettings(**S.check_table(top["render"] or {}, _RENDER, "render"))
+    camera = _build_camera(top["camera"] or {}, mesh, render)
+    if top["lights"] is None:
+        lights = default_lights(mesh, camera)
+    else:
+        if not isinstance(top["lights"], list):
+            raise S.Invalid("lights", "expected an array of tables ([[lights]])")
+        lights = tuple(_build_light(item, f"lights[{i}]") for i, item in enumerate(top["lights"]))
+    return Scene(mesh=mesh, material=material, lights=lights, camera=camera, render=render, source=source)
+
+
+def _build_mesh(table, base_dir: str, source: str) -> Mesh:
+    if not isinstance(table, dict):
+        raise S.Invalid("mesh", "expected a table")
+    if ("path" in table) == ("primitive" in table):
+        raise S.Invalid("mesh", "give exactly one of path = ... or primitive = ...")
+    if "path" in table:
+        t = S.check_table(table, {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "angle")}, "mesh")
+        path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
+        if t["normals"] == "exact":
+            raise S.Invalid("mesh.normals", "'exact' is for primitives; a mesh file can use angle, area, uniform or file")
+        return load_mesh(path, normals=t["normals"])
+    name = S.choice(*PARAMETERS)(table["primitive"], "mesh.primitive")
+    params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
+    fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
+    t = S.check_table(table, fields, "mesh")
+    if t["normals"] == "file":
+        raise S.Invalid("mesh.normals", "a primitive stores no file normals; use exact, angle, area or uniform")
+    given = {k: v for k, v in t.items() if k in PARAMETERS[name] and v is not None}
+    try:
+        return make_primitive(name, normals=t["normals"], **given)
+    except (SceneError, MeshError) as exc:
+        raise S.Invalid("mesh", str(exc)) from None
+
+
+def _primitive_param(key: str) -> S.Field:
+    if key in ("subdivisions", "segments", "rings"):
+        return S.integer(0 if key == "subdivisions" else (3 if key == "segments" else 2), 4096)
+    return S.number(0.0, lo_open=True)
+
+
+def _build_camera(table, mesh: Mesh, render: RenderSettings) -> Camera:
+    t = S.check_table(table, _CAMERA, "camera")
+    framed = default_camera(mesh, render, fov=t["fov"])
+    eye = t["eye"] if t["eye"] is not None else framed.eye
+    target = t["target"] if t["target"] is not None else (framed.target if t["eye"] is None else tuple(mesh.center))
+    if np.allclose(eye, target, rtol=0, atol=0):
+        raise S.Invalid("camera.eye", "the eye and the target are the same point")
+    view = np.subtract(target, eye)
+    if np.linalg.norm(np.cross(view, t["up"])) <= 1e-12 * np.linalg.norm(view) * np.linalg.norm(t["up"]):
+        raise S.Invalid("camera.up", "is parallel to the view direction")
+    if t["near"] is not None and t["far"] is not None and not t["near"] < t["far"]:
+        raise S.Invalid("camera.near", f"must be less than far ({t['far']:g})")
+    return Camera(eye=tuple(eye), target=tuple(target), up=t["up"], fov=t["fov"], near=t["near"], far=t["far"])
+
+
+def _build_light(item, path: str) -> Light:
+    if not isinstance(item, dict):
+        raise S.Invalid(path, "expected a table")
+    if "type" not in item:
+        raise S.Invalid(f"{path}.type", f"missing required key; one of {', '.join(LIGHT_TYPES)}")
+    kind = S.choice(*LIGHT_TYPES)(item["type"], f"{path}.type")
+    fields = {"type": (S.string, S.REQUIRED), **_LIGHT_FIELDS[kind]}
+    t = S.check_table(item, fields, path)
+    del t["type"]
+    if "attenuation" in t:
+        att = t["attenuation"]
+        if min(att) < 0:
+            raise S.Invalid(f"{path}.attenuation", f"terms must be >= 0, got {list(att)}")
+        if not any(att):
+            raise S.Invalid(f"{path}.attenuation", "all three terms are zero: the light would be infinitely bright")
+    if kind == "spot" and t["inner"] is not None and t["inner"] > t["cutoff"]:
+        raise S.Invalid(f"{path}.inner", f"must not exceed cutoff ({t['cutoff']:g}), got {t['inner']:g}")
+    return _LIGHT_CLASSES[kind](**t)
+
+
+def validate_lights(lights, source: str = "<scene>") -> tuple[Light, ...]:
+    """Check lights built in Python with the same rules as a scene file's."""
+    out = []
+    for i, light in enumerate(lights):
+        if not isinstance(light, (AmbientLight, DirectionalLight, PointLight, SpotLight)):
+            raise SceneError(f"{source}: lights[{i}]: expected a light object, got {type(light).__name__}")
+        data = {k: v for k, v in dataclasses.asdict(light).items() if v is not None}
+        try:
+            out.append(_build_light(data, f"lights[{i}]"))
+        except S.Invalid as exc:
+            raise S.scene_error(source, exc) from None
+    return tuple(out)
+
+
+def cos_deg(angle: float) -> float:
+    return math.cos(math.radians(angle))

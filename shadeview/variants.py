@@ -1,0 +1,146 @@
+"""Program variants: what a scene needs, as a frozen key, its defines and uniforms.
+
+The key holds the light counts and feature bits, so absent light types, zero
+attenuation terms and an all-zero ``ks`` compile to nothing (three.js's program
+cache idea). ``uniforms`` builds exactly the values a variant's program uses,
+in float64 on the host, relative to the mesh centre; the program then checks
+that it has every one of them. Pure numpy, no GL.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scene import AmbientLight, DirectionalLight, PointLight, Scene, SpotLight
+
+# Where the illumination is evaluated; "face" is flat shading's per-facet pass.
+STAGES = ("face", "flat", "gouraud", "phong", "buffers")
+
+
+@dataclass(frozen=True)
+class VariantKey:
+    stage: str
+    num_dir: int = 0
+    num_point: int = 0
+    num_spot: int = 0
+    ambient: bool = False
+    specular: bool = False
+    att_constant: bool = False  # some point/spot light has c != 1
+    att_linear: bool = False
+    att_quadratic: bool = False
+    spot_smooth: bool = False  # some spot light has inner < cutoff
+    spot_exponent: bool = False
+    clamp: bool = True
+    srgb: bool = False
+    flip_y: bool = True  # offscreen frames are drawn upside down so the readback needs no flip
+    face_normals: bool = False  # buffers stage of flat shading: the facet's normal, not the vertex's
+
+    @property
+    def lit(self) -> bool:
+        return self.stage in ("face", "gouraud", "phong")
+
+    def defines(self) -> dict[str, int]:
+        d = {"FLIP_Y": int(self.flip_y)}
+        if self.stage == "buffers":
+            d["FACE_NORMALS"] = int(self.face_normals)
+        if self.lit:
+            d.update(
+                NUM_DIR_LIGHTS=self.num_dir,
+                NUM_POINT_LIGHTS=self.num_point,
+                NUM_SPOT_LIGHTS=self.num_spot,
+                HAS_AMBIENT=int(self.ambient),
+                HAS_SPECULAR=int(self.specular),
+                ATT_CONSTANT=int(self.att_constant),
+                ATT_LINEAR=int(self.att_linear),
+                ATT_QUADRATIC=int(self.att_quadratic),
+                SPOT_SMOOTH=int(self.spot_smooth),
+                SPOT_EXPONENT=int(self.spot_exponent),
+            )
+        if self.stage in ("flat", "gouraud", "phong"):
+            d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb))
+        return d
+
+    @property
+    def files(self) -> tuple[str, str | None]:
+        # The face stage only feeds transform feedback: it has no fragment shader.
+        return (f"{self.stage}.vert", None if self.stage == "face" else f"{self.stage}.frag")
+
+
+def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True,
+            face_normals: bool = False) -> VariantKey:
+    lights = scene.lights
+    m = scene.material
+    if stage not in ("face", "gouraud", "phong"):
+        if stage == "buffers":
+            return VariantKey(stage, flip_y=flip_y, face_normals=face_normals)
+        return VariantKey(stage, clamp=clamp, srgb=scene.render.srgb, flip_y=flip_y)
+    ambient = any(isinstance(l, AmbientLight) and any(l.intensity) for l in lights) and any(m.ka)
+    attenuated = [l for l in lights if isinstance(l, (PointLight, SpotLight))]
+    spots = [l for l in lights if isinstance(l, SpotLight)]
+    direct = sum(not isinstance(l, AmbientLight) for l in lights)
+    return VariantKey(
+        stage=stage,
+        num_dir=sum(isinstance(l, DirectionalLight) for l in lights),
+        num_point=sum(isinstance(l, PointLight) for l in lights),
+        num_spot=len(spots),
+        ambient=ambient,
+        specular=bool(any(m.ks) and direct),
+        att_constant=any(l.attenuation[0] != 1.0 for l in attenuated),
+        att_linear=any(l.attenuation[1] != 0.0 for l in attenuated),
+        att_quadratic=any(l.attenuation[2] != 0.0 for l in attenuated),
+        spot_smooth=any(l.inner_deg < l.cutoff for l in spots),
+        spot_exponent=any(l.exponent != 0.0 for l in spots),
+        clamp=clamp,
+        srgb=scene.render.srgb,
+        flip_y=flip_y,
+    )
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.linalg.norm(v)
+
+
+def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.ndarray) -> dict[str, np.ndarray]:
+    """Values of every lighting uniform of ``key``'s program, positions relative to ``origin``."""
+    if not key.lit:
+        return {}
+    m = scene.material
+    u: dict[str, np.ndarray] = {}
+    if key.num_dir + key.num_point + key.num_spot:
+        u["u_kd"] = np.array(m.kd)
+    if key.ambient:
+        total = np.sum([l.intensity for l in scene.lights if isinstance(l, AmbientLight)], axis=0)
+        u["u_ambient"] = np.array(m.ka) * total
+    if key.specular:
+        u["u_eye"] = eye - origin
+        u["u_ks"] = np.array(m.ks)
+        u["u_shininess"] = np.array(m.shininess)
+    att = key.att_constant or key.att_linear or key.att_quadratic
+    dirs = [l for l in scene.lights if isinstance(l, DirectionalLight)]
+    points = [l for l in scene.lights if isinstance(l, PointLight)]
+    spots = [l for l in scene.lights if isinstance(l, SpotLight)]
+    if dirs:
+        # The shader wants L, the way to the light: minus the travel direction.
+        u["u_dir_L"] = np.array([-_unit(l.direction) for l in dirs])
+        u["u_dir_I"] = np.array([l.intensity for l in dirs])
+    if points:
+        u["u_point_pos"] = np.array([l.position for l in points]) - origin
+        u["u_point_I"] = np.array([l.intensity for l in points])
+        if att:
+            u["u_point_att"] = np.array([l.attenuation for l in points])
+    if spots:
+        u["u_spot_pos"] = np.array([l.position for l in spots]) - origin
+        u["u_spot_dir"] = np.array([_unit(l.direction) for l in spots])
+        u["u_spot_I"] = np.array([l.intensity for l in spots])
+        u["u_spot_cos_cutoff"] = np.array([math.cos(math.radians(l.cutoff)) for l in spots])
+        if key.spot_smooth:
+            u["u_spot_cos_inner"] = np.array([math.cos(math.radians(l.inner_deg)) for l in spots])
+        if key.spot_exponent:
+            u["u_spot_exponent"] = np.array([l.exponent for l in spots])
+        if att:
+            u["u_spot_att"] = np.array([l.attenuation for l in spots])
+    return u
