@@ -133,6 +133,7 @@ def open_glfw_window(width: int, height: int, title: str, *, headless: bool, vis
     import glfw
 
     global _glfw_platform
+    glfw.ERROR_REPORTING = "ignore"  # failures are reported through our own errors, once
     want = "null" if headless else "desktop"
     if _glfw_platform is None:
         if headless:
@@ -148,7 +149,8 @@ def open_glfw_window(width: int, height: int, title: str, *, headless: bool, vis
     glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
     glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
     glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
-    glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
+    if not headless:
+        glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)  # macOS insists; OSMesa refuses it
     glfw.window_hint(glfw.VISIBLE, visible)
     window = glfw.create_window(width, height, title, None, None)
     if not window:

@@ -32,7 +32,7 @@ RGB = tuple[float, float, float]
 @dataclass(frozen=True)
 class Material:
     ka: RGB = (0.2, 0.2, 0.2)
-    kd: RGB = (0.7, 0.7, 0.7)
+    kd: RGB = (0.6, 0.6, 0.6)
     ks: RGB = (0.3, 0.3, 0.3)
     shininess: float = 32.0
 
@@ -166,9 +166,12 @@ class Scene:
         return dataclasses.replace(self, render=r)
 
 
+DEFAULT_VIEW = (0.35, 0.25, 1.0)  # a three-quarter view from +Z, slightly right and above
+
+
 def default_camera(mesh: Mesh, render: RenderSettings = RenderSettings(), fov: float = 45.0) -> Camera:
-    """A camera on +Z of the mesh's centre that frames its bounding sphere."""
-    eye = frame_sphere(mesh.center, mesh.radius, fov, render.width / render.height)
+    """A camera that frames the mesh's bounding sphere from ``DEFAULT_VIEW``."""
+    eye = frame_sphere(mesh.center, mesh.radius, fov, render.width / render.height, DEFAULT_VIEW)
     return Camera(eye=tuple(eye), target=tuple(mesh.center), up=(0.0, 1.0, 0.0), fov=fov)
 
 

@@ -1,0 +1,122 @@
+"""The ``shadeview`` command: ``render`` and ``doctor``.
+
+Bad input exits with code 2 and one line on stderr naming the file, key or
+argument; no traceback, and no output file is created or replaced.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from .errors import ShadeviewError
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, not argparse's usage block
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        sys.exit(EXIT_USAGE)
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 512x512, got {text!r}") from None
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"width and height must be positive, got {text!r}")
+    return w, h
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .context import BACKENDS
+    from .mesh import NORMAL_MODES
+    from .scene import SHADINGS
+
+    p = _Parser(prog="shadeview", description="Flat, Gouraud and Phong shading of triangle meshes.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    r = sub.add_parser("render", help="render a scene or mesh file to PNG or NPY")
+    r.add_argument("input", help="a scene (.toml, .json) or a mesh file (.obj .ply .stl .off .glb .gltf)")
+    r.add_argument("-o", "--output", required=True, help="OUT.png (8-bit) or OUT.npy (float32 H×W×3)")
+    r.add_argument("--shading", choices=SHADINGS, help="override the scene's shading model")
+    r.add_argument("--compare", action="store_true", help="flat | Gouraud | Phong side by side (PNG only)")
+    r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size")
+    r.add_argument("--normals", choices=NORMAL_MODES, help="vertex normals for a bare mesh file (default angle)")
+    r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
+    d = sub.add_parser("doctor", help="show which GL backends work and the package versions")
+    d.add_argument("--backend", choices=BACKENDS, default="auto", help=argparse.SUPPRESS)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "render":
+            return cmd_render(args)
+        return cmd_doctor(args)
+    except ShadeviewError as exc:
+        print(f"shadeview: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("shadeview: interrupted", file=sys.stderr)
+        return 130
+
+
+def cmd_render(args) -> int:
+    from .renderer import Renderer
+    from .scene import Scene
+    from .writers import check_output_path, write_image, write_pil
+
+    suffix = check_output_path(args.output)
+    if args.compare and suffix != ".png":
+        raise ShadeviewError(f"{args.output}: --compare writes a PNG picture")
+    scene = _load_input(args)
+    w, h = args.size or (None, None)
+    scene = scene.with_overrides(shading=args.shading, width=w, height=h)
+    with Renderer(backend=args.backend) as renderer:
+        if args.compare:
+            from .compare import compare_strip
+
+            write_pil(args.output, compare_strip(renderer, scene))
+        else:
+            write_image(args.output, renderer.render(scene))
+    print(os.path.abspath(args.output))
+    return 0
+
+
+def _load_input(args):
+    from .scene import Scene
+
+    suffix = os.path.splitext(args.input)[1].lower()
+    if suffix in (".toml", ".json"):
+        if args.normals:
+            raise ShadeviewError("--normals applies to a bare mesh file; a scene sets mesh.normals")
+        return Scene.load(args.input)
+    return Scene.from_mesh(args.input, normals=args.normals or "angle")
+
+
+def cmd_doctor(args) -> int:
+    from importlib import metadata
+
+    from .context import probe
+
+    ok_any = False
+    for backend in ("egl", "osmesa"):
+        gl, why = probe(backend)
+        if gl is None:
+            print(f"{backend:7s} FAILED  {why}")
+            continue
+        ok_any = True
+        info = gl.info
+        print(f"{backend:7s} ok      {info['vendor']} | {info['renderer']} | {info['version']} | max size {gl.max_size}")
+        gl.release()
+    for pkg in ("shadeview", "moderngl", "glcontext", "glfw", "pyrr", "numpy", "trimesh", "Pillow"):
+        try:
+            version = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            version = "not installed"
+        print(f"{pkg:10s} {version}")
+    return 0 if ok_any else 1

@@ -1,0 +1,70 @@
+"""Output files, written atomically: a failed render never leaves a half file.
+
+Each writer renders into a temporary file beside the target and renames it
+over the target only once it is complete, so an existing file stays intact
+until the new one is whole.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import numpy as np
+
+from .errors import ShadeviewError
+
+SUFFIXES = (".png", ".npy")
+
+
+def check_output_path(path: str) -> str:
+    """Fail before any rendering when ``path`` cannot be written."""
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix not in SUFFIXES:
+        raise ShadeviewError(f"{path}: unsupported output suffix {suffix or '(none)'}; expected {' or '.join(SUFFIXES)}")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ShadeviewError(f"{path}: output folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ShadeviewError(f"{path}: output folder {folder} is not writable")
+    if os.path.isdir(path):
+        raise ShadeviewError(f"{path}: is a directory")
+    return suffix
+
+
+def to_uint8(rgb: np.ndarray) -> np.ndarray:
+    """Quantise [0, 1] floats to 8 bits by rounding; NaN becomes 0, never a wrapped value."""
+    return (np.clip(np.nan_to_num(rgb, nan=0.0), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
+def write_image(path: str, rgb: np.ndarray) -> None:
+    """PNG (8-bit) or NPY (the float32 array as is), by the suffix of ``path``."""
+    suffix = check_output_path(path)
+    if suffix == ".png":
+        from PIL import Image
+
+        _atomic(path, lambda fh: Image.fromarray(to_uint8(rgb)).save(fh, format="PNG"))
+    else:
+        _atomic(path, lambda fh: np.save(fh, np.asarray(rgb, dtype=np.float32)))
+
+
+def write_pil(path: str, image, format: str = "PNG") -> None:
+    _atomic(path, lambda fh: image.save(fh, format=format))
+
+
+def _atomic(path: str, write) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".shadeview-", suffix=".part", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
