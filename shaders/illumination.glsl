@@ -10,6 +10,7 @@ float phong_power(float x, float n) {
     return n == 0.0 ? 1.0 : pow(max(x, 0.0), n);
 }
 
+#if NUM_DIRECT_LIGHTS > 0
 // One light's diffuse and specular term, before attenuation and the cone.
 // The specular lobe is 0 wherever the surface faces away from the light.
 vec3 direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip) {
@@ -22,6 +23,7 @@ vec3 direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip) {
 #endif
     return I;
 }
+#endif
 
 #if HAS_ATTENUATION
 float attenuation(vec3 att, float d) {

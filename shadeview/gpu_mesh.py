@@ -86,14 +86,15 @@ class GpuMesh:
         key = (program.glo, attributes, indexed)
         vao = self._vaos.get(key)
         if vao is None:
-            layout = {
-                "a_pos": ("positions", "3f"),
-                "a_normal": ("normals", "3f"),
-            }
+            # The compiler drops inputs a variant never reads (an ambient-only scene
+            # reads no normal): bind only what the program has, and upload no more.
+            present = [a for a in attributes if a in program and isinstance(program[a], moderngl.Attribute)]
             if attributes == ("a_centroid", "a_face_normal"):
-                content = [(self.buffer("faces"), "3f 3f", "a_centroid", "a_face_normal")]
+                fmt = " ".join("3f" if a in present else "3x4" for a in attributes)
+                content = [(self.buffer("faces"), fmt, *present)] if present else []
             else:
-                content = [(self.buffer(layout[a][0]), layout[a][1], a) for a in attributes]
+                layout = {"a_pos": "positions", "a_normal": "normals"}
+                content = [(self.buffer(layout[a]), "3f", a) for a in present]
             index = self.buffer("indices") if indexed else None
             vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
             self._vaos[key] = vao

@@ -124,9 +124,7 @@ class Renderer:
             for gpu in self._meshes.values():
                 gpu.release()
             for fbo in self._targets.values():
-                for att in (*fbo.color_attachments, fbo.depth_attachment):
-                    att.release()
-                fbo.release()
+                _release_fbo(fbo)
             self.programs.clear()
         self._meshes.clear()
         self._targets.clear()
@@ -183,13 +181,14 @@ class Renderer:
         # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.
         fbo = self._targets.get((kind, w, h))
         if fbo is None:
-            for key in [k for k in self._targets if k[0] == kind]:
-                old = self._targets.pop(key)
-                for att in (*old.color_attachments, old.depth_attachment):
-                    att.release()
-                old.release()
             color = self.ctx.renderbuffer((w, h), 4, dtype="f4")
-            fbo = self._targets[(kind, w, h)] = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h)))
+            fbo = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h)))
+            # Bind the new target before deleting the old: moderngl re-binds the
+            # previous framebuffer after creating one, and a deleted name is an error.
+            fbo.use()
+            for key in [k for k in self._targets if k[0] == kind]:
+                _release_fbo(self._targets.pop(key))
+            self._targets[(kind, w, h)] = fbo
         return fbo
 
     def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool) -> None:
@@ -241,6 +240,12 @@ class Renderer:
         out = np.empty((h, w, components), dtype="f4")
         fbo.read_into(out, components=components, dtype="f4")
         return out
+
+
+def _release_fbo(fbo: moderngl.Framebuffer) -> None:
+    for att in (*fbo.color_attachments, fbo.depth_attachment):
+        att.release()
+    fbo.release()
 
 
 def _srgb(c: np.ndarray) -> np.ndarray:

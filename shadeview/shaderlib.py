@@ -1,8 +1,10 @@
 """GLSL assembly: ``#include`` resolution, define injection and ``#line`` mapping.
 
 Pure text, no GL, so it is tested without a context. GLSL 3.30's ``#line``
-takes a source-string *number*, not a file name, so every file gets a number
-and ``describe_log`` turns ``0:12(3): error`` back into ``phong.frag:12``.
+takes a source-string *number*, not a file name, and Mesa prints 0 whatever
+the number is; so the file's number is also folded into the line number
+(``file * LINE_STRIDE + line``) and ``describe_log`` turns ``0:100012(3)``
+back into ``illumination.glsl:12``.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from pathlib import Path
 from .errors import ShaderError
 
 MAX_INCLUDE_DEPTH = 16
+LINE_STRIDE = 100000  # no shader file is that long
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _VERSION = re.compile(r"^\s*#\s*version\s+\d+")
 
@@ -35,9 +38,9 @@ class Source:
         """Rewrite ``N:LINE`` and ``N(LINE)`` prefixes of a compiler log into file names."""
 
         def name(m):
-            idx = int(m.group(1))
+            idx, line = divmod(int(m.group(2)), LINE_STRIDE)
             f = self.files[idx] if idx < len(self.files) else f"source {idx}"
-            return f"{f}:{m.group(2)}"
+            return f"{f}:{line}"
 
         log = re.sub(r"\b(\d+):(\d+)\(\d+\)", name, log)  # Mesa: 0:12(3)
         return re.sub(r"\b(\d+)\((\d+)\)", name, log)  # NVIDIA: 0(12)
@@ -60,7 +63,7 @@ def assemble(entry: str, defines: dict[str, object] | None = None, root: Path | 
     for key, value in (defines or {}).items():
         out.append(f"#define {key} {_define_value(value)}")
     src.files.append(entry)
-    out.append(f"#line 2 0")
+    out.append(_line(2, 0))
     _expand(entry, lines[1:], 2, reader, src, out, (entry,))
     src.text = "\n".join(out) + "\n"
     return src
@@ -85,9 +88,13 @@ def _expand(name, lines, first_line, reader, src, out, chain):
         except FileNotFoundError:
             raise ShaderError(f"{name}:{first_line + offset}: #include \"{child}\": no such file") from None
         child_no = src.files.index(child) if child in src.files else len(src.files)
-        out.append(f"#line 1 {child_no}")
+        out.append(_line(1, child_no))
         _expand(child, child_text.splitlines(), 1, reader, src, out, chain + (child,))
-        out.append(f"#line {first_line + offset + 1} {file_no}")
+        out.append(_line(first_line + offset + 1, file_no))
+
+
+def _line(line: int, file_no: int) -> str:
+    return f"#line {file_no * LINE_STRIDE + line} {file_no}"
 
 
 def _read_file(root: Path, name: str) -> str:

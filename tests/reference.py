@@ -1,0 +1,176 @@
+"""An independent float64 CPU reference renderer, for the tests only.
+
+It shares no code with shadeview's shaders or uniform builder: it ray-casts
+every pixel centre (+0.5, row 0 at the top) against the triangles, takes the
+nearest hit's barycentric coordinates (which are exactly the
+perspective-correct interpolation weights), and evaluates the illumination
+formula of issue 2 in float64:
+
+    I = ka·ΣIa + Σ f_att·f_spot·(kd·Ip·max(N·L,0) + ks·Ip·max(R·V,0)^n),  R = 2(N·L)N − L
+
+with the specular term 0 where N·L <= 0, and a single clamp at the end.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def camera_rays(camera, width, height):
+    """Ray origins (3,) and unit directions (H, W, 3) through the pixel centres."""
+    eye = np.asarray(camera.eye, float)
+    f = np.asarray(camera.target, float) - eye
+    f /= np.linalg.norm(f)
+    s = np.cross(f, np.asarray(camera.up, float))
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    t = math.tan(math.radians(camera.fov) / 2)
+    x = (2 * (np.arange(width) + 0.5) / width - 1) * t * width / height
+    y = (1 - 2 * (np.arange(height) + 0.5) / height) * t
+    d = x[None, :, None] * s + y[:, None, None] * u + f
+    return eye, d / np.linalg.norm(d, axis=-1, keepdims=True), f
+
+
+def raycast(positions, faces, eye, dirs, chunk=4096):
+    """Nearest hit per ray: face index (-1 for none), barycentrics (.., 3), distance t."""
+    shape = dirs.shape[:-1]
+    d_all = dirs.reshape(-1, 3)
+    tri = positions[faces]
+    v0, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    face = np.full(len(d_all), -1)
+    bary = np.zeros((len(d_all), 3))
+    best = np.full(len(d_all), np.inf)
+    tvec = eye - v0
+    for start in range(0, len(d_all), chunk):
+        d = d_all[start : start + chunk]
+        p = np.cross(d[:, None, :], e2[None])  # (R, F, 3)
+        det = np.einsum("fk,rfk->rf", e1, p)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / det
+            uu = np.einsum("fk,rfk->rf", tvec, p) * inv
+            q = np.cross(tvec, e1)  # (F, 3)
+            vv = np.einsum("rk,fk->rf", d, q) * inv
+            tt = np.einsum("fk,fk->f", e2, q)[None] * inv
+        ok = (np.abs(det) > 1e-300) & (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > 0)
+        tt = np.where(ok, tt, np.inf)
+        idx = np.argmin(tt, axis=1)
+        rows = np.arange(len(d))
+        hit = np.isfinite(tt[rows, idx])
+        sl = slice(start, start + len(d))
+        face[sl] = np.where(hit, idx, -1)
+        best[sl] = tt[rows, idx]
+        u_h, v_h = uu[rows, idx], vv[rows, idx]
+        bary[sl] = np.where(hit[:, None], np.stack([1 - u_h - v_h, u_h, v_h], axis=1), 0)
+    return face.reshape(shape), bary.reshape(shape + (3,)), best.reshape(shape)
+
+
+def _unit(v):
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def illuminate(P, N, eye, material, lights):
+    """The illumination formula at points P (.., 3) with unit normals N, in float64."""
+    P = np.asarray(P, float)
+    ka, kd, ks = (np.asarray(getattr(material, k), float) for k in ("ka", "kd", "ks"))
+    n = float(material.shininess)
+    I = np.zeros(P.shape)
+    V = _unit(np.asarray(eye, float) - P)
+    for light in lights:
+        Ip = np.asarray(light.intensity, float)
+        if light.type == "ambient":
+            I = I + ka * Ip
+            continue
+        if light.type == "directional":
+            d = np.asarray(light.direction, float)
+            L = np.broadcast_to(-d / np.linalg.norm(d), P.shape)
+            f = np.ones(P.shape[:-1])
+        else:
+            D = np.asarray(light.position, float) - P
+            dist = np.linalg.norm(D, axis=-1)
+            L = _unit(D)
+            c, l, q = light.attenuation
+            f = 1.0 / (c + l * dist + q * dist**2)
+            if light.type == "spot":
+                axis = np.asarray(light.direction, float)
+                cos_g = np.sum(-L * axis / np.linalg.norm(axis), axis=-1)
+                cc = math.cos(math.radians(light.cutoff))
+                inner = light.cutoff if light.inner is None else light.inner
+                ci = math.cos(math.radians(inner))
+                spot = np.where(cos_g >= cc, 1.0, 0.0)
+                if light.exponent:
+                    spot = spot * np.maximum(cos_g, 0) ** light.exponent
+                if ci > cc:
+                    x = np.clip((cos_g - cc) / (ci - cc), 0, 1)
+                    spot = spot * x * x * (3 - 2 * x)
+                f = f * spot
+        ndotl = np.sum(N * L, axis=-1)
+        lit = ndotl > 0
+        R = 2 * ndotl[..., None] * N - L
+        rv = np.maximum(np.sum(R * V, axis=-1), 0)
+        spec = np.ones_like(rv) if n == 0 else rv**n
+        term = kd * Ip * np.maximum(ndotl, 0)[..., None] + ks * Ip * spec[..., None]
+        I = I + np.where(lit[..., None], f[..., None] * term, 0.0)
+    return I
+
+
+def render_reference(scene, shading, width=None, height=None, clamp=True):
+    """(image (H, W, 3), covered mask (H, W), face index, depth along the view axis)."""
+    mesh = scene.mesh
+    width = width or scene.render.width
+    height = height or scene.render.height
+    eye, dirs, forward = camera_rays(scene.camera, width, height)
+    p = mesh.positions
+    face, bary, t = raycast(p, mesh.faces, eye, dirs)
+    covered = face >= 0
+    tri = mesh.faces[np.maximum(face, 0)]
+    mat, lights = scene.material, scene.lights
+    if shading == "flat":
+        centroid = p[mesh.faces].mean(axis=1)
+        fn = _unit(np.cross(p[mesh.faces[:, 1]] - p[mesh.faces[:, 0]], p[mesh.faces[:, 2]] - p[mesh.faces[:, 0]]))
+        per_face = illuminate(centroid, fn, eye, mat, lights)
+        img = per_face[np.maximum(face, 0)]
+    elif shading == "gouraud":
+        per_vertex = illuminate(p, mesh.vertex_normals, eye, mat, lights)
+        img = np.einsum("hwk,hwkc->hwc", bary, per_vertex[tri])
+    else:
+        P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
+        N = _unit(np.einsum("hwk,hwkc->hwc", bary, mesh.vertex_normals[tri]))
+        img = illuminate(P, N, eye, mat, lights)
+    if clamp:
+        img = np.clip(img, 0, 1)
+    bg = np.asarray(scene.render.background, float)
+    img = np.where(covered[..., None], img, bg)
+    depth = np.where(covered, t * np.sum(dirs * forward, axis=-1), 0.0)
+    return img, covered, face, depth
+
+
+def sphere_truth(scene, width=None, height=None, center=(0, 0, 0), radius=1.0):
+    """The exact sphere ray-cast with analytic normals and Phong's formula per pixel."""
+    width = width or scene.render.width
+    height = height or scene.render.height
+    eye, dirs, _ = camera_rays(scene.camera, width, height)
+    oc = eye - np.asarray(center, float)
+    b = np.einsum("hwk,k->hw", dirs, oc)
+    disc = b * b - (oc @ oc - radius * radius)
+    covered = disc >= 0
+    t = -b - np.sqrt(np.maximum(disc, 0))
+    P = eye + t[..., None] * dirs
+    N = (P - np.asarray(center, float)) / radius
+    img = np.clip(illuminate(P, N, eye, scene.material, scene.lights), 0, 1)
+    return np.where(covered[..., None], img, 0.0), covered
+
+
+def error_stats(actual, expected, mask):
+    """RMSE and 99th-percentile absolute error over the pixels in ``mask``."""
+    diff = np.abs(np.asarray(actual, float) - expected)[mask]
+    if diff.size == 0:
+        return {"rmse": 0.0, "p99": 0.0, "max": 0.0, "pixels": 0}
+    return {
+        "rmse": float(np.sqrt(np.mean(diff**2))),
+        "p99": float(np.percentile(diff, 99)),
+        "max": float(diff.max()),
+        "pixels": int(mask.sum()),
+    }
