@@ -156,6 +156,8 @@ def _read_flattened(src: str):
             continue
         t = np.asarray(transform, dtype=np.float64)
         v = np.asarray(geom.vertices, dtype=np.float64)
+        if not np.isfinite(v).all():
+            raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
         parts_p.append(v @ t[:3, :3].T + t[:3, 3])
         parts_f.append(np.asarray(geom.faces, dtype=np.int64) + offset)
         # Reading the cache, not the property: the property would compute normals.

@@ -1,0 +1,115 @@
+"""Loading through trimesh: formats, multi-geometry flattening, rejection of bad files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from conftest import shared_mesh
+from shadeview import MeshError, load_mesh, make_primitive
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".ply", ".stl", ".off", ".glb"])
+def test_every_format_round_trips(tmp_path, suffix):
+    src = make_primitive("icosphere", subdivisions=1)
+    path = tmp_path / f"ball{suffix}"
+    trimesh.Trimesh(src.positions, src.faces, process=False).export(path)
+    m = load_mesh(path)
+    assert m.n_faces == src.n_faces
+    assert m.positions.dtype == np.float64
+    # STL stores unindexed triangles; compare the set of corners instead of indices.
+    np.testing.assert_allclose(np.sort(m.positions[m.faces].reshape(-1, 3), axis=0),
+                               np.sort(src.positions[src.faces].reshape(-1, 3), axis=0), atol=1e-6)
+
+
+def test_a_scene_of_several_geometries_is_flattened_with_transforms(tmp_path):
+    a = trimesh.creation.box()
+    b = trimesh.creation.box()
+    scene = trimesh.Scene()
+    scene.add_geometry(a, node_name="a", transform=trimesh.transformations.translation_matrix([5, 0, 0]))
+    t = trimesh.transformations.scale_matrix(2.0) @ trimesh.transformations.translation_matrix([0, 3, 0])
+    scene.add_geometry(b, node_name="b", transform=t)
+    path = tmp_path / "two.glb"
+    scene.export(path)
+    m = load_mesh(path)
+    assert m.n_faces == 24
+    lo, hi = m.bounds
+    np.testing.assert_allclose(lo, [-1, -0.5, -1], atol=1e-6)  # box b: scaled by 2 around y = 6
+    np.testing.assert_allclose(hi, [5.5, 7, 1], atol=1e-6)
+
+
+def test_file_normals_are_read_from_the_file():
+    path = shared_mesh("suzanne.obj")  # the only shared model that stores vn
+    m = load_mesh(path, normals="file")
+    np.testing.assert_allclose(np.linalg.norm(m.vertex_normals, axis=1), 1.0, atol=1e-9)
+    estimated = load_mesh(path, normals="angle").vertex_normals
+    agree = np.sum(m.vertex_normals * estimated, axis=1)
+    assert np.median(agree) > 0.9  # the same surface, but not the same numbers
+    assert not np.allclose(m.vertex_normals, estimated)
+    with pytest.raises(MeshError, match="stores no vertex normals"):
+        load_mesh(shared_mesh("cow.obj"), normals="file")
+
+
+@pytest.mark.parametrize("name", ["stanford-bunny.obj", "fandisk.obj", "spot.obj", "teapot.obj", "suzanne.obj", "cow.obj"])
+def test_shared_models_load_with_unit_normals(name):
+    m = load_mesh(shared_mesh(name))
+    assert m.n_faces > 900
+    assert np.isfinite(m.vertex_normals).all()
+    np.testing.assert_allclose(np.linalg.norm(m.vertex_normals, axis=1), 1.0, atol=1e-9)
+
+
+def _write(tmp_path, name, data):
+    p = tmp_path / name
+    p.write_bytes(data if isinstance(data, bytes) else data.encode())
+    return p
+
+
+@pytest.mark.parametrize(
+    "name, data, message",
+    [
+        ("empty.obj", b"", "the file is empty"),
+        ("noise.obj", bytes(range(256)) * 8, "no triangles|cannot read"),
+        ("noise.ply", b"\x00\xff" * 500, "cannot read|no triangles"),
+        ("noise.stl", b"\x13" * 300, "cannot read|no triangles"),
+        ("points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles"),
+        ("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "NaN or Inf"),
+        ("inf.obj", "v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n", "NaN or Inf"),
+        ("model.xyz3", "v 0 0 0\n", "unsupported mesh format"),
+    ],
+)
+def test_bad_files_are_rejected_naming_the_file(tmp_path, name, data, message):
+    path = _write(tmp_path, name, data)
+    with pytest.raises(MeshError, match=message) as info:
+        load_mesh(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_out_of_range_indices_are_rejected(tmp_path):
+    header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    text = header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"
+    path = _write(tmp_path, "bad.ply", text)
+    with pytest.raises(MeshError, match="out of range|cannot read") as info:
+        load_mesh(path)
+    assert str(path) in str(info.value)
+
+
+def test_missing_and_directory_paths(tmp_path):
+    with pytest.raises(MeshError, match="no such file"):
+        load_mesh(tmp_path / "nope.obj")
+    with pytest.raises(MeshError, match="is a directory"):
+        load_mesh(tmp_path)
+
+
+def test_primitives_are_closed_with_exact_unit_normals():
+    for name, faces in (("icosphere", 1280), ("uvsphere", 960), ("torus", 2304), ("cube", 12), ("plane", 2)):
+        m = make_primitive(name)
+        assert m.n_faces == faces
+        np.testing.assert_allclose(np.linalg.norm(m.vertex_normals, axis=1), 1.0, atol=1e-12)
+        # Every facet's winding agrees with the analytic normals at its corners (outward).
+        assert (np.sum(m.face_normals * m.vertex_normals[m.faces].mean(axis=1), axis=1) > 0.9).all()
+        assert m.is_closed == (name != "plane")
+    ico = make_primitive("icosphere", subdivisions=3)
+    np.testing.assert_allclose(np.linalg.norm(ico.positions, axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(ico.vertex_normals, ico.positions, atol=1e-12)
+    assert make_primitive("icosphere", subdivisions=5).n_faces == 20480

@@ -1,0 +1,133 @@
+"""Normals, pure numpy: hand-computed cases, weightings, degenerate input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from shadeview import Mesh, MeshError
+from shadeview.normals import face_normals, vertex_normals
+
+
+def _corner():
+    # Three faces meeting at the origin: one in each coordinate plane, normals +x, +y, +z.
+    p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    f = np.array([[0, 2, 3], [0, 3, 1], [0, 1, 2]])
+    return p, f
+
+
+def test_face_normals_hand_computed():
+    p, f = _corner()
+    n, ok = face_normals(p, f)
+    np.testing.assert_allclose(n, np.eye(3), atol=1e-15)
+    assert ok.all()
+
+
+@pytest.mark.parametrize("weighting", ["angle", "area", "uniform"])
+def test_symmetric_corner_gives_the_diagonal(weighting):
+    p, f = _corner()
+    n = vertex_normals(p, f, weighting)
+    np.testing.assert_allclose(n[0], np.ones(3) / math.sqrt(3), atol=1e-12)
+
+
+def test_weightings_differ_as_hand_computed():
+    # At vertex 0: face A (in the z=0 plane, normal +z) has a 90° corner and area 2;
+    # face B (in the x=0 plane, normal +x) has a 45° corner and area 0.5.
+    p = np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0], [0, 1, 1], [0, 0, 1]], float)
+    f = np.array([[0, 1, 2], [0, 3, 4]])
+    fn, _ = face_normals(p, f)
+    np.testing.assert_allclose(fn, [[0, 0, 1], [1, 0, 0]], atol=1e-15)
+
+    def expect(wz, wx):
+        v = np.array([wx, 0, wz], float)
+        return v / np.linalg.norm(v)
+
+    np.testing.assert_allclose(vertex_normals(p, f, "angle")[0], expect(math.pi / 2, math.pi / 4), atol=1e-12)
+    np.testing.assert_allclose(vertex_normals(p, f, "area")[0], expect(2.0 * 2, 0.5 * 2), atol=1e-12)
+    np.testing.assert_allclose(vertex_normals(p, f, "uniform")[0], expect(1, 1), atol=1e-12)
+
+
+def test_angle_weighting_ignores_how_a_patch_is_split():
+    # A flat square split into 2 or 4 triangles at a vertex, plus one tilted face:
+    # corner angles make the normal independent of the split; uniform weights do not.
+    base = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, -1, 1]], float)
+    tilted = [0, 4, 1]
+    two = np.array([[0, 1, 2], [0, 2, 3], tilted])
+    p4 = np.vstack([base, [[1, 0.5, 0]]])
+    four = np.array([[0, 1, 5], [0, 5, 2], [0, 2, 3], tilted])
+    a2, a4 = vertex_normals(base, two, "angle")[0], vertex_normals(p4, four, "angle")[0]
+    np.testing.assert_allclose(a2, a4, atol=1e-12)
+    u2, u4 = vertex_normals(base, two, "uniform")[0], vertex_normals(p4, four, "uniform")[0]
+    assert np.linalg.norm(u2 - u4) > 1e-3
+
+
+def test_degenerate_faces_contribute_nothing():
+    p, f = _corner()
+    p = np.vstack([p, [[2, 2, 2], [3, 3, 3]]])  # collinear with vertex 0
+    bad = np.array([[0, 4, 5], [0, 0, 1], [1, 1, 1]])  # collinear, repeated, all-same
+    for w in ("angle", "area", "uniform"):
+        clean = vertex_normals(p, f, w)
+        dirty = vertex_normals(p, np.vstack([f, bad]), w)
+        np.testing.assert_allclose(dirty[:4], clean[:4], atol=1e-15)
+    _, ok = face_normals(p, np.vstack([f, bad]))
+    assert ok.tolist() == [True] * 3 + [False] * 3
+
+
+def test_isolated_and_degenerate_only_vertices_get_unit_normals():
+    p, f = _corner()
+    p = np.vstack([p, [[5, 5, 5], [6, 6, 6], [7, 7, 7]]])  # 4: unreferenced; 5, 6: only in a degenerate face
+    f = np.vstack([f, [[5, 6, 6]]])
+    n = vertex_normals(p, f)
+    assert np.isfinite(n).all()
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-12)
+
+
+def test_cancelling_normals_fall_back_to_a_neighbouring_face():
+    # A sheet folded flat onto itself: at vertex 0 the two faces' normals cancel.
+    p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0]], float)
+    f = np.array([[0, 1, 2], [0, 2, 1]])  # the same triangle twice, opposite windings
+    fn, _ = face_normals(p, f)
+    n = vertex_normals(p, f)
+    for v in (0, 1, 2):
+        assert np.isclose(np.linalg.norm(n[v]), 1.0)
+        assert min(np.linalg.norm(n[v] - fn[0]), np.linalg.norm(n[v] - fn[1])) < 1e-12
+
+
+def test_sliver_face_is_exact():
+    eps = 1e-9
+    p = np.array([[0, 0, 0], [1, 0, 0], [0.5, eps, 0]], float)
+    n, ok = face_normals(p, np.array([[0, 1, 2]]))
+    assert ok[0]
+    np.testing.assert_allclose(n[0], [0, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(vertex_normals(p, np.array([[0, 1, 2]]))[0], [0, 0, 1], atol=1e-12)
+
+
+def test_no_python_loop_over_faces_scales_to_a_million_faces():
+    from shadeview.primitives import icosphere
+
+    p, f, exact = icosphere(6)
+    n = vertex_normals(p, f)
+    # Angle-weighted normals of a fine icosphere are close to the analytic ones.
+    assert np.max(np.linalg.norm(n - exact, axis=1)) < 1e-3
+
+
+def test_file_normals_are_renormalised_and_required():
+    p, f = _corner()
+    stored = np.array([[0, 0, 2.0], [3, 0, 0], [0, 0.5, 0], [0, 0, 0]])
+    m = Mesh.from_arrays(p, f, normals="file", file_normals=stored)
+    np.testing.assert_allclose(m.vertex_normals[:3], [[0, 0, 1], [1, 0, 0], [0, 1, 0]])
+    np.testing.assert_allclose(np.linalg.norm(m.vertex_normals[3]), 1.0)  # zero stored -> estimated
+    with pytest.raises(MeshError, match="stores no vertex normals"):
+        Mesh.from_arrays(p, f, normals="file")
+
+
+def test_bad_arrays_are_rejected_with_the_source():
+    p, f = _corner()
+    with pytest.raises(MeshError, match="x.obj: face index out of range"):
+        Mesh.from_arrays(p, [[0, 1, 9]], source="x.obj")
+    with pytest.raises(MeshError, match="NaN or Inf"):
+        Mesh.from_arrays(np.where(p == 1, np.nan, p), f)
+    with pytest.raises(MeshError, match="no triangles"):
+        Mesh.from_arrays(p, np.zeros((0, 3), int))

@@ -1,0 +1,151 @@
+"""Scene files: every key, defaults, and errors that name the file and key path."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from shadeview import PointLight, Scene, SceneError, SpotLight, make_primitive
+
+FULL = """
+[mesh]
+primitive = "icosphere"
+subdivisions = 2
+
+[material]
+ka = [0.2, 0.2, 0.2]
+kd = 0.5
+ks = [0.5, 0.4, 0.3]
+shininess = 32
+
+[[lights]]
+type = "ambient"
+intensity = [0.3, 0.3, 0.3]
+
+[[lights]]
+type = "point"
+position = [3, 3, 5]
+intensity = [1, 1, 1]
+attenuation = [1, 0.1, 0]
+
+[[lights]]
+type = "directional"
+direction = [-1, -1, -1]
+intensity = 0.5
+
+[[lights]]
+type = "spot"
+position = [0, 4, 0]
+direction = [0, -1, 0]
+intensity = [1, 1, 1]
+cutoff = 30
+inner = 20
+exponent = 10
+
+[camera]
+eye = [0, 0, 4]
+target = [0, 0, 0]
+up = [0, 1, 0]
+fov = 45
+
+[render]
+shading = "gouraud"
+width = 320
+height = 200
+background = [0.1, 0.1, 0.1]
+srgb = true
+"""
+
+
+def _write(tmp_path, text, name="scene.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_full_scene_parses(tmp_path):
+    s = Scene.load(_write(tmp_path, FULL))
+    assert s.mesh.n_faces == 320 and s.mesh.normals == "exact"
+    assert s.material.kd == (0.5, 0.5, 0.5)
+    assert [l.type for l in s.lights] == ["ambient", "point", "directional", "spot"]
+    assert s.lights[1].attenuation == (1.0, 0.1, 0.0)
+    assert s.lights[2].intensity == (0.5, 0.5, 0.5)
+    assert s.lights[3].inner == 20 and s.lights[3].exponent == 10
+    assert s.render.shading == "gouraud" and (s.render.width, s.render.height) == (320, 200) and s.render.srgb
+
+
+def test_json_has_the_same_keys(tmp_path):
+    import tomllib
+
+    data = tomllib.loads(FULL)
+    a = Scene.load(_write(tmp_path, FULL))
+    b = Scene.load(_write(tmp_path, json.dumps(data), "scene.json"))
+    assert a.lights == b.lights and a.material == b.material and a.camera == b.camera and a.render == b.render
+
+
+def test_defaults(tmp_path):
+    s = Scene.load(_write(tmp_path, '[mesh]\nprimitive = "cube"\n'))
+    assert [l.type for l in s.lights] == ["ambient", "point"]
+    assert s.render.shading == "phong" and (s.render.width, s.render.height) == (512, 512)
+    assert s.lights[0].intensity == (0.3, 0.3, 0.3)
+    spot = SpotLight((0, 1, 0), (0, -1, 0), 1.0, cutoff=30)
+    assert spot.inner_deg == 30 and spot.exponent == 0
+    # The default camera sees the whole bounding sphere.
+    eye, c, r = np.array(s.camera.eye), s.mesh.center, s.mesh.radius
+    assert np.arcsin(r / np.linalg.norm(eye - c)) < np.radians(s.camera.fov / 2)
+
+
+def test_mesh_path_is_relative_to_the_scene_file(tmp_path):
+    sub = tmp_path / "models"
+    sub.mkdir()
+    (sub / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    s = Scene.load(_write(sub, '[mesh]\npath = "tri.obj"\nnormals = "area"\n'))
+    assert s.mesh.n_faces == 1 and s.mesh.normals == "area"
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (("cutoff = 30", "cutof = 30"), r"scene.toml: lights\[3\].cutof: unknown key \(did you mean 'cutoff'\?\)"),
+        (("[material]", "[materail]"), r"materail: unknown key \(did you mean 'material'\?\)"),
+        (("shininess = 32", "shininess = \"high\""), r"material.shininess: expected a number, got a string"),
+        (("position = [3, 3, 5]", "position = [3, 3]"), r"lights\[1\].position: expected 3 numbers, got 2"),
+        (("intensity = 0.5", "intensity = -0.5"), r"lights\[2\].intensity\[0\]: must be >= 0"),
+        (("inner = 20", "inner = 40"), r"lights\[3\].inner: must not exceed cutoff \(30\)"),
+        (("type = \"spot\"", "type = \"spto\""), r"lights\[3\].type: unknown value 'spto'.*did you mean 'spot'"),
+        (("shading = \"gouraud\"", "shading = \"toon\""), r"render.shading: unknown value 'toon'"),
+        (("width = 320", "width = 0"), r"render.width: must be between 1 and"),
+        (("attenuation = [1, 0.1, 0]", "attenuation = [0, 0, 0]"), r"lights\[1\].attenuation: all three terms are zero"),
+        (("attenuation = [1, 0.1, 0]", "attenuation = [1, -1, 0]"), r"lights\[1\].attenuation: terms must be >= 0"),
+        (("direction = [-1, -1, -1]", "direction = [0, 0, 0]"), r"lights\[2\].direction: must not be the zero vector"),
+        (("eye = [0, 0, 4]", "eye = [0, 0, 0]"), r"camera.eye: the eye and the target are the same point"),
+        (("up = [0, 1, 0]", "up = [0, 0, 1]"), r"camera.up: is parallel to the view direction"),
+        (("subdivisions = 2", "subdivisions = 2.5"), r"mesh.subdivisions: expected an integer"),
+        (("subdivisions = 2", "segments = 2"), r"mesh.segments: unknown key"),
+        (("ka = [0.2, 0.2, 0.2]", "ka = [0.2, 0.2, 1.2]"), r"material.ka\[2\]: must be <= 1"),
+    ],
+)
+def test_errors_name_the_file_and_key(tmp_path, edit, message):
+    assert edit[0] in FULL
+    path = _write(tmp_path, FULL.replace(edit[0], edit[1], 1))
+    with pytest.raises(SceneError, match=message) as info:
+        Scene.load(path)
+    assert str(path) in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_syntax_errors_report_the_line(tmp_path):
+    with pytest.raises(SceneError, match=r"TOML syntax error.*line 3"):
+        Scene.load(_write(tmp_path, '[mesh]\nprimitive = "cube"\nwidth = = 3\n'))
+    with pytest.raises(SceneError, match=r"JSON syntax error at line 2"):
+        Scene.load(_write(tmp_path, '{"mesh":\n {"primitive": }}', "s.json"))
+
+
+def test_python_built_scenes_are_validated_too():
+    mesh = make_primitive("cube")
+    with pytest.raises(SceneError, match=r"lights\[0\].attenuation: all three terms are zero"):
+        Scene(mesh=mesh, lights=(PointLight((0, 0, 3), 1.0, attenuation=(0, 0, 0)),))
+    with pytest.raises(SceneError, match=r"lights\[0\].inner"):
+        Scene(mesh=mesh, lights=(SpotLight((0, 0, 3), (0, 0, -1), 1.0, cutoff=10, inner=20),))

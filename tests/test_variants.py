@@ -1,0 +1,132 @@
+"""Program variants: exact uniforms, compiled-out code, caching, no needless uploads."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from scenes import LIGHT_SETS, sphere_scene
+from shadeview import AmbientLight, DirectionalLight, PointLight, ShaderError, SpotLight
+from shadeview.variants import key_for, light_uniforms
+
+
+@pytest.mark.parametrize("lights", sorted(LIGHT_SETS))
+@pytest.mark.parametrize("stage", ["face", "gouraud", "phong"])
+def test_the_uniforms_built_are_exactly_the_programs(egl_renderer, lights, stage):
+    for ks in ((0.5, 0.5, 0.5), (0.0, 0.0, 0.0)):
+        scene = sphere_scene(lights, ks=ks)
+        with egl_renderer.ctx:
+            prog = egl_renderer.programs.get(key_for(scene, stage))
+        built = set(light_uniforms(prog.key, scene, scene.mesh.center, np.asarray(scene.camera.eye)))
+        if stage != "face":
+            built.add("u_mvp")
+        assert built == set(prog.uniforms), (lights, ks)
+
+
+def test_absent_features_compile_to_nothing(egl_renderer):
+    scene = sphere_scene("directional", ks=(0, 0, 0))
+    with egl_renderer.ctx:
+        prog = egl_renderer.programs.get(key_for(scene, "phong"))
+    assert not any(u.startswith(("u_point", "u_spot", "u_ks", "u_shininess", "u_eye")) for u in prog.uniforms)
+    plain = sphere_scene("mixed").replace(lights=(PointLight((1, 2, 3), 1.0),))
+    key = key_for(plain, "phong")
+    assert not (key.att_constant or key.att_linear or key.att_quadratic)
+    with egl_renderer.ctx:
+        assert "u_point_att" not in egl_renderer.programs.get(key).uniforms
+
+
+def test_unknown_or_missing_uniforms_are_errors(egl_renderer):
+    scene = sphere_scene("point")
+    with egl_renderer.ctx:
+        prog = egl_renderer.programs.get(key_for(scene, "phong"))
+        values = light_uniforms(prog.key, scene, scene.mesh.center, np.asarray(scene.camera.eye))
+        values["u_mvp"] = np.eye(4)
+        with pytest.raises(ShaderError, match="no uniform u_spot_I"):
+            prog.set_uniforms({**values, "u_spot_I": np.ones(3)})
+        values.pop("u_kd")
+        with pytest.raises(ShaderError, match="u_kd left unset"):
+            prog.set_uniforms(values)
+
+
+def test_programs_are_cached_by_key(egl_renderer):
+    scene = sphere_scene("mixed")
+    for shading in ("flat", "gouraud", "phong"):
+        egl_renderer.render(scene, shading)
+    before = egl_renderer.programs.compiles
+    for shading in ("flat", "gouraud", "phong"):
+        egl_renderer.render(scene, shading)
+    moved = scene.replace(lights=tuple(reversed(scene.lights)))  # same counts, other values
+    egl_renderer.render(moved, "phong")
+    assert egl_renderer.programs.compiles == before
+
+
+def test_re_rendering_uploads_nothing(egl_renderer):
+    scene = sphere_scene("mixed")
+    egl_renderer.render(scene, "phong")
+    egl_renderer.render(scene, "flat")
+    gpu = egl_renderer._gpu_mesh(scene.mesh)
+    uploads = gpu.uploads
+    for _ in range(3):
+        for shading in ("flat", "gouraud", "phong"):
+            egl_renderer.render(scene, shading)
+    assert gpu.uploads == uploads
+
+
+def test_flat_uploads_no_vertex_normals(egl_renderer):
+    scene = sphere_scene("point", subdivisions=1)
+    egl_renderer.render(scene, "flat")
+    gpu = egl_renderer._gpu_mesh(scene.mesh)
+    assert "normals" not in gpu._buffers and "positions" in gpu._buffers
+
+
+def test_flat_face_pass_is_skipped_when_nothing_changed(egl_renderer, monkeypatch):
+    scene = sphere_scene("point", subdivisions=1)
+    first = egl_renderer.render(scene, "flat")
+    calls = []
+    gpu = egl_renderer._gpu_mesh(scene.mesh)
+    original = gpu.vao
+
+    def spy(program, attributes, indexed=True):
+        calls.append(attributes)
+        return original(program, attributes, indexed)
+
+    monkeypatch.setattr(gpu, "vao", spy)
+    again = egl_renderer.render(scene, "flat")
+    assert ("a_centroid", "a_face_normal") not in calls
+    np.testing.assert_array_equal(first, again)
+    from shadeview import Camera
+
+    egl_renderer.render(scene.replace(camera=Camera(eye=(0, 0, 4))), "flat")  # V changed: recomputed
+    assert ("a_centroid", "a_face_normal") in calls
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_far_from_the_origin_renders_like_at_the_origin(egl_renderer, shading):
+    """Positions relative to the mesh centre, offsets folded in float64."""
+    from shadeview import Camera, Mesh, Scene
+
+    base = sphere_scene("mixed", subdivisions=3)
+    ref = egl_renderer.render(base, shading)
+    for offset in (1e3, 1e6):
+        d = np.array([offset, -0.5 * offset, 0.25 * offset])
+        m = base.mesh
+        moved_mesh = Mesh.from_arrays(m.positions + d, m.faces, normals="exact", file_normals=m.vertex_normals)
+        lights = tuple(_moved(l, d) for l in base.lights)
+        cam = base.camera
+        camera = Camera(eye=tuple(np.add(cam.eye, d)), target=tuple(np.add(cam.target, d)), up=cam.up, fov=cam.fov)
+        img = egl_renderer.render(Scene(mesh=moved_mesh, material=base.material, lights=lights, camera=camera,
+                                        render=base.render), shading)
+        diff = np.abs(img - ref)
+        assert np.percentile(diff, 99.5) < 2 / 255 and diff.mean() < 0.5 / 255, (offset, diff.max())
+
+
+def _moved(light, d):
+    import dataclasses
+
+    if hasattr(light, "position"):
+        fields = {k: v for k, v in dataclasses.asdict(light).items() if k != "type"}
+        fields["position"] = tuple(np.add(light.position, d))
+        return type(light)(**fields)
+    return light
