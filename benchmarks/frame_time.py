@@ -85,12 +85,14 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--bunny", type=Path, default=DEFAULT_BUNNY, help="path of stanford-bunny.obj")
     p.add_argument("--pyrender-python", help="Python of a venv with pyrender 0.1.45 (skipped when absent)")
     p.add_argument("--first-frame-repeats", type=int, default=3, help="fresh processes per first-frame figure")
+    p.add_argument("--first-frame-shadings", default=",".join(SHADINGS), help="shadings of the first-frame figures")
     p.add_argument("--no-first-frame", action="store_true", help="skip the first-frame subprocesses")
     p.add_argument("--first-frame-child", metavar="MESH", help=argparse.SUPPRESS)
     p.add_argument("--shading", default="phong", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.quick:
         args.size, args.frames, args.warmup, args.first_frame_repeats = "512x512", 6, 2, 1
+        args.first_frame_shadings = "phong"
     args.width, args.height = (int(v) for v in args.size.lower().split("x"))
     args.meshes = [m for m in args.meshes.split(",") if m]
     unknown = set(args.meshes) - set(MESH_KEYS)
@@ -209,6 +211,20 @@ BARE_PROGRAMS = {  # name: (vertex shader, fragment shader, attributes)
     "primid": (VS_POS, FS_PRIMID, ("a_pos",)),
     "facefetch": (VS_POS, FS_FACE_FETCH, ("a_pos",)),
 }
+# Flat shading without gl_PrimitiveID: every facet gets its own three vertices
+# (a non-indexed draw) carrying the facet's colour as a flat varying.
+VS_FLAT_DEINDEXED = """#version 330 core
+uniform mat4 u_mvp;
+in vec3 a_pos;
+in vec3 a_color;
+flat out vec3 v_color;
+void main() { gl_Position = u_mvp * vec4(a_pos, 1.0); v_color = a_color; }
+"""
+FS_FLAT_DEINDEXED = """#version 330 core
+flat in vec3 v_color;
+out vec4 f_color;
+void main() { f_color = vec4(v_color, 1.0); }
+"""
 FACE_TEXTURE_WIDTH = 2048
 
 
@@ -258,6 +274,18 @@ class Bare:
                     if uname in prog:
                         prog[uname].write(np.asarray(value, "f4").tobytes())
                 self.vaos[name] = self.vao(prog, attrs)
+            self._add_deindexed_flat(scene, lights)
+
+    def _add_deindexed_flat(self, scene: shadeview.Scene, lights: dict) -> None:
+        mesh = scene.mesh
+        corners = (mesh.positions - mesh.center)[mesh.faces].reshape(-1, 3).astype("f4")
+        colors = np.repeat(face_colors(scene), 3, axis=0).astype("f4")
+        self.buffers["deindexed_pos"] = self.ctx.buffer(corners)
+        self.buffers["deindexed_color"] = self.ctx.buffer(colors)
+        prog = self.programs["flat_deindexed"] = self.ctx.program(vertex_shader=VS_FLAT_DEINDEXED,
+                                                                  fragment_shader=FS_FLAT_DEINDEXED)
+        self.vaos["flat_deindexed"] = self.ctx.vertex_array(
+            prog, [(self.buffers["deindexed_pos"], "3f", "a_pos"), (self.buffers["deindexed_color"], "3f", "a_color")])
 
     def _face_texture(self, colors: np.ndarray) -> moderngl.Texture:
         w = min(len(colors), FACE_TEXTURE_WIDTH)
@@ -398,6 +426,8 @@ DESCRIPTIONS = {
     "bare_phong_1x1": "bare Phong into a 1x1 target",
     "bare_primid": "bare unlit whose fragment shader reads gl_PrimitiveID",
     "bare_facefetch": "bare flat.frag equivalent: texelFetch of a facet colour by gl_PrimitiveID",
+    "bare_flat_deindexed": "bare flat without gl_PrimitiveID: 3 vertices of its own per facet (non-indexed), "
+                           "the facet colour as a flat varying",
     "svglsl_gouraud": "shadeview's own Gouraud GLSL drawn by the bare host loop (no Renderer)",
     "svglsl_phong": "shadeview's own Phong GLSL drawn by the bare host loop (no Renderer)",
 }
@@ -419,8 +449,7 @@ class Setup:
         self.bare_1x1.release()
 
 
-def make_setup(mesh, args, sv, sv_1x1) -> Setup:
-    scene = make_scene(mesh, args.width, args.height)
+def make_setup(scene: shadeview.Scene, args, sv, sv_1x1) -> Setup:
     scene_1x1 = scene.with_overrides(width=1, height=1)
     setup = Setup(scene, scene_1x1, sv, sv_1x1, Bare(sv.ctx, scene, args.width, args.height),
                   Bare(sv.ctx, scene_1x1, 1, 1))
@@ -435,7 +464,8 @@ def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list
         fns[f"sv_{sh}"] = lambda sh=sh: s.sv.render(s.scene, shading=sh)
     for name in ("unlit", "gouraud", "phong"):
         fns[f"bare_{name}"] = lambda name=name: s.bare.render(name)
-    out = [Variant(n, n.split("_")[0].replace("sv", "shadeview"), DESCRIPTIONS[n], timed(f)) for n, f in fns.items()]
+    out = [Variant(n, "shadeview" if n.startswith("sv_") else "bare", DESCRIPTIONS[n], timed(f))
+           for n, f in fns.items()]
     for gl_platform, worker in workers.items():
         name = f"pyrender_{gl_platform}"
         out.append(Variant(name, "pyrender", DESCRIPTIONS[name], worker.frame_fn(key)))
@@ -444,7 +474,7 @@ def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list
         diag[f"sv_{sh}_1x1"] = lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh)
     for name in ("unlit", "gouraud", "phong"):
         diag[f"bare_{name}_1x1"] = lambda name=name: s.bare_1x1.render(name)
-    for name in ("primid", "facefetch"):
+    for name in ("primid", "facefetch", "flat_deindexed"):
         diag[f"bare_{name}"] = lambda name=name: s.bare.render(name)
     for sh in ("gouraud", "phong"):
         diag[f"svglsl_{sh}"] = lambda sh=sh: s.bare.render(f"svglsl_{sh}")
@@ -464,3 +494,341 @@ def run_interleaved(variants: list[Variant], warmup: int, frames: int) -> dict[s
         if r == warmup - 1 or (r >= warmup and (r - warmup + 1) % 10 == 0):
             log(f"  round {r + 1}/{warmup + frames}")
     return times
+
+
+def image_checks(s: Setup, workers: dict[str, PyrenderWorker], key: str) -> dict:
+    """Same picture, same work: coverage and the largest differences between matching variants."""
+    sv = {sh: s.sv.render(s.scene, shading=sh) for sh in SHADINGS}
+    bare = {n: s.bare.render(n) for n in ("gouraud", "phong", "facefetch", "flat_deindexed", "svglsl_gouraud",
+                                          "svglsl_phong")}
+    pairs = {"sv_phong vs bare_phong": (sv["phong"], bare["phong"]),
+             "sv_gouraud vs bare_gouraud": (sv["gouraud"], bare["gouraud"]),
+             "sv_flat vs bare_facefetch": (sv["flat"], bare["facefetch"]),
+             "sv_flat vs bare_flat_deindexed": (sv["flat"], bare["flat_deindexed"]),
+             "sv_phong vs svglsl_phong": (sv["phong"], bare["svglsl_phong"]),
+             "sv_gouraud vs svglsl_gouraud": (sv["gouraud"], bare["svglsl_gouraud"])}
+    checks = {"coverage": float((sv["phong"].max(axis=-1) > 0).mean()),
+              "max_abs_diff": {k: float(np.abs(a - b).max()) for k, (a, b) in pairs.items()}}
+    for gl_platform, worker in workers.items():
+        checks[f"pyrender_{gl_platform}_coverage"] = worker.ask(cmd="check", mesh=key)["coverage"]
+    return checks
+
+
+def measure_meshes(args, scenes: dict[str, shadeview.Scene], workers) -> tuple[dict, dict]:
+    """The interleaved runs of every mesh; returns (per-mesh raw results, GL info)."""
+    results = {}
+    with shadeview.Renderer(backend="egl") as sv, shadeview.Renderer(backend="egl") as sv_1x1:
+        for key, scene in scenes.items():
+            log(f"{key}: {scene.mesh.n_faces} faces at {args.width}x{args.height}")
+            setup = make_setup(scene, args, sv, sv_1x1)
+            variants = variants_for(setup, key, workers)
+            times = run_interleaved(variants, args.warmup, args.frames)
+            results[key] = {"times": times, "groups": {v.name: v.group for v in variants},
+                            "checks": image_checks(setup, workers, key),
+                            "convert": {p: w.convert.pop(key)[args.warmup:] for p, w in workers.items()}}
+            setup.release()
+        return results, sv.info
+
+
+# --- first frame, in fresh processes ---------------------------------------------
+
+def first_frame_child(args) -> None:
+    mesh = load(args.first_frame_child, args.bunny)
+    scene = make_scene(mesh, args.width, args.height)
+    t0 = time.perf_counter()
+    r = shadeview.Renderer(backend="egl")
+    t1 = time.perf_counter()
+    r.render(scene, shading=args.shading)
+    t2 = time.perf_counter()
+    r.render(scene, shading=args.shading)
+    t3 = time.perf_counter()
+    r.close()
+    ms = lambda a, b: (b - a) * 1e3
+    print(json.dumps({"renderer_ms": ms(t0, t1), "first_render_ms": ms(t1, t2), "first_frame_ms": ms(t0, t2),
+                      "second_frame_ms": ms(t2, t3)}))
+
+
+def first_frame_runs(args, key: str, shading: str, cold: bool) -> list[dict]:
+    env = {k: v for k, v in os.environ.items() if k != "MESA_SHADER_CACHE_DISABLE"}
+    if cold:
+        env["MESA_SHADER_CACHE_DISABLE"] = "true"
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--first-frame-child", key, "--shading", shading,
+           "--size", args.size, "--bunny", str(args.bunny)]
+    runs = []
+    for i in range(args.first_frame_repeats + (0 if cold else 1)):  # warm: one priming run first
+        done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+        if cold or i > 0:
+            runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    return runs
+
+
+def measure_first_frames(args) -> dict:
+    out: dict = {}
+    for key in args.meshes:
+        for shading in args.first_frame_shadings.split(","):
+            for state in ("warm", "cold"):
+                runs = first_frame_runs(args, key, shading, state == "cold")
+                med = {f: statistics.median(r[f] for r in runs) for f in runs[0]}
+                out.setdefault(key, {}).setdefault(shading, {})[state] = {**med, "runs": len(runs)}
+            log(f"first frame {key} {shading}: warm {out[key][shading]['warm']['first_frame_ms']:.0f} ms, "
+                f"cold {out[key][shading]['cold']['first_frame_ms']:.0f} ms")
+    return out
+
+
+# --- summary ---------------------------------------------------------------------
+
+# (numerator, denominator, goal or None, meshes the goal is for or None for all)
+RATIOS = [
+    ("sv_phong", "bare_phong", 1.15, None),
+    ("sv_gouraud", "bare_gouraud", 1.15, None),
+    ("sv_flat", "sv_gouraud", 1.0, None),
+    ("sv_phong", "pyrender_osmesa", 0.33, ("bunny",)),
+    ("sv_phong", "pyrender_egl", None, None),
+    *((n, "bare_unlit", None, None) for n in ("sv_flat", "sv_gouraud", "sv_phong", "bare_gouraud", "bare_phong")),
+]
+DIAGNOSTIC_RATIOS = [  # what the diagnostics separate
+    ("svglsl_phong", "bare_phong"),  # Phong gap that is in shadeview's GLSL
+    ("sv_phong", "svglsl_phong"),  # Phong gap that is on the host side of Renderer.render
+    ("svglsl_gouraud", "bare_gouraud"),
+    ("sv_gouraud", "svglsl_gouraud"),
+    ("sv_flat", "bare_facefetch"),  # flat: host side + facet pass check, against its fragment work alone
+    ("bare_facefetch", "bare_unlit"),  # cost of the gl_PrimitiveID texel fetch
+    ("bare_primid", "bare_unlit"),  # cost of reading gl_PrimitiveID at all
+    ("bare_flat_deindexed", "bare_facefetch"),  # flat without gl_PrimitiveID
+    ("bare_flat_deindexed", "sv_gouraud"),  # would flat then meet its goal?
+]
+VERTEX_SPLIT = ("sv_flat", "sv_gouraud", "sv_phong", "bare_unlit", "bare_gouraud", "bare_phong")
+
+
+def stats(seconds: list[float]) -> dict:
+    ms = np.asarray(seconds) * 1e3
+    return {"median_ms": float(np.median(ms)), "p25_ms": float(np.percentile(ms, 25)),
+            "p75_ms": float(np.percentile(ms, 75)), "n": int(ms.size)}
+
+
+def ratio(times: dict[str, list[float]], a: str, b: str) -> dict | None:
+    if a not in times or b not in times:
+        return None
+    ta, tb = np.asarray(times[a]), np.asarray(times[b])
+    return {"ratio": float(np.median(ta) / np.median(tb)), "paired": float(np.median(ta / tb))}
+
+
+def summarize_mesh(key: str, scene: shadeview.Scene, raw: dict) -> dict:
+    times = raw["times"]
+    out = {"label": MESH_LABELS[key], "n_faces": scene.mesh.n_faces, "n_vertices": len(scene.mesh.positions),
+           "variants": {n: {"group": raw["groups"][n], "desc": DESCRIPTIONS[n], **stats(t)} for n, t in times.items()},
+           "ratios": [], "diagnostic_ratios": [], "checks": raw["checks"],
+           "pyrender_convert_ms": {p: stats(c)["median_ms"] for p, c in raw["convert"].items() if c}}
+    for a, b, goal, goal_meshes in RATIOS:
+        r = ratio(times, a, b)
+        if r is not None:
+            goal = goal if goal_meshes is None or key in goal_meshes else None
+            met = None if goal is None else r["ratio"] <= goal
+            out["ratios"].append({"name": f"{a} / {b}", "goal": goal, "met": met, **r})
+    for a, b in DIAGNOSTIC_RATIOS:
+        out["diagnostic_ratios"].append({"name": f"{a} / {b}", **ratio(times, a, b)})
+    out["vertex_split_ms"] = {n: {"full": out["variants"][n]["median_ms"], "1x1": out["variants"][f"{n}_1x1"]["median_ms"]}
+                              for n in VERTEX_SPLIT}
+    return out
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def metadata(args, gl: dict, workers: dict[str, PyrenderWorker], started: float) -> dict:
+    return {
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "command": shlex.join([os.path.relpath(sys.executable) if sys.executable.startswith(os.getcwd())
+                               else sys.executable, *sys.argv]),
+        "cwd": os.getcwd(),
+        "machine": f"{cpu_model()}, {len(os.sched_getaffinity(0))} cores usable, {platform.platform()}",
+        "load_average": [round(x, 2) for x in os.getloadavg()],
+        "python": platform.python_version(), "numpy": np.__version__, "moderngl": moderngl.__version__,
+        "shadeview": shadeview.__version__, "gl": gl,
+        "pyrender": {p: w.info for p, w in workers.items()},
+        "size": [args.width, args.height], "frames": args.frames, "warmup": args.warmup,
+        "quick": args.quick, "elapsed_s": round(time.perf_counter() - started, 1),
+        "shader_cache": os.environ.get("MESA_SHADER_CACHE_DISABLE", "default (enabled)"),
+    }
+
+
+# --- output ------------------------------------------------------------------------
+
+def md_header(report: dict) -> list[str]:
+    m = report["meta"]
+    gl = m["gl"]
+    pyr = "; ".join(f"{p}: {i['renderer']}, {i['version']}" for p, i in m["pyrender"].items()) or "not run"
+    w, h = m["size"]
+    lines = [
+        "# shadeview frame time", "",
+        f"Written by `benchmarks/frame_time.py` on {m['date']}{' (QUICK run: too few frames to quote)' if m['quick'] else ''}.", "",
+        f"- **Machine:** {m['machine']}; load average at the end {m['load_average']}; the whole run took {m['elapsed_s']} s.",
+        f"- **GL (shadeview and bare, one EGL context):** {gl['renderer']}, OpenGL {gl['version']} ({gl['vendor']}).",
+        f"- **pyrender {PYRENDER_VERSION}:** {pyr}.",
+        f"- **Python** {m['python']}, numpy {m['numpy']}, moderngl {m['moderngl']}, shadeview {m['shadeview']}.",
+        f"- **Method:** {w}x{h}; per variant {m['warmup']} warm-up frames, then the median of {m['frames']} frames; "
+        "all variants of a mesh interleaved round-robin in one process (the round's first variant rotates). "
+        "A frame is clear + draw + read-back into a float32 (H, W, 3) numpy array (a synchronous glReadPixels, so the "
+        "GL has finished). shadeview and bare: RGBA32F + 24-bit depth renderbuffers, no MSAA, no culling.",
+        f"- **Regenerate** (from the repository root): `{m['command']}`",
+        f"- **pyrender's venv:** `{PYRENDER_SETUP}` (pyrender 0.1.45 pins PyOpenGL 3.1.0; 3.1.7 replaces it).", "",
+    ]
+    return lines
+
+
+def md_frame_table(report: dict) -> list[str]:
+    keys = list(report["meshes"])
+    meshes = report["meshes"]
+    head = "| variant | " + " | ".join(f"{k} ms | ×floor" for k in keys) + " |"
+    lines = ["## Frame time", "", f"Median ms per frame; ×floor = against bare_unlit of the same mesh.", "",
+             head, "|---|" + "---:|---:|" * len(keys)]
+    names = [n for n, v in meshes[keys[0]]["variants"].items() if v["group"] != "diagnostic"]
+    for n in names:
+        cells = []
+        for k in keys:
+            v, floor = meshes[k]["variants"][n]["median_ms"], meshes[k]["variants"]["bare_unlit"]["median_ms"]
+            cells += [f"{v:.1f}", f"{v / floor:.2f}"]
+        lines.append(f"| `{n}` | " + " | ".join(cells) + " |")
+    lines += ["", *(f"- `{n}`: {DESCRIPTIONS[n]}." for n in names)]
+    spread = max(v["p75_ms"] / v["p25_ms"] - 1 for k in keys for v in meshes[k]["variants"].values())
+    conv = {k: meshes[k]["pyrender_convert_ms"] for k in keys if meshes[k]["pyrender_convert_ms"]}
+    lines.append(f"- Noise: the widest interquartile range of any variant was {spread * 100:.0f}% of its p25 "
+                 "(p25/p75 and every frame are in frame_time.json).")
+    if conv:
+        text = ", ".join(f"{k} {p} {ms:.1f} ms" for k, c in conv.items() for p, ms in c.items())
+        lines.append("- pyrender rows are `OffscreenRenderer.render` alone (uint8 colour + float depth). Turning its "
+                     f"uint8 colour into float32 (H, W, 3), as shadeview returns, costs more on top ({text}); the "
+                     "ratios leave that out, which is the harder comparison for shadeview.")
+    return lines + [""]
+
+
+def goal_cell(r: dict) -> str:
+    if r["goal"] is None:
+        return f"{r['ratio']:.2f}"
+    if r["met"]:
+        return f"{r['ratio']:.2f} ✓"
+    return f"**{r['ratio']:.2f} ✗** (+{(r['ratio'] / r['goal'] - 1) * 100:.0f}% over)"
+
+
+def md_ratio_table(report: dict, field: str, title: str, with_goal: bool) -> list[str]:
+    keys = list(report["meshes"])
+    rows: dict[str, dict] = {}
+    for k in keys:
+        for r in report["meshes"][k][field]:
+            rows.setdefault(r["name"], {})[k] = r
+    head = "| ratio of medians | " + ("goal | " if with_goal else "") + " | ".join(keys) + " |"
+    lines = [title, "", head, "|---|" + ("---:|" if with_goal else "") + "---:|" * len(keys)]
+    for name, per in rows.items():
+        goals = {r["goal"] for r in per.values() if r.get("goal") is not None}
+        goal = f"≤ {goals.pop():g}" if goals else ""
+        cells = [goal_cell(per[k]) if with_goal else f"{per[k]['ratio']:.2f}" if k in per else "" for k in keys]
+        lines.append(f"| {name} | " + (f"{goal} | " if with_goal else "") + " | ".join(cells) + " |")
+    return lines + ["", "Each ratio is median / median; the median of the per-round ratios ('paired') is in the JSON.", ""]
+
+
+def md_diagnostics(report: dict) -> list[str]:
+    keys = list(report["meshes"])
+    meshes = report["meshes"]
+    lines = ["## Where the time goes (diagnostics, interleaved with the rows above)", "",
+             "Vertex side = the same program into a 1x1 target (vertex shading, clipping, binning; the camera's "
+             "aspect becomes 1). Fragment side = full frame − 1x1 (rasterising, fragment shading, read-back).", "",
+             "| variant | " + " | ".join(f"{k} full | 1x1 | full−1x1" for k in keys) + " |",
+             "|---|" + "---:|---:|---:|" * len(keys)]
+    for n in VERTEX_SPLIT:
+        cells = []
+        for k in keys:
+            s = meshes[k]["vertex_split_ms"][n]
+            cells += [f"{s['full']:.1f}", f"{s['1x1']:.1f}", f"{s['full'] - s['1x1']:.1f}"]
+        lines.append(f"| `{n}` | " + " | ".join(cells) + " |")
+    others = [n for n, v in meshes[keys[0]]["variants"].items() if v["group"] == "diagnostic" and not n.endswith("_1x1")]
+    lines += ["", "| diagnostic | " + " | ".join(f"{k} ms" for k in keys) + " |", "|---|" + "---:|" * len(keys)]
+    for n in others:
+        lines.append(f"| `{n}` | " + " | ".join(f"{meshes[k]['variants'][n]['median_ms']:.1f}" for k in keys) + " |")
+    lines += ["", *(f"- `{n}`: {DESCRIPTIONS[n]}." for n in others), ""]
+    return lines + md_ratio_table(report, "diagnostic_ratios", "### Diagnostic ratios", False)
+
+
+def md_first_frame(report: dict) -> list[str]:
+    ff = report.get("first_frame")
+    if not ff:
+        return ["## First frame", "", "Not measured (--no-first-frame).", ""]
+    reps = next(iter(next(iter(ff.values())).values()))["cold"]["runs"]
+    lines = ["## First frame", "",
+             f"A fresh process per figure (median of {reps}); timed from `Renderer()` to the first `render` "
+             "returning (context, compile, upload, draw, read-back), not Python's imports or mesh loading. "
+             "Cold: MESA_SHADER_CACHE_DISABLE=true. Warm: Mesa's default disk shader cache, primed by one "
+             "unreported run of the same command.", "",
+             "| mesh | shading | warm: Renderer() | warm: first render | **warm total** | **cold total** | "
+             "second frame (warm) |", "|---|---|---:|---:|---:|---:|---:|"]
+    for k, per in ff.items():
+        for sh, st in per.items():
+            w, c = st["warm"], st["cold"]
+            lines.append(f"| {k} | {sh} | {w['renderer_ms']:.0f} | {w['first_render_ms']:.0f} | "
+                         f"{w['first_frame_ms']:.0f} | {c['first_frame_ms']:.0f} | {w['second_frame_ms']:.0f} |")
+    return lines + [""]
+
+
+def md_checks(report: dict) -> list[str]:
+    lines = ["## Checks (same picture, same work)", "",
+             "Coverage = fraction of pixels the mesh covers; max |Δ| = largest per-channel difference between two "
+             "variants' float images (0 means the same pixels).", ""]
+    for k, m in report["meshes"].items():
+        c = m["checks"]
+        pyr = "".join(f", pyrender {p[9:-9]} {v:.3f}" for p, v in c.items() if p.startswith("pyrender_"))
+        diffs = ", ".join(f"{name} {d:.1e}" for name, d in c["max_abs_diff"].items())
+        lines.append(f"- **{k}** ({m['label']}): coverage shadeview {c['coverage']:.3f}{pyr}; max |Δ|: {diffs}.")
+    return lines + [""]
+
+
+def write_outputs(report: dict, folder: Path | None) -> None:
+    md = "\n".join(md_header(report) + md_frame_table(report)
+                   + md_ratio_table(report, "ratios", "## Ratios against the goals", True)
+                   + md_diagnostics(report) + md_first_frame(report) + md_checks(report))
+    if folder is None:
+        print(md)
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "frame_time.json").write_text(json.dumps(report, indent=1) + "\n")
+    (folder / "frame_time.md").write_text(md)
+    log(f"wrote {folder / 'frame_time.json'} and {folder / 'frame_time.md'}")
+
+
+PYRENDER_VERSION = "0.1.45"
+PYRENDER_SETUP = ('python3 -m venv /tmp/pyr && /tmp/pyr/bin/pip install pyrender==0.1.45 "numpy<2" && '
+                  "/tmp/pyr/bin/pip install --no-deps PyOpenGL==3.1.7")
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    if args.first_frame_child:
+        first_frame_child(args)
+        return
+    started = time.perf_counter()
+    scenes = {}
+    for key in args.meshes:
+        t0 = time.perf_counter()
+        scenes[key] = make_scene(load(key, args.bunny), args.width, args.height)
+        log(f"loaded {key} in {time.perf_counter() - t0:.2f} s")
+    with tempfile.TemporaryDirectory() as tmp:
+        workers = start_pyrender(args.pyrender_python, scenes, args.width, args.height, Path(tmp))
+        try:
+            raw, gl = measure_meshes(args, scenes, workers)
+        finally:
+            for w in workers.values():
+                w.close()
+    report = {"meshes": {k: summarize_mesh(k, scenes[k], raw[k]) for k in scenes},
+              "frames_ms": {k: {n: [round(t * 1e3, 3) for t in ts] for n, ts in raw[k]["times"].items()} for k in raw}}
+    report["first_frame"] = {} if args.no_first_frame else measure_first_frames(args)
+    report["meta"] = metadata(args, gl, workers, started)
+    write_outputs(report, args.output)
+
+
+if __name__ == "__main__":
+    main()

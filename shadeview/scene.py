@@ -24,7 +24,7 @@ from .primitives import PARAMETERS, make_primitive
 
 SHADINGS = ("flat", "gouraud", "phong")
 LIGHT_TYPES = ("ambient", "directional", "point", "spot")
-MAX_SIZE = 16384  # the renderer also checks the context's own limit
+MAX_SIZE = 65536  # a sanity bound; the renderer checks the context's own, smaller limit
 
 RGB = tuple[float, float, float]
 

@@ -1,0 +1,168 @@
+"""The command line as a user runs it, in a temporary folder."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import ROOT
+
+SCENE = """
+[mesh]
+primitive = "torus"
+[render]
+width = 64
+height = 48
+shading = "gouraud"
+"""
+
+
+def run(*args, cwd, env=None):
+    return subprocess.run([sys.executable, "-m", "shadeview", *map(str, args)], cwd=cwd, capture_output=True,
+                          text=True, env={**os.environ, **(env or {})}, timeout=120)
+
+
+@pytest.fixture
+def scene_file(tmp_path):
+    p = tmp_path / "scene.toml"
+    p.write_text(SCENE)
+    return p
+
+
+def test_render_png_and_npy_agree_with_the_api(tmp_path, scene_file, egl_renderer):
+    r = run("render", scene_file, "-o", "out.png", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == str(tmp_path / "out.png")
+    png = np.asarray(Image.open(tmp_path / "out.png"))
+    assert png.shape == (48, 64, 3) and png.dtype == np.uint8
+    assert run("render", scene_file, "-o", "out.npy", cwd=tmp_path).returncode == 0
+    arr = np.load(tmp_path / "out.npy")
+    assert arr.shape == (48, 64, 3) and arr.dtype == np.float32
+    from shadeview import Scene
+
+    api = egl_renderer.render(Scene.load(scene_file))
+    np.testing.assert_allclose(arr, api, atol=1e-6)
+    np.testing.assert_array_equal(png, (np.clip(api, 0, 1) * 255 + 0.5).astype(np.uint8))
+    assert not list(tmp_path.glob(".shadeview-*")), "no temporary file is left behind"
+
+
+def test_overrides_and_a_bare_mesh(tmp_path, scene_file):
+    r = run("render", scene_file, "-o", "o.npy", "--shading", "flat", "--size", "40x30", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    flat = np.load(tmp_path / "o.npy")
+    assert flat.shape == (30, 40, 3)
+    r = run("render", ROOT / "meshes" / "cube.obj", "-o", "cube.png", "--normals", "uniform", "--size", "32x32",
+            cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert np.asarray(Image.open(tmp_path / "cube.png")).max() > 50
+
+
+def test_compare_strip(tmp_path, scene_file):
+    r = run("render", scene_file, "-o", "cmp.png", "--compare", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert Image.open(tmp_path / "cmp.png").size == (3 * 64 + 8, 48)
+
+
+def test_backends_by_flag_and_by_environment(tmp_path, scene_file, renderer):
+    backend = renderer.backend  # the fixture skips OSMesa only where libosmesa6 is missing
+    a = run("render", scene_file, "-o", "a.npy", "--backend", backend, cwd=tmp_path)
+    b = run("render", scene_file, "-o", "b.npy", cwd=tmp_path, env={"SHADEVIEW_BACKEND": backend})
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    np.testing.assert_array_equal(np.load(tmp_path / "a.npy"), np.load(tmp_path / "b.npy"))
+
+
+BAD = [
+    (["render", "missing.obj", "-o", "x.png"], "missing.obj: no such file"),
+    (["render", ".", "-o", "x.png"], "is a directory"),
+    (["render", "scene.toml", "-o", "x.jpg"], "unsupported output suffix .jpg"),
+    (["render", "scene.toml", "-o", "nodir/x.png"], "does not exist"),
+    (["render", "scene.toml", "-o", "x.png", "--shading", "toon"], "invalid choice: 'toon'"),
+    (["render", "scene.toml", "-o", "x.png", "--size", "0x10"], "must be positive"),
+    (["render", "scene.toml", "-o", "x.png", "--size", "-5x10"], "--size"),
+    (["render", "scene.toml", "-o", "x.png", "--size", "big"], "expected WIDTHxHEIGHT"),
+    (["render", "scene.toml", "-o", "x.png", "--size", "20000x10"], "exceeds this GL's maximum"),
+    (["render", "bad.toml", "-o", "x.png"], "bad.toml: render.widht: unknown key (did you mean 'width'?)"),
+    (["render", "junk.obj", "-o", "x.png"], "junk.obj"),
+    (["render", "scene.toml", "-o", "x.npy", "--compare"], "--compare writes a PNG"),
+    (["render", "scene.toml", "-o", "x.png", "--backend", "vulkan"], "invalid choice: 'vulkan'"),
+]
+
+
+@pytest.mark.parametrize("args, message", BAD, ids=[m for _, m in BAD])
+def test_bad_input_exits_2_with_one_line_and_no_file(tmp_path, scene_file, args, message):
+    (tmp_path / "bad.toml").write_text(SCENE.replace("width", "widht"))
+    (tmp_path / "junk.obj").write_bytes(os.urandom(512))
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "x.png").exists() and not (tmp_path / "x.npy").exists()
+    assert not list(tmp_path.glob(".shadeview-*"))
+
+
+def test_a_failed_render_leaves_the_existing_output_intact(tmp_path, scene_file):
+    target = tmp_path / "keep.png"
+    target.write_bytes(b"precious")
+    (tmp_path / "bad.toml").write_text(SCENE.replace("torus", "doughnut"))
+    r = run("render", "bad.toml", "-o", "keep.png", cwd=tmp_path)
+    assert r.returncode == 2 and target.read_bytes() == b"precious"
+
+
+def test_a_write_that_fails_midway_keeps_the_old_file(tmp_path, monkeypatch):
+    from shadeview import writers
+
+    target = tmp_path / "keep.npy"
+    target.write_bytes(b"precious")
+
+    def boom(fh, arr):
+        fh.write(b"half a file")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(writers.np, "save", boom)
+    with pytest.raises(OSError, match="disk full"):
+        writers.write_image(str(target), np.zeros((2, 2, 3), np.float32))
+    assert target.read_bytes() == b"precious"
+    assert not list(tmp_path.glob(".shadeview-*"))
+
+
+def test_doctor_reports_backends_and_versions(tmp_path):
+    r = run("doctor", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "egl     ok" in r.stdout
+    assert "osmesa" in r.stdout and "moderngl" in r.stdout and "trimesh" in r.stdout
+
+
+def test_no_backend_lists_what_was_tried(tmp_path, scene_file):
+    r = run("render", scene_file, "-o", "x.png", "--backend", "egl", cwd=tmp_path,
+            env={"SHADEVIEW_LIBEGL": str(tmp_path / "libEGL-missing.so")})
+    assert r.returncode == 2
+    assert "no OpenGL backend works; tried egl:" in r.stderr and "libegl1" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_a_plain_install_finds_its_shaders(tmp_path):
+    """pip install . (not editable) into a folder, then render from elsewhere."""
+    target = tmp_path / "site"
+    r = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
+                        "--target", str(target), str(ROOT)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (target / "shadeview" / "shaders" / "illumination.glsl").exists()
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    code = ("import shadeview, sys; from shadeview.shaderlib import shader_dir; "
+            "print(shadeview.__file__); print(shader_dir()); sys.exit(shadeview.cli.main("
+            "['render', sys.argv[1], '-o', 'ball.png', '--size', '32x32']))")
+    env = {**os.environ, "PYTHONPATH": str(target)}
+    r = subprocess.run([sys.executable, "-c", "import shadeview.cli; " + code, str(ROOT / "meshes" / "cube.obj")],
+                       cwd=work, capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith(str(target)) and lines[1].startswith(str(target)), lines
+    assert (work / "ball.png").exists()
