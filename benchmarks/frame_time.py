@@ -91,7 +91,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--shading", default="phong", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.quick:
-        args.size, args.frames, args.warmup, args.first_frame_repeats = "512x512", 6, 2, 1
+        args.size, args.frames, args.warmup, args.first_frame_repeats = "512x512", 5, 1, 1
         args.first_frame_shadings = "phong"
     args.width, args.height = (int(v) for v in args.size.lower().split("x"))
     args.meshes = [m for m in args.meshes.split(",") if m]

@@ -65,6 +65,11 @@ def egl_renderer():
     return _renderer("egl")
 
 
+@pytest.fixture
+def osmesa_renderer():
+    return _renderer("osmesa")
+
+
 def pytest_sessionfinish(session, exitstatus):
     for r in _renderers.values():
         if not isinstance(r, Exception):

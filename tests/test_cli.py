@@ -166,3 +166,12 @@ def test_a_plain_install_finds_its_shaders(tmp_path):
     lines = r.stdout.splitlines()
     assert lines[0].startswith(str(target)) and lines[1].startswith(str(target)), lines
     assert (work / "ball.png").exists()
+
+
+def test_auto_falls_back_to_osmesa_with_a_note(tmp_path, scene_file, osmesa_renderer):
+    r = run("render", scene_file, "-o", "x.npy", cwd=tmp_path,
+            env={"SHADEVIEW_LIBEGL": str(tmp_path / "libEGL-missing.so")})
+    assert r.returncode == 0, r.stderr
+    note = r.stderr.strip().splitlines()
+    assert len(note) == 1 and note[0].startswith("shadeview: note: egl:") and "using osmesa" in note[0]
+    assert np.load(tmp_path / "x.npy").max() > 0.1
