@@ -100,6 +100,26 @@ class GpuMesh:
             self._vaos[key] = vao
         return vao
 
+    def lines_vao(self, program: moderngl.Program, length: float) -> moderngl.VertexArray:
+        """Vertex normals as line segments ``length`` long, for the viewer's overlay."""
+        key = (program.glo, "normal_lines", length)
+        vao = self._vaos.get(key)
+        if vao is None:
+            m = self.mesh
+            start = m.positions - self.origin
+            segments = np.stack([start, start + m.vertex_normals * length], axis=1).astype("f4")
+            name = f"normal_lines:{length!r}"
+            self._buffers[name] = self.ctx.buffer(segments.tobytes())
+            self.uploads += 1
+            vao = self._vaos[key] = self.ctx.vertex_array(program, [(self._buffers[name], "3f", "a_pos")])
+        return vao
+
+    def forget_programs(self) -> None:
+        """Drop the vertex arrays bound to programs that a shader reload replaced."""
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+
     def release(self) -> None:
         for obj in (*self._vaos.values(), *self._buffers.values(), *self._textures.values()):
             obj.release()

@@ -80,9 +80,21 @@ class ProgramCache:
             member = program[name]
             if isinstance(member, moderngl.Uniform):
                 names.add(name)
-                if member.gl_type in (0x8B5E,):  # GL_SAMPLER_2D
+                if member.gl_type == 0x8B5E:  # GL_SAMPLER_2D
                     samplers.add(name)
         return Program(key, program, frozenset(names), frozenset(samplers))
+
+    def reload(self) -> int:
+        """Recompile every cached key from the current files, all or nothing.
+
+        On a compile error the old programs stay in use and the error is raised,
+        so a live shader edit never leaves the viewer without a program.
+        """
+        fresh = {key: self.compile(key) for key in self._programs}
+        old, self._programs = self._programs, fresh
+        for prog in old.values():
+            prog.release()
+        return len(fresh)
 
     def clear(self) -> None:
         for prog in self._programs.values():

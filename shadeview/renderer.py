@@ -90,8 +90,11 @@ class Renderer:
         return self.render_frame(scene, shading, clamp=clamp).color
 
     def render_frame(self, scene: Scene, shading: str | None = None, *, clamp: bool = True,
-                     mask: bool = False, depth: bool = False, normal: bool = False) -> Frame:
-        """Colour plus, on request, the coverage mask, depth and normal buffers."""
+                     mask: bool = False, depth: bool = False, normal: bool = False, cull: bool = False) -> Frame:
+        """Colour plus, on request, the coverage mask, depth and normal buffers.
+
+        ``cull`` drops back faces; only safe for closed meshes (``Mesh.is_closed``).
+        """
         shading = self._check_shading(scene, shading)
         w, h = self._frame_size(scene)
         view = view_for(scene, w, h)
@@ -99,12 +102,7 @@ class Renderer:
             gpu = self._gpu_mesh(scene.mesh)
             fbo = self._target("color", w, h)
             fbo.use()
-            self._prepare_state()
-            bg = np.asarray(scene.render.background, dtype=np.float64)
-            if scene.render.srgb and clamp:
-                bg = _srgb(np.clip(bg, 0.0, 1.0))
-            self.ctx.clear(*bg, 0.0, depth=1.0)
-            self._draw_shaded(scene, shading, gpu, view, clamp)
+            self._draw(scene, shading, gpu, view, clamp=clamp, flip_y=True, cull=cull)
             frame = Frame(self._read(fbo, w, h, 3))
             if mask:
                 frame.mask = self._read(fbo, w, h, 4)[..., 3] > 0.5
@@ -116,6 +114,36 @@ class Renderer:
                 if normal:
                     frame.normal = np.where(covered[..., None], buf[..., :3], 0.0).astype("f4")
         return frame
+
+    def draw(self, scene: Scene, shading: str | None, framebuffer: moderngl.Framebuffer,
+             viewport: tuple[int, int, int, int], *, cull: bool = False, wireframe: bool = False,
+             normals: float = 0.0) -> None:
+        """Draw into someone else's framebuffer (a window's), bottom-up, with no readback.
+
+        This is the same drawing as ``render_frame``'s; only the target and the
+        Y orientation differ. ``wireframe`` overlays the edges; ``normals`` > 0
+        draws each vertex normal as a line that long (in scene units).
+        """
+        shading = self._check_shading(scene, shading)
+        x, y, w, h = viewport
+        view = view_for(scene, w, h)
+        with self.ctx:
+            gpu = self._gpu_mesh(scene.mesh)
+            framebuffer.use()
+            self.ctx.viewport = viewport
+            self._draw(scene, shading, gpu, view, clamp=True, flip_y=False, cull=cull, panel=viewport)
+            if wireframe:
+                self._draw_lines(scene, gpu, view, "edges", (0.05, 0.05, 0.05))
+            if normals > 0:
+                self._draw_lines(scene, gpu, view, ("normals", normals), (0.2, 0.9, 0.3))
+
+    def reload_shaders(self) -> int:
+        """Recompile every cached program from the files on disk; see ProgramCache.reload."""
+        with self.ctx:
+            count = self.programs.reload()
+            for gpu in self._meshes.values():
+                gpu.forget_programs()
+        return count
 
     def close(self) -> None:
         if self._gl is None:
@@ -160,10 +188,24 @@ class Renderer:
             raise ShadeviewError(f"size {w}x{h} exceeds this GL's maximum of {self.max_size} pixels a side")
         return w, h
 
-    def _prepare_state(self) -> None:
-        self.ctx.enable(moderngl.DEPTH_TEST)
-        self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        self.ctx.depth_func = "<"
+    def _draw(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, *, clamp: bool, flip_y: bool,
+              cull: bool, panel: tuple[int, int, int, int] | None = None) -> None:
+        ctx = self.ctx
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.BLEND)
+        ctx.wireframe = False
+        ctx.depth_func = "<"
+        if cull:
+            ctx.enable(moderngl.CULL_FACE)
+            ctx.cull_face = "back"
+            ctx.front_face = "cw" if flip_y else "ccw"  # the Y flip mirrors the winding
+        else:
+            ctx.disable(moderngl.CULL_FACE)
+        bg = np.asarray(scene.render.background, dtype=np.float64)
+        if scene.render.srgb and clamp:
+            bg = _srgb(np.clip(bg, 0.0, 1.0))
+        ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
+        self._draw_shaded(scene, shading, gpu, view, clamp, flip_y)
 
     def _gpu_mesh(self, mesh: Mesh) -> GpuMesh:
         gpu = self._meshes.get(id(mesh))
@@ -191,18 +233,18 @@ class Renderer:
             self._targets[(kind, w, h)] = fbo
         return fbo
 
-    def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool) -> None:
+    def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool, flip_y: bool) -> None:
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
         mvp = {"u_mvp": view.mvp.T}
         if shading == "flat":
             self._face_pass(scene, gpu, eye)
-            prog = self.programs.get(key_for(scene, "flat", clamp=clamp))
+            prog = self.programs.get(key_for(scene, "flat", clamp=clamp, flip_y=flip_y))
             prog.set_uniforms(mvp)
             gpu.face_texture("face_intensity").use(0)
             prog.set_sampler("u_face_intensity", 0)
             gpu.vao(prog.program, ("a_pos",)).render(moderngl.TRIANGLES)
             return
-        prog = self.programs.get(key_for(scene, shading, clamp=clamp))
+        prog = self.programs.get(key_for(scene, shading, clamp=clamp, flip_y=flip_y))
         prog.set_uniforms({**mvp, **light_uniforms(prog.key, scene, gpu.origin, eye)})
         gpu.vao(prog.program, ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
 
@@ -222,6 +264,18 @@ class Renderer:
         )
         gpu.face_texture("face_intensity").write(feedback)
         gpu.face_state = state
+
+    def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
+        """Unlit line overlays on the shaded mesh: its edges, or its vertex normals."""
+        prog = self.programs.get(key_for(scene, "unlit", flip_y=False))
+        prog.set_uniforms({"u_mvp": view.mvp.T, "u_color": np.asarray(color)})
+        self.ctx.depth_func = "<="
+        if lines == "edges":
+            self.ctx.wireframe = True
+            gpu.vao(prog.program, ("a_pos",)).render(moderngl.TRIANGLES)
+            self.ctx.wireframe = False
+        else:
+            gpu.lines_vao(prog.program, lines[1]).render(moderngl.LINES)
 
     def _draw_buffers(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, w: int, h: int) -> np.ndarray:
         fbo = self._target("buffers", w, h)

@@ -16,8 +16,9 @@ import numpy as np
 
 from .scene import AmbientLight, DirectionalLight, PointLight, Scene, SpotLight
 
-# Where the illumination is evaluated; "face" is flat shading's per-facet pass.
-STAGES = ("face", "flat", "gouraud", "phong", "buffers")
+# Where the illumination is evaluated ("face" is flat shading's per-facet pass),
+# plus the unlit stages: auxiliary buffers, line overlays and the viewer's text.
+STAGES = ("face", "flat", "gouraud", "phong", "buffers", "unlit", "hud")
 
 
 @dataclass(frozen=True)
