@@ -41,7 +41,9 @@ regenerates frame_time.json and frame_time.md. Progress goes to stderr.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
+import itertools
 import json
 import os
 import platform
@@ -84,7 +86,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--meshes", default=",".join(MESH_KEYS), help=f"comma-separated subset of {','.join(MESH_KEYS)}")
     p.add_argument("--bunny", type=Path, default=DEFAULT_BUNNY, help="path of stanford-bunny.obj")
     p.add_argument("--pyrender-python", help="Python of a venv with pyrender 0.1.45 (skipped when absent)")
-    p.add_argument("--first-frame-repeats", type=int, default=3, help="fresh processes per first-frame figure")
+    p.add_argument("--first-frame-repeats", type=int, default=5, help="fresh processes per first-frame figure")
     p.add_argument("--first-frame-shadings", default=",".join(SHADINGS), help="shadings of the first-frame figures")
     p.add_argument("--no-first-frame", action="store_true", help="skip the first-frame subprocesses")
     p.add_argument("--first-frame-child", metavar="MESH", help=argparse.SUPPRESS)
@@ -265,6 +267,7 @@ class Bare:
             self.index = ctx.buffer(mesh.faces.astype("u4"))
             self.fbo = ctx.framebuffer([ctx.renderbuffer((width, height), 4, dtype="f4")],
                                        ctx.depth_renderbuffer((width, height)))
+            self.fbo8 = ctx.framebuffer([ctx.renderbuffer((width, height), 4)], ctx.depth_renderbuffer((width, height)))
             self.face_tex = self._face_texture(face_colors(scene))
             self.programs, self.vaos, self.mvps = {}, {}, {}
             lights = bare_light_values(scene)
@@ -313,10 +316,12 @@ class Bare:
         self.mvps[name] = view_for(scene, *self.size).mvp.T.astype("f4").tobytes()  # the GLSL flips Y itself
         return name
 
-    def render(self, name: str) -> np.ndarray:
+    def render(self, name: str, rgba8: bool = False, read: bool = True) -> np.ndarray | None:
+        """One frame of program ``name``; ``rgba8`` and ``read`` are diagnostics of the target and read-back."""
         w, h = self.size
+        fbo = self.fbo8 if rgba8 else self.fbo
         with self.ctx:
-            self.fbo.use()
+            fbo.use()
             self.ctx.enable(moderngl.DEPTH_TEST)
             self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             vao = self.vaos[name]
@@ -324,15 +329,21 @@ class Bare:
             if name == "facefetch":
                 self.face_tex.use(0)
             vao.render(moderngl.TRIANGLES)
+            if not read:
+                self.ctx.finish()
+                return None
             out = np.empty((h, w, 3), dtype="f4")
-            self.fbo.read_into(out, components=3, dtype="f4")
+            fbo.read_into(out, components=3, dtype="f4")
         return out
 
     def release(self) -> None:
         with self.ctx:
             for obj in (*self.vaos.values(), *self.programs.values(), *self.buffers.values(),
-                        self.index, self.face_tex, *self.fbo.color_attachments, self.fbo.depth_attachment, self.fbo):
+                        self.index, self.face_tex):
                 obj.release()
+            for fbo in (self.fbo, self.fbo8):
+                for obj in (*fbo.color_attachments, fbo.depth_attachment, fbo):
+                    obj.release()
 
 
 # --- pyrender, in worker processes of its own venv -------------------------------
@@ -430,6 +441,10 @@ DESCRIPTIONS = {
                            "the facet colour as a flat varying",
     "svglsl_gouraud": "shadeview's own Gouraud GLSL drawn by the bare host loop (no Renderer)",
     "svglsl_phong": "shadeview's own Phong GLSL drawn by the bare host loop (no Renderer)",
+    "sv_flat_moving": "shadeview flat with the eye moving every frame, so the per-facet pass runs each frame "
+                      "(an orbiting viewer)",
+    "bare_phong_noread": "bare Phong, clear + draw + glFinish, no read-back",
+    "bare_phong_rgba8": "bare Phong into an RGBA8 target, read back as float32 by the GL (not exact, no HDR)",
 }
 
 
@@ -439,6 +454,7 @@ class Setup:
 
     scene: shadeview.Scene
     scene_1x1: shadeview.Scene
+    moving: itertools.cycle  # two scenes on a copy of the mesh whose eyes differ: a camera in motion
     sv: shadeview.Renderer
     sv_1x1: shadeview.Renderer
     bare: Bare
@@ -449,37 +465,55 @@ class Setup:
         self.bare_1x1.release()
 
 
+def moving_scenes(scene: shadeview.Scene) -> itertools.cycle:
+    """Two views a hair apart, on their own Mesh object so their GPU copy (and its
+    cached per-facet pass) is not the one the static-camera variants use."""
+    mesh = dataclasses.replace(scene.mesh)
+    nudged = np.add(scene.camera.eye, (1e-4 * mesh.radius, 0.0, 0.0))
+    scenes = [dataclasses.replace(scene, mesh=mesh, camera=dataclasses.replace(scene.camera, eye=tuple(eye)))
+              for eye in (scene.camera.eye, nudged)]
+    return itertools.cycle(scenes)
+
+
 def make_setup(scene: shadeview.Scene, args, sv, sv_1x1) -> Setup:
     scene_1x1 = scene.with_overrides(width=1, height=1)
-    setup = Setup(scene, scene_1x1, sv, sv_1x1, Bare(sv.ctx, scene, args.width, args.height),
+    setup = Setup(scene, scene_1x1, moving_scenes(scene), sv, sv_1x1, Bare(sv.ctx, scene, args.width, args.height),
                   Bare(sv.ctx, scene_1x1, 1, 1))
     for shading in ("gouraud", "phong"):
         setup.bare.add_shadeview_glsl(scene, shading)
     return setup
 
 
-def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list[Variant]:
+def main_fns(s: Setup) -> dict[str, Callable[[], object]]:
     fns: dict[str, Callable[[], object]] = {}
     for sh in SHADINGS:
         fns[f"sv_{sh}"] = lambda sh=sh: s.sv.render(s.scene, shading=sh)
     for name in ("unlit", "gouraud", "phong"):
         fns[f"bare_{name}"] = lambda name=name: s.bare.render(name)
+    return fns
+
+
+def diagnostic_fns(s: Setup) -> dict[str, Callable[[], object]]:
+    fns: dict[str, Callable[[], object]] = {}
+    for sh in SHADINGS:
+        fns[f"sv_{sh}_1x1"] = lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh)
+    for name in ("unlit", "gouraud", "phong"):
+        fns[f"bare_{name}_1x1"] = lambda name=name: s.bare_1x1.render(name)
+    for name in ("primid", "facefetch", "flat_deindexed", "svglsl_gouraud", "svglsl_phong"):
+        fns[f"bare_{name}" if name[:6] != "svglsl" else name] = lambda name=name: s.bare.render(name)
+    fns["sv_flat_moving"] = lambda: s.sv.render(next(s.moving), shading="flat")
+    fns["bare_phong_noread"] = lambda: s.bare.render("phong", read=False)
+    fns["bare_phong_rgba8"] = lambda: s.bare.render("phong", rgba8=True)
+    return fns
+
+
+def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list[Variant]:
     out = [Variant(n, "shadeview" if n.startswith("sv_") else "bare", DESCRIPTIONS[n], timed(f))
-           for n, f in fns.items()]
+           for n, f in main_fns(s).items()]
     for gl_platform, worker in workers.items():
         name = f"pyrender_{gl_platform}"
         out.append(Variant(name, "pyrender", DESCRIPTIONS[name], worker.frame_fn(key)))
-    diag: dict[str, Callable[[], object]] = {}
-    for sh in SHADINGS:
-        diag[f"sv_{sh}_1x1"] = lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh)
-    for name in ("unlit", "gouraud", "phong"):
-        diag[f"bare_{name}_1x1"] = lambda name=name: s.bare_1x1.render(name)
-    for name in ("primid", "facefetch", "flat_deindexed"):
-        diag[f"bare_{name}"] = lambda name=name: s.bare.render(name)
-    for sh in ("gouraud", "phong"):
-        diag[f"svglsl_{sh}"] = lambda sh=sh: s.bare.render(f"svglsl_{sh}")
-    out += [Variant(n, "diagnostic", DESCRIPTIONS[n], timed(f)) for n, f in diag.items()]
-    return out
+    return out + [Variant(n, "diagnostic", DESCRIPTIONS[n], timed(f)) for n, f in diagnostic_fns(s).items()]
 
 
 def run_interleaved(variants: list[Variant], warmup: int, frames: int) -> dict[str, list[float]]:
@@ -596,6 +630,9 @@ DIAGNOSTIC_RATIOS = [  # what the diagnostics separate
     ("bare_primid", "bare_unlit"),  # cost of reading gl_PrimitiveID at all
     ("bare_flat_deindexed", "bare_facefetch"),  # flat without gl_PrimitiveID
     ("bare_flat_deindexed", "sv_gouraud"),  # would flat then meet its goal?
+    ("sv_flat_moving", "sv_flat"),  # the per-facet pass, when the camera moves
+    ("bare_phong_noread", "bare_phong"),  # the share of the RGBA32F -> float32 RGB read-back
+    ("bare_phong_rgba8", "bare_phong"),  # an 8-bit target instead
 ]
 VERTEX_SPLIT = ("sv_flat", "sv_gouraud", "sv_phong", "bare_unlit", "bare_gouraud", "bare_phong")
 
@@ -737,8 +774,9 @@ def md_diagnostics(report: dict) -> list[str]:
     keys = list(report["meshes"])
     meshes = report["meshes"]
     lines = ["## Where the time goes (diagnostics, interleaved with the rows above)", "",
-             "Vertex side = the same program into a 1x1 target (vertex shading, clipping, binning; the camera's "
-             "aspect becomes 1). Fragment side = full frame − 1x1 (rasterising, fragment shading, read-back).", "",
+             "1x1 = the same program drawn into a 1x1 target (the camera's aspect becomes 1): vertex shading, "
+             "primitive assembly, clipping and the rejection of nearly every triangle. full−1x1 = what the frame's "
+             "size adds: triangle setup, binning, rasterising, fragment shading and the read-back.", "",
              "| variant | " + " | ".join(f"{k} full | 1x1 | full−1x1" for k in keys) + " |",
              "|---|" + "---:|---:|---:|" * len(keys)]
     for n in VERTEX_SPLIT:
@@ -820,6 +858,7 @@ def main(argv=None) -> None:
         workers = start_pyrender(args.pyrender_python, scenes, args.width, args.height, Path(tmp))
         try:
             raw, gl = measure_meshes(args, scenes, workers)
+            log(f"frame times done after {time.perf_counter() - started:.0f} s")
         finally:
             for w in workers.values():
                 w.close()

@@ -109,16 +109,21 @@ class _GlfwLoader:
 
 
 def _osmesa() -> GLContext:
+    return window_context(1, 1, "shadeview", headless=True)
+
+
+def window_context(width: int, height: int, title: str, *, headless: bool, visible: bool = False) -> GLContext:
+    """A GLFW window and its moderngl context: the viewer's, or OSMesa's carrier window."""
     import glfw
 
-    window = open_glfw_window(1, 1, "shadeview", headless=True)
+    window = open_glfw_window(width, height, title, headless=headless, visible=visible)
     glfw.make_context_current(window)
     moderngl.init_context(loader=_GlfwLoader(window))
     ctx = moderngl.get_context()
     if ctx.version_code < REQUIRED_GL:
         glfw.destroy_window(window)
-        raise BackendError(f"OSMesa gives OpenGL {ctx.version_code}, shadeview needs {REQUIRED_GL}")
-    return GLContext(ctx, "osmesa", window)
+        raise BackendError(f"the window's context gives OpenGL {ctx.version_code}, shadeview needs {REQUIRED_GL}")
+    return GLContext(ctx, "osmesa" if headless else "window", window)
 
 
 _glfw_platform: str | None = None

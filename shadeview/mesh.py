@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from .errors import MeshError
-from .normals import WEIGHTINGS, face_normals, unitize_file_normals, vertex_normals
+from .normals import WEIGHTINGS, face_normals, unitize_file_normals, vertex_normals, weld
 
 NORMAL_MODES = WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -107,8 +107,7 @@ class Mesh:
         """
         # Weld by exact position first: seams and split corners (a UV sphere's
         # meridian, a cube's 24 vertices) are not holes.
-        _, weld = np.unique(self.positions, axis=0, return_inverse=True)
-        f = weld.reshape(-1)[self.faces]
+        f = weld(self.positions)[1][self.faces]
         directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
         n = np.int64(len(self.positions))
         key = directed[:, 0] * n + directed[:, 1]

@@ -13,7 +13,7 @@ import moderngl
 import numpy as np
 
 from .camera import fit_near_far, look_at, perspective
-from .context import create_context
+from .context import GLContext, create_context
 from .errors import ShadeviewError
 from .gpu_mesh import GpuMesh
 from .mesh import Mesh
@@ -70,11 +70,14 @@ def view_for(scene: Scene, width: int, height: int) -> View:
 class Renderer:
     """Headless renderer. ``width``/``height`` of None follow each scene's own size."""
 
-    def __init__(self, width: int | None = None, height: int | None = None, backend: str = "auto", **context_args):
+    def __init__(self, width: int | None = None, height: int | None = None, backend: str = "auto", *,
+                 context: GLContext | None = None, **context_args):
+        """``context`` draws into an existing context (the viewer's window) instead of making one."""
         for name, value in (("width", width), ("height", height)):
             if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < 1):
                 raise ShadeviewError(f"{name} must be a positive integer, got {value!r}")
-        self._gl = create_context(backend, **context_args)
+        self._owns_context = context is None
+        self._gl = context if context is not None else create_context(backend, **context_args)
         self.ctx: moderngl.Context = self._gl.ctx
         self.backend = self._gl.backend
         self.size = (width, height)
@@ -156,7 +159,8 @@ class Renderer:
             self.programs.clear()
         self._meshes.clear()
         self._targets.clear()
-        self._gl.release()
+        if self._owns_context:
+            self._gl.release()
         self._gl = None
 
     def __enter__(self) -> "Renderer":

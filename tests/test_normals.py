@@ -131,3 +131,15 @@ def test_bad_arrays_are_rejected_with_the_source():
         Mesh.from_arrays(np.where(p == 1, np.nan, p), f)
     with pytest.raises(MeshError, match="no triangles"):
         Mesh.from_arrays(p, np.zeros((0, 3), int))
+
+
+def test_a_uv_seam_is_welded_but_the_vertices_stay_split():
+    # Two faces sharing an edge whose vertices are duplicated (as loaders do at UV seams).
+    p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0.0], [0, 1, 0.0], [1, 1, 1]], float)
+    split = np.array([[0, 1, 2], [3, 5, 4]])
+    shared = np.array([[0, 1, 2], [1, 5, 2]])
+    a = vertex_normals(p, split)
+    b = vertex_normals(p, shared)
+    np.testing.assert_allclose(a[3], a[1], atol=1e-15)  # both copies of the seam vertex agree
+    np.testing.assert_allclose(a[[0, 1, 2, 5]], b[[0, 1, 2, 5]], atol=1e-15)
+    assert len(a) == 6

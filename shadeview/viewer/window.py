@@ -1,0 +1,110 @@
+"""The GLFW window, kept thin: it turns native callbacks into a few generic calls.
+
+The listener gets ``on_key(name)``, ``on_drag(kind, p0, p1)`` with kind
+"orbit" or "pan" and points in normalised coordinates, ``on_scroll(notches)``,
+``on_resize(fb_width, fb_height)``, ``on_drop(paths)`` and ``on_refresh()``.
+Nothing else in the viewer imports glfw.
+"""
+
+from __future__ import annotations
+
+import glfw
+
+from ..context import GLContext, window_context
+
+_NAMED = {
+    glfw.KEY_TAB: "TAB", glfw.KEY_ESCAPE: "ESCAPE", glfw.KEY_EQUAL: "+", glfw.KEY_KP_ADD: "+",
+    glfw.KEY_MINUS: "-", glfw.KEY_KP_SUBTRACT: "-",
+}
+
+
+def key_name(key: int, scancode: int) -> str | None:
+    """The layout's name of a key ("g" on QWERTY and AZERTY alike), else GLFW's code."""
+    if key in _NAMED:
+        return _NAMED[key]
+    name = glfw.get_key_name(key, scancode)
+    if name:
+        return name.upper()
+    if glfw.KEY_A <= key <= glfw.KEY_Z or glfw.KEY_0 <= key <= glfw.KEY_9:
+        return chr(key)
+    return None
+
+
+class Window:
+    def __init__(self, width: int, height: int, title: str, listener, *, headless: bool = False):
+        self.gl: GLContext = window_context(width, height, title, headless=headless, visible=not headless)
+        self.handle = self.gl._window
+        self.listener = listener
+        self._drag: tuple[str, tuple[float, float]] | None = None
+        h = self.handle
+        glfw.set_key_callback(h, self._on_key)
+        glfw.set_mouse_button_callback(h, self._on_mouse_button)
+        glfw.set_cursor_pos_callback(h, self._on_cursor)
+        glfw.set_scroll_callback(h, self._on_scroll)
+        glfw.set_framebuffer_size_callback(h, self._on_framebuffer_size)
+        glfw.set_drop_callback(h, self._on_drop)
+        glfw.set_window_refresh_callback(h, lambda _w: listener.on_refresh())
+
+    # --- what the viewer asks of a window --------------------------------------
+
+    @property
+    def framebuffer_size(self) -> tuple[int, int]:
+        return glfw.get_framebuffer_size(self.handle)
+
+    @property
+    def should_close(self) -> bool:
+        return bool(glfw.window_should_close(self.handle))
+
+    def wait(self, timeout: float) -> None:
+        glfw.wait_events_timeout(timeout)
+
+    def swap(self) -> None:
+        glfw.swap_buffers(self.handle)
+
+    def set_title(self, title: str) -> None:
+        glfw.set_window_title(self.handle, title)
+
+    def close(self) -> None:
+        if self.handle is not None:
+            self.gl.release()
+            self.handle = None
+
+    # --- native callbacks --------------------------------------------------------
+
+    def _normalised(self, x: float, y: float) -> tuple[float, float]:
+        w, h = glfw.get_window_size(self.handle)  # cursor positions are in window, not framebuffer, units
+        return 2.0 * x / max(w, 1) - 1.0, 1.0 - 2.0 * y / max(h, 1)
+
+    def _on_key(self, _window, key, scancode, action, mods):
+        if action in (glfw.PRESS, glfw.REPEAT):
+            name = key_name(key, scancode)
+            if key == glfw.KEY_EQUAL and not mods & glfw.MOD_SHIFT and name == "+":
+                name = "+"  # "=" shares the key with "+" on most layouts: accept both
+            if name:
+                self.listener.on_key(name)
+
+    def _on_mouse_button(self, _window, button, action, mods):
+        if action == glfw.PRESS:
+            kind = "pan" if button == glfw.MOUSE_BUTTON_RIGHT or mods & glfw.MOD_SHIFT else "orbit"
+            if button in (glfw.MOUSE_BUTTON_LEFT, glfw.MOUSE_BUTTON_RIGHT):
+                self._drag = (kind, self._normalised(*glfw.get_cursor_pos(self.handle)))
+        elif action == glfw.RELEASE:
+            self._drag = None
+
+    def _on_cursor(self, _window, x, y):
+        if self._drag is None:
+            return
+        kind, p0 = self._drag
+        p1 = self._normalised(x, y)
+        if p1 != p0:
+            self.listener.on_drag(kind, p0, p1)
+            self._drag = (kind, p1)
+
+    def _on_scroll(self, _window, _dx, dy):
+        self.listener.on_scroll(dy)
+
+    def _on_framebuffer_size(self, _window, width, height):
+        self.listener.on_resize(width, height)
+
+    def _on_drop(self, _window, paths):
+        self.listener.on_drop(list(paths))
