@@ -46,6 +46,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size")
     r.add_argument("--normals", choices=NORMAL_MODES, help="vertex normals for a bare mesh file (default angle)")
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
+    v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
+    v.add_argument("input", help="a scene (.toml, .json) or a mesh file")
+    v.add_argument("--shading", choices=SHADINGS, help="start with this shading model")
+    v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
+    v.add_argument("--normals", choices=NORMAL_MODES, help="vertex normals for a bare mesh file (default angle)")
     d = sub.add_parser("doctor", help="show which GL backends work and the package versions")
     d.add_argument("--backend", choices=BACKENDS, default="auto", help=argparse.SUPPRESS)
     return p
@@ -56,6 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "render":
             return cmd_render(args)
+        if args.command == "view":
+            return cmd_view(args)
         return cmd_doctor(args)
     except ShadeviewError as exc:
         print(f"shadeview: error: {exc}", file=sys.stderr)
@@ -85,6 +92,17 @@ def cmd_render(args) -> int:
             write_image(args.output, renderer.render(scene))
     print(os.path.abspath(args.output))
     return 0
+
+
+def cmd_view(args) -> int:
+    scene = _load_input(args)  # a bad file fails here, before any window opens
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise ShadeviewError("shadeview view needs a display and none is set (DISPLAY); "
+                             "use shadeview render INPUT -o OUT.png to render without one")
+    from .viewer.app import Viewer
+
+    viewer = Viewer(scene, shading=args.shading, size=args.size or (960, 720))
+    return viewer.run()
 
 
 def _load_input(args):

@@ -2,7 +2,9 @@
 
 A compile error names the GLSL file and line (through ``shaderlib``'s
 ``#line`` map). Setting a uniform the program lacks raises instead of being
-ignored, and so does leaving one of its uniforms unset.
+ignored, and so does leaving one of its uniforms unset. Only programs rebuilt
+by a live reload are lenient about uniforms they no longer read: an edited
+shader that ignores a light is the user's experiment, not our misspelling.
 """
 
 from __future__ import annotations
@@ -23,11 +25,14 @@ class Program:
     program: moderngl.Program
     uniforms: frozenset[str]
     samplers: frozenset[str] = field(default_factory=frozenset)
+    strict: bool = True
 
     def set_uniforms(self, values: dict[str, object]) -> None:
         """Write every non-sampler uniform; unknown or missing names are errors."""
         unknown = set(values) - self.uniforms
-        if unknown:
+        if unknown and not self.strict:
+            values = {k: v for k, v in values.items() if k in self.uniforms}
+        elif unknown:
             raise ShaderError(f"{self.key.files[0]}: program has no uniform {', '.join(sorted(unknown))}")
         missing = self.uniforms - self.samplers - set(values)
         if missing:
@@ -47,9 +52,11 @@ class Program:
 class ProgramCache:
     """Maps a VariantKey to its compiled Program; compiles each key once."""
 
-    def __init__(self, ctx: moderngl.Context, read=None):
+    def __init__(self, ctx: moderngl.Context, root=None, read=None):
         self.ctx = ctx
+        self.root = root  # None: the installed shaders/ folder
         self._read = read
+        self.strict = True  # False once a live reload has replaced the shipped programs
         self._programs: dict[VariantKey, Program] = {}
         self.compiles = 0  # for tests: how often a compiler ran
 
@@ -62,8 +69,8 @@ class ProgramCache:
     def compile(self, key: VariantKey) -> Program:
         vert_name, frag_name = key.files
         defines = key.defines()
-        vert = assemble(vert_name, defines, read=self._read)
-        frag = assemble(frag_name, defines, read=self._read) if frag_name else None
+        vert = assemble(vert_name, defines, root=self.root, read=self._read)
+        frag = assemble(frag_name, defines, root=self.root, read=self._read) if frag_name else None
         try:
             if frag is None:
                 program = self.ctx.program(vertex_shader=vert.text, varyings=["v_intensity"])
@@ -82,7 +89,7 @@ class ProgramCache:
                 names.add(name)
                 if member.gl_type == 0x8B5E:  # GL_SAMPLER_2D
                     samplers.add(name)
-        return Program(key, program, frozenset(names), frozenset(samplers))
+        return Program(key, program, frozenset(names), frozenset(samplers), strict=self.strict)
 
     def reload(self) -> int:
         """Recompile every cached key from the current files, all or nothing.
@@ -90,6 +97,7 @@ class ProgramCache:
         On a compile error the old programs stay in use and the error is raised,
         so a live shader edit never leaves the viewer without a program.
         """
+        self.strict = False
         fresh = {key: self.compile(key) for key in self._programs}
         old, self._programs = self._programs, fresh
         for prog in old.values():

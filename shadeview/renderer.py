@@ -71,8 +71,9 @@ class Renderer:
     """Headless renderer. ``width``/``height`` of None follow each scene's own size."""
 
     def __init__(self, width: int | None = None, height: int | None = None, backend: str = "auto", *,
-                 context: GLContext | None = None, **context_args):
-        """``context`` draws into an existing context (the viewer's window) instead of making one."""
+                 context: GLContext | None = None, shader_root=None, **context_args):
+        """``context`` draws into an existing context (the viewer's window) instead of making one;
+        ``shader_root`` reads the GLSL from another folder (live editing, tests)."""
         for name, value in (("width", width), ("height", height)):
             if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < 1):
                 raise ShadeviewError(f"{name} must be a positive integer, got {value!r}")
@@ -81,7 +82,7 @@ class Renderer:
         self.ctx: moderngl.Context = self._gl.ctx
         self.backend = self._gl.backend
         self.size = (width, height)
-        self.programs = ProgramCache(self.ctx)
+        self.programs = ProgramCache(self.ctx, root=shader_root)
         self._meshes: OrderedDict[int, GpuMesh] = OrderedDict()
         self._targets: dict[tuple, moderngl.Framebuffer] = {}
         self.max_size = self._gl.max_size

@@ -6,6 +6,7 @@ import os
 import sys
 import time
 from datetime import datetime
+from pathlib import Path
 
 import numpy as np
 
@@ -21,15 +22,16 @@ from .state import ViewerState
 from .window import Window
 
 POLL_S = 0.5  # how often an idle viewer wakes to look for shader edits
-NORMAL_LENGTH = 0.05  # vertex-normal lines, in bounding radii
+NORMAL_LENGTH = 0.08  # vertex-normal lines, in bounding radii
 
 
 class Viewer:
     def __init__(self, scene: Scene, *, shading: str | None = None, size: tuple[int, int] = (960, 720),
-                 headless: bool = False, watch_shaders: bool = True, out=sys.stdout):
+                 headless: bool = False, watch_shaders: bool = True, shader_root=None, out=sys.stdout):
         self.state = ViewerState.for_scene(scene, shading)
         self.window = Window(size[0], size[1], "shadeview", self, headless=headless)
-        self.renderer = Renderer(context=self.window.gl)
+        self.shader_root = Path(shader_root) if shader_root else shader_dir()
+        self.renderer = Renderer(context=self.window.gl, shader_root=self.shader_root)
         self.overlay = Overlay(self.renderer)
         self.out = out
         self.fb_size = self.window.framebuffer_size
@@ -149,7 +151,7 @@ class Viewer:
     # --- live shader reload --------------------------------------------------------
 
     def _stamp(self):
-        folder = shader_dir()
+        folder = self.shader_root
         return {p.name: p.stat().st_mtime_ns for p in folder.iterdir() if p.suffix in (".glsl", ".vert", ".frag")}
 
     def _check_shaders(self) -> None:

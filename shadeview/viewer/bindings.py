@@ -52,3 +52,7 @@ def markdown_table() -> str:
     rows = ["| key | action |", "|-----|--------|"]
     rows += ["| " + ", ".join(f"`{_SHOWN.get(k, k)}`" for k in b.keys) + f" | {b.help} |" for b in BINDINGS]
     return "\n".join(rows)
+
+
+if __name__ == "__main__":  # python -m shadeview.viewer.bindings > the README's key table
+    print(markdown_table())

@@ -36,6 +36,7 @@ class Window:
         self.handle = self.gl._window
         self.listener = listener
         self._drag: tuple[str, tuple[float, float]] | None = None
+        self._cursor = (0.0, 0.0)  # the last position GLFW reported, in normalised units
         h = self.handle
         glfw.set_key_callback(h, self._on_key)
         glfw.set_mouse_button_callback(h, self._on_mouse_button)
@@ -87,15 +88,15 @@ class Window:
         if action == glfw.PRESS:
             kind = "pan" if button == glfw.MOUSE_BUTTON_RIGHT or mods & glfw.MOD_SHIFT else "orbit"
             if button in (glfw.MOUSE_BUTTON_LEFT, glfw.MOUSE_BUTTON_RIGHT):
-                self._drag = (kind, self._normalised(*glfw.get_cursor_pos(self.handle)))
+                self._drag = (kind, self._cursor)
         elif action == glfw.RELEASE:
             self._drag = None
 
     def _on_cursor(self, _window, x, y):
+        p1 = self._cursor = self._normalised(x, y)
         if self._drag is None:
             return
         kind, p0 = self._drag
-        p1 = self._normalised(x, y)
         if p1 != p0:
             self.listener.on_drag(kind, p0, p1)
             self._drag = (kind, p1)
