@@ -1,0 +1,114 @@
+"""One real window: Xvfb plus xdotool drive `shadeview view` as a user would."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import ROOT
+
+
+def _need(tool: str) -> str:
+    path = shutil.which(tool)
+    if path is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"{tool} must be installed in CI (.ci/run installs xvfb and xdotool)")
+        pytest.skip(f"needs {tool} for a real X display (apt-get install xvfb xdotool)")
+    return path
+
+
+@pytest.fixture
+def display():
+    xvfb = _need("Xvfb")
+    _need("xdotool")
+    for n in range(71, 99):
+        if not os.path.exists(f"/tmp/.X11-unix/X{n}") and not os.path.exists(f"/tmp/.X{n}-lock"):
+            break
+    proc = subprocess.Popen([xvfb, f":{n}", "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 15
+    while not os.path.exists(f"/tmp/.X11-unix/X{n}"):
+        assert proc.poll() is None and time.time() < deadline, "Xvfb did not start"
+        time.sleep(0.05)
+    yield f":{n}"
+    proc.terminate()
+    proc.wait(10)
+
+
+def _xdotool(display, *args, timeout=20):
+    return subprocess.run(["xdotool", *args], env={**os.environ, "DISPLAY": display}, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def _cpu_seconds(pid: int) -> float:
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _wait_for(predicate, timeout=20.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_keys_through_the_x_server_change_the_screenshot_and_q_quits(display, tmp_path):
+    env = {**os.environ, "DISPLAY": display}
+    viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "icosphere-3.obj"),
+                               "--shading", "flat", "--size", "320x240"], cwd=tmp_path, env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        found = _xdotool(display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
+        assert found.returncode == 0, found.stderr
+        window = found.stdout.split()[0]
+        shots = []
+        for keys in (["s"], ["g", "s"], ["p", "s"]):
+            for key in keys:
+                _xdotool(display, "key", "--window", window, key)
+            assert _wait_for(lambda: len(list(tmp_path.glob("shadeview-*.png"))) > len(shots)), viewer.stderr
+            newest = sorted(set(tmp_path.glob("shadeview-*.png")) - set(shots), key=os.path.getmtime)[-1]
+            shots.append(newest)
+            time.sleep(0.2)  # the file is renamed into place whole; give the viewer a beat between keys
+        images = [np.asarray(Image.open(p)).astype(int) for p in shots]
+        assert all(img.shape == (240, 320, 3) for img in images)
+        for a, b in ((0, 1), (1, 2), (0, 2)):
+            assert np.abs(images[a] - images[b]).max() > 20, f"screenshots {a} and {b} should differ"
+
+        # Idle costs nothing: a window left alone for 5 s uses almost no CPU.
+        before = _cpu_seconds(viewer.pid)
+        time.sleep(5.0)
+        idle = _cpu_seconds(viewer.pid) - before
+        assert idle < 0.25, f"the idle viewer used {idle:.2f} s of CPU in 5 s"
+
+        _xdotool(display, "key", "--window", window, "q")
+        assert viewer.wait(20) == 0, viewer.stderr.read()
+        printed = viewer.stdout.read().split()
+        assert [os.path.basename(p) for p in printed] == [p.name for p in shots]
+    finally:
+        if viewer.poll() is None:
+            viewer.kill()
+            viewer.wait()
+
+
+def test_no_display_explains_and_points_to_render(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = subprocess.run([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "cube.obj")], cwd=tmp_path,
+                       env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert "needs a display" in r.stderr and "shadeview render" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_a_bad_file_fails_before_any_window(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "shadeview", "view", "missing.obj"], cwd=tmp_path,
+                       env={**os.environ, "DISPLAY": ":999"}, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "missing.obj: no such file" in r.stderr
