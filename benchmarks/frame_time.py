@@ -15,8 +15,11 @@ What is compared, per mesh, in one process and one EGL context:
   unlit (the floor), per-vertex Gouraud and per-pixel Phong with the scene's
   ambient + one point light;
 * diagnostics that explain the gaps: every program drawn into a 1x1 target
-  (vertex work and binning only), shadeview's own GLSL driven by the bare
-  host loop, and the pieces of flat shading (``gl_PrimitiveID``, a texel fetch);
+  (vertex work, almost no fragments); shadeview's own GLSL driven by the bare
+  host loop (GLSL cost vs host cost); the pieces of flat shading
+  (``gl_PrimitiveID``, its texel fetch, a de-indexed flat-varying draw
+  without it, and a moving camera that reruns the per-facet pass); the
+  read-back alone and an RGBA8 target;
 * optionally pyrender 0.1.45 (``--pyrender-python``), in worker processes of
   its own venv: OSMesa (default framebuffer, no MSAA) and EGL (pyrender's
   fixed 4x MSAA, colour and depth read back).
@@ -29,9 +32,11 @@ the pipe to them is not counted.
 
 First frame: a fresh subprocess per figure times ``Renderer()`` plus the
 first ``render`` (compile, upload, draw, read back; not Python's imports or
-mesh loading), once with Mesa's disk shader cache disabled
-(MESA_SHADER_CACHE_DISABLE=true, "cold") and once with the default cache
-after a priming run ("warm").
+mesh loading), with Mesa's disk shader cache disabled
+(MESA_SHADER_CACHE_DISABLE=true, "cold") and with the default cache after a
+priming run ("warm"), the two alternating, median of --first-frame-repeats.
+The interleaved runs themselves use the default cache; the warm-up frames
+keep compilation out of them either way.
 
     python benchmarks/frame_time.py -o benchmarks --pyrender-python /tmp/pyr/bin/python
 
@@ -582,30 +587,31 @@ def first_frame_child(args) -> None:
                       "second_frame_ms": ms(t2, t3)}))
 
 
-def first_frame_runs(args, key: str, shading: str, cold: bool) -> list[dict]:
+def first_frame_once(args, key: str, shading: str, cold: bool) -> dict:
     env = {k: v for k, v in os.environ.items() if k != "MESA_SHADER_CACHE_DISABLE"}
     if cold:
         env["MESA_SHADER_CACHE_DISABLE"] = "true"
     cmd = [sys.executable, str(Path(__file__).resolve()), "--first-frame-child", key, "--shading", shading,
            "--size", args.size, "--bunny", str(args.bunny)]
-    runs = []
-    for i in range(args.first_frame_repeats + (0 if cold else 1)):  # warm: one priming run first
-        done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
-        if cold or i > 0:
-            runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
-    return runs
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def measure_first_frames(args) -> dict:
+    """Per mesh and shading: one priming run, then warm and cold runs alternating."""
     out: dict = {}
     for key in args.meshes:
         for shading in args.first_frame_shadings.split(","):
-            for state in ("warm", "cold"):
-                runs = first_frame_runs(args, key, shading, state == "cold")
-                med = {f: statistics.median(r[f] for r in runs) for f in runs[0]}
-                out.setdefault(key, {}).setdefault(shading, {})[state] = {**med, "runs": len(runs)}
-            log(f"first frame {key} {shading}: warm {out[key][shading]['warm']['first_frame_ms']:.0f} ms, "
-                f"cold {out[key][shading]['cold']['first_frame_ms']:.0f} ms")
+            first_frame_once(args, key, shading, cold=False)  # primes the disk cache for the warm runs
+            runs = {"warm": [], "cold": []}
+            for _ in range(args.first_frame_repeats):
+                for state in runs:
+                    runs[state].append(first_frame_once(args, key, shading, cold=state == "cold"))
+            per = out.setdefault(key, {}).setdefault(shading, {})
+            for state, rs in runs.items():
+                per[state] = {**{f: statistics.median(r[f] for r in rs) for f in rs[0]}, "runs": len(rs)}
+            log(f"first frame {key} {shading}: warm {per['warm']['first_frame_ms']:.0f} ms, "
+                f"cold {per['cold']['first_frame_ms']:.0f} ms")
     return out
 
 
@@ -661,7 +667,7 @@ def summarize_mesh(key: str, scene: shadeview.Scene, raw: dict) -> dict:
         if r is not None:
             goal = goal if goal_meshes is None or key in goal_meshes else None
             met = None if goal is None else r["ratio"] <= goal
-            out["ratios"].append({"name": f"{a} / {b}", "goal": goal, "met": met, **r})
+            out["ratios"].append({"name": f"{a} / {b}", "goal": goal, "goal_for": goal_meshes, "met": met, **r})
     for a, b in DIAGNOSTIC_RATIOS:
         out["diagnostic_ratios"].append({"name": f"{a} / {b}", **ratio(times, a, b)})
     out["vertex_split_ms"] = {n: {"full": out["variants"][n]["median_ms"], "1x1": out["variants"][f"{n}_1x1"]["median_ms"]}
@@ -705,7 +711,8 @@ def md_header(report: dict) -> list[str]:
     w, h = m["size"]
     lines = [
         "# shadeview frame time", "",
-        f"Written by `benchmarks/frame_time.py` on {m['date']}{' (QUICK run: too few frames to quote)' if m['quick'] else ''}.", "",
+        f"Written by `benchmarks/frame_time.py` on {m['date']}"
+        f"{' (too few frames to quote: a smoke run)' if m['frames'] < 30 or m['warmup'] < 5 else ''}.", "",
         f"- **Machine:** {m['machine']}; load average at the end {m['load_average']}; the whole run took {m['elapsed_s']} s.",
         f"- **GL (shadeview and bare, one EGL context):** {gl['renderer']}, OpenGL {gl['version']} ({gl['vendor']}).",
         f"- **pyrender {PYRENDER_VERSION}:** {pyr}.",
@@ -734,10 +741,12 @@ def md_frame_table(report: dict) -> list[str]:
             cells += [f"{v:.1f}", f"{v / floor:.2f}"]
         lines.append(f"| `{n}` | " + " | ".join(cells) + " |")
     lines += ["", *(f"- `{n}`: {DESCRIPTIONS[n]}." for n in names)]
-    spread = max(v["p75_ms"] / v["p25_ms"] - 1 for k in keys for v in meshes[k]["variants"].values())
+    spread, where = max((v["p75_ms"] / v["p25_ms"] - 1, f"{n} on {k}")
+                        for k in keys for n, v in meshes[k]["variants"].items())
     conv = {k: meshes[k]["pyrender_convert_ms"] for k in keys if meshes[k]["pyrender_convert_ms"]}
-    lines.append(f"- Noise: the widest interquartile range of any variant was {spread * 100:.0f}% of its p25 "
-                 "(p25/p75 and every frame are in frame_time.json).")
+    lines.append(f"- Noise: the widest interquartile range was {spread * 100:.0f}% of its p25 ({where}); "
+                 "p25/p75 and every frame are in frame_time.json. Ratios are steadier than times: the variants "
+                 "share each round's noise.")
     if conv:
         text = ", ".join(f"{k} {p} {ms:.1f} ms" for k, c in conv.items() for p, ms in c.items())
         lines.append("- pyrender rows are `OffscreenRenderer.render` alone (uint8 colour + float depth). Turning its "
@@ -763,8 +772,9 @@ def md_ratio_table(report: dict, field: str, title: str, with_goal: bool) -> lis
     head = "| ratio of medians | " + ("goal | " if with_goal else "") + " | ".join(keys) + " |"
     lines = [title, "", head, "|---|" + ("---:|" if with_goal else "") + "---:|" * len(keys)]
     for name, per in rows.items():
-        goals = {r["goal"] for r in per.values() if r.get("goal") is not None}
-        goal = f"≤ {goals.pop():g}" if goals else ""
+        goals = {(r["goal"], tuple(r["goal_for"] or ())) for r in per.values() if r.get("goal") is not None}
+        goal, goal_for = goals.pop() if goals else (None, ())
+        goal = "" if goal is None else f"≤ {goal:g}" + (f" ({', '.join(goal_for)})" if goal_for else "")
         cells = [goal_cell(per[k]) if with_goal else f"{per[k]['ratio']:.2f}" if k in per else "" for k in keys]
         lines.append(f"| {name} | " + (f"{goal} | " if with_goal else "") + " | ".join(cells) + " |")
     return lines + ["", "Each ratio is median / median; the median of the per-round ratios ('paired') is in the JSON.", ""]

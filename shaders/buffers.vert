@@ -1,13 +1,22 @@
 #version 330 core
 // Auxiliary buffers, drawn only when asked for: world-space normal and
 // eye-space depth (the distance along the view axis, OpenCV's z).
+// Reads FACE_NORMALS (default 0): flat shading's normal is its facet's,
+// carried by the facet's provoking vertex like its intensity (flat.vert).
 #include "transform.glsl"
+#ifndef FACE_NORMALS
+#define FACE_NORMALS 0
+#endif
 
 uniform vec4 u_view_z;  // third row of the view matrix, for the relative positions
 
 in vec3 a_pos;
 in vec3 a_normal;
+#if FACE_NORMALS
+flat out vec3 v_normal;
+#else
 out vec3 v_normal;
+#endif
 out float v_depth;
 
 void main() {

@@ -1,12 +1,9 @@
 #version 330 core
-// Flat shading, pass 2: the intensity of facet gl_PrimitiveID, computed by
-// face.vert, stored row by row in a float texture.
+// Flat shading, pass 2: the facet's intensity, clamped once.
 #include "output.glsl"
 
-uniform sampler2D u_face_intensity;
+flat in vec3 v_intensity;
 
 void main() {
-    int width = textureSize(u_face_intensity, 0).x;
-    ivec2 texel = ivec2(gl_PrimitiveID % width, gl_PrimitiveID / width);
-    f_color = encode_output(texelFetch(u_face_intensity, texel, 0).rgb);
+    f_color = encode_output(v_intensity);
 }

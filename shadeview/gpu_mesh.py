@@ -1,21 +1,48 @@
 """A mesh's GPU buffers, uploaded once and only as the shading model needs them.
 
-Flat shading uses positions, indices and one (centroid, normal) record per
-facet; Gouraud and Phong add vertex normals. Positions are sent relative to
-the mesh centre, converted from float64 once.
+Gouraud and Phong draw the indexed mesh: positions, vertex normals, indices.
+Flat shading draws a re-indexed copy in which every facet owns its provoking
+(last) vertex, so a per-facet value rides on a ``flat`` varying: the facet
+intensities come straight from the transform-feedback buffer of the
+per-facet pass, as a vertex attribute. Positions are sent relative to the
+mesh centre, converted from float64 once.
 """
 
 from __future__ import annotations
 
-import math
 import weakref
+from functools import cached_property
 
 import moderngl
 import numpy as np
 
 from .mesh import Mesh
 
-FACE_TEXTURE_WIDTH = 2048  # facets per row of the per-facet textures
+# Which buffer feeds each vertex attribute, and the index buffer, per layout.
+LAYOUTS = {
+    "smooth": ({"a_pos": "positions", "a_normal": "normals"}, "indices"),
+    "flat": ({"a_pos": "flat_positions", "a_face_intensity": "face_feedback", "a_normal": "flat_face_normals"},
+             "flat_indices"),
+}
+
+
+def flat_layout(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """Re-index ``faces`` so that face f's last corner is a vertex of its own, numbered f.
+
+    Returns ``source`` (which original vertex each new vertex copies; the first
+    F are the provoking copies, then the vertices that are no face's last
+    corner) and the new (F, 3) faces, winding unchanged.
+    """
+    n_faces = len(faces)
+    last = faces[:, 2]
+    first_face = np.full(n_vertices, -1, dtype=np.int64)
+    first_face[last[::-1]] = np.arange(n_faces - 1, -1, -1)  # the smallest face index wins
+    extra = np.flatnonzero(first_face < 0)
+    canonical = first_face
+    canonical[extra] = n_faces + np.arange(len(extra))
+    source = np.concatenate([last, extra])
+    new_faces = np.stack([canonical[faces[:, 0]], canonical[faces[:, 1]], np.arange(n_faces)], axis=1)
+    return source, new_faces
 
 
 class GpuMesh:
@@ -25,9 +52,8 @@ class GpuMesh:
         self.n_faces = mesh.n_faces
         self.origin = mesh.center.copy()
         self._buffers: dict[str, moderngl.Buffer] = {}
-        self._textures: dict[str, moderngl.Texture] = {}
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
-        self.uploads = 0  # for tests: bytes objects sent to the GPU
+        self.uploads = 0  # for tests: buffers sent to the GPU
         self.face_state: bytes | None = None  # uniforms of the last per-facet pass
 
     def alive_for(self, mesh: Mesh) -> bool:
@@ -38,6 +64,10 @@ class GpuMesh:
         m = self._mesh()
         assert m is not None, "GpuMesh outlived its Mesh"
         return m
+
+    @cached_property
+    def _flat(self) -> tuple[np.ndarray, np.ndarray]:
+        return flat_layout(self.mesh.faces, len(self.mesh.positions))
 
     def buffer(self, name: str) -> moderngl.Buffer:
         buf = self._buffers.get(name)
@@ -54,48 +84,37 @@ class GpuMesh:
             return m.vertex_normals.astype("f4").tobytes()
         if name == "indices":
             return m.faces.astype("u4").tobytes()
-        if name == "faces":
+        if name == "faces":  # the per-facet pass's input: centroid and geometric normal
             centroids = m.positions[m.faces].mean(axis=1) - self.origin
             return np.hstack([centroids, m.face_normals]).astype("f4").tobytes()
-        if name == "face_feedback":  # transform-feedback target, padded to whole texture rows
-            return bytes(self.face_texture_size[0] * self.face_texture_size[1] * 12)
+        source, faces = self._flat
+        if name == "flat_positions":
+            return (m.positions[source] - self.origin).astype("f4").tobytes()
+        if name == "flat_indices":
+            return faces.astype("u4").tobytes()
+        if name == "face_feedback":  # written by transform feedback; one vec3 per flat vertex
+            return bytes(len(source) * 12)
+        if name == "flat_face_normals":
+            normals = np.zeros((len(source), 3), "f4")
+            normals[: self.n_faces] = m.face_normals
+            return normals.tobytes()
         raise KeyError(name)
 
-    @property
-    def face_texture_size(self) -> tuple[int, int]:
-        w = min(self.n_faces, FACE_TEXTURE_WIDTH)
-        return w, math.ceil(self.n_faces / w)
-
-    def face_texture(self, name: str) -> moderngl.Texture:
-        """A float RGB texture with one texel per facet, row by row."""
-        tex = self._textures.get(name)
-        if tex is None:
-            if name == "face_normal":
-                w, h = self.face_texture_size
-                data = np.zeros((w * h, 3), "f4")
-                data[: self.n_faces] = self.mesh.face_normals
-                tex = self.ctx.texture((w, h), 3, data.tobytes(), dtype="f4")
-                self.uploads += 1
-            else:
-                tex = self.ctx.texture(self.face_texture_size, 3, dtype="f4")
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            self._textures[name] = tex
-        return tex
-
-    def vao(self, program: moderngl.Program, attributes: tuple[str, ...], indexed: bool = True) -> moderngl.VertexArray:
-        key = (program.glo, attributes, indexed)
+    def vao(self, program: moderngl.Program, attributes: tuple[str, ...], layout: str = "smooth") -> moderngl.VertexArray:
+        key = (program.glo, attributes, layout)
         vao = self._vaos.get(key)
         if vao is None:
             # The compiler drops inputs a variant never reads (an ambient-only scene
             # reads no normal): bind only what the program has, and upload no more.
             present = [a for a in attributes if a in program and isinstance(program[a], moderngl.Attribute)]
-            if attributes == ("a_centroid", "a_face_normal"):
+            if layout == "faces":
                 fmt = " ".join("3f" if a in present else "3x4" for a in attributes)
                 content = [(self.buffer("faces"), fmt, *present)] if present else []
+                index = None
             else:
-                layout = {"a_pos": "positions", "a_normal": "normals"}
-                content = [(self.buffer(layout[a]), "3f", a) for a in present]
-            index = self.buffer("indices") if indexed else None
+                sources, index_name = LAYOUTS[layout]
+                content = [(self.buffer(sources[a]), "3f", a) for a in present]
+                index = self.buffer(index_name)
             vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
             self._vaos[key] = vao
         return vao
@@ -121,8 +140,7 @@ class GpuMesh:
         self._vaos.clear()
 
     def release(self) -> None:
-        for obj in (*self._vaos.values(), *self._buffers.values(), *self._textures.values()):
+        for obj in (*self._vaos.values(), *self._buffers.values()):
             obj.release()
         self._vaos.clear()
         self._buffers.clear()
-        self._textures.clear()

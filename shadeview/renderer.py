@@ -200,6 +200,7 @@ class Renderer:
         ctx.disable(moderngl.BLEND)
         ctx.wireframe = False
         ctx.depth_func = "<"
+        ctx.provoking_vertex = moderngl.LAST_VERTEX_CONVENTION  # flat shading's facet owns its last vertex
         if cull:
             ctx.enable(moderngl.CULL_FACE)
             ctx.cull_face = "back"
@@ -245,9 +246,7 @@ class Renderer:
             self._face_pass(scene, gpu, eye)
             prog = self.programs.get(key_for(scene, "flat", clamp=clamp, flip_y=flip_y))
             prog.set_uniforms(mvp)
-            gpu.face_texture("face_intensity").use(0)
-            prog.set_sampler("u_face_intensity", 0)
-            gpu.vao(prog.program, ("a_pos",)).render(moderngl.TRIANGLES)
+            gpu.vao(prog.program, ("a_pos", "a_face_intensity"), "flat").render(moderngl.TRIANGLES)
             return
         prog = self.programs.get(key_for(scene, shading, clamp=clamp, flip_y=flip_y))
         prog.set_uniforms({**mvp, **light_uniforms(prog.key, scene, gpu.origin, eye)})
@@ -263,11 +262,9 @@ class Renderer:
         if state == gpu.face_state:
             return
         prog.set_uniforms(values)
-        feedback = gpu.buffer("face_feedback")
-        gpu.vao(prog.program, ("a_centroid", "a_face_normal"), indexed=False).transform(
-            feedback, mode=moderngl.POINTS, vertices=gpu.n_faces
+        gpu.vao(prog.program, ("a_centroid", "a_face_normal"), "faces").transform(
+            gpu.buffer("face_feedback"), mode=moderngl.POINTS, vertices=gpu.n_faces
         )
-        gpu.face_texture("face_intensity").write(feedback)
         gpu.face_state = state
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
@@ -289,10 +286,7 @@ class Renderer:
         flat = shading == "flat"
         prog = self.programs.get(key_for(scene, "buffers", face_normals=flat))
         prog.set_uniforms({"u_mvp": view.mvp.T, "u_view_z": view.view[2]})
-        if flat:
-            gpu.face_texture("face_normal").use(0)
-            prog.set_sampler("u_face_normal", 0)
-        gpu.vao(prog.program, ("a_pos",) if flat else ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
+        gpu.vao(prog.program, ("a_pos", "a_normal"), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
         return self._read(fbo, w, h, 4)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:

@@ -78,7 +78,7 @@ def test_flat_uploads_no_vertex_normals(egl_renderer):
     scene = sphere_scene("point", subdivisions=1)
     egl_renderer.render(scene, "flat")
     gpu = egl_renderer._gpu_mesh(scene.mesh)
-    assert "normals" not in gpu._buffers and "positions" in gpu._buffers
+    assert "normals" not in gpu._buffers and "flat_positions" in gpu._buffers
 
 
 def test_flat_face_pass_is_skipped_when_nothing_changed(egl_renderer, monkeypatch):
@@ -88,9 +88,9 @@ def test_flat_face_pass_is_skipped_when_nothing_changed(egl_renderer, monkeypatc
     gpu = egl_renderer._gpu_mesh(scene.mesh)
     original = gpu.vao
 
-    def spy(program, attributes, indexed=True):
+    def spy(program, attributes, layout="smooth"):
         calls.append(attributes)
-        return original(program, attributes, indexed)
+        return original(program, attributes, layout)
 
     monkeypatch.setattr(gpu, "vao", spy)
     again = egl_renderer.render(scene, "flat")
@@ -130,3 +130,15 @@ def _moved(light, d):
         fields["position"] = tuple(np.add(light.position, d))
         return type(light)(**fields)
     return light
+
+
+def test_flat_layout_gives_each_facet_its_own_last_vertex():
+    from shadeview.gpu_mesh import flat_layout
+
+    mesh = sphere_scene("point", subdivisions=2).mesh
+    source, faces = flat_layout(mesh.faces, len(mesh.positions))
+    assert (faces[:, 2] == np.arange(mesh.n_faces)).all()  # facet f provokes with vertex f
+    # Same triangles, same corners in the same order, so the winding is unchanged.
+    np.testing.assert_array_equal(source[faces], mesh.faces)
+    assert set(source) == set(range(len(mesh.positions)))
+    assert len(source) < 2 * mesh.n_faces
