@@ -51,6 +51,13 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
     v.add_argument("--normals", choices=NORMAL_MODES, help="vertex normals for a bare mesh file (default angle)")
+    b = sub.add_parser("bench", help="run time against error of the three models, skips, host costs")
+    b.add_argument("--quick", action="store_true", help="fewer sizes, meshes and frames (under a minute)")
+    b.add_argument("-o", "--output", default="bench-results", help="output folder (default bench-results)")
+    b.add_argument("--size", type=_size, action="append", metavar="WxH", help="frame size; repeat for several")
+    b.add_argument("--frames", type=int, metavar="N", help="timed frames per variant (default 30, quick 5)")
+    b.add_argument("--bunny", metavar="PATH", help="the Stanford bunny for the host-cost table")
+    b.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend")
     d = sub.add_parser("doctor", help="show which GL backends work and the package versions")
     d.add_argument("--backend", choices=BACKENDS, default="auto", help=argparse.SUPPRESS)
     return p
@@ -63,6 +70,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_render(args)
         if args.command == "view":
             return cmd_view(args)
+        if args.command == "bench":
+            return cmd_bench(args)
         return cmd_doctor(args)
     except ShadeviewError as exc:
         print(f"shadeview: error: {exc}", file=sys.stderr)
@@ -103,6 +112,19 @@ def cmd_view(args) -> int:
 
     viewer = Viewer(scene, shading=args.shading, size=args.size or (960, 720))
     return viewer.run()
+
+
+def cmd_bench(args) -> int:
+    from .bench.run import main as bench
+
+    if args.frames is not None and args.frames < 1:
+        raise ShadeviewError(f"--frames must be at least 1, got {args.frames}")
+    if args.bunny and not os.path.exists(args.bunny):
+        raise ShadeviewError(f"{args.bunny}: no such file")
+    command = "shadeview " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["bench"] else "shadeview bench"
+    bench(args.output, quick=args.quick, sizes=args.size, frames=args.frames, backend=args.backend,
+          bunny=args.bunny, command=command)
+    return 0
 
 
 def _load_input(args):

@@ -32,18 +32,26 @@ _FALLBACK = np.array([0.0, 0.0, 1.0])
 
 
 def _geometry(p: np.ndarray, faces: np.ndarray):
-    """Per face: the doubled-area cross product, its length, the three edge vectors, a validity mask."""
-    v0, v1, v2 = p[faces[:, 0]], p[faces[:, 1]], p[faces[:, 2]]
-    e0, e1, e2 = v1 - v0, v2 - v1, v0 - v2
-    # (v1 - v0) × (v2 - v0) = e2 × e0, by components: np.cross is several times slower.
-    cross = np.empty_like(e0)
-    cross[:, 0] = e2[:, 1] * e0[:, 2] - e2[:, 2] * e0[:, 1]
-    cross[:, 1] = e2[:, 2] * e0[:, 0] - e2[:, 0] * e0[:, 2]
-    cross[:, 2] = e2[:, 0] * e0[:, 1] - e2[:, 1] * e0[:, 0]
-    length = np.sqrt(np.einsum("ij,ij->i", cross, cross))
-    longest_sq = np.maximum.reduce([np.einsum("ij,ij->i", e, e) for e in (e0, e1, e2)])
+    """Per face: the doubled-area cross product (F, 3), its length, the three
+    edge vectors as component tuples, and a validity mask.
+
+    Everything runs on contiguous 1-D component arrays: numpy is several
+    times faster on those than on the columns of (F, 3) arrays or np.cross.
+    """
+    cols = [np.ascontiguousarray(p[:, c]) for c in range(3)]
+    corner = [[col[faces[:, k]] for col in cols] for k in range(3)]  # corner[k][c]
+    e0 = [corner[1][c] - corner[0][c] for c in range(3)]
+    e1 = [corner[2][c] - corner[1][c] for c in range(3)]
+    e2 = [corner[0][c] - corner[2][c] for c in range(3)]
+    # (v1 - v0) × (v2 - v0) = e2 × e0
+    cx = e2[1] * e0[2] - e2[2] * e0[1]
+    cy = e2[2] * e0[0] - e2[0] * e0[2]
+    cz = e2[0] * e0[1] - e2[1] * e0[0]
+    length = np.sqrt(cx * cx + cy * cy + cz * cz)
+    sq = [e[0] * e[0] + e[1] * e[1] + e[2] * e[2] for e in (e0, e1, e2)]
+    longest_sq = np.maximum(np.maximum(sq[0], sq[1]), sq[2])
     ok = (length > _DEGENERATE_REL * longest_sq) & np.isfinite(length)
-    return cross, length, (e0, e1, e2), ok
+    return np.stack([cx, cy, cz], axis=1), length, (e0, e1, e2), ok
 
 
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -52,10 +60,14 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, 
     Degenerate faces get the fallback +Z normal and ``False`` in the mask.
     """
     cross, length, _, ok = _geometry(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
+    return _unit_faces(cross, length, ok), ok
+
+
+def _unit_faces(cross: np.ndarray, length: np.ndarray, ok: np.ndarray) -> np.ndarray:
     normals = np.empty_like(cross)
     normals[:] = _FALLBACK
     normals[ok] = cross[ok] / length[ok, None]
-    return normals, ok
+    return normals
 
 
 def _corner_angles(length: np.ndarray, edges) -> np.ndarray:
@@ -64,7 +76,7 @@ def _corner_angles(length: np.ndarray, edges) -> np.ndarray:
     |a × b| is twice the area at every corner, so one cross product serves all three.
     """
     e0, e1, e2 = edges
-    dots = [-np.einsum("ij,ij->i", a, b) for a, b in ((e0, e2), (e1, e0), (e2, e1))]
+    dots = [-(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) for a, b in ((e0, e2), (e1, e0), (e2, e1))]
     return np.arctan2(length[:, None], np.stack(dots, axis=1))
 
 
@@ -90,28 +102,26 @@ def vertex_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "a
 
 def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str) -> np.ndarray:
     cross, length, edges, ok = _geometry(p, faces)
-    fn = np.empty_like(cross)
-    fn[:] = _FALLBACK
-    fn[ok] = cross[ok] / length[ok, None]
-    good = faces[ok]
+    fn = _unit_faces(cross, length, ok)
+    sel = slice(None) if ok.all() else ok  # a view, not a copy, in the common case
+    good = faces[sel]
     if weighting == "angle":
-        corner_w = _corner_angles(length[ok], [e[ok] for e in edges])  # (F, 3)
-        face_vec = fn[ok]
-    elif weighting == "area":
-        corner_w = np.ones((len(good), 3))
-        face_vec = cross[ok]  # unnormalised: its length is twice the area
+        corner_w = _corner_angles(length[sel], [[c[sel] for c in e] for e in edges]).T  # (3, F)
+        face_vec = fn[sel]
+        magnitude = corner_w.reshape(-1)
     else:
-        corner_w = np.ones((len(good), 3))
-        face_vec = fn[ok]
-    flat_idx = good.reshape(-1)
-    w = corner_w.reshape(-1)
-    acc = np.stack(
-        [np.bincount(flat_idx, (corner_w * face_vec[:, c, None]).reshape(-1), minlength=len(p)) for c in range(3)],
-        axis=1,
-    )
+        corner_w = None
+        face_vec = cross[sel] if weighting == "area" else fn[sel]
+        magnitude = np.tile(length[sel] if weighting == "area" else np.ones(len(good)), 3)
+    # Corner-major order: all first corners, then all second, then all third.
+    flat_idx = good.T.reshape(-1)
+    acc = np.empty((len(p), 3))
+    for c in range(3):
+        comp = face_vec[:, c]
+        weights = (corner_w * comp).reshape(-1) if corner_w is not None else np.tile(comp, 3)
+        acc[:, c] = np.bincount(flat_idx, weights, minlength=len(p))
     # The sum of the weights' lengths tells a true cancellation (a folded sheet)
     # from a small but meaningful sum.
-    magnitude = np.repeat(np.sqrt(np.einsum("ij,ij->i", face_vec, face_vec)), 3) * w
     total = np.bincount(flat_idx, magnitude, minlength=len(p))
     return _unitize_with_fallback(acc, total, faces, fn, ok)
 

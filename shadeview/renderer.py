@@ -7,6 +7,7 @@ Every front end (command line, viewer, benchmark, tests) draws through
 from __future__ import annotations
 
 from collections import OrderedDict
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import moderngl
@@ -102,7 +103,7 @@ class Renderer:
         shading = self._check_shading(scene, shading)
         w, h = self._frame_size(scene)
         view = view_for(scene, w, h)
-        with self.ctx:
+        with self.current():
             gpu = self._gpu_mesh(scene.mesh)
             fbo = self._target("color", w, h)
             fbo.use()
@@ -131,7 +132,7 @@ class Renderer:
         shading = self._check_shading(scene, shading)
         x, y, w, h = viewport
         view = view_for(scene, w, h)
-        with self.ctx:
+        with self.current():
             gpu = self._gpu_mesh(scene.mesh)
             framebuffer.use()
             self.ctx.viewport = viewport
@@ -141,9 +142,14 @@ class Renderer:
             if normals > 0:
                 self._draw_lines(scene, gpu, view, ("normals", normals), (0.2, 0.9, 0.3))
 
+    def forget_frame_cache(self) -> None:
+        """Make the next frame redo every per-frame pass (benchmarks time whole frames)."""
+        for gpu in self._meshes.values():
+            gpu.face_state = None
+
     def reload_shaders(self) -> int:
         """Recompile every cached program from the files on disk; see ProgramCache.reload."""
-        with self.ctx:
+        with self.current():
             count = self.programs.reload()
             for gpu in self._meshes.values():
                 gpu.forget_programs()
@@ -152,7 +158,7 @@ class Renderer:
     def close(self) -> None:
         if self._gl is None:
             return
-        with self.ctx:
+        with self.current():
             for gpu in self._meshes.values():
                 gpu.release()
             for fbo in self._targets.values():
@@ -169,6 +175,16 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+    @contextmanager
+    def current(self):
+        """Make this renderer's context current for a block of GL calls.
+
+        It stays current afterwards on purpose: moderngl's exit makes *no*
+        context current, which would break any enclosing block, ours or a caller's.
+        """
+        self.ctx.__enter__()
+        yield self.ctx
 
     @property
     def info(self) -> dict[str, str]:

@@ -52,10 +52,10 @@ def _renderer(backend: str):
 def renderer(request):
     """A renderer for each backend; OSMesa skips only where libosmesa6 is missing."""
     r = _renderer(request.param)
-    with r.ctx:
+    with r.current():
         assert r.ctx.error == "GL_NO_ERROR", "GL error left by an earlier test"
     yield r
-    with r.ctx:
+    with r.current():
         err = r.ctx.error
     assert err == "GL_NO_ERROR", f"GL error after the test: {err}"
 

@@ -17,7 +17,7 @@ from shadeview.variants import key_for, light_uniforms
 def test_the_uniforms_built_are_exactly_the_programs(egl_renderer, lights, stage):
     for ks in ((0.5, 0.5, 0.5), (0.0, 0.0, 0.0)):
         scene = sphere_scene(lights, ks=ks)
-        with egl_renderer.ctx:
+        with egl_renderer.current():
             prog = egl_renderer.programs.get(key_for(scene, stage))
         built = set(light_uniforms(prog.key, scene, scene.mesh.center, np.asarray(scene.camera.eye)))
         if stage != "face":
@@ -27,19 +27,19 @@ def test_the_uniforms_built_are_exactly_the_programs(egl_renderer, lights, stage
 
 def test_absent_features_compile_to_nothing(egl_renderer):
     scene = sphere_scene("directional", ks=(0, 0, 0))
-    with egl_renderer.ctx:
+    with egl_renderer.current():
         prog = egl_renderer.programs.get(key_for(scene, "phong"))
     assert not any(u.startswith(("u_point", "u_spot", "u_ks", "u_shininess", "u_eye")) for u in prog.uniforms)
     plain = sphere_scene("mixed").replace(lights=(PointLight((1, 2, 3), 1.0),))
     key = key_for(plain, "phong")
     assert not (key.att_constant or key.att_linear or key.att_quadratic)
-    with egl_renderer.ctx:
+    with egl_renderer.current():
         assert "u_point_att" not in egl_renderer.programs.get(key).uniforms
 
 
 def test_unknown_or_missing_uniforms_are_errors(egl_renderer):
     scene = sphere_scene("point")
-    with egl_renderer.ctx:
+    with egl_renderer.current():
         prog = egl_renderer.programs.get(key_for(scene, "phong"))
         values = light_uniforms(prog.key, scene, scene.mesh.center, np.asarray(scene.camera.eye))
         values["u_mvp"] = np.eye(4)

@@ -113,7 +113,7 @@ class Viewer:
             self.renderer.draw(scene, shadings[i], screen, (x, 0, pw, h), cull=self.state.cull,
                                wireframe=self.state.wireframe,
                                normals=NORMAL_LENGTH * scene.mesh.radius if self.state.normals else 0.0)
-        with self.renderer.ctx:
+        with self.renderer.current():
             if self.state.compare:
                 for (x, _), name in zip(panels(w, 3), SHADINGS):
                     self.overlay.draw_text([LABELS[name]], x + 8, 8, (w, h))
@@ -130,7 +130,7 @@ class Viewer:
     def read_screen(self) -> np.ndarray:
         """What the window shows: uint8 (H, W, 3), row 0 at the top, at framebuffer resolution."""
         w, h = self.fb_size
-        with self.renderer.ctx:
+        with self.renderer.current():
             data = self.renderer.ctx.screen.read(viewport=(0, 0, w, h), components=3, alignment=1)
         return np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
 
@@ -142,7 +142,7 @@ class Viewer:
 
     def close(self) -> None:
         if self.renderer is not None:
-            with self.renderer.ctx:
+            with self.renderer.current():
                 self.overlay.release()
             self.renderer.close()
             self.window.close()

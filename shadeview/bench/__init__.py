@@ -1,0 +1,1 @@
+"""``shadeview bench``: run time against error, what skipping saves, host-side costs."""
