@@ -20,6 +20,7 @@ import moderngl
 from .errors import BackendError
 
 BACKENDS = ("auto", "egl", "osmesa")
+_current: "GLContext | None" = None  # the context this process bound last
 REQUIRED_GL = 330
 _PACKAGES = {"egl": "libegl1 libegl-mesa0 libgl1-mesa-dri", "osmesa": "libosmesa6"}
 
@@ -42,7 +43,22 @@ class GLContext:
         i = self.ctx.info
         return int(min(i["GL_MAX_RENDERBUFFER_SIZE"], i["GL_MAX_TEXTURE_SIZE"], *i["GL_MAX_VIEWPORT_DIMS"]))
 
+    def make_current(self) -> None:
+        """Bind this context on the calling thread, whatever was bound before.
+
+        Mesa's EGL skips eglMakeCurrent when it believes its context is still
+        current, even if OSMesa or GLX has since rebound the thread's GL
+        dispatch; so an EGL context we switch away from is unbound first.
+        """
+        global _current
+        _leave(self)
+        self.ctx.__enter__()
+        _current = self
+
     def release(self) -> None:
+        global _current
+        if _current is self:
+            _current = None
         if self.ctx is not None:
             self.ctx.release()
             self.ctx = None
@@ -51,6 +67,20 @@ class GLContext:
 
             glfw.destroy_window(self._window)
             self._window = None
+
+
+def _leave(new: "GLContext | None") -> None:
+    """Unbind the EGL context we bound last before another one takes the thread."""
+    prev = _current
+    if prev is not None and prev is not new and prev.backend == "egl" and prev.ctx is not None:
+        prev.ctx.__exit__(None, None, None)
+
+
+def _made(gl: GLContext) -> GLContext:
+    """Creating a context binds it: record that, as make_current would."""
+    global _current
+    _current = gl
+    return gl
 
 
 def create_context(backend: str = "auto", *, libegl: str | None = None, quiet: bool = False) -> GLContext:
@@ -81,8 +111,9 @@ def _egl(libegl: str | None) -> GLContext:
     settings = {"backend": "egl"}
     if libegl or os.environ.get("SHADEVIEW_LIBEGL"):
         settings["libegl"] = libegl or os.environ["SHADEVIEW_LIBEGL"]
+    _leave(None)
     ctx = moderngl.create_context(standalone=True, require=REQUIRED_GL, **settings)
-    return GLContext(ctx, "egl")
+    return _made(GLContext(ctx, "egl"))
 
 
 class _GlfwLoader:
@@ -117,13 +148,14 @@ def window_context(width: int, height: int, title: str, *, headless: bool, visib
     import glfw
 
     window = open_glfw_window(width, height, title, headless=headless, visible=visible)
+    _leave(None)
     glfw.make_context_current(window)
     moderngl.init_context(loader=_GlfwLoader(window))
     ctx = moderngl.get_context()
     if ctx.version_code < REQUIRED_GL:
         glfw.destroy_window(window)
         raise BackendError(f"the window's context gives OpenGL {ctx.version_code}, shadeview needs {REQUIRED_GL}")
-    return GLContext(ctx, "osmesa" if headless else "window", window)
+    return _made(GLContext(ctx, "osmesa" if headless else "window", window))
 
 
 _glfw_platform: str | None = None

@@ -183,7 +183,7 @@ class Renderer:
         It stays current afterwards on purpose: moderngl's exit makes *no*
         context current, which would break any enclosing block, ours or a caller's.
         """
-        self.ctx.__enter__()
+        self._gl.make_current()
         yield self.ctx
 
     @property

@@ -175,3 +175,20 @@ def test_auto_falls_back_to_osmesa_with_a_note(tmp_path, scene_file, osmesa_rend
     note = r.stderr.strip().splitlines()
     assert len(note) == 1 and note[0].startswith("shadeview: note: egl:") and "using osmesa" in note[0]
     assert np.load(tmp_path / "x.npy").max() > 0.1
+
+
+def test_egl_and_osmesa_renderers_interleave_in_one_process(egl_renderer, osmesa_renderer):
+    """Switching contexts back and forth, and making a new one in between, never draws into the wrong one."""
+    from scenes import sphere_scene
+    from shadeview import Renderer
+
+    scene = sphere_scene("point")
+    a = egl_renderer.render(scene)
+    b = osmesa_renderer.render(scene)
+    with Renderer(backend="osmesa") as extra:
+        c = extra.render(scene)
+        d = egl_renderer.render(scene)
+    e = egl_renderer.render(scene)
+    for img in (b, c, d, e):
+        np.testing.assert_allclose(img, a, atol=1e-5)
+    assert a.max() > 0.3
