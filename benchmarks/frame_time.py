@@ -48,6 +48,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime
+import hashlib
 import itertools
 import json
 import os
@@ -67,7 +68,7 @@ import numpy as np
 
 import shadeview
 from shadeview.renderer import view_for
-from shadeview.shaderlib import assemble
+from shadeview.shaderlib import assemble, shader_dir
 from shadeview.variants import key_for, light_uniforms
 
 HERE = Path(__file__).resolve().parent
@@ -425,8 +426,8 @@ def start_pyrender(python: str | None, scenes, width, height, folder: Path) -> d
 # --- the variants of one mesh ---------------------------------------------------
 
 DESCRIPTIONS = {
-    "sv_flat": "shadeview flat: per-facet pass (skipped while lights/camera are unchanged), then positions only, "
-               "facet colour fetched by gl_PrimitiveID",
+    "sv_flat": "shadeview flat: per-facet pass (skipped while lights and camera are unchanged), then its "
+               "own flat pass as the Renderer draws it (at this commit: the facet intensity on a flat varying)",
     "sv_gouraud": "shadeview Gouraud: illumination per vertex, 1 vec3 varying",
     "sv_phong": "shadeview Phong: illumination per pixel, 2 vec3 varyings",
     "bare_unlit": "bare moderngl, constant colour, positions only (the floor)",
@@ -441,7 +442,8 @@ DESCRIPTIONS = {
     "bare_gouraud_1x1": "bare Gouraud into a 1x1 target",
     "bare_phong_1x1": "bare Phong into a 1x1 target",
     "bare_primid": "bare unlit whose fragment shader reads gl_PrimitiveID",
-    "bare_facefetch": "bare flat.frag equivalent: texelFetch of a facet colour by gl_PrimitiveID",
+    "bare_facefetch": "bare flat via gl_PrimitiveID: texelFetch of a facet colour by gl_PrimitiveID "
+                      "(shadeview's flat.frag before commit 3043b1d)",
     "bare_flat_deindexed": "bare flat without gl_PrimitiveID: 3 vertices of its own per facet (non-indexed), "
                            "the facet colour as a flat varying",
     "svglsl_gouraud": "shadeview's own Gouraud GLSL drawn by the bare host loop (no Renderer)",
@@ -685,8 +687,31 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def metadata(args, gl: dict, workers: dict[str, PyrenderWorker], started: float) -> dict:
+def code_files() -> dict[str, str]:
+    """A digest of every source file of shadeview as imported (it is installed editable)."""
+    roots = {"shadeview": Path(shadeview.__file__).parent, "shaders": shader_dir()}
+    out = {}
+    for name, root in roots.items():
+        for path in sorted(root.rglob("*")):
+            if path.is_file() and path.suffix in (".py", ".glsl", ".vert", ".frag", ".geom"):
+                out[f"{name}/{path.relative_to(root)}"] = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    return out
+
+
+def code_state() -> dict:
+    repo = HERE.parent
+    git = lambda *a: subprocess.run(["git", "-C", str(repo), *a], capture_output=True, text=True).stdout.strip()
+    files = code_files()
+    return {"commit": git("rev-parse", "--short", "HEAD") or "unknown",
+            "dirty": git("status", "--porcelain", "--", "shadeview", "shaders").splitlines(),
+            "digest": hashlib.sha256(json.dumps(files, sort_keys=True).encode()).hexdigest()[:16], "files": files}
+
+
+def metadata(args, gl: dict, workers: dict[str, PyrenderWorker], started: float, code: dict) -> dict:
+    end = code_files()
+    changed = sorted(f for f in set(end) | set(code["files"]) if end.get(f) != code["files"].get(f))
     return {
+        "code": {**{k: v for k, v in code.items() if k != "files"}, "changed_during_run": changed},
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "command": shlex.join([os.path.relpath(sys.executable) if sys.executable.startswith(os.getcwd())
                                else sys.executable, *sys.argv]),
@@ -706,7 +731,7 @@ def metadata(args, gl: dict, workers: dict[str, PyrenderWorker], started: float)
 
 def md_header(report: dict) -> list[str]:
     m = report["meta"]
-    gl = m["gl"]
+    gl, code = m["gl"], m["code"]
     pyr = "; ".join(f"{p}: {i['renderer']}, {i['version']}" for p, i in m["pyrender"].items()) or "not run"
     w, h = m["size"]
     lines = [
@@ -716,7 +741,10 @@ def md_header(report: dict) -> list[str]:
         f"- **Machine:** {m['machine']}; load average at the end {m['load_average']}; the whole run took {m['elapsed_s']} s.",
         f"- **GL (shadeview and bare, one EGL context):** {gl['renderer']}, OpenGL {gl['version']} ({gl['vendor']}).",
         f"- **pyrender {PYRENDER_VERSION}:** {pyr}.",
-        f"- **Python** {m['python']}, numpy {m['numpy']}, moderngl {m['moderngl']}, shadeview {m['shadeview']}.",
+        f"- **Python** {m['python']}, numpy {m['numpy']}, moderngl {m['moderngl']}, shadeview {m['shadeview']} "
+        f"at commit {code['commit']}{' with uncommitted changes' if code['dirty'] else ''} (code digest {code['digest']})"
+        + (f"; **changed on disk during this run: {', '.join(code['changed_during_run'])}**"
+           if code["changed_during_run"] else "") + ".",
         f"- **Method:** {w}x{h}; per variant {m['warmup']} warm-up frames, then the median of {m['frames']} frames; "
         "all variants of a mesh interleaved round-robin in one process (the round's first variant rotates). "
         "A frame is clear + draw + read-back into a float32 (H, W, 3) numpy array (a synchronous glReadPixels, so the "
@@ -859,6 +887,7 @@ def main(argv=None) -> None:
         first_frame_child(args)
         return
     started = time.perf_counter()
+    code = code_state()
     scenes = {}
     for key in args.meshes:
         t0 = time.perf_counter()
@@ -875,7 +904,7 @@ def main(argv=None) -> None:
     report = {"meshes": {k: summarize_mesh(k, scenes[k], raw[k]) for k in scenes},
               "frames_ms": {k: {n: [round(t * 1e3, 3) for t in ts] for n, ts in raw[k]["times"].items()} for k in raw}}
     report["first_frame"] = {} if args.no_first_frame else measure_first_frames(args)
-    report["meta"] = metadata(args, gl, workers, started)
+    report["meta"] = metadata(args, gl, workers, started, code)
     write_outputs(report, args.output)
 
 

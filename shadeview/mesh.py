@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from .errors import MeshError
-from .normals import WEIGHTINGS, face_normals, unitize_file_normals, vertex_normals, weld
+from .normals import WEIGHTINGS, face_normals, mesh_normals, unitize_file_normals, weld
 
 NORMAL_MODES = WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -63,9 +63,8 @@ class Mesh:
             raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
         if not np.isfinite(p).all():
             raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
-        fn, ok = face_normals(p, f)
         if normals in WEIGHTINGS:
-            vn = vertex_normals(p, f, normals)
+            vn, fn, ok = mesh_normals(p, f, normals)
         elif normals in ("file", "exact"):
             if file_normals is None:
                 what = "stores no vertex normals" if normals == "file" else "has no analytic normals (exact is for primitives)"
@@ -73,7 +72,8 @@ class Mesh:
             fn_arr = np.asarray(file_normals, dtype=np.float64)
             if fn_arr.shape != p.shape:
                 raise MeshError(f"{source}: {len(fn_arr)} stored normals for {len(p)} vertices")
-            vn = unitize_file_normals(fn_arr, vertex_normals(p, f, "angle"))
+            fn, ok = face_normals(p, f)
+            vn = unitize_file_normals(fn_arr, lambda: mesh_normals(p, f, "angle")[0])
         else:
             raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
         return cls(p, f, vn, fn, ok, source=source, normals=normals)

@@ -29,29 +29,63 @@ WEIGHTINGS = ("angle", "area", "uniform")
 # longest squared edge: the normal of such a sliver is dominated by rounding.
 _DEGENERATE_REL = 1e-12
 _FALLBACK = np.array([0.0, 0.0, 1.0])
+# Faces per block: the temporaries of a block stay in cache, where whole-mesh
+# temporaries would cost hundreds of MB of fresh pages on a million faces.
+_BLOCK = 1 << 15
 
 
-def _geometry(p: np.ndarray, faces: np.ndarray):
-    """Per face: the doubled-area cross product (F, 3), its length, the three
-    edge vectors as component tuples, and a validity mask.
+def _face_block(cols, faces: np.ndarray):
+    """One block of faces: the cross product (3 arrays), its length, the corner
+    angles (3, n) and a validity mask, all on contiguous 1-D component arrays."""
+    v = [[col[faces[:, k]] for col in cols] for k in range(3)]  # v[corner][component]
+    e0 = [v[1][c] - v[0][c] for c in range(3)]
+    e1 = [v[2][c] - v[1][c] for c in range(3)]
+    e2 = [v[0][c] - v[2][c] for c in range(3)]
+    # (v1 - v0) × (v2 - v0) = e2 × e0; np.cross is several times slower than this.
+    cross = (e2[1] * e0[2] - e2[2] * e0[1], e2[2] * e0[0] - e2[0] * e0[2], e2[0] * e0[1] - e2[1] * e0[0])
+    length = np.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
+    sq = [e[0] ** 2 + e[1] ** 2 + e[2] ** 2 for e in (e0, e1, e2)]
+    ok = (length > _DEGENERATE_REL * np.maximum(np.maximum(sq[0], sq[1]), sq[2])) & np.isfinite(length)
+    # Corner angles by atan2 (exact for slivers): |a × b| is twice the area at
+    # every corner, so the one cross product serves all three.
+    dots = [-(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) for a, b in ((e0, e2), (e1, e0), (e2, e1))]
+    angles = np.arctan2(length, np.stack(dots))
+    return cross, length, angles, ok
 
-    Everything runs on contiguous 1-D component arrays: numpy is several
-    times faster on those than on the columns of (F, 3) arrays or np.cross.
-    """
-    cols = [np.ascontiguousarray(p[:, c]) for c in range(3)]
-    corner = [[col[faces[:, k]] for col in cols] for k in range(3)]  # corner[k][c]
-    e0 = [corner[1][c] - corner[0][c] for c in range(3)]
-    e1 = [corner[2][c] - corner[1][c] for c in range(3)]
-    e2 = [corner[0][c] - corner[2][c] for c in range(3)]
-    # (v1 - v0) × (v2 - v0) = e2 × e0
-    cx = e2[1] * e0[2] - e2[2] * e0[1]
-    cy = e2[2] * e0[0] - e2[0] * e0[2]
-    cz = e2[0] * e0[1] - e2[1] * e0[0]
-    length = np.sqrt(cx * cx + cy * cy + cz * cz)
-    sq = [e[0] * e[0] + e[1] * e[1] + e[2] * e[2] for e in (e0, e1, e2)]
-    longest_sq = np.maximum(np.maximum(sq[0], sq[1]), sq[2])
-    ok = (length > _DEGENERATE_REL * longest_sq) & np.isfinite(length)
-    return np.stack([cx, cy, cz], axis=1), length, (e0, e1, e2), ok
+
+def _blocks(p: np.ndarray, faces: np.ndarray):
+    cols = [np.ascontiguousarray(p[:, c], dtype=np.float64) for c in range(3)]
+    for start in range(0, len(faces), _BLOCK):
+        sl = slice(start, start + _BLOCK)
+        yield sl, _face_block(cols, faces[sl])
+
+
+def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None):
+    """Unit face normals, their mask and, for a weighting, the per-corner weights
+    (3, F) and per-face vectors (3, F) that vertex normals accumulate."""
+    n = len(faces)
+    fn = np.empty((n, 3))
+    ok = np.empty(n, dtype=bool)
+    corner_w = np.empty((3, n)) if weighting else None
+    vec = np.empty((3, n)) if weighting else None
+    for sl, (cross, length, angles, good) in _blocks(p, faces):
+        ok[sl] = good
+        inv = np.divide(1.0, length, out=np.zeros_like(length), where=good)
+        for c in range(3):
+            fn[sl, c] = np.where(good, cross[c] * inv, _FALLBACK[c])
+        if weighting is None:
+            continue
+        use = good.astype(np.float64)  # degenerate faces add nothing
+        if weighting == "angle":
+            corner_w[:, sl] = angles * use
+            vec[:, sl] = fn[sl].T
+        elif weighting == "area":
+            corner_w[:, sl] = use
+            vec[:, sl] = np.stack(cross) * use
+        else:
+            corner_w[:, sl] = use
+            vec[:, sl] = fn[sl].T
+    return fn, ok, corner_w, vec
 
 
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -59,71 +93,72 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, 
 
     Degenerate faces get the fallback +Z normal and ``False`` in the mask.
     """
-    cross, length, _, ok = _geometry(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
-    return _unit_faces(cross, length, ok), ok
+    fn, ok, _, _ = _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64), None)
+    return fn, ok
 
 
-def _unit_faces(cross: np.ndarray, length: np.ndarray, ok: np.ndarray) -> np.ndarray:
-    normals = np.empty_like(cross)
-    normals[:] = _FALLBACK
-    normals[ok] = cross[ok] / length[ok, None]
-    return normals
-
-
-def _corner_angles(length: np.ndarray, edges) -> np.ndarray:
-    """Interior angle (F, 3) at each corner, by atan2 so slivers stay exact.
-
-    |a × b| is twice the area at every corner, so one cross product serves all three.
-    """
-    e0, e1, e2 = edges
-    dots = [-(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) for a, b in ((e0, e2), (e1, e0), (e2, e1))]
-    return np.arctan2(length[:, None], np.stack(dots, axis=1))
+def _mix(x: np.ndarray) -> np.ndarray:
+    """splitmix64's finaliser: every input bit reaches every output bit."""
+    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return x ^ (x >> np.uint64(31))
 
 
 def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unique positions and, per vertex, the index of its unique position."""
+    """Unique positions and, per vertex, the index of its unique position.
+
+    Sorting one 64-bit hash of each position is several times faster than
+    np.unique over the rows; a collision (never seen, but possible) is caught
+    and settled by the exact row comparison.
+    """
     p = np.ascontiguousarray(positions, dtype=np.float64)
-    # Sorting the rows as opaque 24-byte records is much faster than unique(axis=0).
-    rows = p.view(np.dtype((np.void, 24))).ravel()
-    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    if len(p) == 0:
+        return p, np.zeros(0, dtype=np.intp)
+    bits = p.view(np.uint64)
+    with np.errstate(over="ignore"):
+        h = _mix(bits[:, 0] ^ _mix(bits[:, 1] ^ _mix(bits[:, 2])))
+    order = np.argsort(h, kind="stable")
+    hs = h[order]
+    starts = np.empty(len(p), dtype=bool)
+    starts[0] = True
+    np.not_equal(hs[1:], hs[:-1], out=starts[1:])
+    inverse = np.empty(len(p), dtype=np.intp)
+    inverse[order] = np.cumsum(starts) - 1
+    first = order[starts]  # stable sort: each group's smallest original index
+    if len(first) < len(p) and not (p[first][inverse] == p).all():
+        rows = p.view(np.dtype((np.void, 24))).ravel()
+        _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
     return p[first], inverse.ravel()
 
 
 def vertex_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "angle") -> np.ndarray:
     """Unit vertex normals (V, 3) accumulated from the faces around each vertex (welded)."""
+    return mesh_normals(positions, faces, weighting)[0]
+
+
+def mesh_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "angle"):
+    """Vertex normals (V, 3), face normals (F, 3) and the non-degenerate mask (F,), in one pass."""
     if weighting not in WEIGHTINGS:
         raise ValueError(f"unknown normal weighting {weighting!r}; expected one of {', '.join(WEIGHTINGS)}")
     faces = np.asarray(faces, dtype=np.int64)
     welded, index = weld(positions)
     if len(welded) < len(index):
-        return _vertex_normals(welded, index[faces], weighting)[index]
+        vn, fn, ok = _vertex_normals(welded, index[faces], weighting)
+        return vn[index], fn, ok
     return _vertex_normals(np.asarray(positions, dtype=np.float64), faces, weighting)
 
 
-def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str) -> np.ndarray:
-    cross, length, edges, ok = _geometry(p, faces)
-    fn = _unit_faces(cross, length, ok)
-    sel = slice(None) if ok.all() else ok  # a view, not a copy, in the common case
-    good = faces[sel]
-    if weighting == "angle":
-        corner_w = _corner_angles(length[sel], [[c[sel] for c in e] for e in edges]).T  # (3, F)
-        face_vec = fn[sel]
-        magnitude = corner_w.reshape(-1)
-    else:
-        corner_w = None
-        face_vec = cross[sel] if weighting == "area" else fn[sel]
-        magnitude = np.tile(length[sel] if weighting == "area" else np.ones(len(good)), 3)
-    # Corner-major order: all first corners, then all second, then all third.
-    flat_idx = good.T.reshape(-1)
+def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str):
+    fn, ok, corner_w, vec = _faces_pass(p, faces, weighting)
+    flat_idx = faces.T.reshape(-1)  # corner-major: every face's first corner, then second, then third
     acc = np.empty((len(p), 3))
     for c in range(3):
-        comp = face_vec[:, c]
-        weights = (corner_w * comp).reshape(-1) if corner_w is not None else np.tile(comp, 3)
-        acc[:, c] = np.bincount(flat_idx, weights, minlength=len(p))
+        acc[:, c] = np.bincount(flat_idx, (corner_w * vec[c]).reshape(-1), minlength=len(p))
     # The sum of the weights' lengths tells a true cancellation (a folded sheet)
-    # from a small but meaningful sum.
-    total = np.bincount(flat_idx, magnitude, minlength=len(p))
-    return _unitize_with_fallback(acc, total, faces, fn, ok)
+    # from a small but meaningful sum. Angle and uniform vectors are unit ones.
+    magnitude = corner_w if weighting != "area" else corner_w * np.linalg.norm(vec, axis=0)
+    total = np.bincount(flat_idx, magnitude.reshape(-1), minlength=len(p))
+    return _unitize_with_fallback(acc, total, faces, fn, ok), fn, ok
 
 
 def _unitize_with_fallback(
@@ -146,11 +181,14 @@ def _unitize_with_fallback(
     return out
 
 
-def unitize_file_normals(normals: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """Renormalise normals read from a file; zero or non-finite ones take ``fallback``."""
+def unitize_file_normals(normals: np.ndarray, estimate) -> np.ndarray:
+    """Renormalise normals read from a file; zero or non-finite ones take the
+    estimated normal, which ``estimate()`` computes only when one is needed."""
     n = np.asarray(normals, dtype=np.float64)
     length = np.linalg.norm(n, axis=1)
     usable = np.isfinite(length) & (length > 1e-300)
-    out = np.array(fallback, dtype=np.float64, copy=True)
+    if usable.all():
+        return n / length[:, None]
+    out = np.array(estimate(), dtype=np.float64, copy=True)
     out[usable] = n[usable] / length[usable, None]
     return out
