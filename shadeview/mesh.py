@@ -18,6 +18,10 @@ from .normals import WEIGHTINGS, face_normals, mesh_normals, unitize_file_normal
 
 NORMAL_MODES = WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+# Limits that turn an out-of-memory kill into a clear error (README: "Limits").
+# A face costs about 250 bytes on the host while it loads and 100 on the GPU.
+MAX_FACES = int(os.environ.get("SHADEVIEW_MAX_FACES", 20_000_000))
+MAX_FILE_BYTES = int(os.environ.get("SHADEVIEW_MAX_MESH_BYTES", 2 << 30))
 
 
 @dataclass(eq=False)
@@ -58,6 +62,8 @@ class Mesh:
             raise MeshError(f"{source}: faces must have shape (F, 3), got {f.shape}")
         if not np.issubdtype(f.dtype, np.integer):
             raise MeshError(f"{source}: face indices must be integers, got {f.dtype}")
+        if len(f) > MAX_FACES:
+            raise MeshError(f"{source}: {len(f):,} triangles exceed the limit of {MAX_FACES:,} (SHADEVIEW_MAX_FACES)")
         f = f.astype(np.int64)
         if f.min() < 0 or f.max() >= len(p):
             raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
@@ -77,6 +83,30 @@ class Mesh:
         else:
             raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
         return cls(p, f, vn, fn, ok, source=source, normals=normals)
+
+    def transformed(self, matrix) -> "Mesh":
+        """The mesh under an affine 4×4 model matrix (column vectors), in float64.
+
+        Normals follow the inverse transpose, so they stay perpendicular to the
+        surface under non-uniform scale; a mirroring matrix also flips the
+        winding, so facets keep facing outwards.
+        """
+        m = np.asarray(matrix, dtype=np.float64)
+        if m.shape != (4, 4) or not np.isfinite(m).all():
+            raise MeshError(f"{self.source}: the transform must be a finite 4x4 matrix")
+        if not np.allclose(m[3], [0.0, 0.0, 0.0, 1.0], rtol=0, atol=0):
+            raise MeshError(f"{self.source}: the transform's last row must be [0, 0, 0, 1] (affine)")
+        linear = m[:3, :3]
+        det = float(np.linalg.det(linear))
+        scale = float(np.abs(linear).max())
+        if not abs(det) > 1e-12 * scale**3:
+            raise MeshError(f"{self.source}: the transform is singular (determinant {det:.3g})")
+        positions = self.positions @ linear.T + m[:3, 3]
+        normals = self.vertex_normals @ np.linalg.inv(linear)  # (inv(A)^T n) for row vectors
+        faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces
+        out = Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, source=self.source)
+        out.normals = self.normals  # still the mode they were made with, now transformed
+        return out
 
     @property
     def n_faces(self) -> int:
@@ -127,8 +157,11 @@ def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
         raise MeshError(f"{src}: is a directory, not a mesh file")
     if not os.access(src, os.R_OK):
         raise MeshError(f"{src}: permission denied")
-    if os.path.getsize(src) == 0:
+    size = os.path.getsize(src)
+    if size == 0:
         raise MeshError(f"{src}: the file is empty")
+    if size > MAX_FILE_BYTES:
+        raise MeshError(f"{src}: {size:,} bytes exceed the limit of {MAX_FILE_BYTES:,} (SHADEVIEW_MAX_MESH_BYTES)")
     suffix = os.path.splitext(src)[1].lower()
     if suffix not in SUFFIXES:
         raise MeshError(f"{src}: unsupported mesh format {suffix or '(no suffix)'}; expected one of {' '.join(SUFFIXES)}")
@@ -166,10 +199,29 @@ def _read_flattened(src: str):
         else:
             parts_n.append(None)
         offset += len(v)
+    if not parts_f and src.lower().endswith(".ply"):
+        return _read_strips(src, scene)
     if not parts_f:
         raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
     stored_all = None if any(n is None for n in parts_n) else np.concatenate(parts_n)
     return np.concatenate(parts_p), np.concatenate(parts_f), stored_all
+
+
+def _read_strips(src: str, scene):
+    """A PLY whose faces are triangle strips: trimesh read its vertices, we read the strips."""
+    from .ply_strips import StripError, read_strips
+
+    try:
+        triangles = read_strips(src)
+    except (StripError, ValueError, OSError) as exc:
+        raise MeshError(f"{src}: cannot read its triangle strips ({exc})") from None
+    clouds = [g for g in scene.geometry.values() if hasattr(g, "vertices")]
+    if triangles is None or len(triangles) == 0 or len(clouds) != 1:
+        raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
+    vertices = np.asarray(clouds[0].vertices, dtype=np.float64)
+    if not np.isfinite(vertices).all():
+        raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
+    return vertices, triangles, None
 
 
 def _transform_normals(normals: np.ndarray, linear: np.ndarray) -> np.ndarray:

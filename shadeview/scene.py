@@ -273,6 +273,18 @@ def _build_mesh(table, base_dir: str, source: str) -> Mesh:
         raise S.Invalid("mesh", "expected a table")
     if ("path" in table) == ("primitive" in table):
         raise S.Invalid("mesh", "give exactly one of path = ... or primitive = ...")
+    transform = S.matrix4(table["transform"], "mesh.transform") if "transform" in table else None
+    table = {k: v for k, v in table.items() if k != "transform"}
+    mesh = _load_mesh_table(table, base_dir)
+    if transform is None:
+        return mesh
+    try:
+        return mesh.transformed(transform)
+    except MeshError as exc:
+        raise S.Invalid("mesh.transform", str(exc).split(": ", 1)[-1]) from None
+
+
+def _load_mesh_table(table: dict, base_dir: str) -> Mesh:
     if "path" in table:
         t = S.check_table(table, {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "angle")}, "mesh")
         path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])

@@ -93,6 +93,18 @@ def vec3(*, nonzero: bool = False) -> Field:
     return check
 
 
+def matrix4(value, path):
+    """A 4×4 matrix as four rows of four numbers."""
+    if not isinstance(value, (list, tuple)) or len(value) != 4:
+        raise Invalid(path, "expected 4 rows of 4 numbers")
+    rows = []
+    for i, row in enumerate(value):
+        if not isinstance(row, (list, tuple)) or len(row) != 4:
+            raise Invalid(f"{path}[{i}]", "expected 4 numbers")
+        rows.append(tuple(number()(x, f"{path}[{i}][{j}]") for j, x in enumerate(row)))
+    return tuple(rows)
+
+
 def rgb(hi: float | None = None) -> Field:
     """A colour: one number for grey or a triple, every channel >= 0 (and <= hi)."""
 

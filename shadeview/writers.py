@@ -43,18 +43,26 @@ def write_image(path: str, rgb: np.ndarray) -> None:
     if suffix == ".png":
         from PIL import Image
 
-        _atomic(path, lambda fh: Image.fromarray(to_uint8(rgb)).save(fh, format="PNG"))
+        atomic_write(path, lambda fh: Image.fromarray(to_uint8(rgb)).save(fh, format="PNG"))
     else:
-        _atomic(path, lambda fh: np.save(fh, np.asarray(rgb, dtype=np.float32)))
+        atomic_write(path, lambda fh: np.save(fh, np.asarray(rgb, dtype=np.float32)))
 
 
 def write_pil(path: str, image, format: str = "PNG") -> None:
-    _atomic(path, lambda fh: image.save(fh, format=format))
+    atomic_write(path, lambda fh: image.save(fh, format=format))
 
 
-def _atomic(path: str, write) -> None:
+def atomic_write(path: str, write) -> None:
+    """Call ``write(fh)`` on a temporary file beside ``path``, then rename it over ``path``.
+
+    Any OS failure (no permission, a full disk) becomes one ShadeviewError
+    naming the file, and ``path`` is left as it was.
+    """
     folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".shadeview-", suffix=".part", dir=folder)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".shadeview-", suffix=".part", dir=folder)
+    except OSError as exc:
+        raise ShadeviewError(f"{path}: cannot write in {folder} ({exc.strerror})") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
@@ -62,9 +70,11 @@ def _atomic(path: str, write) -> None:
             os.fsync(fh.fileno())
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError):
+            raise ShadeviewError(f"{path}: cannot write ({exc.strerror or exc})") from None
         raise

@@ -126,7 +126,9 @@ def test_a_write_that_fails_midway_keeps_the_old_file(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(writers.np, "save", boom)
-    with pytest.raises(OSError, match="disk full"):
+    from shadeview import ShadeviewError
+
+    with pytest.raises(ShadeviewError, match="keep.npy: cannot write \\(disk full\\)"):
         writers.write_image(str(target), np.zeros((2, 2, 3), np.float32))
     assert target.read_bytes() == b"precious"
     assert not list(tmp_path.glob(".shadeview-*"))

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import ShadeviewError
 from ..scene import SHADINGS
-from ..writers import _atomic, to_uint8
+from ..writers import atomic_write, to_uint8
 from .accuracy import highlight_crop, pareto
 
 ERROR_MEASURE = ("RMSE and 99th-percentile absolute error over all channels of the pixels covered by both the "
@@ -20,7 +20,7 @@ ERROR_MEASURE = ("RMSE and 99th-percentile absolute error over all channels of t
 
 
 def write_text(path: str, text: str) -> None:
-    _atomic(path, lambda fh: fh.write(text.encode("utf-8")))
+    atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
 
 
 def write_json(path: str, payload: dict) -> None:
@@ -77,7 +77,7 @@ def chart(path: str, rows: list[dict]) -> None:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     plt.close(fig)
-    _atomic(path, lambda fh: fh.write(buf.getvalue()))
+    atomic_write(path, lambda fh: fh.write(buf.getvalue()))
 
 
 def heat(err: np.ndarray, gain: float) -> np.ndarray:
@@ -109,7 +109,7 @@ def strip(path: str, images: dict, kind: str, level: int, size: tuple[int, int],
             draw.text((x + 4, y + 2), caption, fill=(0, 0, 0))
     buf = io.BytesIO()
     canvas.save(buf, format="PNG")
-    _atomic(path, lambda fh: fh.write(buf.getvalue()))
+    atomic_write(path, lambda fh: fh.write(buf.getvalue()))
 
 
 def crossover_lines(rows: list[dict]) -> list[str]:
