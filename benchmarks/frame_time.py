@@ -95,6 +95,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--first-frame-repeats", type=int, default=5, help="fresh processes per first-frame figure")
     p.add_argument("--first-frame-shadings", default=",".join(SHADINGS), help="shadings of the first-frame figures")
     p.add_argument("--no-first-frame", action="store_true", help="skip the first-frame subprocesses")
+    p.add_argument("--from-json", type=Path, help="only rewrite the outputs from an earlier frame_time.json")
     p.add_argument("--first-frame-child", metavar="MESH", help=argparse.SUPPRESS)
     p.add_argument("--shading", default="phong", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
@@ -506,8 +507,10 @@ def diagnostic_fns(s: Setup) -> dict[str, Callable[[], object]]:
         fns[f"sv_{sh}_1x1"] = lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh)
     for name in ("unlit", "gouraud", "phong"):
         fns[f"bare_{name}_1x1"] = lambda name=name: s.bare_1x1.render(name)
-    for name in ("primid", "facefetch", "flat_deindexed", "svglsl_gouraud", "svglsl_phong"):
-        fns[f"bare_{name}" if name[:6] != "svglsl" else name] = lambda name=name: s.bare.render(name)
+    for name in ("primid", "facefetch", "flat_deindexed"):
+        fns[f"bare_{name}"] = lambda name=name: s.bare.render(name)
+    for sh in ("gouraud", "phong"):
+        fns[f"svglsl_{sh}"] = lambda sh=sh: s.bare.render(f"svglsl_{sh}")
     fns["sv_flat_moving"] = lambda: s.sv.render(next(s.moving), shading="flat")
     fns["bare_phong_noread"] = lambda: s.bare.render("phong", read=False)
     fns["bare_phong_rgba8"] = lambda: s.bare.render("phong", rgba8=True)
@@ -784,11 +787,12 @@ def md_frame_table(report: dict) -> list[str]:
 
 
 def goal_cell(r: dict) -> str:
-    if r["goal"] is None:
-        return f"{r['ratio']:.2f}"
+    both = f"{r['ratio']:.2f} ({r['paired']:.2f})"
+    if r.get("goal") is None:
+        return both
     if r["met"]:
-        return f"{r['ratio']:.2f} ✓"
-    return f"**{r['ratio']:.2f} ✗** (+{(r['ratio'] / r['goal'] - 1) * 100:.0f}% over)"
+        return f"{both} ✓"
+    return f"**{both} ✗** +{(r['ratio'] / r['goal'] - 1) * 100:.0f}% over"
 
 
 def md_ratio_table(report: dict, field: str, title: str, with_goal: bool) -> list[str]:
@@ -797,15 +801,16 @@ def md_ratio_table(report: dict, field: str, title: str, with_goal: bool) -> lis
     for k in keys:
         for r in report["meshes"][k][field]:
             rows.setdefault(r["name"], {})[k] = r
-    head = "| ratio of medians | " + ("goal | " if with_goal else "") + " | ".join(keys) + " |"
+    head = "| ratio | " + ("goal | " if with_goal else "") + " | ".join(keys) + " |"
     lines = [title, "", head, "|---|" + ("---:|" if with_goal else "") + "---:|" * len(keys)]
     for name, per in rows.items():
         goals = {(r["goal"], tuple(r["goal_for"] or ())) for r in per.values() if r.get("goal") is not None}
         goal, goal_for = goals.pop() if goals else (None, ())
         goal = "" if goal is None else f"≤ {goal:g}" + (f" ({', '.join(goal_for)})" if goal_for else "")
-        cells = [goal_cell(per[k]) if with_goal else f"{per[k]['ratio']:.2f}" if k in per else "" for k in keys]
+        cells = [goal_cell(per[k]) if k in per else "" for k in keys]
         lines.append(f"| {name} | " + (f"{goal} | " if with_goal else "") + " | ".join(cells) + " |")
-    return lines + ["", "Each ratio is median / median; the median of the per-round ratios ('paired') is in the JSON.", ""]
+    return lines + ["", "Each cell: median / median, then in brackets the median of the per-round ratios (paired: "
+                     "steadier when the machine's load drifts during a run). Goals are judged on the first.", ""]
 
 
 def md_diagnostics(report: dict) -> list[str]:
@@ -885,6 +890,9 @@ def main(argv=None) -> None:
     args = parse_args(argv)
     if args.first_frame_child:
         first_frame_child(args)
+        return
+    if args.from_json:
+        write_outputs(json.loads(args.from_json.read_text()), args.output)
         return
     started = time.perf_counter()
     code = code_state()

@@ -39,9 +39,10 @@ float attenuation(vec3 att, float d) {
 #if ATT_QUADRATIC
     denom += att.z * d * d;
 #endif
-    // A light exactly on the surface with c = 0 would divide by zero; the
-    // largest finite float keeps inf*0 = NaN out, and the clamp absorbs it.
-    return 1.0 / max(denom, 1e-38);
+    // A light exactly on the surface with c = 0 would divide by zero, and then
+    // inf * 0 = NaN. The floor must be a normal float: llvmpipe flushes
+    // denormals (1e-38 is one) to zero, which the stress suite caught.
+    return 1.0 / max(denom, 1e-30);
 }
 #endif
 

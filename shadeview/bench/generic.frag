@@ -39,7 +39,7 @@ void main() {
             vec3 D = u_pos[i] - v_pos;
             float d = length(D);
             L = d > 0.0 ? D / d : vec3(0.0);
-            f = 1.0 / max(u_att[i].x + u_att[i].y * d + u_att[i].z * d * d, 1e-38);
+            f = 1.0 / max(u_att[i].x + u_att[i].y * d + u_att[i].z * d * d, 1e-30);
             if (u_type[i] == 3) {
                 float cos_g = dot(-L, u_dir[i]);
                 f *= cos_g < u_cos_cutoff[i] ? 0.0 : (u_exponent[i] == 0.0 ? 1.0 : pow(max(cos_g, 0.0), u_exponent[i]));
