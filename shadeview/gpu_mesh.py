@@ -2,10 +2,9 @@
 
 Gouraud and Phong draw the indexed mesh: positions, vertex normals, indices.
 Flat shading draws a re-indexed copy in which every facet owns its provoking
-(last) vertex, so a per-facet value rides on a ``flat`` varying: the facet
-intensities come straight from the transform-feedback buffer of the
-per-facet pass, as a vertex attribute. Positions are sent relative to the
-mesh centre, converted from float64 once.
+(last) vertex, whose attributes are the facet's centroid and normal, so the
+facet's intensity is computed once there and rides on a ``flat`` varying.
+Positions are sent relative to the mesh centre, converted from float64 once.
 """
 
 from __future__ import annotations
@@ -21,8 +20,8 @@ from .mesh import Mesh
 # Which buffer feeds each vertex attribute, and the index buffer, per layout.
 LAYOUTS = {
     "smooth": ({"a_pos": "positions", "a_normal": "normals"}, "indices"),
-    "flat": ({"a_pos": "flat_positions", "a_face_intensity": "face_feedback", "a_normal": "flat_face_normals"},
-             "flat_indices"),
+    "flat": ({"a_pos": "flat_positions", "a_centroid": "flat_centroids", "a_face_normal": "flat_face_normals",
+              "a_normal": "flat_face_normals"}, "flat_indices"),
 }
 
 
@@ -54,7 +53,6 @@ class GpuMesh:
         self._buffers: dict[str, moderngl.Buffer] = {}
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
         self.uploads = 0  # for tests: buffers sent to the GPU
-        self.face_state: bytes | None = None  # uniforms of the last per-facet pass
 
     def alive_for(self, mesh: Mesh) -> bool:
         return self._mesh() is mesh
@@ -84,20 +82,19 @@ class GpuMesh:
             return m.vertex_normals.astype("f4").tobytes()
         if name == "indices":
             return m.faces.astype("u4").tobytes()
-        if name == "faces":  # the per-facet pass's input: centroid and geometric normal
-            centroids = m.positions[m.faces].mean(axis=1) - self.origin
-            return np.hstack([centroids, m.face_normals]).astype("f4").tobytes()
         source, faces = self._flat
         if name == "flat_positions":
             return (m.positions[source] - self.origin).astype("f4").tobytes()
         if name == "flat_indices":
             return faces.astype("u4").tobytes()
-        if name == "face_feedback":  # written by transform feedback; one vec3 per flat vertex
-            return bytes(len(source) * 12)
-        if name == "flat_face_normals":
-            normals = np.zeros((len(source), 3), "f4")
-            normals[: self.n_faces] = m.face_normals
-            return normals.tobytes()
+        if name in ("flat_centroids", "flat_face_normals"):
+            # Vertex f carries facet f's values; the vertices past F provoke no facet.
+            data = np.zeros((len(source), 3), "f4")
+            if name == "flat_centroids":
+                data[: self.n_faces] = m.positions[m.faces].mean(axis=1) - self.origin
+            else:
+                data[: self.n_faces] = m.face_normals
+            return data.tobytes()
         raise KeyError(name)
 
     def vao(self, program: moderngl.Program, attributes: tuple[str, ...], layout: str = "smooth") -> moderngl.VertexArray:
@@ -107,14 +104,9 @@ class GpuMesh:
             # The compiler drops inputs a variant never reads (an ambient-only scene
             # reads no normal): bind only what the program has, and upload no more.
             present = [a for a in attributes if a in program and isinstance(program[a], moderngl.Attribute)]
-            if layout == "faces":
-                fmt = " ".join("3f" if a in present else "3x4" for a in attributes)
-                content = [(self.buffer("faces"), fmt, *present)] if present else []
-                index = None
-            else:
-                sources, index_name = LAYOUTS[layout]
-                content = [(self.buffer(sources[a]), "3f", a) for a in present]
-                index = self.buffer(index_name)
+            sources, index_name = LAYOUTS[layout]
+            content = [(self.buffer(sources[a]), "3f", a) for a in present]
+            index = self.buffer(index_name)
             vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
             self._vaos[key] = vao
         return vao

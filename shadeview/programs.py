@@ -70,15 +70,12 @@ class ProgramCache:
         vert_name, frag_name = key.files
         defines = key.defines()
         vert = assemble(vert_name, defines, root=self.root, read=self._read)
-        frag = assemble(frag_name, defines, root=self.root, read=self._read) if frag_name else None
+        frag = assemble(frag_name, defines, root=self.root, read=self._read)
         try:
-            if frag is None:
-                program = self.ctx.program(vertex_shader=vert.text, varyings=["v_intensity"])
-            else:
-                program = self.ctx.program(vertex_shader=vert.text, fragment_shader=frag.text)
+            program = self.ctx.program(vertex_shader=vert.text, fragment_shader=frag.text)
         except moderngl.Error as exc:
             log = str(exc)
-            where = frag if frag is not None and "fragment_shader" in log else vert
+            where = frag if "fragment_shader" in log else vert
             detail = where.describe_log(log).replace("\n", " ").strip()
             raise ShaderError(f"GLSL compile failed for {where.files[0]}: {' '.join(detail.split())}") from None
         self.compiles += 1

@@ -142,11 +142,6 @@ class Renderer:
             if normals > 0:
                 self._draw_lines(scene, gpu, view, ("normals", normals), (0.2, 0.9, 0.3))
 
-    def forget_frame_cache(self) -> None:
-        """Make the next frame redo every per-frame pass (benchmarks time whole frames)."""
-        for gpu in self._meshes.values():
-            gpu.face_state = None
-
     def reload_shaders(self) -> int:
         """Recompile every cached program from the files on disk; see ProgramCache.reload."""
         with self.current():
@@ -258,30 +253,12 @@ class Renderer:
     def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool, flip_y: bool) -> None:
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
         mvp = {"u_mvp": view.mvp.T}
-        if shading == "flat":
-            self._face_pass(scene, gpu, eye)
-            prog = self.programs.get(key_for(scene, "flat", clamp=clamp, flip_y=flip_y))
-            prog.set_uniforms(mvp)
-            gpu.vao(prog.program, ("a_pos", "a_face_intensity"), "flat").render(moderngl.TRIANGLES)
-            return
         prog = self.programs.get(key_for(scene, shading, clamp=clamp, flip_y=flip_y))
         prog.set_uniforms({**mvp, **light_uniforms(prog.key, scene, gpu.origin, eye)})
-        gpu.vao(prog.program, ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
-
-    def _face_pass(self, scene: Scene, gpu: GpuMesh, eye: np.ndarray) -> None:
-        """Flat shading's per-facet illumination, skipped when nothing it reads changed."""
-        prog = self.programs.get(key_for(scene, "face"))
-        values = light_uniforms(prog.key, scene, gpu.origin, eye)
-        state = repr(prog.key).encode() + b"".join(
-            k.encode() + np.asarray(v, "f4").tobytes() for k, v in sorted(values.items())
-        )
-        if state == gpu.face_state:
-            return
-        prog.set_uniforms(values)
-        gpu.vao(prog.program, ("a_centroid", "a_face_normal"), "faces").transform(
-            gpu.buffer("face_feedback"), mode=moderngl.POINTS, vertices=gpu.n_faces
-        )
-        gpu.face_state = state
+        if shading == "flat":
+            gpu.vao(prog.program, ("a_pos", "a_centroid", "a_face_normal"), "flat").render(moderngl.TRIANGLES)
+        else:
+            gpu.vao(prog.program, ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
         """Unlit line overlays on the shaded mesh: its edges, or its vertex normals."""

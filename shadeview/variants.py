@@ -16,9 +16,9 @@ import numpy as np
 
 from .scene import AmbientLight, DirectionalLight, PointLight, Scene, SpotLight
 
-# Where the illumination is evaluated ("face" is flat shading's per-facet pass),
+# Where the illumination is evaluated (per facet, per vertex, per fragment),
 # plus the unlit stages: auxiliary buffers, line overlays and the viewer's text.
-STAGES = ("face", "flat", "gouraud", "phong", "buffers", "unlit", "hud")
+STAGES = ("flat", "gouraud", "phong", "buffers", "unlit", "hud")
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ class VariantKey:
 
     @property
     def lit(self) -> bool:
-        return self.stage in ("face", "gouraud", "phong")
+        return self.stage in ("flat", "gouraud", "phong")
 
     def defines(self) -> dict[str, int]:
         d = {"FLIP_Y": int(self.flip_y)}
@@ -65,19 +65,16 @@ class VariantKey:
         return d
 
     @property
-    def files(self) -> tuple[str, str | None]:
-        # The face stage only feeds transform feedback: it has no fragment shader.
-        return (f"{self.stage}.vert", None if self.stage == "face" else f"{self.stage}.frag")
+    def files(self) -> tuple[str, str]:
+        return (f"{self.stage}.vert", f"{self.stage}.frag")
 
 
 def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True,
             face_normals: bool = False) -> VariantKey:
     lights = scene.lights
     m = scene.material
-    if stage not in ("face", "gouraud", "phong"):
-        if stage == "buffers":
-            return VariantKey(stage, flip_y=flip_y, face_normals=face_normals)
-        return VariantKey(stage, clamp=clamp, srgb=scene.render.srgb, flip_y=flip_y)
+    if stage not in ("flat", "gouraud", "phong"):
+        return VariantKey(stage, flip_y=flip_y, face_normals=face_normals)
     ambient = any(isinstance(l, AmbientLight) and any(l.intensity) for l in lights) and any(m.ka)
     attenuated = [l for l in lights if isinstance(l, (PointLight, SpotLight))]
     spots = [l for l in lights if isinstance(l, SpotLight)]

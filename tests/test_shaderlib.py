@@ -71,4 +71,4 @@ def test_the_illumination_function_is_written_once():
     defining = [n for n, t in texts.items() if "vec3 illuminate(" in t]
     assert defining == ["illumination.glsl"]
     callers = sorted(n for n, t in texts.items() if "illuminate(" in t and n != "illumination.glsl")
-    assert callers == ["face.vert", "gouraud.vert", "phong.frag"]
+    assert callers == ["flat.vert", "gouraud.vert", "phong.frag"]

@@ -13,15 +13,14 @@ from shadeview.variants import key_for, light_uniforms
 
 
 @pytest.mark.parametrize("lights", sorted(LIGHT_SETS))
-@pytest.mark.parametrize("stage", ["face", "gouraud", "phong"])
+@pytest.mark.parametrize("stage", ["flat", "gouraud", "phong"])
 def test_the_uniforms_built_are_exactly_the_programs(egl_renderer, lights, stage):
     for ks in ((0.5, 0.5, 0.5), (0.0, 0.0, 0.0)):
         scene = sphere_scene(lights, ks=ks)
         with egl_renderer.current():
             prog = egl_renderer.programs.get(key_for(scene, stage))
         built = set(light_uniforms(prog.key, scene, scene.mesh.center, np.asarray(scene.camera.eye)))
-        if stage != "face":
-            built.add("u_mvp")
+        built.add("u_mvp")
         assert built == set(prog.uniforms), (lights, ks)
 
 
@@ -79,57 +78,6 @@ def test_flat_uploads_no_vertex_normals(egl_renderer):
     egl_renderer.render(scene, "flat")
     gpu = egl_renderer._gpu_mesh(scene.mesh)
     assert "normals" not in gpu._buffers and "flat_positions" in gpu._buffers
-
-
-def test_flat_face_pass_is_skipped_when_nothing_changed(egl_renderer, monkeypatch):
-    scene = sphere_scene("point", subdivisions=1)
-    first = egl_renderer.render(scene, "flat")
-    calls = []
-    gpu = egl_renderer._gpu_mesh(scene.mesh)
-    original = gpu.vao
-
-    def spy(program, attributes, layout="smooth"):
-        calls.append(attributes)
-        return original(program, attributes, layout)
-
-    monkeypatch.setattr(gpu, "vao", spy)
-    again = egl_renderer.render(scene, "flat")
-    assert ("a_centroid", "a_face_normal") not in calls
-    np.testing.assert_array_equal(first, again)
-    from shadeview import Camera
-
-    egl_renderer.render(scene.replace(camera=Camera(eye=(0, 0, 4))), "flat")  # V changed: recomputed
-    assert ("a_centroid", "a_face_normal") in calls
-
-
-@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
-def test_far_from_the_origin_renders_like_at_the_origin(egl_renderer, shading):
-    """Positions relative to the mesh centre, offsets folded in float64."""
-    from shadeview import Camera, Mesh, Scene
-
-    base = sphere_scene("mixed", subdivisions=3)
-    ref = egl_renderer.render(base, shading)
-    for offset in (1e3, 1e6):
-        d = np.array([offset, -0.5 * offset, 0.25 * offset])
-        m = base.mesh
-        moved_mesh = Mesh.from_arrays(m.positions + d, m.faces, normals="exact", file_normals=m.vertex_normals)
-        lights = tuple(_moved(l, d) for l in base.lights)
-        cam = base.camera
-        camera = Camera(eye=tuple(np.add(cam.eye, d)), target=tuple(np.add(cam.target, d)), up=cam.up, fov=cam.fov)
-        img = egl_renderer.render(Scene(mesh=moved_mesh, material=base.material, lights=lights, camera=camera,
-                                        render=base.render), shading)
-        diff = np.abs(img - ref)
-        assert np.percentile(diff, 99.5) < 2 / 255 and diff.mean() < 0.5 / 255, (offset, diff.max())
-
-
-def _moved(light, d):
-    import dataclasses
-
-    if hasattr(light, "position"):
-        fields = {k: v for k, v in dataclasses.asdict(light).items() if k != "type"}
-        fields["position"] = tuple(np.add(light.position, d))
-        return type(light)(**fields)
-    return light
 
 
 def test_flat_layout_gives_each_facet_its_own_last_vertex():

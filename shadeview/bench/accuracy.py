@@ -69,7 +69,7 @@ def run(levels, sizes, frames: int, backend: str = "auto", first_frame: bool = T
                     frame = r.render_frame(scene, shading, mask=True)
                     frames_of[shading] = frame
                     images[(cand.kind, cand.level, shading, w, h)] = frame.color
-                timed = interleaved({s: _fresh_frame(r, scene, s) for s in SHADINGS}, frames)
+                timed = interleaved({s: (lambda s=s: r.render(scene, s)) for s in SHADINGS}, frames)
                 for shading in SHADINGS:
                     f = frames_of[shading]
                     row = {"mesh": cand.kind, "level": cand.level, "faces": mesh.n_faces, "width": w, "height": h,
@@ -81,16 +81,6 @@ def run(levels, sizes, frames: int, backend: str = "auto", first_frame: bool = T
                 print(f"bench: {cand.kind} {mesh.n_faces:>7,} faces {w}x{h}: "
                       + "  ".join(f"{s} {timed[s]['median_ms']:.1f} ms" for s in SHADINGS), file=log, flush=True)
     return rows, images, info
-
-
-def _fresh_frame(r: Renderer, scene: Scene, shading: str):
-    """A steady-state frame that does all of its per-frame work: the facet pass too."""
-
-    def frame():
-        r.forget_frame_cache()
-        r.render(scene, shading)
-
-    return frame
 
 
 def first_frame_ms(cand: Candidate, w: int, h: int, shading: str, backend: str) -> float:

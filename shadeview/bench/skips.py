@@ -17,6 +17,7 @@ from ..primitives import make_primitive
 from ..renderer import Renderer, view_for
 from ..scene import AmbientLight, DirectionalLight, Material, PointLight, Scene, SpotLight
 from ..shaderlib import assemble, shader_dir
+from ..variants import key_for, light_uniforms
 from .accuracy import CAMERA, scene_for
 from .timing import interleaved
 
@@ -131,18 +132,21 @@ def _flat_normals(r: Renderer, mesh, size, frames):
     with r.current():
         gpu = r._gpu_mesh(mesh)
         r.render(scene, "flat")
-        text = assemble("flat.vert", {"FLIP_Y": 1}).text.replace(
-            "in vec3 a_face_intensity;", "in vec3 a_face_intensity;\nin vec3 a_normal;\nuniform float u_zero;"
-        ).replace("v_intensity = a_face_intensity;", "v_intensity = a_face_intensity + u_zero * a_normal;")
-        frag = assemble("flat.frag", {"CLAMP_OUTPUT": 1}).text
+        key = key_for(scene, "flat")
+        defines = key.defines()
+        text = assemble("flat.vert", defines).text.replace(
+            "in vec3 a_face_normal;", "in vec3 a_face_normal;\nin vec3 a_normal;\nuniform float u_zero;"
+        ).replace("illuminate(a_centroid, a_face_normal);", "illuminate(a_centroid, a_face_normal) + u_zero * a_normal;")
+        frag = assemble("flat.frag", defines).text
         prog = r.ctx.program(vertex_shader=text, fragment_shader=frag)
-        prog["u_zero"].value = 0.0
         source, _ = gpu._flat
         normals = r.ctx.buffer(mesh.vertex_normals[source].astype("f4").tobytes())
         vao = r.ctx.vertex_array(prog, [(gpu.buffer("flat_positions"), "3f", "a_pos"),
-                                        (gpu.buffer("face_feedback"), "3f", "a_face_intensity"),
+                                        (gpu.buffer("flat_centroids"), "3f", "a_centroid"),
+                                        (gpu.buffer("flat_face_normals"), "3f", "a_face_normal"),
                                         (normals, "3f", "a_normal")],
                                  index_buffer=gpu.buffer("flat_indices"), index_element_size=4)
+    lights = light_uniforms(key, scene, gpu.origin, np.asarray(scene.camera.eye, dtype=np.float64))
     w, h = size
 
     def with_normals():
@@ -150,7 +154,9 @@ def _flat_normals(r: Renderer, mesh, size, frames):
             fbo = r._target("color", w, h)
             fbo.use()
             r.ctx.clear(0, 0, 0, 0, depth=1.0)
-            prog["u_mvp"].write(view_for(scene, w, h).mvp.T.astype("f4").tobytes())
+            values = {**lights, "u_mvp": view_for(scene, w, h).mvp.T, "u_zero": np.zeros(())}
+            for name, value in values.items():
+                prog[name].write(np.ascontiguousarray(value, dtype="f4").tobytes())
             vao.render(moderngl.TRIANGLES)
             return r._read(fbo, w, h, 3)
 
