@@ -5,10 +5,16 @@ What one frame is: clear, draw, and read the colour back into a float32
 frame's time includes the GL finishing its work. shadeview draws with
 ``Renderer.render`` (RGBA32F + 24-bit depth renderbuffers, no MSAA, no
 culling, ``fbo.read_into(out, components=3, dtype="f4")`` into a new array).
+Flat shading is one draw of the flat layout (``shadeview.gpu_mesh``): every
+facet owns its provoking vertex, whose attributes are the facet's centroid and
+normal, so flat.vert lights each facet once there and a ``flat`` varying
+carries the result. No pass and no cache depends on the camera.
 
 What is compared, per mesh, in one process and one EGL context:
 
-* shadeview flat, gouraud and phong, through ``Renderer.render``;
+* shadeview flat, gouraud and phong, through ``Renderer.render``, with the
+  default camera and with the eye moving every frame (a few views on an orbit
+  about the target, cycled, lights fixed: the desktop viewer's case);
 * "bare" moderngl programs written inline below, with none of shadeview's
   machinery but the same data (positions relative to the centre, float32
   vertex normals, uint32 indices), camera matrix, target and read-back:
@@ -16,10 +22,7 @@ What is compared, per mesh, in one process and one EGL context:
   ambient + one point light;
 * diagnostics that explain the gaps: every program drawn into a 1x1 target
   (vertex work, almost no fragments); shadeview's own GLSL driven by the bare
-  host loop (GLSL cost vs host cost); the pieces of flat shading
-  (``gl_PrimitiveID``, its texel fetch, a de-indexed flat-varying draw
-  without it, and a moving camera that reruns the per-facet pass); the
-  read-back alone and an RGBA8 target;
+  host loop (GLSL cost vs host cost); the read-back alone and an RGBA8 target;
 * optionally pyrender 0.1.45 (``--pyrender-python``), in worker processes of
   its own venv: OSMesa (default framebuffer, no MSAA) and EGL (pyrender's
   fixed 4x MSAA, colour and depth read back).
@@ -27,8 +30,8 @@ What is compared, per mesh, in one process and one EGL context:
 How: every variant's frames are interleaved round-robin (the start of the
 round rotates each round), so the machine's noise falls on all of them alike;
 each gets >= 5 warm-up frames, then the median of >= 30 frames is reported,
-with the ratios of medians. The pyrender workers time their own frames, so
-the pipe to them is not counted.
+with the ratios of medians and the medians of the per-round ratios. The
+pyrender workers time their own frames, so the pipe to them is not counted.
 
 First frame: a fresh subprocess per figure times ``Renderer()`` plus the
 first ``render`` (compile, upload, draw, read back; not Python's imports or
@@ -40,7 +43,8 @@ keep compilation out of them either way.
 
     python benchmarks/frame_time.py -o benchmarks --pyrender-python /tmp/pyr/bin/python
 
-regenerates frame_time.json and frame_time.md. Progress goes to stderr.
+regenerates frame_time.json and frame_time.md (with the commit and a digest of
+every source file). Progress goes to stderr.
 """
 
 from __future__ import annotations
@@ -199,42 +203,11 @@ in vec3 v_color;
 out vec4 f_color;
 void main() { f_color = vec4(clamp(v_color, 0.0, 1.0), 1.0); }
 """
-# Diagnostics for flat shading: reading gl_PrimitiveID alone, then flat.frag's
-# texel fetch of a per-facet colour by gl_PrimitiveID.
-FS_PRIMID = """#version 330 core
-out vec4 f_color;
-void main() { f_color = vec4(vec3(float(gl_PrimitiveID & 255) / 255.0), 1.0); }
-"""
-FS_FACE_FETCH = """#version 330 core
-uniform sampler2D u_face;
-out vec4 f_color;
-void main() {
-    int w = textureSize(u_face, 0).x;
-    f_color = vec4(texelFetch(u_face, ivec2(gl_PrimitiveID % w, gl_PrimitiveID / w), 0).rgb, 1.0);
-}
-"""
 BARE_PROGRAMS = {  # name: (vertex shader, fragment shader, attributes)
     "unlit": (VS_POS, FS_UNLIT, ("a_pos",)),
     "gouraud": (VS_GOURAUD, FS_GOURAUD, ("a_pos", "a_normal")),
     "phong": (VS_PHONG, FS_PHONG, ("a_pos", "a_normal")),
-    "primid": (VS_POS, FS_PRIMID, ("a_pos",)),
-    "facefetch": (VS_POS, FS_FACE_FETCH, ("a_pos",)),
 }
-# Flat shading without gl_PrimitiveID: every facet gets its own three vertices
-# (a non-indexed draw) carrying the facet's colour as a flat varying.
-VS_FLAT_DEINDEXED = """#version 330 core
-uniform mat4 u_mvp;
-in vec3 a_pos;
-in vec3 a_color;
-flat out vec3 v_color;
-void main() { gl_Position = u_mvp * vec4(a_pos, 1.0); v_color = a_color; }
-"""
-FS_FLAT_DEINDEXED = """#version 330 core
-flat in vec3 v_color;
-out vec4 f_color;
-void main() { f_color = vec4(v_color, 1.0); }
-"""
-FACE_TEXTURE_WIDTH = 2048
 
 
 def bare_light_values(scene: shadeview.Scene) -> dict[str, np.ndarray]:
@@ -247,20 +220,6 @@ def bare_light_values(scene: shadeview.Scene) -> dict[str, np.ndarray]:
             "u_shininess": m.shininess}
 
 
-def face_colors(scene: shadeview.Scene) -> np.ndarray:
-    """Each facet's colour lit at its centroid, the bare equivalent of face.vert (host numpy)."""
-    u = bare_light_values(scene)
-    mesh = scene.mesh
-    p = mesh.positions[mesh.faces].mean(axis=1) - mesh.center
-    n = mesh.face_normals
-    unit = lambda v: v / np.linalg.norm(v, axis=1, keepdims=True)
-    L, V = unit(u["u_light"] - p), unit(u["u_eye"] - p)
-    d = np.maximum((n * L).sum(1), 0.0)
-    r = 2.0 * (n * L).sum(1, keepdims=True) * n - L
-    s = np.where(d > 0, np.maximum((r * V).sum(1), 0.0) ** u["u_shininess"], 0.0)
-    return np.clip(u["u_ambient"] + np.outer(d, u["u_kd"]) + np.outer(s, u["u_ks"]), 0, 1)
-
-
 class Bare:
     """Hand-written moderngl drawing of one mesh: shadeview's data, camera, target and read-back."""
 
@@ -268,6 +227,7 @@ class Bare:
         self.ctx, self.size = ctx, (width, height)
         mesh = scene.mesh
         self.mvp = (FLIP_Y @ view_for(scene, width, height).mvp).T.astype("f4").tobytes()
+        self.programs, self.vaos, self.mvps = {}, {}, {}
         with ctx:
             self.buffers = {"a_pos": ctx.buffer((mesh.positions - mesh.center).astype("f4")),
                             "a_normal": ctx.buffer(mesh.vertex_normals.astype("f4"))}
@@ -275,8 +235,6 @@ class Bare:
             self.fbo = ctx.framebuffer([ctx.renderbuffer((width, height), 4, dtype="f4")],
                                        ctx.depth_renderbuffer((width, height)))
             self.fbo8 = ctx.framebuffer([ctx.renderbuffer((width, height), 4)], ctx.depth_renderbuffer((width, height)))
-            self.face_tex = self._face_texture(face_colors(scene))
-            self.programs, self.vaos, self.mvps = {}, {}, {}
             lights = bare_light_values(scene)
             for name, (vs, fs, attrs) in BARE_PROGRAMS.items():
                 prog = self.programs[name] = ctx.program(vertex_shader=vs, fragment_shader=fs)
@@ -284,27 +242,6 @@ class Bare:
                     if uname in prog:
                         prog[uname].write(np.asarray(value, "f4").tobytes())
                 self.vaos[name] = self.vao(prog, attrs)
-            self._add_deindexed_flat(scene, lights)
-
-    def _add_deindexed_flat(self, scene: shadeview.Scene, lights: dict) -> None:
-        mesh = scene.mesh
-        corners = (mesh.positions - mesh.center)[mesh.faces].reshape(-1, 3).astype("f4")
-        colors = np.repeat(face_colors(scene), 3, axis=0).astype("f4")
-        self.buffers["deindexed_pos"] = self.ctx.buffer(corners)
-        self.buffers["deindexed_color"] = self.ctx.buffer(colors)
-        prog = self.programs["flat_deindexed"] = self.ctx.program(vertex_shader=VS_FLAT_DEINDEXED,
-                                                                  fragment_shader=FS_FLAT_DEINDEXED)
-        self.vaos["flat_deindexed"] = self.ctx.vertex_array(
-            prog, [(self.buffers["deindexed_pos"], "3f", "a_pos"), (self.buffers["deindexed_color"], "3f", "a_color")])
-
-    def _face_texture(self, colors: np.ndarray) -> moderngl.Texture:
-        w = min(len(colors), FACE_TEXTURE_WIDTH)
-        h = -(-len(colors) // w)
-        data = np.zeros((w * h, 3), "f4")
-        data[: len(colors)] = colors
-        tex = self.ctx.texture((w, h), 3, data.tobytes(), dtype="f4")
-        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        return tex
 
     def vao(self, prog: moderngl.Program, attrs: tuple[str, ...]) -> moderngl.VertexArray:
         content = [(self.buffers[a], "3f", a) for a in attrs]
@@ -333,8 +270,6 @@ class Bare:
             self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             vao = self.vaos[name]
             vao.program["u_mvp"].write(self.mvps.get(name, self.mvp))
-            if name == "facefetch":
-                self.face_tex.use(0)
             vao.render(moderngl.TRIANGLES)
             if not read:
                 self.ctx.finish()
@@ -345,8 +280,7 @@ class Bare:
 
     def release(self) -> None:
         with self.ctx:
-            for obj in (*self.vaos.values(), *self.programs.values(), *self.buffers.values(),
-                        self.index, self.face_tex):
+            for obj in (*self.vaos.values(), *self.programs.values(), *self.buffers.values(), self.index):
                 obj.release()
             for fbo in (self.fbo, self.fbo8):
                 for obj in (*fbo.color_attachments, fbo.depth_attachment, fbo):
@@ -426,31 +360,29 @@ def start_pyrender(python: str | None, scenes, width, height, folder: Path) -> d
 
 # --- the variants of one mesh ---------------------------------------------------
 
+MOVING_DEG = (-3.0, -1.0, 1.0, 3.0)  # the moving eye's views: orbit angles about the up axis through the target
+MOVING = (f"cycles {len(MOVING_DEG)} views ({', '.join(f'{d:+g}' for d in MOVING_DEG)} degrees on an orbit "
+          "about the target), lights fixed, as when the desktop viewer's camera moves")
 DESCRIPTIONS = {
-    "sv_flat": "shadeview flat: per-facet pass (skipped while lights and camera are unchanged), then its "
-               "own flat pass as the Renderer draws it (at this commit: the facet intensity on a flat varying)",
+    "sv_flat": "shadeview flat: one draw of the flat layout (each facet owns its provoking vertex, lit once "
+               "there in the vertex shader at the facet's centroid with its normal), 1 flat vec3 varying",
     "sv_gouraud": "shadeview Gouraud: illumination per vertex, 1 vec3 varying",
     "sv_phong": "shadeview Phong: illumination per pixel, 2 vec3 varyings",
+    **{f"sv_{sh}_moving": f"shadeview {sh} with the eye moving every frame: {MOVING}" for sh in SHADINGS},
     "bare_unlit": "bare moderngl, constant colour, positions only (the floor)",
     "bare_gouraud": "bare moderngl, per-vertex Phong illumination, 1 vec3 varying",
     "bare_phong": "bare moderngl, per-pixel Phong illumination, 2 vec3 varyings",
     "pyrender_osmesa": "pyrender 0.1.45, OSMesa, default framebuffer, no MSAA, colour + depth read back (uint8)",
     "pyrender_egl": "pyrender 0.1.45, EGL, its fixed 4x MSAA, blit, colour + depth read back (uint8)",
-    "sv_flat_1x1": "shadeview flat into a 1x1 target: vertex work + binning, almost no fragments",
+    "sv_flat_1x1": "shadeview flat into a 1x1 target: the flat layout's vertex work (one illumination per "
+                   "facet) + binning, almost no fragments",
     "sv_gouraud_1x1": "shadeview Gouraud into a 1x1 target",
     "sv_phong_1x1": "shadeview Phong into a 1x1 target",
     "bare_unlit_1x1": "bare unlit into a 1x1 target",
     "bare_gouraud_1x1": "bare Gouraud into a 1x1 target",
     "bare_phong_1x1": "bare Phong into a 1x1 target",
-    "bare_primid": "bare unlit whose fragment shader reads gl_PrimitiveID",
-    "bare_facefetch": "bare flat via gl_PrimitiveID: texelFetch of a facet colour by gl_PrimitiveID "
-                      "(shadeview's flat.frag before commit 3043b1d)",
-    "bare_flat_deindexed": "bare flat without gl_PrimitiveID: 3 vertices of its own per facet (non-indexed), "
-                           "the facet colour as a flat varying",
     "svglsl_gouraud": "shadeview's own Gouraud GLSL drawn by the bare host loop (no Renderer)",
     "svglsl_phong": "shadeview's own Phong GLSL drawn by the bare host loop (no Renderer)",
-    "sv_flat_moving": "shadeview flat with the eye moving every frame, so the per-facet pass runs each frame "
-                      "(an orbiting viewer)",
     "bare_phong_noread": "bare Phong, clear + draw + glFinish, no read-back",
     "bare_phong_rgba8": "bare Phong into an RGBA8 target, read back as float32 by the GL (not exact, no HDR)",
 }
@@ -462,7 +394,7 @@ class Setup:
 
     scene: shadeview.Scene
     scene_1x1: shadeview.Scene
-    moving: itertools.cycle  # two scenes on a copy of the mesh whose eyes differ: a camera in motion
+    moving: list[shadeview.Scene]  # the same mesh seen from the eyes of MOVING_DEG
     sv: shadeview.Renderer
     sv_1x1: shadeview.Renderer
     bare: Bare
@@ -473,20 +405,19 @@ class Setup:
         self.bare_1x1.release()
 
 
-def moving_scenes(scene: shadeview.Scene) -> itertools.cycle:
-    """Two views a hair apart, on their own Mesh object so their GPU copy (and its
-    cached per-facet pass) is not the one the static-camera variants use."""
-    mesh = dataclasses.replace(scene.mesh)
-    nudged = np.add(scene.camera.eye, (1e-4 * mesh.radius, 0.0, 0.0))
-    scenes = [dataclasses.replace(scene, mesh=mesh, camera=dataclasses.replace(scene.camera, eye=tuple(eye)))
-              for eye in (scene.camera.eye, nudged)]
-    return itertools.cycle(scenes)
+def orbit(scene: shadeview.Scene, degrees: float) -> shadeview.Scene:
+    """``scene`` with its eye turned ``degrees`` about the up axis through the target (Rodrigues)."""
+    cam = scene.camera
+    target, k = np.asarray(cam.target, float), np.asarray(cam.up, float) / np.linalg.norm(cam.up)
+    v, a = np.asarray(cam.eye, float) - target, np.radians(degrees)
+    eye = target + v * np.cos(a) + np.cross(k, v) * np.sin(a) + k * np.dot(k, v) * (1 - np.cos(a))
+    return dataclasses.replace(scene, camera=dataclasses.replace(cam, eye=tuple(eye)))
 
 
 def make_setup(scene: shadeview.Scene, args, sv, sv_1x1) -> Setup:
     scene_1x1 = scene.with_overrides(width=1, height=1)
-    setup = Setup(scene, scene_1x1, moving_scenes(scene), sv, sv_1x1, Bare(sv.ctx, scene, args.width, args.height),
-                  Bare(sv.ctx, scene_1x1, 1, 1))
+    setup = Setup(scene, scene_1x1, [orbit(scene, d) for d in MOVING_DEG], sv, sv_1x1,
+                  Bare(sv.ctx, scene, args.width, args.height), Bare(sv.ctx, scene_1x1, 1, 1))
     for shading in ("gouraud", "phong"):
         setup.bare.add_shadeview_glsl(scene, shading)
     return setup
@@ -496,7 +427,9 @@ def main_fns(s: Setup) -> dict[str, Callable[[], object]]:
     fns: dict[str, Callable[[], object]] = {}
     for sh in SHADINGS:
         fns[f"sv_{sh}"] = lambda sh=sh: s.sv.render(s.scene, shading=sh)
-    for name in ("unlit", "gouraud", "phong"):
+    for sh in SHADINGS:  # each its own cycle: in round r every one of them draws view r % len(MOVING_DEG)
+        fns[f"sv_{sh}_moving"] = lambda sh=sh, views=itertools.cycle(s.moving): s.sv.render(next(views), shading=sh)
+    for name in BARE_PROGRAMS:
         fns[f"bare_{name}"] = lambda name=name: s.bare.render(name)
     return fns
 
@@ -505,13 +438,10 @@ def diagnostic_fns(s: Setup) -> dict[str, Callable[[], object]]:
     fns: dict[str, Callable[[], object]] = {}
     for sh in SHADINGS:
         fns[f"sv_{sh}_1x1"] = lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh)
-    for name in ("unlit", "gouraud", "phong"):
+    for name in BARE_PROGRAMS:
         fns[f"bare_{name}_1x1"] = lambda name=name: s.bare_1x1.render(name)
-    for name in ("primid", "facefetch", "flat_deindexed"):
-        fns[f"bare_{name}"] = lambda name=name: s.bare.render(name)
     for sh in ("gouraud", "phong"):
         fns[f"svglsl_{sh}"] = lambda sh=sh: s.bare.render(f"svglsl_{sh}")
-    fns["sv_flat_moving"] = lambda: s.sv.render(next(s.moving), shading="flat")
     fns["bare_phong_noread"] = lambda: s.bare.render("phong", read=False)
     fns["bare_phong_rgba8"] = lambda: s.bare.render("phong", rgba8=True)
     return fns
@@ -540,18 +470,21 @@ def run_interleaved(variants: list[Variant], warmup: int, frames: int) -> dict[s
     return times
 
 
+def coverage(image: np.ndarray) -> float:
+    return float((image.max(axis=-1) > 0).mean())
+
+
 def image_checks(s: Setup, workers: dict[str, PyrenderWorker], key: str) -> dict:
     """Same picture, same work: coverage and the largest differences between matching variants."""
     sv = {sh: s.sv.render(s.scene, shading=sh) for sh in SHADINGS}
-    bare = {n: s.bare.render(n) for n in ("gouraud", "phong", "facefetch", "flat_deindexed", "svglsl_gouraud",
-                                          "svglsl_phong")}
+    bare = {n: s.bare.render(n) for n in ("gouraud", "phong", "svglsl_gouraud", "svglsl_phong")}
     pairs = {"sv_phong vs bare_phong": (sv["phong"], bare["phong"]),
              "sv_gouraud vs bare_gouraud": (sv["gouraud"], bare["gouraud"]),
-             "sv_flat vs bare_facefetch": (sv["flat"], bare["facefetch"]),
-             "sv_flat vs bare_flat_deindexed": (sv["flat"], bare["flat_deindexed"]),
              "sv_phong vs svglsl_phong": (sv["phong"], bare["svglsl_phong"]),
              "sv_gouraud vs svglsl_gouraud": (sv["gouraud"], bare["svglsl_gouraud"])}
-    checks = {"coverage": float((sv["phong"].max(axis=-1) > 0).mean()),
+    moving = [coverage(s.sv.render(view, shading="flat")) for view in s.moving]
+    checks = {"coverage": coverage(sv["phong"]), "coverage_flat": coverage(sv["flat"]),
+              "coverage_moving": [min(moving), max(moving)],
               "max_abs_diff": {k: float(np.abs(a - b).max()) for k, (a, b) in pairs.items()}}
     for gl_platform, worker in workers.items():
         checks[f"pyrender_{gl_platform}_coverage"] = worker.ask(cmd="check", mesh=key)["coverage"]
@@ -627,6 +560,7 @@ RATIOS = [
     ("sv_phong", "bare_phong", 1.15, None),
     ("sv_gouraud", "bare_gouraud", 1.15, None),
     ("sv_flat", "sv_gouraud", 1.0, None),
+    ("sv_flat_moving", "sv_gouraud_moving", 1.0, None),
     ("sv_phong", "pyrender_osmesa", 0.33, ("bunny",)),
     ("sv_phong", "pyrender_egl", None, None),
     *((n, "bare_unlit", None, None) for n in ("sv_flat", "sv_gouraud", "sv_phong", "bare_gouraud", "bare_phong")),
@@ -636,12 +570,9 @@ DIAGNOSTIC_RATIOS = [  # what the diagnostics separate
     ("sv_phong", "svglsl_phong"),  # Phong gap that is on the host side of Renderer.render
     ("svglsl_gouraud", "bare_gouraud"),
     ("sv_gouraud", "svglsl_gouraud"),
-    ("sv_flat", "bare_facefetch"),  # flat: host side + facet pass check, against its fragment work alone
-    ("bare_facefetch", "bare_unlit"),  # cost of the gl_PrimitiveID texel fetch
-    ("bare_primid", "bare_unlit"),  # cost of reading gl_PrimitiveID at all
-    ("bare_flat_deindexed", "bare_facefetch"),  # flat without gl_PrimitiveID
-    ("bare_flat_deindexed", "sv_gouraud"),  # would flat then meet its goal?
-    ("sv_flat_moving", "sv_flat"),  # the per-facet pass, when the camera moves
+    ("sv_flat_1x1", "sv_gouraud_1x1"),  # flat's vertex side: more vertices in its layout, each lit
+    ("sv_flat_moving", "sv_flat"),  # what a moving eye costs flat (nothing depends on the camera) ...
+    ("sv_gouraud_moving", "sv_gouraud"),  # ... and the same for Gouraud, the control
     ("bare_phong_noread", "bare_phong"),  # the share of the RGBA32F -> float32 RGB read-back
     ("bare_phong_rgba8", "bare_phong"),  # an 8-bit target instead
 ]
