@@ -71,6 +71,7 @@ import moderngl
 import numpy as np
 
 import shadeview
+from shadeview.gpu_mesh import flat_layout
 from shadeview.renderer import view_for
 from shadeview.shaderlib import assemble, shader_dir
 from shadeview.variants import key_for, light_uniforms
@@ -146,7 +147,6 @@ def timed(fn: Callable[[], object]) -> Callable[[], float]:
 class Variant:
     name: str
     group: str  # shadeview | bare | pyrender | diagnostic
-    desc: str
     frame: Callable[[], float]  # renders one frame, returns its seconds
 
 
@@ -232,33 +232,27 @@ class Bare:
             self.buffers = {"a_pos": ctx.buffer((mesh.positions - mesh.center).astype("f4")),
                             "a_normal": ctx.buffer(mesh.vertex_normals.astype("f4"))}
             self.index = ctx.buffer(mesh.faces.astype("u4"))
-            self.fbo = ctx.framebuffer([ctx.renderbuffer((width, height), 4, dtype="f4")],
-                                       ctx.depth_renderbuffer((width, height)))
-            self.fbo8 = ctx.framebuffer([ctx.renderbuffer((width, height), 4)], ctx.depth_renderbuffer((width, height)))
-            lights = bare_light_values(scene)
+            self.fbo, self.fbo8 = (ctx.framebuffer([ctx.renderbuffer((width, height), 4, dtype=dtype)],
+                                                   ctx.depth_renderbuffer((width, height))) for dtype in ("f4", "f1"))
             for name, (vs, fs, attrs) in BARE_PROGRAMS.items():
-                prog = self.programs[name] = ctx.program(vertex_shader=vs, fragment_shader=fs)
-                for uname, value in lights.items():
-                    if uname in prog:
-                        prog[uname].write(np.asarray(value, "f4").tobytes())
-                self.vaos[name] = self.vao(prog, attrs)
+                self._add(name, vs, fs, attrs, bare_light_values(scene))
 
-    def vao(self, prog: moderngl.Program, attrs: tuple[str, ...]) -> moderngl.VertexArray:
+    def _add(self, name: str, vs: str, fs: str, attrs: tuple[str, ...], uniforms: dict) -> None:
+        prog = self.programs[name] = self.ctx.program(vertex_shader=vs, fragment_shader=fs)
+        for uname, value in uniforms.items():
+            if uname in prog:
+                prog[uname].write(np.asarray(value, "f4").tobytes())
         content = [(self.buffers[a], "3f", a) for a in attrs]
-        return self.ctx.vertex_array(prog, content, index_buffer=self.index, index_element_size=4)
+        self.vaos[name] = self.ctx.vertex_array(prog, content, index_buffer=self.index, index_element_size=4)
 
-    def add_shadeview_glsl(self, scene: shadeview.Scene, shading: str) -> str:
-        """shadeview's assembled GLSL for ``shading``, drawn by this bare host loop."""
+    def add_shadeview_glsl(self, scene: shadeview.Scene, shading: str) -> None:
+        """shadeview's assembled GLSL for ``shading`` as program svglsl_SHADING, drawn by this bare host loop."""
         key = key_for(scene, shading)
         vs, fs = (assemble(name, key.defines()).text for name in key.files)
-        name = f"svglsl_{shading}"
+        uniforms = light_uniforms(key, scene, scene.mesh.center, np.asarray(scene.camera.eye))
         with self.ctx:
-            prog = self.programs[name] = self.ctx.program(vertex_shader=vs, fragment_shader=fs)
-            for uname, value in light_uniforms(key, scene, scene.mesh.center, np.asarray(scene.camera.eye)).items():
-                prog[uname].write(np.asarray(value, "f4").tobytes())
-            self.vaos[name] = self.vao(prog, ("a_pos", "a_normal"))
-        self.mvps[name] = view_for(scene, *self.size).mvp.T.astype("f4").tobytes()  # the GLSL flips Y itself
-        return name
+            self._add(f"svglsl_{shading}", vs, fs, ("a_pos", "a_normal"), uniforms)
+        self.mvps[f"svglsl_{shading}"] = view_for(scene, *self.size).mvp.T.astype("f4").tobytes()  # GLSL flips Y
 
     def render(self, name: str, rgba8: bool = False, read: bool = True) -> np.ndarray | None:
         """One frame of program ``name``; ``rgba8`` and ``read`` are diagnostics of the target and read-back."""
@@ -361,14 +355,16 @@ def start_pyrender(python: str | None, scenes, width, height, folder: Path) -> d
 # --- the variants of one mesh ---------------------------------------------------
 
 MOVING_DEG = (-3.0, -1.0, 1.0, 3.0)  # the moving eye's views: orbit angles about the up axis through the target
-MOVING = (f"cycles {len(MOVING_DEG)} views ({', '.join(f'{d:+g}' for d in MOVING_DEG)} degrees on an orbit "
-          "about the target), lights fixed, as when the desktop viewer's camera moves")
+MOVING = (f"the eye moves every frame, cycling {len(MOVING_DEG)} views ({', '.join(f'{d:+g}' for d in MOVING_DEG)} "
+          "degrees on an orbit about the target), lights fixed: the desktop viewer's camera in motion")
 DESCRIPTIONS = {
     "sv_flat": "shadeview flat: one draw of the flat layout (each facet owns its provoking vertex, lit once "
                "there in the vertex shader at the facet's centroid with its normal), 1 flat vec3 varying",
     "sv_gouraud": "shadeview Gouraud: illumination per vertex, 1 vec3 varying",
     "sv_phong": "shadeview Phong: illumination per pixel, 2 vec3 varyings",
-    **{f"sv_{sh}_moving": f"shadeview {sh} with the eye moving every frame: {MOVING}" for sh in SHADINGS},
+    "sv_flat_moving": f"sv_flat, but {MOVING}",
+    "sv_gouraud_moving": "sv_gouraud, with sv_flat_moving's moving eye",
+    "sv_phong_moving": "sv_phong, with sv_flat_moving's moving eye",
     "bare_unlit": "bare moderngl, constant colour, positions only (the floor)",
     "bare_gouraud": "bare moderngl, per-vertex Phong illumination, 1 vec3 varying",
     "bare_phong": "bare moderngl, per-pixel Phong illumination, 2 vec3 varyings",
@@ -376,11 +372,8 @@ DESCRIPTIONS = {
     "pyrender_egl": "pyrender 0.1.45, EGL, its fixed 4x MSAA, blit, colour + depth read back (uint8)",
     "sv_flat_1x1": "shadeview flat into a 1x1 target: the flat layout's vertex work (one illumination per "
                    "facet) + binning, almost no fragments",
-    "sv_gouraud_1x1": "shadeview Gouraud into a 1x1 target",
-    "sv_phong_1x1": "shadeview Phong into a 1x1 target",
-    "bare_unlit_1x1": "bare unlit into a 1x1 target",
-    "bare_gouraud_1x1": "bare Gouraud into a 1x1 target",
-    "bare_phong_1x1": "bare Phong into a 1x1 target",
+    **{f"{n}_1x1": f"{n} into a 1x1 target" for n in ("sv_gouraud", "sv_phong", "bare_unlit", "bare_gouraud",
+                                                        "bare_phong")},
     "svglsl_gouraud": "shadeview's own Gouraud GLSL drawn by the bare host loop (no Renderer)",
     "svglsl_phong": "shadeview's own Phong GLSL drawn by the bare host loop (no Renderer)",
     "bare_phong_noread": "bare Phong, clear + draw + glFinish, no read-back",
@@ -423,37 +416,27 @@ def make_setup(scene: shadeview.Scene, args, sv, sv_1x1) -> Setup:
     return setup
 
 
-def main_fns(s: Setup) -> dict[str, Callable[[], object]]:
-    fns: dict[str, Callable[[], object]] = {}
-    for sh in SHADINGS:
-        fns[f"sv_{sh}"] = lambda sh=sh: s.sv.render(s.scene, shading=sh)
-    for sh in SHADINGS:  # each its own cycle: in round r every one of them draws view r % len(MOVING_DEG)
-        fns[f"sv_{sh}_moving"] = lambda sh=sh, views=itertools.cycle(s.moving): s.sv.render(next(views), shading=sh)
-    for name in BARE_PROGRAMS:
-        fns[f"bare_{name}"] = lambda name=name: s.bare.render(name)
-    return fns
-
-
-def diagnostic_fns(s: Setup) -> dict[str, Callable[[], object]]:
-    fns: dict[str, Callable[[], object]] = {}
-    for sh in SHADINGS:
-        fns[f"sv_{sh}_1x1"] = lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh)
-    for name in BARE_PROGRAMS:
-        fns[f"bare_{name}_1x1"] = lambda name=name: s.bare_1x1.render(name)
-    for sh in ("gouraud", "phong"):
-        fns[f"svglsl_{sh}"] = lambda sh=sh: s.bare.render(f"svglsl_{sh}")
-    fns["bare_phong_noread"] = lambda: s.bare.render("phong", read=False)
-    fns["bare_phong_rgba8"] = lambda: s.bare.render("phong", rgba8=True)
-    return fns
-
-
 def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list[Variant]:
-    out = [Variant(n, "shadeview" if n.startswith("sv_") else "bare", DESCRIPTIONS[n], timed(f))
-           for n, f in main_fns(s).items()]
-    for gl_platform, worker in workers.items():
-        name = f"pyrender_{gl_platform}"
-        out.append(Variant(name, "pyrender", DESCRIPTIONS[name], worker.frame_fn(key)))
-    return out + [Variant(n, "diagnostic", DESCRIPTIONS[n], timed(f)) for n, f in diagnostic_fns(s).items()]
+    """One mesh's variants in report order: shadeview, bare, pyrender, then the diagnostics."""
+    out: list[Variant] = []
+    add = lambda name, group, fn: out.append(Variant(name, group, timed(fn)))
+    for sh in SHADINGS:
+        add(f"sv_{sh}", "shadeview", lambda sh=sh: s.sv.render(s.scene, shading=sh))
+    for sh in SHADINGS:  # each its own cycle: in round r all three draw view r % len(MOVING_DEG)
+        add(f"sv_{sh}_moving", "shadeview",
+            lambda sh=sh, views=itertools.cycle(s.moving): s.sv.render(next(views), shading=sh))
+    for name in BARE_PROGRAMS:
+        add(f"bare_{name}", "bare", lambda name=name: s.bare.render(name))
+    out += [Variant(f"pyrender_{p}", "pyrender", w.frame_fn(key)) for p, w in workers.items()]
+    for sh in SHADINGS:
+        add(f"sv_{sh}_1x1", "diagnostic", lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh))
+    for name in BARE_PROGRAMS:
+        add(f"bare_{name}_1x1", "diagnostic", lambda name=name: s.bare_1x1.render(name))
+    for sh in ("gouraud", "phong"):
+        add(f"svglsl_{sh}", "diagnostic", lambda sh=sh: s.bare.render(f"svglsl_{sh}"))
+    add("bare_phong_noread", "diagnostic", lambda: s.bare.render("phong", read=False))
+    add("bare_phong_rgba8", "diagnostic", lambda: s.bare.render("phong", rgba8=True))
+    return out
 
 
 def run_interleaved(variants: list[Variant], warmup: int, frames: int) -> dict[str, list[float]]:
@@ -594,7 +577,9 @@ def ratio(times: dict[str, list[float]], a: str, b: str) -> dict | None:
 
 def summarize_mesh(key: str, scene: shadeview.Scene, raw: dict) -> dict:
     times = raw["times"]
-    out = {"label": MESH_LABELS[key], "n_faces": scene.mesh.n_faces, "n_vertices": len(scene.mesh.positions),
+    mesh = scene.mesh
+    out = {"label": MESH_LABELS[key], "n_faces": mesh.n_faces, "n_vertices": len(mesh.positions),
+           "n_flat_vertices": len(flat_layout(mesh.faces, len(mesh.positions))[0]),
            "variants": {n: {"group": raw["groups"][n], "desc": DESCRIPTIONS[n], **stats(t)} for n, t in times.items()},
            "ratios": [], "diagnostic_ratios": [], "checks": raw["checks"],
            "pyrender_convert_ms": {p: stats(c)["median_ms"] for p, c in raw["convert"].items() if c}}
@@ -622,12 +607,12 @@ def cpu_model() -> str:
 
 
 def code_files() -> dict[str, str]:
-    """A digest of every source file of shadeview as imported (it is installed editable)."""
-    roots = {"shadeview": Path(shadeview.__file__).parent, "shaders": shader_dir()}
+    """A digest of every source file of shadeview as imported (it is installed editable), and of this benchmark."""
+    roots = {"shadeview": Path(shadeview.__file__).parent, "shaders": shader_dir(), "benchmarks": HERE}
     out = {}
     for name, root in roots.items():
         for path in sorted(root.rglob("*")):
-            if path.is_file() and path.suffix in (".py", ".glsl", ".vert", ".frag", ".geom"):
+            if path.is_file() and path.suffix in (".py", ".glsl", ".vert", ".frag"):
                 out[f"{name}/{path.relative_to(root)}"] = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
     return out
 
@@ -637,7 +622,7 @@ def code_state() -> dict:
     git = lambda *a: subprocess.run(["git", "-C", str(repo), *a], capture_output=True, text=True).stdout.strip()
     files = code_files()
     return {"commit": git("rev-parse", "--short", "HEAD") or "unknown",
-            "dirty": git("status", "--porcelain", "--", "shadeview", "shaders").splitlines(),
+            "dirty": git("status", "--porcelain", "--", "shadeview", "shaders", "benchmarks/*.py").splitlines(),
             "digest": hashlib.sha256(json.dumps(files, sort_keys=True).encode()).hexdigest()[:16], "files": files}
 
 
@@ -668,7 +653,7 @@ def md_header(report: dict) -> list[str]:
     gl, code = m["gl"], m["code"]
     pyr = "; ".join(f"{p}: {i['renderer']}, {i['version']}" for p, i in m["pyrender"].items()) or "not run"
     w, h = m["size"]
-    lines = [
+    return [
         "# shadeview frame time", "",
         f"Written by `benchmarks/frame_time.py` on {m['date']}"
         f"{' (too few frames to quote: a smoke run)' if m['frames'] < 30 or m['warmup'] < 5 else ''}.", "",
@@ -686,7 +671,6 @@ def md_header(report: dict) -> list[str]:
         f"- **Regenerate** (from the repository root): `{m['command']}`",
         f"- **pyrender's venv:** `{PYRENDER_SETUP}` (pyrender 0.1.45 pins PyOpenGL 3.1.0; 3.1.7 replaces it).", "",
     ]
-    return lines
 
 
 def md_frame_table(report: dict) -> list[str]:
@@ -702,7 +686,7 @@ def md_frame_table(report: dict) -> list[str]:
             v, floor = meshes[k]["variants"][n]["median_ms"], meshes[k]["variants"]["bare_unlit"]["median_ms"]
             cells += [f"{v:.1f}", f"{v / floor:.2f}"]
         lines.append(f"| `{n}` | " + " | ".join(cells) + " |")
-    lines += ["", *(f"- `{n}`: {DESCRIPTIONS[n]}." for n in names)]
+    lines += ["", *(f"- `{n}`: {meshes[keys[0]]['variants'][n]['desc']}." for n in names)]
     spread, where = max((v["p75_ms"] / v["p25_ms"] - 1, f"{n} on {k}")
                         for k in keys for n, v in meshes[k]["variants"].items())
     conv = {k: meshes[k]["pyrender_convert_ms"] for k in keys if meshes[k]["pyrender_convert_ms"]}
@@ -753,17 +737,22 @@ def md_diagnostics(report: dict) -> list[str]:
              "size adds: triangle setup, binning, rasterising, fragment shading and the read-back.", "",
              "| variant | " + " | ".join(f"{k} full | 1x1 | full−1x1" for k in keys) + " |",
              "|---|" + "---:|---:|---:|" * len(keys)]
-    for n in VERTEX_SPLIT:
+    for n in meshes[keys[0]]["vertex_split_ms"]:
         cells = []
         for k in keys:
             s = meshes[k]["vertex_split_ms"][n]
             cells += [f"{s['full']:.1f}", f"{s['1x1']:.1f}", f"{s['full'] - s['1x1']:.1f}"]
         lines.append(f"| `{n}` | " + " | ".join(cells) + " |")
+    if all("n_flat_vertices" in meshes[k] for k in keys):
+        counts = ", ".join(f"{k} {meshes[k]['n_vertices']:,} (indexed) and {meshes[k]['n_flat_vertices']:,} "
+                           "(flat layout)" for k in keys)
+        lines += ["", f"Vertices the vertex shader sees: {counts}; the flat layout gives every facet a vertex of "
+                  "its own."]
     others = [n for n, v in meshes[keys[0]]["variants"].items() if v["group"] == "diagnostic" and not n.endswith("_1x1")]
     lines += ["", "| diagnostic | " + " | ".join(f"{k} ms" for k in keys) + " |", "|---|" + "---:|" * len(keys)]
     for n in others:
         lines.append(f"| `{n}` | " + " | ".join(f"{meshes[k]['variants'][n]['median_ms']:.1f}" for k in keys) + " |")
-    lines += ["", *(f"- `{n}`: {DESCRIPTIONS[n]}." for n in others), ""]
+    lines += ["", *(f"- `{n}`: {meshes[keys[0]]['variants'][n]['desc']}." for n in others), ""]
     return lines + md_ratio_table(report, "diagnostic_ratios", "### Diagnostic ratios", False)
 
 
@@ -795,7 +784,10 @@ def md_checks(report: dict) -> list[str]:
         c = m["checks"]
         pyr = "".join(f", pyrender {p[9:-9]} {v:.3f}" for p, v in c.items() if p.startswith("pyrender_"))
         diffs = ", ".join(f"{name} {d:.1e}" for name, d in c["max_abs_diff"].items())
-        lines.append(f"- **{k}** ({m['label']}): coverage shadeview {c['coverage']:.3f}{pyr}; max |Δ|: {diffs}.")
+        flat = f" (flat {c['coverage_flat']:.3f})" if "coverage_flat" in c else ""
+        moving = ", moving views {:.3f}–{:.3f}".format(*c["coverage_moving"]) if "coverage_moving" in c else ""
+        lines.append(f"- **{k}** ({m['label']}): coverage shadeview {c['coverage']:.3f}{flat}{moving}{pyr}; "
+                     f"max |Δ|: {diffs}.")
     return lines + [""]
 
 

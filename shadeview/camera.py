@@ -66,3 +66,45 @@ def frame_sphere(center, radius: float, fov_y_deg: float, aspect: float, directi
     distance = radius / math.sin(half) * 1.05
     d = np.asarray(direction, dtype=np.float64)
     return np.asarray(center, dtype=np.float64) + d / np.linalg.norm(d) * distance
+
+
+def orbit_eyes(eye, target, up, count: int, elevation_deg: float | None = None) -> np.ndarray:
+    """``count`` eyes on a circle around ``target`` about ``up``, at the eye's distance.
+
+    The first eye is at the given eye's azimuth; ``elevation_deg`` is measured
+    from the plane through the target perpendicular to ``up`` (None keeps the
+    given eye's own elevation).
+    """
+    eye, target = np.asarray(eye, dtype=np.float64), np.asarray(target, dtype=np.float64)
+    u = _unit(np.asarray(up, dtype=np.float64), "camera up")
+    offset = eye - target
+    distance = float(np.linalg.norm(offset))
+    flat = offset - np.dot(offset, u) * u
+    if np.linalg.norm(flat) < 1e-12 * distance:  # looking straight along up: any azimuth will do
+        flat = np.cross(u, [1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.cross(u, [0.0, 1.0, 0.0])
+    b = _unit(flat, "the eye's horizontal offset")
+    side = np.cross(u, b)
+    el = math.asin(np.clip(np.dot(offset, u) / distance, -1.0, 1.0)) if elevation_deg is None \
+        else math.radians(elevation_deg)
+    az = 2.0 * math.pi * np.arange(count) / count
+    dirs = (math.cos(el) * (np.cos(az)[:, None] * b + np.sin(az)[:, None] * side) + math.sin(el) * u)
+    return target + distance * dirs
+
+
+# OpenCV's camera looks down +Z with +Y down: GL's eye frame with Y and Z negated.
+_GL_TO_CV = np.diag([1.0, -1.0, -1.0])
+
+
+def opencv_intrinsics(fov_y_deg: float, width: int, height: int) -> np.ndarray:
+    """K for the GL perspective of the renderer, in OpenCV's pixel convention.
+
+    OpenCV puts pixel j's centre at u = j, where shadeview puts it at j + 0.5
+    within [0, W]; hence the principal point (W - 1)/2, (H - 1)/2.
+    """
+    fy = (height / 2.0) / math.tan(math.radians(fov_y_deg) / 2.0)
+    return np.array([[fy, 0.0, (width - 1) / 2.0], [0.0, fy, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
+
+
+def opencv_extrinsics(world_to_eye: np.ndarray) -> np.ndarray:
+    """[R|t] (3×4) taking world points to OpenCV camera coordinates (z = depth)."""
+    return _GL_TO_CV @ np.asarray(world_to_eye, dtype=np.float64)[:3, :4]

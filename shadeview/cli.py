@@ -43,6 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("-o", "--output", required=True, help="OUT.png (8-bit) or OUT.npy (float32 H×W×3)")
     r.add_argument("--shading", choices=SHADINGS, help="override the scene's shading model")
     r.add_argument("--compare", action="store_true", help="flat | Gouraud | Phong side by side (PNG only)")
+    r.add_argument("--turntable", type=int, metavar="N", help="an orbit of N frames as an animated .gif, .webp or "
+                   ".png (APNG)")
     r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size")
     r.add_argument("--normals", choices=NORMAL_MODES, help="vertex normals for a bare mesh file (default angle)")
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
@@ -58,6 +60,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--frames", type=int, metavar="N", help="timed frames per variant (default 30, quick 5)")
     b.add_argument("--bunny", metavar="PATH", help="the Stanford bunny for the host-cost table")
     b.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend")
+    bt = sub.add_parser("batch", help="render every job of a sweep manifest, resumably")
+    bt.add_argument("manifest", help="a .toml or .json manifest")
+    bt.add_argument("--workers", type=int, metavar="N", help="worker processes (default: the core count)")
+    bt.add_argument("--executor", choices=("local", "dask"), default="local", help="local process pool or Dask")
+    bt.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://10.0.0.5:8786 "
+                    "(default: a LocalCluster on this machine)")
+    bt.add_argument("--force", action="store_true", help="redo every job, even those already done")
+    bt.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend in each worker")
     d = sub.add_parser("doctor", help="show which GL backends work and the package versions")
     d.add_argument("--backend", choices=BACKENDS, default="auto", help=argparse.SUPPRESS)
     return p
@@ -72,6 +82,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_view(args)
         if args.command == "bench":
             return cmd_bench(args)
+        if args.command == "batch":
+            return cmd_batch(args)
         return cmd_doctor(args)
     except ShadeviewError as exc:
         print(f"shadeview: error: {exc}", file=sys.stderr)
@@ -86,6 +98,8 @@ def cmd_render(args) -> int:
     from .scene import Scene
     from .writers import check_output_path, write_image, write_pil
 
+    if args.turntable is not None:
+        return cmd_turntable(args)
     suffix = check_output_path(args.output)
     if args.compare and suffix != ".png":
         raise ShadeviewError(f"{args.output}: --compare writes a PNG picture")
@@ -103,6 +117,56 @@ def cmd_render(args) -> int:
     return 0
 
 
+TURNTABLE_SUFFIXES = {".gif": "GIF", ".webp": "WEBP", ".png": "PNG"}
+FRAME_MS = 40  # 25 frames a second; GIF stores hundredths, and browsers slow anything under 20 ms
+
+
+def cmd_turntable(args) -> int:
+    import dataclasses
+
+    from PIL import Image
+
+    from .camera import orbit_eyes
+    from .renderer import Renderer
+    from .writers import atomic_write, to_uint8
+
+    suffix = os.path.splitext(args.output)[1].lower()
+    if suffix not in TURNTABLE_SUFFIXES:
+        raise ShadeviewError(f"{args.output}: --turntable writes .gif, .webp or .png (APNG), not {suffix or 'no suffix'}")
+    if not 2 <= args.turntable <= 3600:
+        raise ShadeviewError(f"--turntable must be between 2 and 3600 frames, got {args.turntable}")
+    if args.compare:
+        raise ShadeviewError("--turntable and --compare cannot be combined")
+    check_dir = os.path.dirname(os.path.abspath(args.output))
+    if not os.path.isdir(check_dir) or not os.access(check_dir, os.W_OK):
+        raise ShadeviewError(f"{args.output}: output folder {check_dir} does not exist or is not writable")
+    scene = _load_input(args)
+    w, h = args.size or (None, None)
+    scene = scene.with_overrides(shading=args.shading, width=w, height=h)
+    cam = scene.camera
+    frames = []
+    with Renderer(backend=args.backend) as renderer:
+        for i, eye in enumerate(orbit_eyes(cam.eye, cam.target, cam.up, args.turntable)):
+            camera = dataclasses.replace(cam, eye=tuple(eye))
+            frames.append(Image.fromarray(to_uint8(renderer.render(scene.replace(camera=camera)))))
+            _progress("turntable", i + 1, args.turntable)
+    fmt = TURNTABLE_SUFFIXES[suffix]
+    extra = {"lossless": True} if fmt == "WEBP" else {}
+    atomic_write(args.output, lambda fh: frames[0].save(fh, format=fmt, save_all=True, append_images=frames[1:],
+                                                         duration=FRAME_MS, loop=0, **extra))
+    print(os.path.abspath(args.output))
+    return 0
+
+
+def _progress(what: str, done: int, total: int) -> None:
+    width = 30
+    filled = done * width // total
+    end = "\n" if done == total else ""
+    if sys.stderr.isatty() or done == total:
+        sys.stderr.write(f"\r{what}: [{'#' * filled}{'.' * (width - filled)}] {done}/{total}{end}")
+        sys.stderr.flush()
+
+
 def cmd_view(args) -> int:
     scene = _load_input(args)  # a bad file fails here, before any window opens
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
@@ -112,6 +176,17 @@ def cmd_view(args) -> int:
 
     viewer = Viewer(scene, shading=args.shading, size=args.size or (960, 720))
     return viewer.run()
+
+
+def cmd_batch(args) -> int:
+    from .batch.run import main as batch
+
+    if args.workers is not None and args.workers < 1:
+        raise ShadeviewError(f"--workers must be at least 1, got {args.workers}")
+    if args.scheduler and args.executor != "dask":
+        raise ShadeviewError("--scheduler needs --executor dask")
+    return batch(args.manifest, workers=args.workers, executor=args.executor, scheduler=args.scheduler,
+                 force=args.force, backend=args.backend)
 
 
 def cmd_bench(args) -> int:

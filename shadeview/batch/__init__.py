@@ -1,0 +1,1 @@
+"""``shadeview batch``: a sweep manifest rendered by worker processes or a Dask cluster."""

@@ -1,0 +1,123 @@
+"""The batch command: plan, skip what is done, run, show progress, write index.jsonl."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+from ..errors import ShadeviewError
+from ..writers import atomic_write
+from .jobs import expand
+from .manifest import load_manifest
+from .worker import STATE_DIR, record_path
+
+
+def prepare_output(out: str) -> None:
+    """The output folder must be writable before any job runs. Temporary files
+    that a killed run left behind are removed, so a resumed run ends with
+    exactly the files of a clean one."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise ShadeviewError(f"{out}: exists and is not a folder")
+    try:
+        os.makedirs(os.path.join(out, STATE_DIR), exist_ok=True)
+        probe = os.path.join(out, STATE_DIR, ".write-test")
+        with open(probe, "wb") as fh:
+            fh.write(b"ok")
+        os.unlink(probe)
+        for folder in (out, os.path.join(out, STATE_DIR)):
+            for name in os.listdir(folder):
+                if name.startswith(".shadeview-") and name.endswith(".part"):
+                    os.unlink(os.path.join(folder, name))
+    except OSError as exc:
+        raise ShadeviewError(f"{out}: the output folder cannot be written ({exc.strerror})") from None
+
+
+def is_done(manifest, job) -> bool:
+    if not os.path.exists(record_path(manifest.out, job.index)):
+        return False
+    return all(os.path.exists(os.path.join(manifest.out, f)) for f in job.files(manifest).values())
+
+
+class Progress:
+    """Jobs done, the rate and the time left, on one refreshed line (a line per 10 % off a terminal)."""
+
+    def __init__(self, total: int, stream=sys.stderr):
+        self.total, self.done, self.failed = total, 0, 0
+        self.start = time.perf_counter()
+        self.stream = stream
+        self.tty = stream.isatty()
+        self._last = -1.0
+
+    def update(self, ok: bool) -> None:
+        self.done += 1
+        self.failed += 0 if ok else 1
+        now = time.perf_counter()
+        step = self.done * 10 // max(self.total, 1)
+        if (self.tty and now - self._last > 0.2) or (not self.tty and step != self._step()) or self.done == self.total:
+            self._last = now
+            self._shown_step = step
+            self.stream.write(("\r" if self.tty else "") + self.line() + ("" if self.tty else "\n"))
+            self.stream.flush()
+
+    def _step(self):
+        return getattr(self, "_shown_step", -1)
+
+    def line(self) -> str:
+        elapsed = time.perf_counter() - self.start
+        rate = self.done / elapsed if elapsed > 0 else 0.0
+        left = (self.total - self.done) / rate if rate > 0 else 0.0
+        failed = f", {self.failed} failed" if self.failed else ""
+        return f"batch: {self.done}/{self.total} jobs{failed}, {rate:.1f} jobs/s, {left:.0f} s left"
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+
+
+def main(manifest_path: str, *, workers: int | None = None, executor: str = "local", scheduler: str | None = None,
+         force: bool = False, backend: str = "auto", log=sys.stderr) -> int:
+    manifest = load_manifest(manifest_path)
+    base = manifest.base_scene()  # a bad scene fails here, before any job
+    prepare_output(manifest.out)
+    jobs = expand(manifest, base)
+    todo = jobs if force else [j for j in jobs if not is_done(manifest, j)]
+    workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
+    print(f"batch: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, {len(todo)} to render on {workers} "
+          f"{executor} worker{'s' if workers > 1 else ''}", file=log, flush=True)
+    progress = Progress(len(todo), log)
+    failures = {}
+
+    def on_done(result):
+        if not result["ok"]:
+            failures[result["index"]] = result["error"]
+        progress.update(result["ok"])
+
+    if todo:
+        from . import executors
+
+        if executor == "dask":
+            executors.run_dask(manifest.path, todo, scheduler, workers, backend, on_done)
+        else:
+            executors.run_local(manifest.path, todo, workers, backend, on_done)
+        progress.close()
+    write_index(manifest, jobs)
+    if failures:
+        print(f"batch: {len(failures)} of {len(jobs)} jobs failed:", file=log)
+        for index in sorted(failures)[:20]:
+            print(f"  job {index:05d}: {failures[index]}", file=log)
+        return 1
+    print(f"batch: all {len(jobs)} jobs done; index in {os.path.join(manifest.out, 'index.jsonl')}", file=log)
+    return 0
+
+
+def write_index(manifest, jobs) -> None:
+    """index.jsonl in job order, from the records of the jobs that are done."""
+    lines = []
+    for job in jobs:
+        path = record_path(manifest.out, job.index)
+        if os.path.exists(path) and is_done(manifest, job):
+            with open(path, encoding="utf-8") as fh:
+                lines.append(json.dumps(json.load(fh), sort_keys=True))
+    atomic_write(os.path.join(manifest.out, "index.jsonl"), lambda fh: fh.write(("\n".join(lines) + "\n").encode()))
