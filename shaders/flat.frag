@@ -1,5 +1,5 @@
 #version 330 core
-// Flat shading, pass 2: the facet's intensity, clamped once.
+// Flat shading: the facet's intensity from its provoking vertex, clamped once.
 #include "output.glsl"
 
 flat in vec3 v_intensity;

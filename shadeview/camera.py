@@ -16,11 +16,7 @@ import numpy as np
 MIN_NEAR_RATIO = 1e-4
 
 
-def _unit(v: np.ndarray, what: str) -> np.ndarray:
-    n = float(np.linalg.norm(v))
-    if not n > 0 or not math.isfinite(n):
-        raise ValueError(f"{what} has zero length")
-    return v / n
+from .vectors import unit as _unit
 
 
 def look_at(eye, target, up) -> np.ndarray:

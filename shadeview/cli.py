@@ -1,4 +1,4 @@
-"""The ``shadeview`` command: ``render`` and ``doctor``.
+"""The ``shadeview`` command: ``render``, ``view``, ``bench``, ``batch`` and ``doctor``.
 
 Bad input exits with code 2 and one line on stderr naming the file, key or
 argument; no traceback, and no output file is created or replaced.

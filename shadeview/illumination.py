@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from .scene import AmbientLight, DirectionalLight, Material, PointLight, SpotLight
+from .vectors import unit
 
 
 def _unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -46,8 +47,7 @@ def illuminate(P: np.ndarray, N: np.ndarray, eye, material: Material, lights) ->
 def _incidence(light, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """L towards the light and f_att · f_spot at every point."""
     if isinstance(light, DirectionalLight):
-        d = np.asarray(light.direction, dtype=np.float64)
-        return np.broadcast_to(-d / np.linalg.norm(d), P.shape), np.ones(P.shape[:-1])
+        return np.broadcast_to(-unit(light.direction), P.shape), np.ones(P.shape[:-1])
     L, dist = _unit_rows(np.asarray(light.position, dtype=np.float64) - P)
     c, l, q = light.attenuation
     with np.errstate(divide="ignore"):
@@ -58,8 +58,7 @@ def _incidence(light, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def spot_factor(light: SpotLight, L: np.ndarray) -> np.ndarray:
-    axis = np.asarray(light.direction, dtype=np.float64)
-    cos_g = np.einsum("...k,k->...", -L, axis / np.linalg.norm(axis))
+    cos_g = np.einsum("...k,k->...", -L, unit(light.direction))
     cos_cut = math.cos(math.radians(light.cutoff))
     cos_in = math.cos(math.radians(light.inner_deg))
     f = (cos_g >= cos_cut).astype(np.float64)

@@ -20,8 +20,28 @@ NORMAL_MODES = WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 # Limits that turn an out-of-memory kill into a clear error (README: "Limits").
 # A face costs about 250 bytes on the host while it loads and 100 on the GPU.
-MAX_FACES = int(os.environ.get("SHADEVIEW_MAX_FACES", 20_000_000))
-MAX_FILE_BYTES = int(os.environ.get("SHADEVIEW_MAX_MESH_BYTES", 2 << 30))
+DEFAULT_MAX_FACES = 20_000_000
+DEFAULT_MAX_FILE_BYTES = 2 << 30
+
+
+def limit(name: str, default: int) -> int:
+    """A size limit from the environment, read when it is used."""
+    text = os.environ.get(name)
+    if text is None:
+        return default
+    try:
+        value = int(text.replace("_", ""))
+    except ValueError:
+        raise MeshError(f"{name}={text!r}: expected a whole number") from None
+    if value < 1:
+        raise MeshError(f"{name}={text!r}: must be at least 1")
+    return value
+
+
+def check_face_count(n: int, source: str) -> None:
+    cap = limit("SHADEVIEW_MAX_FACES", DEFAULT_MAX_FACES)
+    if n > cap:
+        raise MeshError(f"{source}: {n:,} triangles exceed the limit of {cap:,} (SHADEVIEW_MAX_FACES)")
 
 
 @dataclass(eq=False)
@@ -62,8 +82,7 @@ class Mesh:
             raise MeshError(f"{source}: faces must have shape (F, 3), got {f.shape}")
         if not np.issubdtype(f.dtype, np.integer):
             raise MeshError(f"{source}: face indices must be integers, got {f.dtype}")
-        if len(f) > MAX_FACES:
-            raise MeshError(f"{source}: {len(f):,} triangles exceed the limit of {MAX_FACES:,} (SHADEVIEW_MAX_FACES)")
+        check_face_count(len(f), source)
         f = f.astype(np.int64)
         if f.min() < 0 or f.max() >= len(p):
             raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
@@ -160,8 +179,9 @@ def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
     size = os.path.getsize(src)
     if size == 0:
         raise MeshError(f"{src}: the file is empty")
-    if size > MAX_FILE_BYTES:
-        raise MeshError(f"{src}: {size:,} bytes exceed the limit of {MAX_FILE_BYTES:,} (SHADEVIEW_MAX_MESH_BYTES)")
+    cap = limit("SHADEVIEW_MAX_MESH_BYTES", DEFAULT_MAX_FILE_BYTES)
+    if size > cap:
+        raise MeshError(f"{src}: {size:,} bytes exceed the limit of {cap:,} (SHADEVIEW_MAX_MESH_BYTES)")
     suffix = os.path.splitext(src)[1].lower()
     if suffix not in SUFFIXES:
         raise MeshError(f"{src}: unsupported mesh format {suffix or '(no suffix)'}; expected one of {' '.join(SUFFIXES)}")

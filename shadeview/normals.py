@@ -114,7 +114,7 @@ def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p = np.ascontiguousarray(positions, dtype=np.float64)
     if len(p) == 0:
         return p, np.zeros(0, dtype=np.intp)
-    bits = p.view(np.uint64)
+    bits = (p + 0.0).view(np.uint64)  # + 0.0 turns -0.0 into 0.0: the same point, the same bits
     with np.errstate(over="ignore"):
         h = _mix(bits[:, 0] ^ _mix(bits[:, 1] ^ _mix(bits[:, 2])))
     order = np.argsort(h, kind="stable")
@@ -126,7 +126,7 @@ def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     inverse[order] = np.cumsum(starts) - 1
     first = order[starts]  # stable sort: each group's smallest original index
     if len(first) < len(p) and not (p[first][inverse] == p).all():
-        rows = p.view(np.dtype((np.void, 24))).ravel()
+        rows = (p + 0.0).view(np.dtype((np.void, 24))).ravel()
         _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
     return p[first], inverse.ravel()
 

@@ -13,7 +13,8 @@ import numpy as np
 
 _TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
           "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
-          "float": "f4", "float32": "f4", "double": "f8", "float64": "f8"}
+          "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
+          "int64": "i8", "uint64": "u8"}
 
 
 class StripError(ValueError):
@@ -22,6 +23,13 @@ class StripError(ValueError):
 
 def read_strips(path: str) -> np.ndarray | None:
     """Triangles (T, 3) from the file's tristrips element, or None when it has none."""
+    try:
+        return _read_strips(path)
+    except (KeyError, IndexError, TypeError) as exc:  # a property type or header line we do not know
+        raise StripError(f"unsupported PLY header ({type(exc).__name__}: {exc})") from None
+
+
+def _read_strips(path: str) -> np.ndarray | None:
     with open(path, "rb") as fh:
         data = fh.read()
     end = data.find(b"end_header")

@@ -132,6 +132,19 @@ def plane(subdivisions: int = 1, size: float = 2.0):
     return p, faces, np.tile([0.0, 0.0, 1.0], (len(p), 1))
 
 
+def face_count(name: str, args: dict) -> int:
+    """How many faces a primitive will have, without building it."""
+    if name == "icosphere":
+        return 20 * 4 ** int(args["subdivisions"])
+    if name == "uvsphere":
+        return 2 * int(args["segments"]) * (int(args["rings"]) - 1)
+    if name == "torus":
+        return 2 * int(args["segments"]) * int(args["rings"])
+    if name == "plane":
+        return 2 * max(int(args["subdivisions"]), 1) ** 2
+    return 12
+
+
 _GENERATORS = {"icosphere": icosphere, "uvsphere": uvsphere, "torus": torus, "cube": cube, "plane": plane}
 
 
@@ -151,6 +164,9 @@ def make_primitive(name: str, normals: str = "exact", **params) -> Mesh:
             raise SceneError(f"primitive {name!r}: {key} must be > 0, got {value!r}")
     if name == "icosphere" and args["subdivisions"] > MAX_ICOSPHERE_SUBDIVISIONS:
         raise SceneError(f"primitive 'icosphere': subdivisions must be <= {MAX_ICOSPHERE_SUBDIVISIONS}")
+    from .mesh import check_face_count
+
+    check_face_count(face_count(name, args), f"primitive {name!r}")  # before building it, not after
     p, f, n = _GENERATORS[name](**{k: (int(v) if k in _MIN_INT else float(v)) for k, v in args.items()})
     source = f"{name}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")"
     return Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=source)

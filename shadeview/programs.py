@@ -94,8 +94,16 @@ class ProgramCache:
         On a compile error the old programs stay in use and the error is raised,
         so a live shader edit never leaves the viewer without a program.
         """
-        self.strict = False
-        fresh = {key: self.compile(key) for key in self._programs}
+        strict, self.strict = self.strict, False
+        fresh: dict[VariantKey, Program] = {}
+        try:
+            for key in self._programs:
+                fresh[key] = self.compile(key)
+        except BaseException:
+            for prog in fresh.values():  # keep nothing of a failed reload
+                prog.release()
+            self.strict = strict
+            raise
         old, self._programs = self._programs, fresh
         for prog in old.values():
             prog.release()

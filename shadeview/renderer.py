@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from .camera import fit_near_far, look_at, perspective
+from .camera import fit_near_far, frame_sphere, look_at, perspective
 from .context import GLContext, create_context
 from .errors import ShadeviewError
 from .gpu_mesh import GpuMesh
@@ -61,8 +61,16 @@ def view_for(scene: Scene, width: int, height: int) -> View:
     """The camera of ``scene`` as float64 matrices, near/far fitted when not given."""
     cam = scene.camera
     origin = scene.mesh.center
-    view = look_at(np.subtract(cam.eye, origin), np.subtract(cam.target, origin), cam.up)
+    eye = np.subtract(cam.eye, origin)
+    if cam.framing:  # the default camera: keep its direction, fit its distance to this frame's aspect
+        eye = frame_sphere(np.subtract(cam.target, origin), scene.mesh.radius, cam.fov, width / height,
+                           eye - np.subtract(cam.target, origin))
+    view = look_at(eye, np.subtract(cam.target, origin), cam.up)
     near, far = fit_near_far(view, np.zeros(3), scene.mesh.radius)
+    if cam.near is not None and cam.far is None:
+        far = max(far, cam.near * 1.0001)
+    if cam.far is not None and cam.near is None:
+        near = min(near, cam.far * 0.5)
     near = cam.near if cam.near is not None else near
     far = cam.far if cam.far is not None else far
     return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)
@@ -108,9 +116,11 @@ class Renderer:
             fbo = self._target("color", w, h)
             fbo.use()
             self._draw(scene, shading, gpu, view, clamp=clamp, flip_y=True, cull=cull)
-            frame = Frame(self._read(fbo, w, h, 3))
-            if mask:
-                frame.mask = self._read(fbo, w, h, 4)[..., 3] > 0.5
+            if mask:  # one read of all four channels: alpha is the coverage
+                rgba = self._read(fbo, w, h, 4)
+                frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > 0.5)
+            else:
+                frame = Frame(self._read(fbo, w, h, 3))
             if depth or normal:
                 buf = self._draw_buffers(scene, shading, gpu, view, w, h)
                 covered = buf[..., 3] > 0.0
@@ -219,8 +229,10 @@ class Renderer:
         else:
             ctx.disable(moderngl.CULL_FACE)
         bg = np.asarray(scene.render.background, dtype=np.float64)
-        if scene.render.srgb and clamp:
-            bg = _srgb(np.clip(bg, 0.0, 1.0))
+        if clamp:  # the background obeys the same single clamp as the shaded pixels
+            bg = np.clip(bg, 0.0, 1.0)
+            if scene.render.srgb:
+                bg = _srgb(bg)
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
         self._draw_shaded(scene, shading, gpu, view, clamp, flip_y)
 

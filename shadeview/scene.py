@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 import tomllib
 from dataclasses import dataclass, field
@@ -21,6 +20,7 @@ from .camera import frame_sphere
 from .errors import MeshError, SceneError
 from .mesh import NORMAL_MODES, Mesh, load_mesh
 from .primitives import PARAMETERS, make_primitive
+from .vectors import unit, usable
 
 SHADINGS = ("flat", "gouraud", "phong")
 LIGHT_TYPES = ("ambient", "directional", "point", "spot")
@@ -85,6 +85,9 @@ class Camera:
     fov: float = 45.0  # vertical, degrees
     near: float | None = None  # None: fitted to the mesh's bounds
     far: float | None = None
+    # True for the default camera: the eye's distance is re-fitted for each frame's
+    # aspect, so a narrow panel or a --size override still shows the whole mesh.
+    framing: bool = False
 
 
 @dataclass(frozen=True)
@@ -114,8 +117,9 @@ class Scene:
         try:
             material = Material(**S.check_table(dataclasses.asdict(self.material), _MATERIAL, "material"))
             render = RenderSettings(**S.check_table(dataclasses.asdict(self.render), _RENDER, "render"))
-            cam = {k: v for k, v in dataclasses.asdict(self.camera).items() if v is not None}
-            camera = Camera(**S.check_table(cam, _CAMERA, "camera"))
+            cam = {k: v for k, v in dataclasses.asdict(self.camera).items() if v is not None and k != "framing"}
+            camera = Camera(**S.check_table(cam, _CAMERA, "camera"), framing=self.camera.framing)
+            check_camera(camera)
         except S.Invalid as exc:
             raise S.scene_error(self.source, exc) from None
         object.__setattr__(self, "material", material)
@@ -172,7 +176,7 @@ DEFAULT_VIEW = (0.35, 0.25, 1.0)  # a three-quarter view from +Z, slightly right
 def default_camera(mesh: Mesh, render: RenderSettings = RenderSettings(), fov: float = 45.0) -> Camera:
     """A camera that frames the mesh's bounding sphere from ``DEFAULT_VIEW``."""
     eye = frame_sphere(mesh.center, mesh.radius, fov, render.width / render.height, DEFAULT_VIEW)
-    return Camera(eye=tuple(eye), target=tuple(mesh.center), up=(0.0, 1.0, 0.0), fov=fov)
+    return Camera(eye=tuple(eye), target=tuple(mesh.center), up=(0.0, 1.0, 0.0), fov=fov, framing=True)
 
 
 def default_lights(mesh: Mesh, camera: Camera) -> tuple[Light, ...]:
@@ -203,6 +207,8 @@ def _read_document(src: str, suffix: str) -> dict:
         raise SceneError(f"{src}: TOML syntax error: {exc}") from None
     except json.JSONDecodeError as exc:
         raise SceneError(f"{src}: JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except (ValueError, OverflowError) as exc:  # e.g. an integer past Python's 4300-digit limit
+        raise SceneError(f"{src}: cannot read ({str(exc).splitlines()[0][:120]})") from None
 
 
 _MATERIAL = {
@@ -315,14 +321,22 @@ def _build_camera(table, mesh: Mesh, render: RenderSettings) -> Camera:
     framed = default_camera(mesh, render, fov=t["fov"])
     eye = t["eye"] if t["eye"] is not None else framed.eye
     target = t["target"] if t["target"] is not None else (framed.target if t["eye"] is None else tuple(mesh.center))
-    if np.allclose(eye, target, rtol=0, atol=0):
+    camera = Camera(eye=tuple(eye), target=tuple(target), up=t["up"], fov=t["fov"], near=t["near"], far=t["far"],
+                    framing=t["eye"] is None)
+    check_camera(camera)
+    return camera
+
+
+def check_camera(camera: Camera) -> None:
+    """What a camera needs beyond its fields' types: a view direction, an up, ordered planes."""
+    view = np.subtract(camera.target, camera.eye)
+    if not usable(view):
         raise S.Invalid("camera.eye", "the eye and the target are the same point")
-    view = np.subtract(target, eye)
-    if np.linalg.norm(np.cross(view, t["up"])) <= 1e-12 * np.linalg.norm(view) * np.linalg.norm(t["up"]):
+    if not usable(np.cross(unit(view), unit(camera.up))) or \
+            np.linalg.norm(np.cross(unit(view), unit(camera.up))) <= 1e-9:
         raise S.Invalid("camera.up", "is parallel to the view direction")
-    if t["near"] is not None and t["far"] is not None and not t["near"] < t["far"]:
-        raise S.Invalid("camera.near", f"must be less than far ({t['far']:g})")
-    return Camera(eye=tuple(eye), target=tuple(target), up=t["up"], fov=t["fov"], near=t["near"], far=t["far"])
+    if camera.near is not None and camera.far is not None and not camera.near < camera.far:
+        raise S.Invalid("camera.near", f"must be less than far ({camera.far:g})")
 
 
 def _build_light(item, path: str) -> Light:
@@ -357,7 +371,3 @@ def validate_lights(lights, source: str = "<scene>") -> tuple[Light, ...]:
         except S.Invalid as exc:
             raise S.scene_error(source, exc) from None
     return tuple(out)
-
-
-def cos_deg(angle: float) -> float:
-    return math.cos(math.radians(angle))

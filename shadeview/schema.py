@@ -13,6 +13,7 @@ import math
 from typing import Any, Callable
 
 from .errors import SceneError
+from .vectors import usable
 
 Field = Callable[[Any, str], Any]
 REQUIRED = object()
@@ -33,7 +34,10 @@ def number(lo: float | None = None, hi: float | None = None, *, lo_open=False, h
     def check(value, path):
         if not _is_number(value):
             raise Invalid(path, f"expected a number, got {_describe(value)}")
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:  # an integer of hundreds of digits
+            raise Invalid(path, f"is too large: {str(value)[:20]}...") from None
         if not math.isfinite(v):
             raise Invalid(path, f"must be finite, got {value!r}")
         if lo is not None and (v < lo or (lo_open and v == lo)):
@@ -86,7 +90,7 @@ def vec3(*, nonzero: bool = False) -> Field:
         if len(value) != 3:
             raise Invalid(path, f"expected 3 numbers, got {len(value)}")
         out = tuple(number()(x, f"{path}[{i}]") for i, x in enumerate(value))
-        if nonzero and not any(out):
+        if nonzero and not usable(out):
             raise Invalid(path, "must not be the zero vector")
         return out
 

@@ -55,7 +55,10 @@ def assemble(entry: str, defines: dict[str, object] | None = None, root: Path | 
     root = root or shader_dir()
     reader = read or (lambda name: _read_file(root, name))
     src = Source(text="")
-    text = reader(entry)
+    try:
+        text = reader(entry)
+    except FileNotFoundError:
+        raise ShaderError(f"{entry}: no such shader file in {root}") from None
     lines = text.splitlines()
     if not lines or not _VERSION.match(lines[0]):
         raise ShaderError(f"{entry}:1: the first line must be #version")
@@ -101,7 +104,14 @@ def _read_file(root: Path, name: str) -> str:
     path = (root / name).resolve()
     if root.resolve() not in path.parents and path != root.resolve():
         raise ShaderError(f"#include \"{name}\" leaves the shader folder")
-    return path.read_text(encoding="utf-8")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ShaderError(f"{name}: not UTF-8 text") from None
+    except FileNotFoundError:
+        raise
+    except OSError as exc:
+        raise ShaderError(f"{name}: cannot read ({exc.strerror})") from None
 
 
 def _define_value(value) -> str:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .scene import AmbientLight, DirectionalLight, PointLight, Scene, SpotLight
+from .vectors import unit as _unit
 
 # Where the illumination is evaluated (per facet, per vertex, per fragment),
 # plus the unlit stages: auxiliary buffers, line overlays and the viewer's text.
@@ -95,11 +96,6 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         srgb=scene.render.srgb,
         flip_y=flip_y,
     )
-
-
-def _unit(v) -> np.ndarray:
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v)
 
 
 def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.ndarray) -> dict[str, np.ndarray]:

@@ -4,7 +4,7 @@ It shares no code with shadeview's shaders or uniform builder: it ray-casts
 every pixel centre (+0.5, row 0 at the top) against the triangles, takes the
 nearest hit's barycentric coordinates (which are exactly the
 perspective-correct interpolation weights), and evaluates the illumination
-formula of issue 2 in float64:
+formula in float64 (README, "The illumination model"):
 
     I = ka·ΣIa + Σ f_att·f_spot·(kd·Ip·max(N·L,0) + ks·Ip·max(R·V,0)^n),  R = 2(N·L)N − L
 

@@ -17,6 +17,8 @@ LIGHT_SETS = {
         SpotLight((0.5, 2.5, 2.5), (-0.2, -1.0, -1.0), (1.5, 1.5, 1.5), cutoff=25, inner=12, exponent=2),
     ),
     "spot_hard": (SpotLight((0.0, 0.3, 3.0), (0.0, 0.0, -1.0), 1.2, cutoff=18, exponent=0),),
+    # c = 1 with linear and quadratic terms: the shader's "constant is one" branch.
+    "point_unit_constant": (AmbientLight(0.1), PointLight((1.5, 2.0, 2.5), 1.4, attenuation=(1.0, 0.15, 0.05))),
     "mixed": (
         AmbientLight(0.08),
         DirectionalLight((1.0, -0.3, -1.0), (0.3, 0.4, 0.5)),

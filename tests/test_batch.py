@@ -139,6 +139,10 @@ def test_resume_skips_done_jobs_and_a_killed_batch_finishes_identically(tmp_path
     assert "12 already done, 0 to render" in r.stderr
     r = run("batch", m, "--force", cwd=work)
     assert "0 already done, 12 to render" in r.stderr and r.returncode == 0
+    # A changed manifest makes the old records stale: those jobs render again.
+    m.write_text(m.read_text().replace("elevation = 20", "elevation = 35"))
+    r = run("batch", m, cwd=work)
+    assert "0 already done, 12 to render" in r.stderr and r.returncode == 0
 
 
 def test_a_failing_job_is_recorded_and_the_others_go_on(tmp_path):
@@ -160,6 +164,8 @@ def test_a_crashed_worker_is_replaced(tmp_path):
     assert r.returncode == 1 and "job 00005: the worker process crashed" in r.stderr, r.stderr
     index = (tmp_path / "renders" / "index.jsonl").read_text().splitlines()
     assert len(index) == 11
+    record = json.loads((tmp_path / "renders" / ".batch" / "00005.failed.json").read_text())
+    assert "crashed" in record["error"]
     r = run("batch", m, cwd=tmp_path)  # without the fault the batch completes
     assert r.returncode == 0 and "11 already done, 1 to render" in r.stderr
 

@@ -86,7 +86,7 @@ BAD = [
     (["render", "scene.toml", "-o", "x.png", "--size", "0x10"], "must be positive"),
     (["render", "scene.toml", "-o", "x.png", "--size", "-5x10"], "--size"),
     (["render", "scene.toml", "-o", "x.png", "--size", "big"], "expected WIDTHxHEIGHT"),
-    (["render", "scene.toml", "-o", "x.png", "--size", "20000x10"], "exceeds this GL's maximum"),
+    (["render", "scene.toml", "-o", "x.png", "--size", "40000x10"], "exceeds this GL's maximum"),
     (["render", "bad.toml", "-o", "x.png"], "bad.toml: render.widht: unknown key (did you mean 'width'?)"),
     (["render", "junk.obj", "-o", "x.png"], "junk.obj"),
     (["render", "scene.toml", "-o", "x.npy", "--compare"], "--compare writes a PNG"),
@@ -151,9 +151,14 @@ def test_no_backend_lists_what_was_tried(tmp_path, scene_file):
 
 def test_a_plain_install_finds_its_shaders(tmp_path):
     """pip install . (not editable) into a folder, then render from elsewhere."""
+    import shutil
+
+    source = tmp_path / "source"  # a copy, so no build/ folder is left in (or reused from) the checkout
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(".git", ".venv", "build", "*.egg-info",
+                                                                  "test-artifacts", "__pycache__", ".hypothesis"))
     target = tmp_path / "site"
     r = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
-                        "--target", str(target), str(ROOT)], capture_output=True, text=True, timeout=300)
+                        "--target", str(target), str(source)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert (target / "shadeview" / "shaders" / "illumination.glsl").exists()
     work = tmp_path / "elsewhere"

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from shadeview import PointLight, Scene, SceneError, SpotLight, make_primitive
+from shadeview import DirectionalLight, PointLight, Scene, SceneError, SpotLight, make_primitive
 
 FULL = """
 [mesh]
@@ -149,3 +149,35 @@ def test_python_built_scenes_are_validated_too():
         Scene(mesh=mesh, lights=(PointLight((0, 0, 3), 1.0, attenuation=(0, 0, 0)),))
     with pytest.raises(SceneError, match=r"lights\[0\].inner"):
         Scene(mesh=mesh, lights=(SpotLight((0, 0, 3), (0, 0, -1), 1.0, cutoff=10, inner=20),))
+
+
+def test_python_built_cameras_are_checked_like_files():
+    from shadeview import Camera
+
+    mesh = make_primitive("cube")
+    for camera, key in ((Camera(eye=(0, 0, 0), target=(0, 0, 0)), "camera.eye"),
+                        (Camera(eye=(0, 0, 5), target=(0, 0, 0), up=(0, 0, 2)), "camera.up"),
+                        (Camera(near=5.0, far=1.0), "camera.near")):
+        with pytest.raises(SceneError, match=key):
+            Scene(mesh=mesh, camera=camera)
+
+
+def test_tiny_and_huge_directions_are_fine_and_zero_is_not():
+    from shadeview.variants import key_for, light_uniforms
+
+    mesh = make_primitive("cube")
+    for d in ((1e-200, 0, 0), (1e200, -1e200, 0)):
+        scene = Scene(mesh=mesh, lights=(DirectionalLight(d, 1.0),))
+        u = light_uniforms(key_for(scene, "phong"), scene, mesh.center, np.array(scene.camera.eye))
+        assert np.isfinite(u["u_dir_L"]).all() and np.isclose(np.linalg.norm(u["u_dir_L"]), 1.0)
+    with pytest.raises(SceneError, match="zero vector"):
+        Scene(mesh=mesh, lights=(DirectionalLight((0, 0, 0), 1.0),))
+
+
+def test_a_huge_integer_is_a_clear_error(tmp_path):
+    path = _write(tmp_path, '[mesh]\nprimitive = "cube"\n[material]\nshininess = ' + "9" * 400 + "\n")
+    with pytest.raises(SceneError, match="material.shininess: is too large"):
+        Scene.load(path)
+    path = _write(tmp_path, '{"mesh": {"primitive": "cube"}, "material": {"shininess": ' + "9" * 5000 + "}}", "s.json")
+    with pytest.raises(SceneError, match="s.json: cannot read"):
+        Scene.load(path)

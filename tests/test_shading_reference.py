@@ -70,6 +70,39 @@ def test_row_zero_is_the_top(renderer):
     assert img[: h // 2].mean() > 3 * img[h // 2 :].mean()
 
 
+def test_srgb_output_encodes_the_clamped_linear_value(renderer):
+    from shadeview import RenderSettings
+
+    scene = sphere_scene("mixed")
+    linear = renderer.render(scene, "phong")
+    srgb_scene = scene.replace(render=RenderSettings(width=96, height=96, srgb=True, background=(0.2, 0.2, 0.2)))
+    encoded = renderer.render_frame(srgb_scene, "phong", mask=True)
+    expected = np.where(linear <= 0.0031308, linear * 12.92, 1.055 * np.power(linear, 1 / 2.4) - 0.055)
+    np.testing.assert_allclose(encoded.color[encoded.mask], expected[encoded.mask], atol=2e-5)
+    bg = 1.055 * 0.2 ** (1 / 2.4) - 0.055
+    np.testing.assert_allclose(encoded.color[~encoded.mask], bg, atol=1e-6)
+
+
+def test_background_is_clamped_with_the_rest(renderer):
+    from shadeview import RenderSettings
+
+    scene = sphere_scene("point").replace(render=RenderSettings(width=40, height=40, background=(3.0, 0.5, 0.0)))
+    frame = renderer.render_frame(scene, "flat", mask=True)
+    np.testing.assert_allclose(frame.color[~frame.mask][0], [1.0, 0.5, 0.0])
+    raw = renderer.render_frame(scene, "flat", mask=True, clamp=False)
+    np.testing.assert_allclose(raw.color[~raw.mask][0], [3.0, 0.5, 0.0])
+
+
+def test_the_default_camera_frames_the_mesh_at_every_aspect(renderer):
+    from shadeview import Scene, make_primitive
+
+    scene = Scene.from_mesh(make_primitive("icosphere", subdivisions=3))
+    for w, h in ((200, 40), (40, 200), (64, 64)):
+        mask = renderer.render_frame(scene.with_overrides(width=w, height=h), "phong", mask=True).mask
+        assert mask.any()
+        assert not (mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any()), (w, h)
+
+
 def test_depth_and_normal_buffers(renderer):
     scene = sphere_scene("directional", subdivisions=3)
     for shading in ("phong", "flat"):
@@ -80,6 +113,16 @@ def test_depth_and_normal_buffers(renderer):
         assert (frame.depth[~frame.mask] == 0).all()
         lengths = np.linalg.norm(frame.normal[frame.mask], axis=-1)
         np.testing.assert_allclose(lengths, 1.0, atol=1e-4)
+        if shading == "phong":  # the interpolated, renormalised vertex normal at each pixel
+            mesh = scene.mesh
+            from reference import camera_rays, raycast
+
+            eye, dirs, _ = camera_rays(scene.camera, 96, 96)
+            _, bary, _ = raycast(mesh.positions, mesh.faces, eye, dirs)
+            n = np.einsum("hwk,hwkc->hwc", bary, mesh.vertex_normals[mesh.faces[np.maximum(face, 0)]])
+            n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+            agree = np.sum(frame.normal * n, axis=-1)[both]
+            assert np.percentile(agree, 1) > 0.9999
         if shading == "flat":
             expected = scene.mesh.face_normals[face]
             agree = np.sum(frame.normal * expected, axis=-1)[both]

@@ -99,8 +99,10 @@ def test_size_and_face_limits_give_clear_errors(tmp_path):
 
 
 def test_an_unwritable_output_folder(tmp_path):
+    # /proc refuses new files even to root, who passes every permission check.
     r = run("render", ROOT / "meshes" / "cube.obj", "-o", "/proc/shadeview.png", "--size", "8x8", cwd=tmp_path)
-    assert r.returncode == 2 and "/proc/shadeview.png: cannot write" in r.stderr
+    assert r.returncode == 2 and "/proc/shadeview.png:" in r.stderr
+    assert "cannot write" in r.stderr or "not writable" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
 
 

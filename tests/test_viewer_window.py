@@ -87,7 +87,9 @@ def test_keys_through_the_x_server_change_the_screenshot_and_q_quits(display, tm
         before = _cpu_seconds(viewer.pid)
         time.sleep(5.0)
         idle = _cpu_seconds(viewer.pid) - before
-        assert idle < 0.25, f"the idle viewer used {idle:.2f} s of CPU in 5 s"
+        # Drawing one frame here costs ~20 ms, so a viewer that redrew even a few
+        # times a second would exceed this; waking twice a second to check shaders does not.
+        assert idle < 0.5, f"the idle viewer used {idle:.2f} s of CPU in 5 s"
 
         _xdotool(display, "key", "--window", window, "q")
         assert viewer.wait(20) == 0, viewer.stderr.read()

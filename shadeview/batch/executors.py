@@ -19,7 +19,8 @@ def run_local(manifest_path: str, jobs, workers: int, backend: str, on_done) -> 
     pending = list(jobs)
     ctx = multiprocessing.get_context("spawn")  # no inherited GL state from the parent
     while pending:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        try:
             futures = {pool.submit(run_job, manifest_path, job, backend): job for job in pending}
             pending = []
             broken = False
@@ -30,6 +31,10 @@ def run_local(manifest_path: str, jobs, workers: int, backend: str, on_done) -> 
                 except BrokenProcessPool:
                     broken = True
                     pending.append(job)
+        except KeyboardInterrupt:
+            pool.shutdown(wait=True, cancel_futures=True)  # finish the jobs in flight, start no more
+            raise
+        pool.shutdown(wait=True)
         if broken:
             # One job took its process down and the pool with it: run the
             # survivors again one at a time in fresh pools to find it.
@@ -44,7 +49,7 @@ def _isolated(manifest_path, job, backend, ctx) -> dict:
         try:
             return pool.submit(run_job, manifest_path, job, backend).result()
         except BrokenProcessPool:
-            return {"index": job.index, "ok": False, "error": "the worker process crashed on this job"}
+            return {"index": job.index, "ok": False, "crashed": True, "error": "the worker process crashed on this job"}
 
 
 def run_dask(manifest_path: str, jobs, scheduler: str | None, workers: int, backend: str, on_done) -> None:
@@ -54,7 +59,10 @@ def run_dask(manifest_path: str, jobs, scheduler: str | None, workers: int, back
         raise ShadeviewError("--executor dask needs dask: pip install 'shadeview[dask]'") from None
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout=30)
+        except (OSError, TimeoutError) as exc:
+            raise ShadeviewError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=None)

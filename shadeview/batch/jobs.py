@@ -58,6 +58,24 @@ def job_scene(manifest: Manifest, base: Scene, job: Job) -> Scene:
     return dataclasses.replace(scene, render=dataclasses.replace(scene.render, shading=job.shading))
 
 
+def job_key(manifest: Manifest, scene: Scene, job: Job) -> str:
+    """A digest of everything that decides a job's files: a record with another key is stale."""
+    import hashlib
+    import json
+    import os
+
+    mesh = scene.mesh
+    try:
+        st = os.stat(mesh.source)
+        source = [mesh.source, st.st_size, st.st_mtime_ns]
+    except OSError:  # a primitive
+        source = [mesh.source]
+    payload = {**metadata(manifest, scene, job), "material": dataclasses.asdict(scene.material),
+               "render": dataclasses.asdict(scene.render), "mesh": source, "normals": mesh.normals,
+               "format": manifest.format}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
 def metadata(manifest: Manifest, scene: Scene, job: Job) -> dict:
     """One line of index.jsonl: the job's parameters, files, matrices and lights, in world coordinates."""
     w, h = scene.render.width, scene.render.height

@@ -43,7 +43,8 @@ def _string_list(options):
 
 def _orbit(value, path):
     t = S.check_table(value, {"count": (S.integer(1, 100_000), S.REQUIRED),
-                              "elevation": (S.number(-90.0, 90.0), None)}, path)
+                              # at ±90° every eye of the circle would be the same point
+                              "elevation": (S.number(-90.0, 90.0, lo_open=True, hi_open=True), None)}, path)
     return t["count"], t["elevation"]
 
 

@@ -9,9 +9,9 @@ import time
 
 from ..errors import ShadeviewError
 from ..writers import atomic_write
-from .jobs import expand
+from .jobs import expand, job_key, job_scene
 from .manifest import load_manifest
-from .worker import STATE_DIR, record_path
+from .worker import STATE_DIR, record_failure, record_path
 
 
 def prepare_output(out: str) -> None:
@@ -34,9 +34,16 @@ def prepare_output(out: str) -> None:
         raise ShadeviewError(f"{out}: the output folder cannot be written ({exc.strerror})") from None
 
 
-def is_done(manifest, job) -> bool:
-    if not os.path.exists(record_path(manifest.out, job.index)):
+def is_done(manifest, base, job) -> bool:
+    """Its record exists, was made for the same parameters and scene, and its files are there."""
+    path = record_path(manifest.out, job.index)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            key = json.load(fh).get("key")
+    except (OSError, ValueError):
         return False
+    if key != job_key(manifest, job_scene(manifest, base, job), job):
+        return False  # the manifest or the scene changed since: render it again
     return all(os.path.exists(os.path.join(manifest.out, f)) for f in job.files(manifest).values())
 
 
@@ -82,7 +89,7 @@ def main(manifest_path: str, *, workers: int | None = None, executor: str = "loc
     base = manifest.base_scene()  # a bad scene fails here, before any job
     prepare_output(manifest.out)
     jobs = expand(manifest, base)
-    todo = jobs if force else [j for j in jobs if not is_done(manifest, j)]
+    todo = jobs if force else [j for j in jobs if not is_done(manifest, base, j)]
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     print(f"batch: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, {len(todo)} to render on {workers} "
           f"{executor} worker{'s' if workers > 1 else ''}", file=log, flush=True)
@@ -92,6 +99,8 @@ def main(manifest_path: str, *, workers: int | None = None, executor: str = "loc
     def on_done(result):
         if not result["ok"]:
             failures[result["index"]] = result["error"]
+            if result.get("crashed"):  # the worker died before it could record the failure itself
+                record_failure(manifest.out, result["index"], result["error"])
         progress.update(result["ok"])
 
     if todo:
@@ -102,7 +111,7 @@ def main(manifest_path: str, *, workers: int | None = None, executor: str = "loc
         else:
             executors.run_local(manifest.path, todo, workers, backend, on_done)
         progress.close()
-    write_index(manifest, jobs)
+    write_index(manifest, base, jobs)
     if failures:
         print(f"batch: {len(failures)} of {len(jobs)} jobs failed:", file=log)
         for index in sorted(failures)[:20]:
@@ -112,12 +121,11 @@ def main(manifest_path: str, *, workers: int | None = None, executor: str = "loc
     return 0
 
 
-def write_index(manifest, jobs) -> None:
+def write_index(manifest, base, jobs) -> None:
     """index.jsonl in job order, from the records of the jobs that are done."""
     lines = []
     for job in jobs:
-        path = record_path(manifest.out, job.index)
-        if os.path.exists(path) and is_done(manifest, job):
-            with open(path, encoding="utf-8") as fh:
+        if is_done(manifest, base, job):
+            with open(record_path(manifest.out, job.index), encoding="utf-8") as fh:
                 lines.append(json.dumps(json.load(fh), sort_keys=True))
     atomic_write(os.path.join(manifest.out, "index.jsonl"), lambda fh: fh.write(("\n".join(lines) + "\n").encode()))

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ShadeviewError
 from ..writers import atomic_write, write_image
-from .jobs import Job, job_scene, metadata
+from .jobs import Job, job_key, job_scene, metadata
 from .manifest import load_manifest
 
 STATE_DIR = ".batch"
@@ -58,7 +58,7 @@ def run_job(manifest_path: str, job: Job, backend: str = "auto") -> dict:
             else:
                 data = frame.depth if kind == "depth" else frame.normal
                 atomic_write(path, lambda fh, d=data: np.save(fh, np.asarray(d, dtype=np.float32)))
-        record = metadata(manifest, scene, job)
+        record = {**metadata(manifest, scene, job), "key": job_key(manifest, scene, job)}
         _write_record(record_path(manifest.out, job.index), record)
         failed = record_path(manifest.out, job.index, failed=True)
         if os.path.exists(failed):
@@ -69,6 +69,10 @@ def run_job(manifest_path: str, job: Job, backend: str = "auto") -> dict:
         _write_record(record_path(manifest.out, job.index, failed=True),
                       {"index": job.index, "error": message, "traceback": traceback.format_exc()})
         return {"index": job.index, "ok": False, "error": message}
+
+
+def record_failure(out: str, index: int, message: str) -> None:
+    _write_record(record_path(out, index, failed=True), {"index": index, "error": message})
 
 
 def _write_record(path: str, record: dict) -> None:

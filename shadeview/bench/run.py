@@ -73,7 +73,7 @@ def summary_markdown(p: dict) -> str:
         f"- **Machine:** {m['cpu']}, {m['cores']} cores, {m['platform']}, Python {m['python']}.",
         f"- **GL:** {gl['renderer']} | {gl['version']} | {gl['vendor']} (backend {gl['backend']}).",
         f"- **Frame time:** median of {p['frames']} frames after a warm-up, interleaved round-robin across the three "
-        "models; clear + draw + readback into float32, no MSAA; every frame redoes its per-frame passes. "
+        "models; clear + draw + readback into float32, no MSAA; every frame does all of its work (nothing is cached between frames but buffers and programs). "
         "First frame: a fresh renderer (context, compile, upload, draw, readback), Mesa's disk shader cache warm.",
         f"- **Error:** {p['error_measure']}.", "",
         "![error against time](error_vs_time.png)", "",

@@ -20,6 +20,7 @@ from ..shaderlib import assemble, shader_dir
 from ..variants import key_for, light_uniforms
 from .accuracy import CAMERA, scene_for
 from .timing import interleaved
+from ..vectors import unit as _unit
 
 HERE = Path(__file__).parent
 TYPES = {AmbientLight: 0, DirectionalLight: 1, PointLight: 2, SpotLight: 3}
@@ -75,11 +76,6 @@ class GenericPhong:
         for name, value in fields.items():
             if name in prog:  # a light-free scene leaves some unused
                 prog[name].write(np.ascontiguousarray(value).tobytes())
-
-
-def _unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v)
 
 
 def light_scenes(mesh) -> dict[str, Scene]:

@@ -30,6 +30,8 @@ class Viewer:
                  headless: bool = False, watch_shaders: bool = True, shader_root=None, out=sys.stdout):
         self.state = ViewerState.for_scene(scene, shading)
         self.window = Window(size[0], size[1], "shadeview", self, headless=headless)
+        # Live editing watches the folder the programs are read from: the checkout's
+        # shaders/ in an editable install, site-packages otherwise.
         self.shader_root = Path(shader_root) if shader_root else shader_dir()
         self.renderer = Renderer(context=self.window.gl, shader_root=self.shader_root)
         self.overlay = Overlay(self.renderer)
@@ -97,7 +99,10 @@ class Viewer:
             self.draw()
             if self.state.screenshot_requested:
                 self.state.screenshot_requested = False
-                self.screenshot()
+                try:
+                    self.screenshot()
+                except ShadeviewError as exc:  # a read-only folder must not end the session
+                    self._notice(f"screenshot not saved: {exc}")
             self.window.swap()
         return self.state.running
 
@@ -109,6 +114,8 @@ class Viewer:
         screen = self.renderer.ctx.screen
         shadings = SHADINGS if self.state.compare else (self.state.shading,)
         for i, (x, pw) in enumerate(panels(w, len(shadings))):
+            if pw < 1:  # a window narrower than three pixels in compare mode
+                continue
             scene = self.state.scene(pw, h)
             self.renderer.draw(scene, shadings[i], screen, (x, 0, pw, h), cull=self.state.cull,
                                wireframe=self.state.wireframe,
@@ -141,7 +148,7 @@ class Viewer:
         return path
 
     def close(self) -> None:
-        if self.renderer is not None:
+        if getattr(self, "renderer", None) is not None:
             with self.renderer.current():
                 self.overlay.release()
             self.renderer.close()
@@ -151,8 +158,14 @@ class Viewer:
     # --- live shader reload --------------------------------------------------------
 
     def _stamp(self):
-        folder = self.shader_root
-        return {p.name: p.stat().st_mtime_ns for p in folder.iterdir() if p.suffix in (".glsl", ".vert", ".frag")}
+        stamp = {}
+        for p in self.shader_root.iterdir():
+            if p.suffix in (".glsl", ".vert", ".frag"):
+                try:
+                    stamp[p.name] = p.stat().st_mtime_ns
+                except FileNotFoundError:  # an editor's atomic save, between listing and stat
+                    pass
+        return stamp
 
     def _check_shaders(self) -> None:
         stamp = self._stamp()
@@ -161,6 +174,8 @@ class Viewer:
         self._shader_stamp = stamp
         try:
             self.renderer.reload_shaders()
+            with self.renderer.current():
+                self.overlay.forget_programs()
         except ShadeviewError as exc:
             self._notice(f"shader error, keeping the last good program: {exc}")
             return

@@ -50,6 +50,7 @@ class OrbitCamera:
     fov: float
     radius: float  # the scene's bounding radius: the unit of the limits
     center: np.ndarray  # the mesh centre that pan is limited around
+    fit: bool = False  # until the user zooms, refit the distance to each panel's aspect
 
     @classmethod
     def from_camera(cls, camera: Camera, center, radius: float) -> "OrbitCamera":
@@ -61,7 +62,7 @@ class OrbitCamera:
         right /= np.linalg.norm(right)
         up = np.cross(back, right)
         rotation = pyrr.quaternion.create_from_matrix(np.stack([right, up, back], axis=1))
-        return cls(target, distance, rotation, camera.fov, float(radius), np.asarray(center, float))
+        return cls(target, distance, rotation, camera.fov, float(radius), np.asarray(center, float), camera.framing)
 
     def axis(self, local) -> np.ndarray:
         return pyrr.quaternion.apply_to_vector(self.rotation, np.asarray(local, float))
@@ -72,7 +73,7 @@ class OrbitCamera:
 
     def to_camera(self, base: Camera) -> Camera:
         return Camera(eye=tuple(self.eye), target=tuple(self.target), up=tuple(self.axis([0.0, 1.0, 0.0])),
-                      fov=self.fov, near=base.near, far=base.far)
+                      fov=self.fov, near=base.near, far=base.far, framing=self.fit)
 
     def orbit(self, p0: tuple[float, float], p1: tuple[float, float]) -> None:
         """Drag from p0 to p1: the object turns with the cursor, so the camera turns the other way."""
@@ -93,5 +94,6 @@ class OrbitCamera:
 
     def zoom(self, notches: float) -> None:
         """Wheel notches towards (+) or away from (-) the target, within the limits."""
+        self.fit = False  # the user chose a distance: keep it
         d = self.distance * ZOOM_STEP**notches
         self.distance = float(np.clip(d, MIN_DISTANCE * self.radius, MAX_DISTANCE * self.radius))

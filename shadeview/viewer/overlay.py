@@ -75,6 +75,12 @@ class Overlay:
         vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
         self.ctx.disable(moderngl.BLEND)
 
+    def forget_programs(self) -> None:
+        """Drop the vertex arrays of programs a shader reload replaced."""
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+
     def release(self) -> None:
         for obj in (*self._cache.values(), *self._vaos.values()):
             obj.release()

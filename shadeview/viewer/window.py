@@ -78,9 +78,7 @@ class Window:
 
     def _on_key(self, _window, key, scancode, action, mods):
         if action in (glfw.PRESS, glfw.REPEAT):
-            name = key_name(key, scancode)
-            if key == glfw.KEY_EQUAL and not mods & glfw.MOD_SHIFT and name == "+":
-                name = "+"  # "=" shares the key with "+" on most layouts: accept both
+            name = key_name(key, scancode)  # "=" counts as "+": they share a key on most layouts
             if name:
                 self.listener.on_key(name)
 
