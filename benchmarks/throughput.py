@@ -122,13 +122,17 @@ def report(p: dict) -> str:
             f"{r['steady_images_per_s']:.2f} | {r['per_job_ms']:.0f} | {r['startup_s']:.1f} |" for r in p["rows"]]
     local = [r for r in p["rows"] if r["executor"] == "local" and r["workers"] == 1]
     per_job = min(r["per_job_ms"] for r in local) if local else float("nan")
+    capacity = 64 * 1000 / per_job
     tail = ["", "## What it means", "", *derived(p["rows"]), "",
+            "- Two workers on two cores scale by well under 2x because llvmpipe already spreads one worker's "
+            "rasterising over every core (LP_NUM_THREADS defaults to the core count); on a GPU, or with one core per "
+            "worker, the pool scales with the workers.",
             f"- On 64 workers: a job costs one worker about {per_job:.0f} ms here (render, PNG encoding, the atomic "
-            "write and its record), and the parent only collects a small result per job, so throughput grows with "
-            "the workers until the shared file system or the scheduler saturates; at Dask's usual ~1 ms of scheduler "
-            "time per task that ceiling is about 1,000 jobs/s, far above 64 workers' "
-            f"{64 * 1000 / per_job:.0f} images/s at this job size. The fixed start-up (processes, contexts, "
-            "compilation) is paid once per worker, not per job.", ""]
+            f"write and its record), so 64 workers could produce about {capacity:,.0f} images/s. The parent only "
+            "collects a small result per job, but Dask documents roughly 1 ms of scheduler time per task (not measured here), a ceiling of about "
+            "1,000 tasks/s: at this job size and scale the scheduler, not rendering, would set the pace, and larger "
+            "jobs (more pixels, or several views per task) or one local pool per machine keep it out of the way. "
+            "The fixed start-up (processes, contexts, compilation) is paid once per worker, not per job.", ""]
     return "\n".join(head + body + tail)
 
 

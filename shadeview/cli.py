@@ -68,8 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "(default: a LocalCluster on this machine)")
     bt.add_argument("--force", action="store_true", help="redo every job, even those already done")
     bt.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend in each worker")
-    d = sub.add_parser("doctor", help="show which GL backends work and the package versions")
-    d.add_argument("--backend", choices=BACKENDS, default="auto", help=argparse.SUPPRESS)
+    sub.add_parser("doctor", help="show which GL backends work and the package versions")
     return p
 
 

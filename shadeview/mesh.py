@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import logging
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -55,7 +55,6 @@ class Mesh:
     face_ok: np.ndarray  # False for degenerate faces, which shade with a fallback normal
     source: str = "<array>"
     normals: str = "angle"
-    _version: int = field(default=0, repr=False)
 
     @classmethod
     def from_arrays(

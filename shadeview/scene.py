@@ -262,9 +262,10 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
     if top["mesh"] is None:
         raise S.Invalid("mesh", "missing required table (give path = ... or primitive = ...)")
     mesh = _build_mesh(top["mesh"], base_dir, source)
-    material = Material(**S.check_table(top["material"] or {}, _MATERIAL, "material"))
-    render = RenderSettings(**S.check_table(top["render"] or {}, _RENDER, "render"))
-    camera = _build_camera(top["camera"] or {}, mesh, render)
+    table = lambda key: {} if top[key] is None else top[key]  # absent is empty; `material = 0` is an error
+    material = Material(**S.check_table(table("material"), _MATERIAL, "material"))
+    render = RenderSettings(**S.check_table(table("render"), _RENDER, "render"))
+    camera = _build_camera(table("camera"), mesh, render)
     if top["lights"] is None:
         lights = default_lights(mesh, camera)
     else:

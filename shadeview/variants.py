@@ -17,13 +17,10 @@ import numpy as np
 from .scene import AmbientLight, DirectionalLight, PointLight, Scene, SpotLight
 from .vectors import unit as _unit
 
-# Where the illumination is evaluated (per facet, per vertex, per fragment),
-# plus the unlit stages: auxiliary buffers, line overlays and the viewer's text.
-STAGES = ("flat", "gouraud", "phong", "buffers", "unlit", "hud")
-
-
 @dataclass(frozen=True)
 class VariantKey:
+    # Where the illumination is evaluated (flat, gouraud, phong), or an unlit
+    # stage: auxiliary buffers, line overlays, the viewer's text (buffers, unlit, hud).
     stage: str
     num_dir: int = 0
     num_point: int = 0

@@ -37,10 +37,10 @@ def _scene_file(folder):
     return p
 
 
-def _manifest(folder, text=None):
+def _manifest(folder, text=None, views=3):
     _scene_file(folder)
     p = folder / "batch.toml"
-    p.write_text(text if text is not None else MANIFEST.format(mesh="scene.toml"))
+    p.write_text(text if text is not None else MANIFEST.format(mesh="scene.toml").replace("count = 3", f"count = {views}"))
     return p
 
 
@@ -111,14 +111,15 @@ def test_opencv_cameras_project_vertices_onto_the_depth_and_silhouette(tmp_path)
 
 
 def test_resume_skips_done_jobs_and_a_killed_batch_finishes_identically(tmp_path):
+    # 48 jobs, so that the kill lands midway even on a fast machine.
     clean = tmp_path / "clean"
     clean.mkdir()
-    assert run("batch", _manifest(clean), "--workers", "1", cwd=clean).returncode == 0
+    assert run("batch", _manifest(clean, views=12), "--workers", "2", cwd=clean).returncode == 0
     want = _files(clean)
 
     work = tmp_path / "work"
     work.mkdir()
-    m = _manifest(work)
+    m = _manifest(work, views=12)
     proc = subprocess.Popen([sys.executable, "-m", "shadeview", "batch", str(m), "--workers", "1"], cwd=work,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
@@ -127,7 +128,7 @@ def test_resume_skips_done_jobs_and_a_killed_batch_finishes_identically(tmp_path
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     done_before = len(list((work / "renders" / ".batch").glob("0*.json")))
-    assert 0 < done_before < 12
+    assert 0 < done_before < 48
     r = run("batch", m, "--workers", "2", cwd=work)
     assert r.returncode == 0, r.stderr
     assert f"{done_before} already done" in r.stderr or f"{done_before + 1} already done" in r.stderr
@@ -136,13 +137,13 @@ def test_resume_skips_done_jobs_and_a_killed_batch_finishes_identically(tmp_path
     assert all(got[k] == want[k] for k in want), "a resumed batch must give a clean run's bytes"
     assert not [p for p in (work / "renders").iterdir() if p.name.startswith(".shadeview-")]
     r = run("batch", m, cwd=work)
-    assert "12 already done, 0 to render" in r.stderr
-    r = run("batch", m, "--force", cwd=work)
-    assert "0 already done, 12 to render" in r.stderr and r.returncode == 0
+    assert "48 already done, 0 to render" in r.stderr
     # A changed manifest makes the old records stale: those jobs render again.
     m.write_text(m.read_text().replace("elevation = 20", "elevation = 35"))
-    r = run("batch", m, cwd=work)
-    assert "0 already done, 12 to render" in r.stderr and r.returncode == 0
+    r = run("batch", m, "--workers", "2", cwd=work)
+    assert "0 already done, 48 to render" in r.stderr and r.returncode == 0
+    r = run("batch", m, "--force", cwd=work)
+    assert "0 already done, 48 to render" in r.stderr and r.returncode == 0
 
 
 def test_a_failing_job_is_recorded_and_the_others_go_on(tmp_path):

@@ -20,11 +20,10 @@ def _median_ms(fn, repeats: int) -> float:
     return summary([once_ms(fn) for _ in range(repeats)])["median_ms"]
 
 
-def cases(bunny: str | None, levels=(7, 8)):
+def cases(bunny: str | None, levels, tmp: str):
     out = []
     if bunny and os.path.exists(bunny):
         out.append(("stanford-bunny", bunny))
-    tmp = tempfile.mkdtemp(prefix="shadeview-bench-")
     for lv in levels:
         import trimesh
 
@@ -45,8 +44,8 @@ def run(bunny: str | None, repeats: int = 3, levels=(7, 8), backend: str = "auto
     except ImportError:
         has_scipy = False
     rows = []
-    with Renderer(backend=backend) as r:
-        for name, path in cases(bunny, levels):
+    with Renderer(backend=backend) as r, tempfile.TemporaryDirectory(prefix="shadeview-bench-") as tmp:
+        for name, path in cases(bunny, levels, tmp):
             positions, faces, _ = _read_flattened(path)
             row = {"mesh": name, "faces": len(faces), "scipy": has_scipy,
                    "load_ms": _median_ms(lambda: _read_flattened(path), repeats),
