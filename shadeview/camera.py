@@ -87,6 +87,13 @@ def orbit_eyes(eye, target, up, count: int, elevation_deg: float | None = None) 
     return target + distance * dirs
 
 
+def rotation_about(axis, angle_rad: float) -> np.ndarray:
+    """The 3×3 rotation by ``angle_rad`` about ``axis`` (right-handed, Rodrigues)."""
+    k = _unit(np.asarray(axis, dtype=np.float64), "rotation axis")
+    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle_rad) * kx + (1.0 - math.cos(angle_rad)) * (kx @ kx)
+
+
 # OpenCV's camera looks down +Z with +Y down: GL's eye frame with Y and Z negated.
 _GL_TO_CV = np.diag([1.0, -1.0, -1.0])
 

@@ -7,8 +7,11 @@ argument; no traceback, and no output file is created or replaced.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
+
+import numpy as np
 
 from .errors import ShadeviewError
 
@@ -46,13 +49,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--turntable", type=int, metavar="N", help="an orbit of N frames as an animated .gif, .webp or "
                    ".png (APNG)")
     r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size")
-    r.add_argument("--normals", choices=NORMAL_MODES, help="vertex normals for a bare mesh file (default angle)")
+    r.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
     v.add_argument("input", help="a scene (.toml, .json) or a mesh file")
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
-    v.add_argument("--normals", choices=NORMAL_MODES, help="vertex normals for a bare mesh file (default angle)")
+    v.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
     b = sub.add_parser("bench", help="run time against error of the three models, skips, host costs")
     b.add_argument("--quick", action="store_true", help="fewer sizes, meshes and frames (under a minute)")
     b.add_argument("-o", "--output", default="bench-results", help="output folder (default bench-results)")
@@ -90,6 +93,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("shadeview: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `shadeview doctor | head`: the reader left, which is not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 def cmd_render(args) -> int:
@@ -125,7 +131,6 @@ def cmd_turntable(args) -> int:
 
     from PIL import Image
 
-    from .camera import orbit_eyes
     from .renderer import Renderer
     from .writers import atomic_write, to_uint8
 
@@ -142,12 +147,11 @@ def cmd_turntable(args) -> int:
     scene = _load_input(args)
     w, h = args.size or (None, None)
     scene = scene.with_overrides(shading=args.shading, width=w, height=h)
-    cam = scene.camera
     frames = []
     with Renderer(backend=args.backend) as renderer:
-        for i, eye in enumerate(orbit_eyes(cam.eye, cam.target, cam.up, args.turntable)):
-            camera = dataclasses.replace(cam, eye=tuple(eye))
-            frames.append(Image.fromarray(to_uint8(renderer.render(scene.replace(camera=camera)))))
+        for i in range(args.turntable):
+            spun = turntable_scene(scene, 2.0 * math.pi * i / args.turntable)
+            frames.append(Image.fromarray(to_uint8(renderer.render(spun))))
             _progress("turntable", i + 1, args.turntable)
     fmt = TURNTABLE_SUFFIXES[suffix]
     extra = {"lossless": True} if fmt == "WEBP" else {}
@@ -155,6 +159,32 @@ def cmd_turntable(args) -> int:
                                                          duration=FRAME_MS, loop=0, **extra))
     print(os.path.abspath(args.output))
     return 0
+
+
+def turntable_scene(scene, angle: float):
+    """The scene seen after the object turned by ``angle`` about the camera's up axis.
+
+    The camera and the lights go round it together, so the object turns under
+    lights that stay where they were relative to the viewer, as on a turntable.
+    """
+    import dataclasses
+
+    from .camera import rotation_about
+
+    cam = scene.camera
+    target = np.asarray(cam.target, dtype=np.float64)
+    rot = rotation_about(cam.up, angle)
+    turn = lambda p: tuple(target + rot @ (np.asarray(p, dtype=np.float64) - target))
+
+    def light(l):
+        changes = {}
+        if hasattr(l, "position"):
+            changes["position"] = turn(l.position)
+        if hasattr(l, "direction"):
+            changes["direction"] = tuple(rot @ np.asarray(l.direction, dtype=np.float64))
+        return dataclasses.replace(l, **changes)
+
+    return scene.replace(camera=dataclasses.replace(cam, eye=turn(cam.eye)), lights=tuple(light(l) for l in scene.lights))
 
 
 def _progress(what: str, done: int, total: int) -> None:

@@ -206,10 +206,19 @@ def test_an_unwritable_output_fails_before_any_job(tmp_path):
     assert r.returncode == 2 and "renders: exists and is not a folder" in r.stderr
 
 
+def _box(tmp_path):
+    """A 2 × 1 × 0.5 box off the origin: no turn of it looks like another."""
+    import trimesh
+
+    path = tmp_path / "box.obj"
+    trimesh.creation.box(extents=(2.0, 1.0, 0.5)).apply_translation((0.3, 0.0, 0.1)).export(path)
+    return path
+
+
 @pytest.mark.parametrize("suffix", [".gif", ".webp", ".png"])
 def test_turntables(tmp_path, suffix):
     out = tmp_path / f"spin{suffix}"
-    r = run("render", MESH, "--turntable", "12", "--size", "40x32", "-o", out, cwd=tmp_path)
+    r = run("render", _box(tmp_path), "--turntable", "12", "--size", "40x32", "-o", out, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "turntable: [" in r.stderr and "12/12" in r.stderr
     im = Image.open(out)
@@ -221,6 +230,25 @@ def test_turntables(tmp_path, suffix):
         im.load()  # WebP reports a frame's duration once it is decoded
         assert im.info.get("duration") == 40, i  # 25 frames a second
         frames.append(np.asarray(im.convert("RGB")).astype(int))
-    assert np.abs(frames[0] - frames[6]).max() > 30  # the object turns
+    assert np.abs(frames[0] - frames[3]).max() > 30  # the object turns
     r = run("render", MESH, "--turntable", "12", "-o", tmp_path / "spin.npy", cwd=tmp_path)
     assert r.returncode == 2 and "--turntable writes .gif, .webp or .png" in r.stderr
+
+
+def test_a_turntable_turns_the_lights_with_the_camera():
+    from shadeview import PointLight, Scene, SpotLight, make_primitive
+    from shadeview.cli import turntable_scene
+
+    scene = Scene.from_mesh(make_primitive("torus"), lights=(
+        PointLight((2.0, 1.0, 3.0), 1.0), SpotLight((0.0, 3.0, 1.0), (0.0, -1.0, -0.2), 1.0, cutoff=30)))
+    spun = turntable_scene(scene, 1.1)
+    t = np.asarray(scene.camera.target)
+    for before, after in zip(scene.lights, spun.lights):
+        # Light and eye keep their places relative to each other and to the target.
+        np.testing.assert_allclose(np.linalg.norm(np.subtract(after.position, spun.camera.eye)),
+                                   np.linalg.norm(np.subtract(before.position, scene.camera.eye)), rtol=1e-12)
+        np.testing.assert_allclose(np.dot(np.subtract(after.position, t), np.subtract(spun.camera.eye, t)),
+                                   np.dot(np.subtract(before.position, t), np.subtract(scene.camera.eye, t)), rtol=1e-12)
+    assert not np.allclose(spun.camera.eye, scene.camera.eye)
+    np.testing.assert_allclose(np.dot(spun.lights[1].direction, np.subtract(spun.camera.eye, t)),
+                               np.dot(scene.lights[1].direction, np.subtract(scene.camera.eye, t)), rtol=1e-12)

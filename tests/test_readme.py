@@ -27,3 +27,21 @@ def test_the_demo_command_names_files_that_exist():
     for token in demo.split():
         if token.startswith(("meshes/", "benchmarks/")):
             assert (ROOT / token).exists(), token
+
+
+def test_every_relative_link_and_picture_exists():
+    for doc in (ROOT / "README.md", ROOT / "benchmarks" / "README.md"):
+        for target in re.findall(r"\]\(([^)#]+)\)", doc.read_text()):
+            if "://" not in target:
+                assert (doc.parent / target).exists(), f"{doc.name} links to missing {target}"
+
+
+def test_the_module_table_names_real_files():
+    text = (ROOT / "README.md").read_text()
+    table = text[text.index("## How it is built"):text.index("Each program is specialised")]
+    for cell in re.findall(r"`([^`]+)`", table):
+        for name in (n.strip() for n in cell.split(",")):
+            if name.startswith(("shadeview/", "shaders/")):
+                folder = ROOT / name.rsplit("/", 1)[0]
+                stem = name.rsplit("/", 1)[1]
+                assert list(folder.glob(stem.replace("*", "*"))), name
