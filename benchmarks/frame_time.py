@@ -4,10 +4,7 @@ What one frame is: clear, draw, and read the colour back into a float32
 (H, W, 3) numpy array. The read-back is a synchronous ``glReadPixels``, so a
 frame's time includes the GL finishing its work. shadeview draws with
 ``Renderer.render`` (RGBA32F + 24-bit depth renderbuffers, no MSAA, no
-culling, ``fbo.read_into(out, components=4, dtype="f4")`` into a new (H, W, 4)
-array whose first three channels are returned as an (H, W, 3) view: Mesa reads
-four channels in half the time of three). The bare programs read back the same
-way, so the comparison stays like for like.
+culling, ``fbo.read_into(out, components=3, dtype="f4")`` into a new array).
 Flat shading is one draw of the flat layout (``shadeview.gpu_mesh``): every
 facet owns its provoking vertex, whose attributes are the facet's centroid and
 normal, so flat.vert lights each facet once there and a ``flat`` varying
@@ -271,9 +268,9 @@ class Bare:
             if not read:
                 self.ctx.finish()
                 return None
-            out = np.empty((h, w, 4), dtype="f4")  # the same read-back as Renderer.render
-            fbo.read_into(out, components=4, dtype="f4")
-        return out[..., :3]
+            out = np.empty((h, w, 3), dtype="f4")
+            fbo.read_into(out, components=3, dtype="f4")
+        return out
 
     def release(self) -> None:
         with self.ctx:

@@ -29,9 +29,7 @@ MAX_CACHED_MESHES = 8
 class Frame:
     """What one render returns. Row 0 is the top of the picture."""
 
-    # (H, W, 3) float32, linear unless the scene asks for sRGB: a view of the RGBA
-    # readback (rows of four floats); np.ascontiguousarray packs it where a library needs that.
-    color: np.ndarray
+    color: np.ndarray  # (H, W, 3) float32, C-contiguous, linear unless the scene asks for sRGB
     mask: np.ndarray | None = None  # (H, W) bool: pixels the mesh covers
     depth: np.ndarray | None = None  # (H, W) float32 eye-space depth, 0 off the mesh
     normal: np.ndarray | None = None  # (H, W, 3) float32 unit world normal, 0 off the mesh
@@ -118,10 +116,11 @@ class Renderer:
             fbo = self._target("color", w, h)
             fbo.use()
             self._draw(scene, shading, gpu, view, clamp=clamp, flip_y=True, cull=cull)
-            # Four channels read twice as fast as three on Mesa (no repacking in
-            # the driver), so the colour is a view of the RGBA rows; alpha is coverage.
-            rgba = self._read(fbo, w, h, 4)
-            frame = Frame(rgba[..., :3], mask=rgba[..., 3] > 0.5 if mask else None)
+            if mask:  # one read of all four channels: alpha is the coverage
+                rgba = self._read(fbo, w, h, 4)
+                frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > 0.5)
+            else:
+                frame = Frame(self._read(fbo, w, h, 3))
             if depth or normal:
                 buf = self._draw_buffers(scene, shading, gpu, view, w, h)
                 covered = buf[..., 3] > 0.0
