@@ -131,28 +131,26 @@ def cmd_turntable(args) -> int:
 
     from PIL import Image
 
+    from .progress import Progress
     from .renderer import Renderer
-    from .writers import atomic_write, to_uint8
+    from .writers import atomic_write, check_output_path, to_uint8
 
-    suffix = os.path.splitext(args.output)[1].lower()
-    if suffix not in TURNTABLE_SUFFIXES:
-        raise ShadeviewError(f"{args.output}: --turntable writes .gif, .webp or .png (APNG), not {suffix or 'no suffix'}")
+    suffix = check_output_path(args.output, tuple(TURNTABLE_SUFFIXES), "--turntable writes .gif, .webp or .png (APNG), not")
     if not 2 <= args.turntable <= 3600:
         raise ShadeviewError(f"--turntable must be between 2 and 3600 frames, got {args.turntable}")
     if args.compare:
         raise ShadeviewError("--turntable and --compare cannot be combined")
-    check_dir = os.path.dirname(os.path.abspath(args.output))
-    if not os.path.isdir(check_dir) or not os.access(check_dir, os.W_OK):
-        raise ShadeviewError(f"{args.output}: output folder {check_dir} does not exist or is not writable")
     scene = _load_input(args)
     w, h = args.size or (None, None)
     scene = scene.with_overrides(shading=args.shading, width=w, height=h)
     frames = []
+    progress = Progress("turntable", args.turntable, unit="frames", bar=True)
     with Renderer(backend=args.backend) as renderer:
         for i in range(args.turntable):
             spun = turntable_scene(scene, 2.0 * math.pi * i / args.turntable)
             frames.append(Image.fromarray(to_uint8(renderer.render(spun))))
-            _progress("turntable", i + 1, args.turntable)
+            progress.update()
+    progress.close()
     fmt = TURNTABLE_SUFFIXES[suffix]
     extra = {"lossless": True} if fmt == "WEBP" else {}
     atomic_write(args.output, lambda fh: frames[0].save(fh, format=fmt, save_all=True, append_images=frames[1:],
@@ -185,15 +183,6 @@ def turntable_scene(scene, angle: float):
         return dataclasses.replace(l, **changes)
 
     return scene.replace(camera=dataclasses.replace(cam, eye=turn(cam.eye)), lights=tuple(light(l) for l in scene.lights))
-
-
-def _progress(what: str, done: int, total: int) -> None:
-    width = 30
-    filled = done * width // total
-    end = "\n" if done == total else ""
-    if sys.stderr.isatty() or done == total:
-        sys.stderr.write(f"\r{what}: [{'#' * filled}{'.' * (width - filled)}] {done}/{total}{end}")
-        sys.stderr.flush()
 
 
 def cmd_view(args) -> int:

@@ -21,7 +21,7 @@ PARAMETERS: dict[str, dict[str, float | int]] = {
     "plane": {"subdivisions": 1, "size": 2.0},
 }
 # Integer parameters with the smallest value that still gives a surface.
-_MIN_INT = {"subdivisions": 0, "segments": 3, "rings": 2}
+MIN_INT = {"subdivisions": 0, "segments": 3, "rings": 2}
 MAX_ICOSPHERE_SUBDIVISIONS = 9  # 5.2 M faces; the next level would need ~8 GB on the host
 
 
@@ -158,15 +158,15 @@ def make_primitive(name: str, normals: str = "exact", **params) -> Mesh:
             raise SceneError(f"primitive {name!r} has no parameter {key!r}; it takes {', '.join(args)}")
         args[key] = value
     for key, value in args.items():
-        if key in _MIN_INT and (int(value) != value or value < _MIN_INT[key]):
-            raise SceneError(f"primitive {name!r}: {key} must be an integer >= {_MIN_INT[key]}, got {value!r}")
-        if key not in _MIN_INT and not value > 0:
+        if key in MIN_INT and (int(value) != value or value < MIN_INT[key]):
+            raise SceneError(f"primitive {name!r}: {key} must be an integer >= {MIN_INT[key]}, got {value!r}")
+        if key not in MIN_INT and not value > 0:
             raise SceneError(f"primitive {name!r}: {key} must be > 0, got {value!r}")
     if name == "icosphere" and args["subdivisions"] > MAX_ICOSPHERE_SUBDIVISIONS:
         raise SceneError(f"primitive 'icosphere': subdivisions must be <= {MAX_ICOSPHERE_SUBDIVISIONS}")
     from .mesh import check_face_count
 
     check_face_count(face_count(name, args), f"primitive {name!r}")  # before building it, not after
-    p, f, n = _GENERATORS[name](**{k: (int(v) if k in _MIN_INT else float(v)) for k, v in args.items()})
+    p, f, n = _GENERATORS[name](**{k: (int(v) if k in MIN_INT else float(v)) for k, v in args.items()})
     source = f"{name}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")"
     return Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=source)

@@ -19,7 +19,7 @@ from . import schema as S
 from .camera import frame_sphere
 from .errors import MeshError, SceneError
 from .mesh import NORMAL_MODES, Mesh, load_mesh
-from .primitives import PARAMETERS, make_primitive
+from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .vectors import unit, usable
 
 SHADINGS = ("flat", "gouraud", "phong")
@@ -312,8 +312,9 @@ def _load_mesh_table(table: dict, base_dir: str) -> Mesh:
 
 
 def _primitive_param(key: str) -> S.Field:
-    if key in ("subdivisions", "segments", "rings"):
-        return S.integer(0 if key == "subdivisions" else (3 if key == "segments" else 2), 4096)
+    # The bounds live with the generators (primitives.MIN_INT); 4096 keeps a typo from asking for billions of faces.
+    if key in MIN_INT:
+        return S.integer(MIN_INT[key], 4096)
     return S.number(0.0, lo_open=True)
 
 

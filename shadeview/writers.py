@@ -17,11 +17,12 @@ from .errors import ShadeviewError
 SUFFIXES = (".png", ".npy")
 
 
-def check_output_path(path: str) -> str:
-    """Fail before any rendering when ``path`` cannot be written."""
+def check_output_path(path: str, suffixes=SUFFIXES, what: str = "") -> str:
+    """Fail before any rendering when ``path`` cannot be written; return its suffix."""
     suffix = os.path.splitext(path)[1].lower()
-    if suffix not in SUFFIXES:
-        raise ShadeviewError(f"{path}: unsupported output suffix {suffix or '(none)'}; expected {' or '.join(SUFFIXES)}")
+    if suffix not in suffixes:
+        raise ShadeviewError(f"{path}: {what or 'unsupported output suffix'} {suffix or '(none)'}; "
+                             f"expected {' or '.join(suffixes)}")
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ShadeviewError(f"{path}: output folder {folder} does not exist")

@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 import os
 import sys
-import time
 
 from ..errors import ShadeviewError
+from ..progress import Progress
 from ..writers import atomic_write
 from .jobs import expand, job_key, job_scene
 from .manifest import load_manifest
@@ -47,42 +47,6 @@ def is_done(manifest, base, job) -> bool:
     return all(os.path.exists(os.path.join(manifest.out, f)) for f in job.files(manifest).values())
 
 
-class Progress:
-    """Jobs done, the rate and the time left, on one refreshed line (a line per 10 % off a terminal)."""
-
-    def __init__(self, total: int, stream=sys.stderr):
-        self.total, self.done, self.failed = total, 0, 0
-        self.start = time.perf_counter()
-        self.stream = stream
-        self.tty = stream.isatty()
-        self._last = -1.0
-
-    def update(self, ok: bool) -> None:
-        self.done += 1
-        self.failed += 0 if ok else 1
-        now = time.perf_counter()
-        step = self.done * 10 // max(self.total, 1)
-        if (self.tty and now - self._last > 0.2) or (not self.tty and step != self._step()) or self.done == self.total:
-            self._last = now
-            self._shown_step = step
-            self.stream.write(("\r" if self.tty else "") + self.line() + ("" if self.tty else "\n"))
-            self.stream.flush()
-
-    def _step(self):
-        return getattr(self, "_shown_step", -1)
-
-    def line(self) -> str:
-        elapsed = time.perf_counter() - self.start
-        rate = self.done / elapsed if elapsed > 0 else 0.0
-        left = (self.total - self.done) / rate if rate > 0 else 0.0
-        failed = f", {self.failed} failed" if self.failed else ""
-        return f"batch: {self.done}/{self.total} jobs{failed}, {rate:.1f} jobs/s, {left:.0f} s left"
-
-    def close(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
-
-
 def main(manifest_path: str, *, workers: int | None = None, executor: str = "local", scheduler: str | None = None,
          force: bool = False, backend: str = "auto", log=sys.stderr) -> int:
     manifest = load_manifest(manifest_path)
@@ -93,7 +57,7 @@ def main(manifest_path: str, *, workers: int | None = None, executor: str = "loc
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     print(f"batch: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, {len(todo)} to render on {workers} "
           f"{executor} worker{'s' if workers > 1 else ''}", file=log, flush=True)
-    progress = Progress(len(todo), log)
+    progress = Progress("batch", len(todo), stream=log)
     failures = {}
 
     def on_done(result):
