@@ -1,4 +1,4 @@
-"""The ``shadeview`` command: ``render``, ``view``, ``bench``, ``batch`` and ``doctor``.
+"""The ``shadeview`` command: ``render``, ``view``, ``serve``, ``bench``, ``batch`` and ``doctor``.
 
 Bad input exits with code 2 and one line on stderr naming the file, key or
 argument; no traceback, and no output file is created or replaced.
@@ -56,6 +56,14 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
     v.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
+    sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
+    sv.add_argument("input", help="a scene (.toml, .json) or a mesh file")
+    sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
+    sv.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
+    sv.add_argument("--size", type=_size, metavar="WxH", help="frame size (default 960x540)")
+    sv.add_argument("--shading", choices=SHADINGS, help="start with this shading model")
+    sv.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
+    sv.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     b = sub.add_parser("bench", help="run time against error of the three models, skips, host costs")
     b.add_argument("--quick", action="store_true", help="fewer sizes, meshes and frames (under a minute)")
     b.add_argument("-o", "--output", default="bench-results", help="output folder (default bench-results)")
@@ -82,6 +90,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_render(args)
         if args.command == "view":
             return cmd_view(args)
+        if args.command == "serve":
+            return cmd_serve(args)
         if args.command == "bench":
             return cmd_bench(args)
         if args.command == "batch":
@@ -194,6 +204,18 @@ def cmd_view(args) -> int:
 
     viewer = Viewer(scene, shading=args.shading, size=args.size or (960, 720))
     return viewer.run()
+
+
+def cmd_serve(args) -> int:
+    if not 0 <= args.port <= 65535:
+        raise ShadeviewError(f"--port must be between 0 and 65535, got {args.port}")
+    scene = _load_input(args)  # a bad file fails here, before any socket opens
+    try:
+        from .web.server import serve
+    except ImportError as exc:
+        raise ShadeviewError(f"shadeview serve needs aiohttp ({exc}); pip install \"shadeview[web]\"") from None
+    return serve(scene, host=args.host, port=args.port, size=args.size or (960, 540), shading=args.shading,
+                 backend=args.backend)
 
 
 def cmd_batch(args) -> int:

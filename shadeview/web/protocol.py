@@ -1,0 +1,173 @@
+"""What a page may send, checked like command-line input before it touches a ViewerState.
+
+Every message is one JSON object of at most MAX_MESSAGE_BYTES with a ``type``
+and exactly that type's fields; anything else raises BadMessage with a short
+reason for the log, never for the client. No GL, no aiohttp: plain Python.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+
+from ..viewer.bindings import KEYMAP
+
+MAX_MESSAGE_BYTES = 4096  # the largest real message is under 200 bytes
+MAX_POINT = 8.0  # normalised screen units: a drag may leave the picture, not go to infinity
+MAX_NOTCHES = 50.0  # wheel notches in one message
+MAX_SEQ = 2**53  # the largest integer a JavaScript number holds exactly
+MAX_MS = 1e6
+
+
+class BadMessage(ValueError):
+    """A message the server drops; the text goes to the server's log."""
+
+
+@dataclass(frozen=True)
+class Key:
+    key: str  # a key name of the binding table: "G", "TAB", "+"
+    n: int  # the page's input counter, echoed in the next frame's header
+
+
+@dataclass(frozen=True)
+class Drag:
+    mode: str  # "orbit" or "pan"
+    p0: tuple[float, float]
+    p1: tuple[float, float]
+    n: int
+
+
+@dataclass(frozen=True)
+class Zoom:
+    notches: float
+    n: int
+
+
+@dataclass(frozen=True)
+class Ack:
+    seq: int  # the frame the page has drawn
+    decode_ms: float
+
+
+Message = Key | Drag | Zoom | Ack
+
+_FIELDS = {"key": {"key", "n"}, "drag": {"mode", "from", "to", "n"}, "zoom": {"notches", "n"},
+           "ack": {"seq", "decode_ms"}}
+
+
+def parse(data) -> Message:
+    """One message from the page, or BadMessage saying what is wrong with it."""
+    if not isinstance(data, str):
+        raise BadMessage("binary message; the page sends JSON text")
+    if len(data) > MAX_MESSAGE_BYTES:
+        raise BadMessage(f"message of {len(data)} characters; at most {MAX_MESSAGE_BYTES}")
+    try:
+        obj = json.loads(data, parse_constant=_no_constant)
+    except (ValueError, RecursionError) as exc:
+        raise BadMessage(f"not JSON ({_short(exc)})") from None
+    if not isinstance(obj, dict):
+        raise BadMessage(f"expected a JSON object, got {type(obj).__name__}")
+    kind = obj.get("type")
+    if kind not in _FIELDS:
+        raise BadMessage(f"unknown type {_short(kind)}; expected one of {', '.join(_FIELDS)}")
+    fields = set(obj) - {"type"}
+    if fields != _FIELDS[kind]:
+        extra, missing = sorted(fields - _FIELDS[kind]), sorted(_FIELDS[kind] - fields)
+        raise BadMessage(f"{kind}: " + "; ".join(filter(None, [
+            f"unexpected {', '.join(map(_short, extra))}" if extra else "",
+            f"missing {', '.join(missing)}" if missing else ""])))
+    if kind == "key":
+        key = obj["key"]
+        if not isinstance(key, str) or key not in KEYMAP:
+            raise BadMessage(f"key: {_short(key)} is not a key of the binding table")
+        return Key(key, _count(obj, "n"))
+    if kind == "drag":
+        if obj["mode"] not in ("orbit", "pan"):
+            raise BadMessage(f"drag: mode {_short(obj['mode'])}; expected orbit or pan")
+        return Drag(obj["mode"], _point(obj, "from"), _point(obj, "to"), _count(obj, "n"))
+    if kind == "zoom":
+        return Zoom(_number(obj, "notches", MAX_NOTCHES), _count(obj, "n"))
+    return Ack(_count(obj, "seq"), max(0.0, _number(obj, "decode_ms", MAX_MS)))
+
+
+def _no_constant(name):
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
+def _number(obj: dict, name: str, limit: float) -> float:
+    v = obj[name]
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise BadMessage(f"{name}: expected a number, got {_short(v)}")
+    v = float(v)  # a huge JSON integer overflows here rather than later
+    if not math.isfinite(v) or abs(v) > limit:
+        raise BadMessage(f"{name}: {_short(v)} is outside [-{limit:g}, {limit:g}]")
+    return v
+
+
+def _count(obj: dict, name: str) -> int:
+    v = obj[name]
+    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= MAX_SEQ:
+        raise BadMessage(f"{name}: expected an integer in [0, 2^53], got {_short(v)}")
+    return v
+
+
+def _point(obj: dict, name: str) -> tuple[float, float]:
+    v = obj[name]
+    if not isinstance(v, list) or len(v) != 2:
+        raise BadMessage(f"{name}: expected [x, y], got {_short(v)}")
+    return tuple(_number({name: c}, name, MAX_POINT) for c in v)
+
+
+def _short(value) -> str:
+    text = repr(value) if not isinstance(value, BaseException) else str(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+class RateLimit:
+    """A token bucket: ``rate`` messages a second on average, bursts of ``burst``.
+
+    A page coalesces pointer moves to one message per animation frame (60 a
+    second, 120 on fast screens), so the defaults never touch a real page.
+    """
+
+    def __init__(self, rate: float = 240.0, burst: float = 480.0, clock=time.monotonic):
+        self.rate, self.burst, self.clock = rate, burst, clock
+        self.tokens = burst
+        self.stamp = clock()
+
+    def allow(self) -> bool:
+        now = self.clock()
+        self.tokens = min(self.burst, self.tokens + (now - self.stamp) * self.rate)
+        self.stamp = now
+        if self.tokens >= 1.0:
+            self.tokens -= 1.0
+            return True
+        return False
+
+
+class DropLog:
+    """Log lines for dropped messages, bounded: a flood of bad messages must not become a flood of
+    log lines. The same reason is logged once per ``every`` seconds, and at most ``lines`` lines go
+    out in that time; what was held back is counted in the next line."""
+
+    def __init__(self, write, every: float = 2.0, lines: int = 8, clock=time.monotonic):
+        self.write, self.every, self.lines, self.clock = write, every, lines, clock
+        self._seen: dict[str, float] = {}
+        self._window = -math.inf
+        self._written = 0
+        self.held = 0
+
+    def drop(self, who: str, reason: str) -> None:
+        now = self.clock()
+        if now - self._window >= self.every:
+            self._window, self._written = now, 0
+            self._seen = {r: t for r, t in self._seen.items() if now - t < self.every}
+        if reason in self._seen or self._written >= self.lines:
+            self.held += 1
+            return
+        self._seen[reason] = now
+        self._written += 1
+        more, self.held = self.held, 0
+        self.write(f"dropped a message from {who}: {reason}" + (f" ({more} more held back)" if more else ""))

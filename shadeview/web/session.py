@@ -1,0 +1,143 @@
+"""One browser tab: its own ViewerState, and the pacing of its frames.
+
+Frames go out one at a time: the next is rendered only once the page has
+acknowledged drawing the last, so a slow page gets fewer frames, never a queue
+of stale ones, and input that arrives meanwhile is folded into the next frame
+(latest wins). While the view moves, frames are JPEG at a scale that keeps the
+round trip within MOTION_BUDGET_S; REST_S after the last move, or at once after
+a key, the exact PNG follows. With nothing changed, the session sleeps.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import time
+
+from ..errors import ShadeviewError
+from ..viewer.state import ViewerState
+from .frames import Snapshot, snapshot
+from .protocol import Ack, Drag, Key, Message, Zoom
+
+REST_S = 0.15  # no pointer move for this long: the view is at rest, send the exact frame
+MOTION_BUDGET_S = 0.040  # the round trip a moving frame should fit in (25 frames a second)
+MIN_SCALE = 0.25
+
+
+class Session:
+    def __init__(self, state: ViewerState, size: tuple[int, int], name: str, render, send_json, send_bytes,
+                 log=print, clock=time.monotonic):
+        """``render(snapshot, fmt)`` is awaited for (bytes, render_ms, encode_ms); the senders write to the socket."""
+        self.state = state
+        self.size = size
+        self.name = name
+        self._render, self._send_json, self._send_bytes = render, send_json, send_bytes
+        self.log, self.clock = log, clock
+        self.state.show_help = True  # a web page has no other hint of its keys; H hides it
+        self.dirty = True
+        self.exact_due = False  # the frame on the page is a moving one: the exact one must follow
+        self.download = False  # S: the page saves the next exact frame
+        self.motion_until = 0.0
+        self.input_n = 0
+        self.seq = 0
+        self.waiting_since: float | None = None  # the frame the page has not acknowledged yet
+        self.scale = 1.0
+        self.frames = 0
+        self._wake = asyncio.Event()
+
+    # --- input, on the event loop -------------------------------------------------
+
+    def handle(self, msg: Message) -> None:
+        now = self.clock()
+        if isinstance(msg, Ack):
+            if msg.seq == self.seq and self.waiting_since is not None:
+                if self.exact_due:  # a moving frame: steer the scale by its round trip
+                    self._adapt(now - self.waiting_since)
+                self.waiting_since = None
+        elif isinstance(msg, Key):
+            self.state.press(msg.key)
+            if self.state.screenshot_requested:
+                self.state.screenshot_requested = False
+                self.download = True
+            self.motion_until = 0.0  # a key asks for the exact frame at once
+            self._changed(msg.n)
+        elif isinstance(msg, Drag):
+            if msg.mode == "orbit":
+                self.state.camera.orbit(msg.p0, msg.p1)
+            else:
+                w, h = self.size
+                self.state.camera.pan(msg.p1[0] - msg.p0[0], msg.p1[1] - msg.p0[1], aspect=w / h)
+            self.motion_until = now + REST_S
+            self._changed(msg.n)
+        elif isinstance(msg, Zoom):
+            self.state.camera.zoom(msg.notches)
+            self.motion_until = now + REST_S
+            self._changed(msg.n)
+        self._wake.set()
+
+    def _changed(self, n: int) -> None:
+        self.dirty = True
+        self.input_n = max(self.input_n, n)
+
+    def _adapt(self, round_trip: float) -> None:
+        if round_trip > 1.2 * MOTION_BUDGET_S:
+            self.scale = max(MIN_SCALE, self.scale * 0.8)
+        elif round_trip < 0.6 * MOTION_BUDGET_S:
+            self.scale = min(1.0, self.scale * 1.15)
+
+    # --- frames ----------------------------------------------------------------
+
+    async def run(self) -> None:
+        """Send frames until the tab quits (Q) or the socket closes; sleeps while nothing changes."""
+        while self.state.running:
+            timeout = None
+            if self.waiting_since is None:
+                now = self.clock()
+                moving = now < self.motion_until
+                if self.dirty and moving:
+                    await self._frame("jpeg")
+                    continue
+                if self.dirty or (self.exact_due and not moving):
+                    await self._frame("png")
+                    continue
+                if self.exact_due:
+                    timeout = self.motion_until - now
+            try:
+                await asyncio.wait_for(self._wake.wait(), timeout)
+            except TimeoutError:
+                pass
+            self._wake.clear()
+        await self._send_json({"type": "bye", "reason": "Q pressed: this tab's session has ended"})
+
+    async def _frame(self, fmt: str) -> None:
+        w, h = self.size
+        if fmt == "jpeg":
+            w, h = max(16, round(w * self.scale)), max(16, round(h * self.scale))
+        snap: Snapshot = snapshot(self.state, w, h)
+        header = self._header(fmt, w, h)
+        self.dirty = False
+        self.exact_due = fmt == "jpeg"
+        download, self.download = self.download and fmt == "png", self.download and fmt != "png"
+        self.waiting_since = self.clock()
+        try:
+            data, render_ms, encode_ms = await self._render(snap, fmt)
+        except ShadeviewError as exc:  # shown on the page's status line; the session goes on
+            self.state.message = " ".join(str(exc).split())
+            self.log(f"{self.name}: frame not rendered: {self.state.message}")
+            self.waiting_since = None
+            await self._send_json({"type": "notice", "message": self.state.message})
+            return
+        self.seq += 1
+        self.frames += 1
+        header.update(seq=self.seq, bytes=len(data), render_ms=round(render_ms, 3), encode_ms=round(encode_ms, 3),
+                      download=download, status=f"{os.path.basename(self.state.base.source)} | {self.state.status(render_ms)}")
+        await self._send_json(header)
+        await self._send_bytes(data)
+
+    def _header(self, fmt: str, w: int, h: int) -> dict:
+        cam = self.state.camera.to_camera(self.state.base.camera)
+        return {"type": "frame", "format": fmt, "width": w, "height": h, "full": list(self.size),
+                "input": self.input_n, "help": self.state.show_help, "message": self.state.message,
+                "camera": {"eye": [float(v) for v in cam.eye], "target": [float(v) for v in cam.target],
+                           "up": [float(v) for v in cam.up], "fov": float(cam.fov), "framing": bool(cam.framing)},
+                "shading": "compare" if self.state.compare else self.state.shading}
