@@ -9,6 +9,14 @@ worker and then one per core. Each figure is the wall time of the whole
 command (process start-up, contexts, compilation and all jobs), for two job
 counts; the difference of the two gives the cost per job and the rest is the
 fixed start-up cost. All runs of a mesh are interleaved, median of --repeats.
+
+``local-unshared`` is the local pool as it was before each worker got its
+share of the cores: LP_NUM_THREADS set to the core count in every worker, so
+that each llvmpipe context starts one raster thread per core.
+
+The cost split of a Dask job (transfer, render, encode, write) is measured
+in-process on a LocalCluster with one worker per core, from the timings each
+worker returns with its files and the client's own clock.
 """
 
 from __future__ import annotations
@@ -39,10 +47,14 @@ def write_case(folder: Path, mesh: str, jobs: int) -> Path:
 
 
 def timed_run(manifest: Path, executor: str, workers: int) -> float:
+    env = dict(os.environ)
+    env.pop("LP_NUM_THREADS", None)
+    if executor == "local-unshared":
+        env["LP_NUM_THREADS"] = str(os.cpu_count() or 1)
     cmd = [sys.executable, "-m", "shadeview", "batch", str(manifest), "--force", "--workers", str(workers),
-           "--executor", executor]
+           "--executor", executor.split("-")[0]]
     t0 = time.perf_counter()
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=1200)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, env=env, check=False)
     if r.returncode != 0:
         raise SystemExit(f"throughput: {' '.join(cmd)} failed: {r.stderr[-500:]}")
     return time.perf_counter() - t0
@@ -52,7 +64,9 @@ def measure(mesh: str, counts, worker_counts, executors, repeats: int, log) -> l
     rows = []
     with tempfile.TemporaryDirectory(prefix="shadeview-throughput-") as tmp:
         manifests = {n: write_case(Path(tmp), mesh, n) for n in counts}
-        plan = [(e, w, n) for e in executors for w in worker_counts for n in counts]
+        # The unshared pool differs from the shared one only with several workers.
+        plan = [(e, w, n) for e in executors for w in worker_counts for n in counts
+                if not (e == "local-unshared" and w == 1)]
         times = {key: [] for key in plan}
         for rep in range(repeats):
             for key in plan[rep % len(plan):] + plan[: rep % len(plan)]:  # interleaved, rotating start
@@ -61,6 +75,8 @@ def measure(mesh: str, counts, worker_counts, executors, repeats: int, log) -> l
                       f"{times[key][-1]:.2f} s", file=log, flush=True)
         for e in executors:
             for w in worker_counts:
+                if (e, w, counts[0]) not in times:
+                    continue
                 small, large = (statistics.median(times[(e, w, n)]) for n in counts)
                 per_job = (large - small) / (counts[1] - counts[0])
                 rows.append({"mesh": Path(mesh).name, "executor": e, "workers": w, "jobs": counts[1],
@@ -70,14 +86,35 @@ def measure(mesh: str, counts, worker_counts, executors, repeats: int, log) -> l
     return rows
 
 
+def cost_split(mesh: str, jobs: int, workers: int) -> dict:
+    """One Dask batch in this process, with the per-job cost split the executor records."""
+    import io
+
+    from shadeview.batch.run import main as batch
+
+    with tempfile.TemporaryDirectory(prefix="shadeview-split-") as tmp:
+        manifest = write_case(Path(tmp), mesh, jobs)
+        stats: dict = {}
+        t0 = time.perf_counter()
+        if batch(str(manifest), workers=workers, executor="dask", force=True, log=io.StringIO(), stats=stats):
+            raise SystemExit(f"throughput: the Dask batch of {mesh} failed")
+        wall = time.perf_counter() - t0
+    per_job = stats["jobs"][len(stats["jobs"]) // 4:]  # past the first quarter: contexts and programs are warm
+    med = {k: statistics.median(j[k] for j in per_job) for k in ("transfer_s", "render_s", "encode_s", "write_s",
+                                                                  "bytes")}
+    return {"mesh": Path(mesh).name, "jobs": jobs, "workers": stats["workers"], "wall_s": wall,
+            "scatter_s": stats["scatter_s"], "payload_bytes": stats["payload_bytes"], **med}
+
+
 def derived(rows: list[dict]) -> list[str]:
     lines = []
     by = {(r["mesh"], r["executor"], r["workers"]): r for r in rows}
     meshes = sorted({r["mesh"] for r in rows})
     workers = sorted({r["workers"] for r in rows})
     for m in meshes:
-        for e in ("local", "dask"):
-            one, many = by.get((m, e, workers[0])), by.get((m, e, workers[-1]))
+        for e in ("local", "local-unshared", "dask"):
+            one = by.get((m, e if e != "local-unshared" else "local", workers[0]))
+            many = by.get((m, e, workers[-1]))
             if one and many and workers[-1] > workers[0]:
                 eff = many["steady_images_per_s"] / one["steady_images_per_s"] / (workers[-1] / workers[0])
                 lines.append(f"- {m}, {e}: {workers[-1]} workers render {many['steady_images_per_s']:.1f} images/s "
@@ -104,9 +141,11 @@ def main() -> None:
     meshes = ["icosphere"] if args.quick or not BUNNY.exists() else [str(BUNNY), "icosphere"]
     rows = []
     for mesh in meshes:
-        rows += measure(mesh, counts, workers, ("local", "dask"), 1 if args.quick else args.repeats, sys.stderr)
+        rows += measure(mesh, counts, workers, ("local", "local-unshared", "dask"), 1 if args.quick else args.repeats,
+                        sys.stderr)
+    split = [cost_split(mesh, counts[1], cores) for mesh in meshes]
     payload = {"date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"), "cores": cores,
-               "platform": platform.platform(), "rows": rows}
+               "platform": platform.platform(), "rows": rows, "dask_split": split}
     args.output.mkdir(parents=True, exist_ok=True)
     (args.output / "throughput.json").write_text(json.dumps(payload, indent=1) + "\n")
     (args.output / "throughput.md").write_text(report(payload))
@@ -120,20 +159,45 @@ def report(p: dict) -> str:
             "ms per job | start-up s |", "|---|---|---:|---:|---:|---:|---:|"]
     body = [f"| {r['mesh']} | {r['executor']} | {r['workers']} | {r['images_per_s']:.2f} | "
             f"{r['steady_images_per_s']:.2f} | {r['per_job_ms']:.0f} | {r['startup_s']:.1f} |" for r in p["rows"]]
-    local = [r for r in p["rows"] if r["executor"] == "local" and r["workers"] == 1]
-    per_job = min(r["per_job_ms"] for r in local) if local else float("nan")
-    capacity = 64 * 1000 / per_job
     tail = ["", "## What it means", "", *derived(p["rows"]), "",
-            "- Two workers on two cores scale by well under 2x because llvmpipe already spreads one worker's "
-            "rasterising over every core (LP_NUM_THREADS defaults to the core count); on a GPU, or with one core per "
-            "worker, the pool scales with the workers.",
-            f"- On 64 workers: a job costs one worker about {per_job:.0f} ms here (render, PNG encoding, the atomic "
-            f"write and its record), so 64 workers could produce about {capacity:,.0f} images/s. The parent only "
-            "collects a small result per job, but Dask documents roughly 1 ms of scheduler time per task (not measured here), a ceiling of about "
-            "1,000 tasks/s: at this job size and scale the scheduler, not rendering, would set the pace, and larger "
-            "jobs (more pixels, or several views per task) or one local pool per machine keep it out of the way. "
-            "The fixed start-up (processes, contexts, compilation) is paid once per worker, not per job.", ""]
-    return "\n".join(head + body + tail)
+            "- `local-unshared` is the pool before this change: every worker's llvmpipe starts one raster thread per "
+            "core, so two workers on two cores run four threads that fight over the cores. Now each worker gets "
+            "cores / workers threads (LP_NUM_THREADS, set in each worker process unless the user set it; a GPU "
+            "driver ignores it).", ""]
+    return "\n".join(head + body + tail + split_report(p))
+
+
+def split_report(p: dict) -> list[str]:
+    if not p.get("dask_split"):
+        return []
+    out = ["## Where a Dask job's time goes", "",
+           "One Dask batch per mesh on a LocalCluster of one worker per core, medians per job past the first quarter. "
+           "transfer: from the worker's return to the client holding the result (scheduler round trip and the bytes); "
+           "render and encode: on the worker; write: on the client, the atomic files and the record (fsync included). "
+           "The inputs travel once per worker (`client.scatter`, broadcast).", "",
+           "| mesh | jobs | workers | transfer ms | render ms | encode ms | write ms (client) | result KB | "
+           "inputs shipped once: MB, s |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for s in p["dask_split"]:
+        out.append(f"| {s['mesh']} | {s['jobs']} | {s['workers']} | {s['transfer_s'] * 1e3:.1f} | "
+                   f"{s['render_s'] * 1e3:.1f} | {s['encode_s'] * 1e3:.1f} | {s['write_s'] * 1e3:.1f} | "
+                   f"{s['bytes'] / 1e3:.0f} | {s['payload_bytes'] / 1e6:.1f}, {s['scatter_s']:.2f} |")
+    out += ["", "### On paper: 64 workers", ""]
+    for s in p["dask_split"]:
+        worker_ms = (s["render_s"] + s["encode_s"]) * 1e3
+        demand = 64 * 1000 / worker_ms
+        client_cap = 1000 / (s["write_s"] * 1e3) if s["write_s"] > 0 else float("inf")
+        mb_s = demand * s["bytes"] / 1e6
+        out.append(f"- {s['mesh']}: a worker spends {worker_ms:.0f} ms a job (render + encode), so 64 workers "
+                   f"would offer {demand:,.0f} images/s, {mb_s:,.0f} MB/s of results into the client. The client "
+                   f"writes one job in {s['write_s'] * 1e3:.1f} ms, a ceiling of {client_cap:,.0f} jobs/s on one "
+                   f"thread: {'the client, not the workers, sets the pace' if client_cap < demand else 'enough'}. "
+                   f"Shipping the inputs costs {s['payload_bytes'] / 1e6:.1f} MB per worker, "
+                   f"{64 * s['payload_bytes'] / 1e9:.2f} GB for 64, once.")
+    out += ["- Dask's scheduler spends on the order of 1 ms per task (its documentation's figure, not measured "
+            "here): about 1,000 tasks/s, the same order as the demand above. Past a few dozen workers, jobs must "
+            "grow (bigger frames, several views per task) or the client must write on several threads or to "
+            "object storage; the renderers are not the limit.", ""]
+    return out
 
 
 if __name__ == "__main__":

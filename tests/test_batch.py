@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -181,6 +184,111 @@ def test_dask_gives_the_same_bytes_as_the_local_pool(tmp_path):
     a, b = _files(local), _files(dask)
     names = [n for n in a if n != "index.jsonl"]
     assert len(names) == 36 and all(a[n] == b[n] for n in names)
+
+
+def test_each_local_worker_gets_its_share_of_the_raster_threads(tmp_path, monkeypatch):
+    from shadeview.batch.executors import host_cores, run_local
+    from shadeview.batch.jobs import expand
+    from shadeview.batch.manifest import load_manifest
+    from shadeview.batch.run import job_keys, prepare_output
+
+    monkeypatch.delenv("LP_NUM_THREADS", raising=False)  # the share is ours to choose, not the caller's
+    m = load_manifest(_manifest(tmp_path))
+    base = m.base_scene()
+    prepare_output(m.out)
+    jobs = expand(m, base)[:4]
+    for workers in (1, 2):
+        results = []
+        run_local(m.path, jobs, job_keys(m, base, jobs), workers, "auto", results.append)
+        assert all(r["ok"] for r in results)
+        threads = {r["raster_threads"] for r in results}
+        if threads != {0}:  # 0: not llvmpipe (a GPU driver), which starts no raster threads of its own
+            assert threads == {max(1, host_cores() // workers)}, (workers, threads)
+
+
+def _port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_for(predicate, what, timeout=120):
+    deadline = time.time() + timeout
+    while not predicate():
+        if time.time() > deadline:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.02)
+
+
+def _inputs(folder, out, views):
+    """A manifest, its scene and its mesh, all in ``folder``, writing to ``out`` elsewhere."""
+    folder.mkdir()
+    shutil.copy(MESH, folder / "torus.obj")
+    (folder / "scene.toml").write_text('[mesh]\npath = "torus.obj"\n[render]\nwidth = 64\nheight = 48\n')
+    text = MANIFEST.format(mesh="scene.toml").replace("count = 3", f"count = {views}")
+    (folder / "batch.toml").write_text(text.replace('out = "renders/"', f'out = "{out}"'))
+    return folder / "batch.toml"
+
+
+def test_dask_cluster_without_a_shared_filesystem_survives_lost_inputs_and_a_killed_worker(tmp_path):
+    pytest.importorskip("distributed", reason="needs dask[distributed] (the test extra installs it)")
+    views = 16  # 64 jobs: enough that the worker dies mid-run
+    want_dir = tmp_path / "local-out"
+    r = run("batch", _inputs(tmp_path / "local-in", want_dir, views), "--workers", "2", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    want = {p.name: p.read_bytes() for p in want_dir.iterdir() if p.is_file() and p.name != "index.jsonl"}
+    assert len(want) == 64 * 3
+
+    inputs, out = tmp_path / "inputs", tmp_path / "dask-out"
+    manifest = _inputs(inputs, out, views)
+    port = _port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs, logs = [], contextlib.ExitStack()
+
+    def start(name, *args):
+        home = tmp_path / name  # each process in a folder of its own, as on a host of its own
+        home.mkdir()
+        log = logs.enter_context(open(tmp_path / f"{name}.log", "w"))  # noqa: SIM115 - open while it runs
+        procs.append(subprocess.Popen([sys.executable, "-m", "dask", *args], cwd=home, stdout=log,
+                                      stderr=subprocess.STDOUT, start_new_session=True))
+        return procs[-1]
+
+    try:
+        start("scheduler", "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard")
+        workers = [start(f"worker{i}", "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard")
+                   for i in range(2)]
+        _wait_for(lambda: all("Registered to" in (tmp_path / f"worker{i}.log").read_text() for i in range(2)),
+                  "two dask workers")
+        batch_log = logs.enter_context(open(tmp_path / "batch.log", "w"))  # noqa: SIM115 - open while it runs
+        batch = subprocess.Popen([sys.executable, "-m", "shadeview", "batch", str(manifest), "--executor", "dask",
+                                  "--scheduler", address], cwd=tmp_path, stdout=batch_log, stderr=subprocess.STDOUT)
+        records = lambda: len(list((out / ".batch").glob("0*.json")))
+        _wait_for(lambda: (out / ".batch").exists() and records() >= 1, "the first record")
+        shutil.rmtree(inputs)  # manifest, scene and mesh: gone from every host
+        _wait_for(lambda: records() >= 4, "four records")
+        workers[0].kill()
+        killed_at = records()
+        assert killed_at < 64 and batch.poll() is None, "the worker must die mid-run"
+        assert batch.wait(timeout=300) == 0, (tmp_path / "batch.log").read_text()[-3000:]
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+        logs.close()
+    assert not inputs.exists()
+    got = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != "index.jsonl"}
+    assert sorted(got) == sorted(want)
+    assert all(got[n] == want[n] for n in want), "Dask must give the local pool's bytes"
+    index = [json.loads(line) for line in (out / "index.jsonl").read_text().splitlines()]
+    assert [e["index"] for e in index] == list(range(64))
+    assert not [p for p in out.iterdir() if p.name.startswith(".shadeview-")]
+    for i in range(2):  # the workers wrote nothing of their own
+        assert not list((tmp_path / f"worker{i}").iterdir())
 
 
 @pytest.mark.parametrize("text, message", [

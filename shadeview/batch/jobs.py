@@ -6,8 +6,6 @@ import dataclasses
 import itertools
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..camera import opencv_extrinsics, opencv_intrinsics, orbit_eyes
 from ..renderer import view_for
 from ..scene import Camera, Scene

@@ -34,26 +34,34 @@ def prepare_output(out: str) -> None:
         raise ShadeviewError(f"{out}: the output folder cannot be written ({exc.strerror})") from None
 
 
-def is_done(manifest, base, job) -> bool:
+def job_keys(manifest, base, jobs) -> dict[int, str]:
+    """Each job's key, computed once while the inputs are at hand: a Dask batch
+    must still recognise its records after the input files are gone."""
+    return {job.index: job_key(manifest, job_scene(manifest, base, job), job) for job in jobs}
+
+
+def is_done(manifest, job, key: str) -> bool:
     """Its record exists, was made for the same parameters and scene, and its files are there."""
     path = record_path(manifest.out, job.index)
     try:
         with open(path, encoding="utf-8") as fh:
-            key = json.load(fh).get("key")
+            recorded = json.load(fh).get("key")
     except (OSError, ValueError):
         return False
-    if key != job_key(manifest, job_scene(manifest, base, job), job):
+    if recorded != key:
         return False  # the manifest or the scene changed since: render it again
     return all(os.path.exists(os.path.join(manifest.out, f)) for f in job.files(manifest).values())
 
 
 def main(manifest_path: str, *, workers: int | None = None, executor: str = "local", scheduler: str | None = None,
-         force: bool = False, backend: str = "auto", log=sys.stderr) -> int:
+         force: bool = False, backend: str = "auto", log=sys.stderr, stats: dict | None = None) -> int:
+    """Run a manifest's batch; ``stats`` (Dask only) receives the cost split, see ``executors.run_dask``."""
     manifest = load_manifest(manifest_path)
     base = manifest.base_scene()  # a bad scene fails here, before any job
     prepare_output(manifest.out)
     jobs = expand(manifest, base)
-    todo = jobs if force else [j for j in jobs if not is_done(manifest, base, j)]
+    keys = job_keys(manifest, base, jobs)
+    todo = jobs if force else [j for j in jobs if not is_done(manifest, j, keys[j.index])]
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     print(f"batch: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, {len(todo)} to render on {workers} "
           f"{executor} worker{'s' if workers > 1 else ''}", file=log, flush=True)
@@ -71,11 +79,11 @@ def main(manifest_path: str, *, workers: int | None = None, executor: str = "loc
         from . import executors
 
         if executor == "dask":
-            executors.run_dask(manifest.path, todo, scheduler, workers, backend, on_done)
+            executors.run_dask(manifest, base, todo, keys, scheduler, workers, backend, on_done, stats)
         else:
-            executors.run_local(manifest.path, todo, workers, backend, on_done)
+            executors.run_local(manifest.path, todo, keys, workers, backend, on_done)
         progress.close()
-    write_index(manifest, base, jobs)
+    write_index(manifest, jobs, keys)
     if failures:
         print(f"batch: {len(failures)} of {len(jobs)} jobs failed:", file=log)
         for index in sorted(failures)[:20]:
@@ -85,11 +93,11 @@ def main(manifest_path: str, *, workers: int | None = None, executor: str = "loc
     return 0
 
 
-def write_index(manifest, base, jobs) -> None:
+def write_index(manifest, jobs, keys) -> None:
     """index.jsonl in job order, from the records of the jobs that are done."""
     lines = []
     for job in jobs:
-        if is_done(manifest, base, job):
+        if is_done(manifest, job, keys[job.index]):
             with open(record_path(manifest.out, job.index), encoding="utf-8") as fh:
                 lines.append(json.dumps(json.load(fh), sort_keys=True))
     atomic_write(os.path.join(manifest.out, "index.jsonl"), lambda fh: fh.write(("\n".join(lines) + "\n").encode()))
