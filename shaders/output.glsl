@@ -1,11 +1,14 @@
 // The last step of every lit fragment: the single clamp to [0, 1], then the
-// optional sRGB encoding. Reads CLAMP_OUTPUT (default 1), SRGB_OUTPUT (0).
-// Provides: vec4 encode_output(vec3 I) and the fragment output f_color.
+// optional sRGB encoding. Reads CLAMP_OUTPUT (default 1), SRGB_OUTPUT (0),
+// NONFINITE_FLAG (0). Provides: vec4 encode_output(vec3 I) and f_color.
 #ifndef CLAMP_OUTPUT
 #define CLAMP_OUTPUT 1
 #endif
 #ifndef SRGB_OUTPUT
 #define SRGB_OUTPUT 0
+#endif
+#ifndef NONFINITE_FLAG
+#define NONFINITE_FLAG 0
 #endif
 
 layout(location = 0) out vec4 f_color;  // alpha 1 marks covered pixels
@@ -14,7 +17,23 @@ vec3 srgb_encode(vec3 c) {
     return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 
+#if NONFINITE_FLAG
+// The exponent bits, not isnan/isinf: a compiler may assume floats are finite
+// and fold those away, and clamp or min would already have hidden a NaN
+// (llvmpipe turns it into 0 or 3.4e38), so the test must come first.
+bool nonfinite(vec3 I) {
+    uvec3 e = floatBitsToUint(I) & uvec3(0x7F800000u);
+    return any(equal(e, uvec3(0x7F800000u)));
+}
+#endif
+
 vec4 encode_output(vec3 I) {
+#if NONFINITE_FLAG
+    // Alpha 1 is coverage; 2 marks a covered pixel whose intensity was NaN or Inf.
+    float alpha = nonfinite(I) ? 2.0 : 1.0;
+#else
+    float alpha = 1.0;
+#endif
 #if CLAMP_OUTPUT
     vec3 c = clamp(I, 0.0, 1.0);
 #if SRGB_OUTPUT
@@ -24,5 +43,5 @@ vec4 encode_output(vec3 I) {
     // Unclamped (HDR) output stays finite: overflow saturates at the float maximum.
     vec3 c = min(I, vec3(3.4e38));
 #endif
-    return vec4(c, 1.0);
+    return vec4(c, alpha);
 }

@@ -10,6 +10,7 @@ shader that ignores a light is the user's experiment, not our misspelling.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import moderngl
 import numpy as np
@@ -54,7 +55,7 @@ class ProgramCache:
 
     def __init__(self, ctx: moderngl.Context, root=None, read=None):
         self.ctx = ctx
-        self.root = root  # None: the installed shaders/ folder
+        self.root = Path(root) if root is not None else None  # None: the installed shaders/ folder
         self._read = read
         self.strict = True  # False once a live reload has replaced the shipped programs
         self._programs: dict[VariantKey, Program] = {}

@@ -33,6 +33,8 @@ class Frame:
     mask: np.ndarray | None = None  # (H, W) bool: pixels the mesh covers
     depth: np.ndarray | None = None  # (H, W) float32 eye-space depth, 0 off the mesh
     normal: np.ndarray | None = None  # (H, W, 3) float32 unit world normal, 0 off the mesh
+    nonfinite: np.ndarray | None = None  # (H, W) bool: the unclamped intensity was NaN or Inf there
+    face: np.ndarray | None = None  # (H, W) int32 index into mesh.faces of the facet drawn, -1 off the mesh
 
 
 @dataclass(frozen=True)
@@ -103,10 +105,14 @@ class Renderer:
         return self.render_frame(scene, shading, clamp=clamp).color
 
     def render_frame(self, scene: Scene, shading: str | None = None, *, clamp: bool = True,
-                     mask: bool = False, depth: bool = False, normal: bool = False, cull: bool = False) -> Frame:
+                     mask: bool = False, depth: bool = False, normal: bool = False, cull: bool = False,
+                     nonfinite: bool = False, face: bool = False) -> Frame:
         """Colour plus, on request, the coverage mask, depth and normal buffers.
 
         ``cull`` drops back faces; only safe for closed meshes (``Mesh.is_closed``).
+        ``nonfinite`` flags pixels whose intensity was NaN or Inf before the clamp
+        hid it (a separate variant; the tests' finiteness check). ``face`` gives
+        the facet each pixel shows (at most 2^24 facets).
         """
         shading = self._check_shading(scene, shading)
         w, h = self._frame_size(scene)
@@ -115,10 +121,12 @@ class Renderer:
             gpu = self._gpu_mesh(scene.mesh)
             fbo = self._target("color", w, h)
             fbo.use()
-            self._draw(scene, shading, gpu, view, clamp=clamp, flip_y=True, cull=cull)
-            if mask:  # one read of all four channels: alpha is the coverage
+            self._draw(scene, shading, gpu, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
+            if mask or nonfinite:  # one read of all four channels: alpha is the coverage (and the flag)
                 rgba = self._read(fbo, w, h, 4)
                 frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > 0.5)
+                if nonfinite:
+                    frame.nonfinite = rgba[..., 3] > 1.5
             else:
                 frame = Frame(self._read(fbo, w, h, 3))
             if depth or normal:
@@ -128,6 +136,10 @@ class Renderer:
                     frame.depth = np.where(covered, buf[..., 3], 0.0).astype("f4")
                 if normal:
                     frame.normal = np.where(covered[..., None], buf[..., :3], 0.0).astype("f4")
+            if face:
+                if scene.mesh.n_faces >= 2**24:
+                    raise ShadeviewError("face indices are exact only below 2^24 facets")
+                frame.face = self._draw_face_ids(scene, shading, gpu, view, w, h)
         return frame
 
     def draw(self, scene: Scene, shading: str | None, framebuffer: moderngl.Framebuffer,
@@ -215,7 +227,7 @@ class Renderer:
         return w, h
 
     def _draw(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, *, clamp: bool, flip_y: bool,
-              cull: bool, panel: tuple[int, int, int, int] | None = None) -> None:
+              cull: bool, panel: tuple[int, int, int, int] | None = None, nonfinite: bool = False) -> None:
         ctx = self.ctx
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.BLEND)
@@ -234,7 +246,7 @@ class Renderer:
             if scene.render.srgb:
                 bg = _srgb(bg)
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
-        self._draw_shaded(scene, shading, gpu, view, clamp, flip_y)
+        self._draw_shaded(scene, shading, gpu, view, clamp, flip_y, nonfinite)
 
     def _gpu_mesh(self, mesh: Mesh) -> GpuMesh:
         gpu = self._meshes.get(id(mesh))
@@ -262,10 +274,11 @@ class Renderer:
             self._targets[(kind, w, h)] = fbo
         return fbo
 
-    def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool, flip_y: bool) -> None:
+    def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool, flip_y: bool,
+                     nonfinite: bool = False) -> None:
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
         mvp = {"u_mvp": view.mvp.T}
-        prog = self.programs.get(key_for(scene, shading, clamp=clamp, flip_y=flip_y))
+        prog = self.programs.get(key_for(scene, shading, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite))
         prog.set_uniforms({**mvp, **light_uniforms(prog.key, scene, gpu.origin, eye)})
         if shading == "flat":
             gpu.vao(prog.program, ("a_pos", "a_centroid", "a_face_normal"), "flat").render(moderngl.TRIANGLES)
@@ -293,6 +306,17 @@ class Renderer:
         prog.set_uniforms({"u_mvp": view.mvp.T, "u_view_z": view.view[2]})
         gpu.vao(prog.program, ("a_pos", "a_normal"), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
         return self._read(fbo, w, h, 4)
+
+    def _draw_face_ids(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, w: int, h: int) -> np.ndarray:
+        fbo = self._target("face_id", w, h)
+        fbo.use()
+        self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        flat = shading == "flat"
+        prog = self.programs.get(key_for(scene, "face_id", face_normals=flat))
+        prog.set_uniforms({"u_mvp": view.mvp.T})  # the depth varying is dead here, and so is u_view_z
+        # Both layouts list facet f as triangle f, so gl_PrimitiveID is the facet's index.
+        gpu.vao(prog.program, ("a_pos",), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
+        return self._read(fbo, w, h, 1)[..., 0].astype(np.int32) - 1
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:
         out = np.empty((h, w, components), dtype="f4")

@@ -2,7 +2,7 @@
 
 The key holds the light counts and feature bits, so absent light types, zero
 attenuation terms and an all-zero ``ks`` compile to nothing (three.js's program
-cache idea). ``uniforms`` builds exactly the values a variant's program uses,
+cache idea). ``light_uniforms`` builds exactly the values a variant's program uses,
 in float64 on the host, relative to the mesh centre; the program then checks
 that it has every one of them. Pure numpy, no GL.
 """
@@ -20,7 +20,8 @@ from .vectors import unit as _unit
 @dataclass(frozen=True)
 class VariantKey:
     # Where the illumination is evaluated (flat, gouraud, phong), or an unlit
-    # stage: auxiliary buffers, line overlays, the viewer's text (buffers, unlit, hud).
+    # stage: auxiliary buffers, facet indices, line overlays, the viewer's text
+    # (buffers, face_id, unlit, hud).
     stage: str
     num_dir: int = 0
     num_point: int = 0
@@ -36,6 +37,7 @@ class VariantKey:
     srgb: bool = False
     flip_y: bool = True  # offscreen frames are drawn upside down so the readback needs no flip
     face_normals: bool = False  # buffers stage of flat shading: the facet's normal, not the vertex's
+    nonfinite_flag: bool = False  # alpha 2 marks pixels whose unclamped intensity is NaN or Inf (tests)
 
     @property
     def lit(self) -> bool:
@@ -43,7 +45,7 @@ class VariantKey:
 
     def defines(self) -> dict[str, int]:
         d = {"FLIP_Y": int(self.flip_y)}
-        if self.stage == "buffers":
+        if self.stage in ("buffers", "face_id"):
             d["FACE_NORMALS"] = int(self.face_normals)
         if self.lit:
             d.update(
@@ -59,16 +61,19 @@ class VariantKey:
                 SPOT_EXPONENT=int(self.spot_exponent),
             )
         if self.stage in ("flat", "gouraud", "phong"):
-            d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb))
+            d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
+                     NONFINITE_FLAG=int(self.nonfinite_flag))
         return d
 
     @property
     def files(self) -> tuple[str, str]:
+        if self.stage == "face_id":  # the buffers' transform, with only the facet index out
+            return ("buffers.vert", "face_id.frag")
         return (f"{self.stage}.vert", f"{self.stage}.frag")
 
 
 def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True,
-            face_normals: bool = False) -> VariantKey:
+            face_normals: bool = False, nonfinite_flag: bool = False) -> VariantKey:
     lights = scene.lights
     m = scene.material
     if stage not in ("flat", "gouraud", "phong"):
@@ -92,6 +97,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         clamp=clamp,
         srgb=scene.render.srgb,
         flip_y=flip_y,
+        nonfinite_flag=nonfinite_flag,
     )
 
 

@@ -1,6 +1,12 @@
-"""Scenes the GL tests share: one per light type, and mixed ones."""
+"""Scenes the GL tests share: one per light type, mixed ones, lights behind the
+object, several lights of each type (so an index bug changes the picture), and
+an object off the origin under a camera that does not look at it squarely."""
 
 from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
 
 from shadeview import (AmbientLight, Camera, DirectionalLight, Material, PointLight, RenderSettings, Scene,
                        SpotLight, make_primitive)
@@ -27,6 +33,30 @@ LIGHT_SETS = {
         SpotLight((0.0, 3.0, 1.0), (0.0, -1.0, -0.3), (0.9, 0.9, 0.6), cutoff=35, inner=20, exponent=4,
                   attenuation=(0.8, 0.0, 0.1)),
     ),
+    # Behind and beside the sphere, seen from the camera: a rim of light where
+    # N·L > 0 only at grazing angles, and a wide band where N·L <= 0 but R·V > 0,
+    # which the specular lobe must not light.
+    "rim_back": (
+        AmbientLight(0.05),
+        PointLight((-0.9, 0.6, -3.0), (1.2, 1.0, 0.9), attenuation=(0.6, 0.05, 0.02)),
+        DirectionalLight((-1.0, 0.1, 0.35), (0.5, 0.6, 0.9)),
+        SpotLight((0.4, -0.5, -2.5), (-0.15, 0.2, 1.0), (0.9, 0.7, 0.5), cutoff=40, inner=25, exponent=1.5),
+    ),
+    # Two or three of each type, each different in intensity, direction, cone
+    # and attenuation: swapping any two lights' parameters changes the image.
+    "several_each": (
+        AmbientLight((0.04, 0.05, 0.06)),
+        AmbientLight((0.03, 0.02, 0.01)),
+        DirectionalLight((-1.0, -0.5, -1.0), (0.5, 0.3, 0.2)),
+        DirectionalLight((0.8, -0.9, -0.6), (0.1, 0.3, 0.5)),
+        DirectionalLight((0.2, 1.0, -0.8), (0.25, 0.35, 0.1)),
+        PointLight((2.5, 1.0, 2.0), (0.6, 0.5, 0.3), attenuation=(0.7, 0.1, 0.0)),
+        PointLight((-2.0, -1.5, 2.5), (0.2, 0.4, 0.7), attenuation=(0.5, 0.0, 0.08)),
+        SpotLight((0.0, 2.6, 1.8), (0.0, -1.0, -0.7), (0.8, 0.7, 0.4), cutoff=28, inner=14, exponent=3),
+        SpotLight((2.2, -0.4, 1.6), (-1.0, 0.2, -0.7), (0.3, 0.6, 0.8), cutoff=20, exponent=0,
+                  attenuation=(0.9, 0.05, 0.0)),
+        SpotLight((-1.8, 0.8, 2.0), (0.9, -0.3, -0.8), (0.5, 0.2, 0.6), cutoff=35, inner=30, exponent=8),
+    ),
 }
 
 
@@ -35,3 +65,28 @@ def sphere_scene(lights="mixed", subdivisions=2, size=(96, 96), normals="exact",
     mat = Material(**{**MATERIAL.__dict__, **material})
     return Scene(mesh=mesh, material=mat, lights=LIGHT_SETS[lights], camera=CAMERA,
                  render=RenderSettings(width=size[0], height=size[1]))
+
+
+OFFSET = np.array([2.5, -1.25, 0.75])
+
+
+def off_origin_scene(lights="several_each", subdivisions=2, size=(96, 80)) -> Scene:
+    """``sphere_scene`` moved off the origin, lights and eye with it, the camera
+    aimed a little beside the sphere's centre and rolled, with a wide aspect."""
+    base = sphere_scene(lights, subdivisions=subdivisions, size=size)
+    mesh = base.mesh.transformed(_translation(OFFSET))
+
+    def moved(light):
+        if hasattr(light, "position"):
+            return dataclasses.replace(light, position=tuple(np.add(light.position, OFFSET)))
+        return light
+
+    camera = Camera(eye=tuple(np.add(CAMERA.eye, OFFSET)), target=tuple(OFFSET + [0.15, -0.1, 0.05]),
+                    up=(0.2, 1.0, 0.1), fov=42)
+    return base.replace(mesh=mesh, lights=tuple(moved(light) for light in base.lights), camera=camera)
+
+
+def _translation(t):
+    m = np.eye(4)
+    m[:3, 3] = t
+    return m

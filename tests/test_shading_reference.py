@@ -1,9 +1,9 @@
 """Framebuffers of all three shading models against the float64 CPU reference.
 
-Tolerance: on pixels covered in both images, the 99th percentile of the
-absolute error is at most 2/255 and the RMSE at most 1/255 (float32 GPU
-arithmetic against float64; edge pixels where the rasteriser and the ray cast
-pick different triangles are the outliers the percentile allows).
+Every comparison goes through ``checks.compare_with_reference``: no NaN or Inf
+before the clamp, coverage agreeing, facet disagreements excluded and counted,
+then p99 and RMSE of the absolute error under bounds set near the measured
+error (see tests/checks.py for the figures).
 """
 
 from __future__ import annotations
@@ -11,43 +11,56 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from reference import error_stats, render_reference
-from scenes import LIGHT_SETS, sphere_scene
-
-P99_TOL = 2 / 255
-RMSE_TOL = 1 / 255
-
-
-def _compare(renderer, scene, shading, clamp=True):
-    frame = renderer.render_frame(scene, shading, clamp=clamp, mask=True)
-    ref, covered, _, _ = render_reference(scene, shading, clamp=clamp)
-    both = frame.mask & covered
-    assert both.sum() > 0.3 * covered.size, "the mesh should cover a good part of the frame"
-    # Coverage may differ only along the silhouette.
-    assert (frame.mask != covered).mean() < 0.02
-    return error_stats(frame.color, ref, both), frame, ref
+from checks import compare_with_reference, render_checked
+from reference import render_reference
+from scenes import LIGHT_SETS, off_origin_scene, sphere_scene
 
 
 @pytest.mark.parametrize("lights", sorted(LIGHT_SETS))
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 def test_matches_float64_reference(renderer, shading, lights):
     scene = sphere_scene(lights)
-    stats, frame, ref = _compare(renderer, scene, shading)
-    assert stats["p99"] <= P99_TOL, stats
-    assert stats["rmse"] <= RMSE_TOL, stats
+    stats, frame, ref = compare_with_reference(renderer, scene, shading, min_covered=3000)
     # The scene must actually exercise the light: not a black or saturated frame.
     assert 0.02 < float(ref[frame.mask].mean()) < 0.98
 
 
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
-def test_unclamped_output_keeps_values_above_one(renderer, shading):
+def test_an_object_off_the_origin_under_a_camera_aimed_beside_it(renderer, shading):
+    scene = off_origin_scene()
+    stats, frame, ref = compare_with_reference(renderer, scene, shading, min_covered=2500)
+    assert 0.02 < float(ref[frame.mask].mean()) < 0.98
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_light_behind_the_object_lights_only_its_rim(renderer, shading):
+    from shadeview import PointLight
+
+    scene = sphere_scene("ambient").replace(lights=(PointLight((2.4, 0.6, -3.2), 2.0),))
+    stats, frame, ref = compare_with_reference(renderer, scene, shading)
+    lit = frame.color.max(axis=-1) > 0
+    # Only a thin rim faces the light: the specular lobe where N·L <= 0 must stay dark.
+    assert 0 < lit[frame.mask].mean() < 0.25, lit[frame.mask].mean()
+
+
+@pytest.mark.parametrize("lights", ["point", "several_each"])
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_unclamped_output_keeps_values_above_one(renderer, shading, lights):
     from shadeview import AmbientLight, PointLight
 
-    scene = sphere_scene("point", ka=(1, 1, 1))
-    scene = scene.replace(lights=(AmbientLight(0.5), PointLight((2.0, 2.0, 3.0), 3.0, attenuation=(0.5, 0.1, 0.05))))
-    stats, frame, ref = _compare(renderer, scene, shading, clamp=False)
+    scene = sphere_scene(lights, ka=(1, 1, 1))
+    if lights == "point":
+        scene = scene.replace(lights=(AmbientLight(0.5), PointLight((2.0, 2.0, 3.0), 3.0, attenuation=(0.5, 0.1, 0.05))))
+    else:
+        scene = scene.replace(lights=tuple(_scaled(l, 4.0) for l in scene.lights))
+    stats, frame, ref = compare_with_reference(renderer, scene, shading, clamp=False)
     assert frame.color.max() > 1.5
-    assert stats["p99"] <= 2 * P99_TOL * max(1.0, float(ref.max())), stats
+
+
+def _scaled(light, k):
+    import dataclasses
+
+    return dataclasses.replace(light, intensity=tuple(np.broadcast_to(np.asarray(light.intensity, float), 3) * k))
 
 
 def test_background_and_coverage(renderer):
@@ -68,6 +81,19 @@ def test_row_zero_is_the_top(renderer):
     img = renderer.render(scene, "phong")
     h = img.shape[0]
     assert img[: h // 2].mean() > 3 * img[h // 2 :].mean()
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_srgb_is_not_applied_to_unclamped_output(renderer, shading):
+    from shadeview import RenderSettings
+
+    scene = sphere_scene("mixed", ka=(1, 1, 1)).replace(lights=tuple(_scaled(l, 3.0) for l in LIGHT_SETS["mixed"]))
+    linear = render_checked(renderer, scene, shading, clamp=False)
+    srgb_scene = scene.replace(render=RenderSettings(width=96, height=96, srgb=True, background=(0.2, 0.3, 1.5)))
+    encoded = render_checked(renderer, srgb_scene, shading, clamp=False)
+    assert linear.color.max() > 1.5
+    np.testing.assert_array_equal(encoded.color[encoded.mask], linear.color[linear.mask])
+    np.testing.assert_allclose(encoded.color[~encoded.mask][0], [0.2, 0.3, 1.5], rtol=1e-7)
 
 
 def test_srgb_output_encodes_the_clamped_linear_value(renderer):

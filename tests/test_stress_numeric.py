@@ -11,27 +11,19 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from reference import error_stats, render_reference
+from checks import compare_with_reference, render_checked
+from reference import render_reference
 from scenes import CAMERA, LIGHT_SETS, MATERIAL, sphere_scene
 from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Mesh, PointLight, RenderSettings, Scene,
                        SceneError, SpotLight, make_primitive)
 from shadeview.writers import to_uint8
 
 SHADINGS = ("flat", "gouraud", "phong")
-P99_TOL = 2 / 255
 
 
-def _check_against_reference(renderer, scene, shading, clamp=True, tol=P99_TOL):
-    frame = renderer.render_frame(scene, shading, clamp=clamp, mask=True)
-    img = frame.color
-    assert np.isfinite(img).all()
-    if clamp:
-        assert img.min() >= 0.0 and img.max() <= 1.0
-    ref, covered, _, _ = render_reference(scene, shading, clamp=clamp)
-    stats = error_stats(img, ref, frame.mask & covered)
-    scale = max(1.0, float(np.abs(ref).max())) if not clamp else 1.0
-    assert stats["p99"] <= tol * scale, stats
-    return img, ref
+def _check_against_reference(renderer, scene, shading, clamp=True, **bounds):
+    stats, frame, ref = compare_with_reference(renderer, scene, shading, clamp=clamp, **bounds)
+    return frame.color, ref
 
 
 # --- degenerate geometry -------------------------------------------------------
@@ -110,10 +102,8 @@ def test_generated_meshes_never_give_nan_or_inf(egl_renderer, mesh, lights, eye_
     scene = Scene(mesh=mesh, material=Material(ka=0.2, kd=0.7, ks=0.5, shininess=shininess), lights=tuple(lights),
                   camera=Camera(eye=tuple(eye), target=(0, 0, 0), up=up), render=RenderSettings(width=24, height=24))
     for shading in SHADINGS:
-        clamped = egl_renderer.render(scene, shading)
-        assert np.isfinite(clamped).all() and clamped.min() >= 0 and clamped.max() <= 1
-        raw = egl_renderer.render(scene, shading, clamp=False)
-        assert np.isfinite(raw).all()
+        render_checked(egl_renderer, scene, shading)  # no NaN or Inf before the clamp, nor after
+        render_checked(egl_renderer, scene, shading, clamp=False)
 
 
 # --- extreme lights --------------------------------------------------------------
@@ -164,7 +154,7 @@ def test_spot_cone_extremes(renderer, cutoff, inner):
     scene = plane_scene([AmbientLight(0.1), SpotLight((0.2, 0.1, 1.5), (-0.1, 0.0, -1.0), 1.0, cutoff=cutoff,
                                                       inner=inner, exponent=3.0)])
     for shading in SHADINGS:
-        img, ref = _check_against_reference(renderer, scene, shading, tol=3 / 255)
+        img, ref = _check_against_reference(renderer, scene, shading)
         if cutoff == 0.0:
             assert img.max() <= np.array(MATERIAL.ka).max() * 0.1 + 1 / 255  # only the axis itself could be lit
 
@@ -172,9 +162,9 @@ def test_spot_cone_extremes(renderer, cutoff, inner):
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_huge_attenuation_and_intensity_are_clamped_not_wrapped(renderer, shading):
     scene = plane_scene([PointLight((0.1, 0.0, 1e-3), 1e6, attenuation=(0.0, 0.0, 1.0))])
-    img = renderer.render(scene, shading)
-    raw = renderer.render(scene, shading, clamp=False)
-    assert np.isfinite(raw).all() and raw.max() > 1e3
+    img = render_checked(renderer, scene, shading).color
+    raw = render_checked(renderer, scene, shading, clamp=False).color
+    assert raw.max() > 1e3
     ref, covered, _, _ = render_reference(scene, shading, clamp=False)
     frame = renderer.render_frame(scene, shading, mask=True)
     both = frame.mask & covered

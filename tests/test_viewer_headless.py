@@ -238,7 +238,7 @@ def test_shader_edits_reload_live_and_errors_keep_the_last_good_program(make_vie
     _press(v, glfw.KEY_P)
     first = _shown(v)
     out = shaders / "output.glsl"
-    out.write_text(out.read_text().replace("return vec4(c, 1.0);", "return vec4(1.0, 0.0, 0.0, 1.0);"))
+    out.write_text(_replace_once(out.read_text(), "return vec4(c, alpha);", "return vec4(1.0, 0.0, 0.0, 1.0);"))
     red = _shown(v)
     covered = first.max(axis=-1) > 10
     assert (red[covered] == [255, 0, 0]).all()
@@ -254,3 +254,9 @@ def test_quit_keys(make_viewer):
         v = make_viewer()
         _press(v, key)
         assert v.step(0) is False
+
+
+def _replace_once(text: str, old: str, new: str) -> str:
+    # An edit that silently matched nothing would make the test prove nothing.
+    assert text.count(old) == 1, f"{old!r} is not in the shader exactly once"
+    return text.replace(old, new)
