@@ -210,7 +210,9 @@ def _read_flattened(src: str):
         if not np.isfinite(v).all():
             raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
         parts_p.append(v @ t[:3, :3].T + t[:3, 3])
-        parts_f.append(np.asarray(geom.faces, dtype=np.int64) + offset)
+        faces = np.asarray(geom.faces, dtype=np.int64) + offset
+        # A mirroring node turns the facets inside out unless the winding turns too.
+        parts_f.append(faces[:, [0, 2, 1]] if np.linalg.det(t[:3, :3]) < 0 else faces)
         # Reading the cache, not the property: the property would compute normals.
         stored = geom._cache.cache.get("vertex_normals")
         if stored is not None and np.shape(stored) == v.shape:
