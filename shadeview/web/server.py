@@ -87,6 +87,7 @@ class Server:
         self.token = token or secrets.token_urlsafe(TOKEN_BYTES)
         self.err = err
         self.drops = DropLog(self.log)
+        self.floods = DropLog(self.log)  # apart, so bad messages never hide that a flood is going on
         self.refusals = DropLog(self.log)
         self.sockets: set[web.WebSocketResponse] = set()
         self._ids = itertools.count(1)
@@ -147,7 +148,7 @@ class Server:
                 if msg.type not in (WSMsgType.TEXT, WSMsgType.BINARY):
                     continue
                 if not limit.allow():
-                    self.drops.drop(name, f"flood: more than {limit.rate:g} messages a second")
+                    self.floods.drop(name, f"flood: more than {limit.rate:g} messages a second")
                     continue
                 try:
                     session.handle(parse(msg.data))
@@ -157,7 +158,7 @@ class Server:
                     # a valid message the state still cannot apply ends neither the tab nor the server
                     self.drops.drop(name, f"{type(exc).__name__} while applying it: {exc}")
             if ws.exception() is not None:  # e.g. a message over max_msg_size: aiohttp closes with 1009
-                self.drops.drop(name, f"the socket closed: {ws.exception()}")
+                self.log(f"{name}: closing its socket: {ws.exception()}")
         finally:
             pump.cancel()
             self.sockets.discard(ws)

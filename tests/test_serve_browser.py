@@ -1,0 +1,485 @@
+"""`shadeview serve` in a real browser: a real server process, headless Chromium driven by Selenium.
+
+The page is loaded from the URL the server prints; keys and drags are real browser input events;
+what the canvas shows is read back and compared, byte for byte, with the core renderer's picture
+of the camera the frame's header reports.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import urllib.error
+import urllib.request
+from pathlib import Path
+from urllib.parse import urlsplit
+
+import numpy as np
+import pytest
+from PIL import Image
+
+SIZE = (320, 240)
+CHROMIUM_FLAGS = ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--window-size=1100,800"]
+SCENE = """
+[mesh]
+primitive = "icosphere"
+subdivisions = 2
+
+[material]
+ka = 0.1
+kd = [0.5, 0.2, 0.2]
+ks = 0.8
+shininess = 40
+
+[[lights]]
+type = "ambient"
+intensity = 0.2
+
+[[lights]]
+type = "point"
+position = [0.7, 1.9, 4.0]
+intensity = 1.0
+
+[camera]
+eye = [0, 0, 3.5]
+fov = 40
+"""
+
+
+def _need(tool: str) -> str:
+    path = shutil.which(tool)
+    if path is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"{tool} must be installed in CI (.ci/run installs chromium and chromium-driver)")
+        pytest.skip(f"needs {tool} (apt-get install chromium chromium-driver)")
+    return path
+
+
+# --- a real server ---------------------------------------------------------------
+
+class ServeProcess:
+    def __init__(self, scene_path, *args, cwd):
+        self.log_path = cwd / "serve.log"
+        with open(self.log_path, "w") as log:  # the child keeps its own copy of the descriptor
+            self.proc = subprocess.Popen([sys.executable, "-m", "shadeview", "serve", str(scene_path), "--port", "0",
+                                          "--backend", "egl", *args], cwd=cwd, stdout=subprocess.PIPE,
+                                         stderr=log, text=True)
+        self.url = self.proc.stdout.readline().strip()
+        assert self.url.startswith("http://"), f"no URL printed: {self.url!r} {self.log()}"
+        self.base = self.url.split("/?")[0]
+        self.token = self.url.split("token=")[1]
+
+    def log(self) -> str:
+        return self.log_path.read_text()
+
+    def stop(self) -> int:
+        self.proc.terminate()
+        return self.proc.wait(20)
+
+
+@pytest.fixture(scope="module")
+def scene_path(tmp_path_factory):
+    path = tmp_path_factory.mktemp("scene") / "sphere.toml"
+    path.write_text(SCENE)
+    return path
+
+
+@pytest.fixture(scope="module")
+def server(scene_path, tmp_path_factory):
+    s = ServeProcess(scene_path, "--size", f"{SIZE[0]}x{SIZE[1]}", cwd=tmp_path_factory.mktemp("serve"))
+    yield s
+    assert s.stop() == 0, s.log()
+    assert "Traceback" not in s.log(), s.log()
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    _need("chromium")
+    driver_path = _need("chromedriver")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = shutil.which("chromium")
+    for flag in CHROMIUM_FLAGS + [f"--user-data-dir={tempfile.mkdtemp(prefix='shadeview-chromium-')}"]:
+        opts.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(driver_path), options=opts)
+    downloads = tmp_path_factory.mktemp("downloads")
+    driver.execute_cdp_cmd("Page.setDownloadBehavior", {"behavior": "allow", "downloadPath": str(downloads)})
+    driver.downloads = downloads
+    yield driver
+    driver.quit()
+
+
+@pytest.fixture
+def page(browser, server):
+    """A fresh tab session: the page loaded from the printed URL, its first frame drawn."""
+    browser.get(server.url)
+    _wait(lambda: _frames(browser), "the first frame")
+    return browser
+
+
+def _wait(predicate, what, timeout=20.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.03)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _frames(driver) -> list[dict]:
+    return driver.execute_script("return window.shadeview ? window.shadeview.frames : []")
+
+
+def _at_rest(driver, after: int = 0, quiet: float = 0.4) -> dict:
+    """Wait until the newest frame is an exact PNG newer than frame ``after`` and nothing follows for ``quiet`` s."""
+    def settled():
+        frames = _frames(driver)
+        if not frames or frames[-1]["seq"] <= after or frames[-1]["format"] != "png":
+            return None
+        return frames[-1]
+
+    last = _wait(settled, "an exact frame at rest")
+    while True:
+        time.sleep(quiet)
+        newest = _frames(driver)[-1]
+        if newest["seq"] == last["seq"]:
+            return driver.execute_script("return window.shadeview.lastHeader")
+        last = _wait(settled, "an exact frame at rest")
+
+
+def _press(driver, key: str) -> int:
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    seq = _frames(driver)[-1]["seq"]
+    ActionChains(driver).send_keys(key).perform()
+    return seq
+
+
+def _shown(driver) -> np.ndarray:
+    """What the canvas shows, as uint8 (H, W, 3)."""
+    data = driver.execute_script("""
+        const c = document.getElementById('view');
+        const px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        let s = ''; for (let i = 0; i < px.length; i += 8192) s += String.fromCharCode.apply(null, px.subarray(i, i + 8192));
+        return [c.width, c.height, btoa(s)];""")
+    w, h, b64 = data
+    return np.frombuffer(base64.b64decode(b64), np.uint8).reshape(h, w, 4)[..., :3]
+
+
+def _last_png(driver) -> bytes:
+    b64 = driver.execute_async_script("""
+        const done = arguments[arguments.length - 1];
+        const r = new FileReader(); r.onload = () => done(r.result.split(',')[1]);
+        r.readAsDataURL(window.shadeview.lastBlob);""")
+    return base64.b64decode(b64)
+
+
+def _core(renderer, scene_path, header) -> np.ndarray:
+    """The core renderer's picture of the camera and shading the frame's header reports."""
+    from shadeview import Camera, Scene
+    from shadeview.viewer.state import ViewerState
+    from shadeview.writers import to_uint8
+
+    state = ViewerState.for_scene(Scene.load(scene_path))
+    scene = state.scene(header["width"], header["height"])
+    cam = header["camera"]
+    scene = scene.replace(camera=Camera(eye=tuple(cam["eye"]), target=tuple(cam["target"]), up=tuple(cam["up"]),
+                                        fov=cam["fov"], framing=cam["framing"]))
+    return to_uint8(renderer.render(scene, header["shading"]))
+
+
+def _facet_jumps(img: np.ndarray, away: np.ndarray) -> float:
+    """The share of neighbouring covered pixels (outside the highlight) whose grey level jumps."""
+    g = img.astype(float).mean(axis=-1)
+    inside = (g > 10) & away
+    dx = np.abs(np.diff(g, axis=1))[inside[:, 1:] & inside[:, :-1]]
+    return float((dx > 4).mean())
+
+
+# --- the tests ------------------------------------------------------------------------
+
+def test_the_page_shows_the_frame_the_status_line_and_the_help_of_the_binding_table(page, server, egl_renderer,
+                                                                                     scene_path):
+    from shadeview.viewer.bindings import BINDINGS, key_label
+
+    header = _at_rest(page)
+    status = page.find_element("id", "status").text
+    assert status.startswith("sphere.toml | phong | all lights | ambient on | n=40 | 320 triangles | ")
+    assert status.endswith(" ms")
+    rows = [r.text for r in page.find_elements("css selector", "#keys tr")]
+    assert rows == [f"{key_label(b)} {b.help}" for b in BINDINGS]
+    assert page.find_element("id", "help").is_displayed()
+    shown = _shown(page)
+    assert shown.shape == (SIZE[1], SIZE[0], 3)
+    np.testing.assert_array_equal(shown, _core(egl_renderer, scene_path, header))
+    seq = _press(page, "h")
+    _at_rest(page, seq)
+    assert not page.find_element("id", "help").is_displayed()
+
+
+def test_g_and_p_change_the_picture_as_the_shading_models_should(page, egl_renderer, scene_path):
+    shown = {}
+    for key, name in (("f", "flat"), ("g", "gouraud"), ("p", "phong")):
+        header = _at_rest(page, _press(page, key))
+        assert header["shading"] == name
+        shown[name] = _shown(page)
+        # At rest the page shows exactly the core renderer's picture, byte for byte.
+        np.testing.assert_array_equal(shown[name], _core(egl_renderer, scene_path, header))
+        assert name in page.find_element("id", "status").text
+    # Facets show as jumps in flat shading only; the specular edge is steep in all three, so leave it out.
+    grey = shown["phong"].astype(float).mean(axis=-1)
+    base = np.median(grey[grey > 10])
+    away = grey < base + 0.2 * (grey.max() - base)
+    jumps = {name: _facet_jumps(img, away) for name, img in shown.items()}
+    assert jumps["flat"] > 0.03 and jumps["flat"] > 3 * max(jumps["gouraud"], jumps["phong"]), jumps
+    # Gouraud smears the highlight that Phong keeps: the two differ most around it.
+    diff = np.abs(shown["gouraud"].astype(int) - shown["phong"].astype(int)).max(axis=-1)
+    assert diff.max() > 40
+    peak = np.unravel_index(np.argmax(shown["phong"].mean(axis=-1)), diff.shape)
+    ys, xs = np.nonzero(diff > 20)
+    assert np.hypot(ys.mean() - peak[0], xs.mean() - peak[1]) < 40
+
+
+def test_dragging_orbits_with_moving_jpeg_frames_then_the_exact_frame(page, egl_renderer, scene_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    before_header = _at_rest(page)
+    before = _shown(page)
+    canvas = page.find_element("id", "view")
+    first_seq = _frames(page)[-1]["seq"]
+    chain = ActionChains(page, duration=40).move_to_element(canvas).click_and_hold()
+    for _ in range(10):
+        chain.move_by_offset(9, 3)
+    chain.release().perform()
+    header = _at_rest(page, first_seq)
+    frames = [f for f in _frames(page) if f["seq"] > first_seq]
+    assert any(f["format"] == "jpeg" for f in frames[:-1]), [f["format"] for f in frames]
+    assert frames[-1]["format"] == "png"
+    assert header["camera"]["eye"] != before_header["camera"]["eye"]
+    shown = _shown(page)
+    assert np.abs(shown.astype(int) - before.astype(int)).max() > 50
+    np.testing.assert_array_equal(shown, _core(egl_renderer, scene_path, header))
+    # The exact frame's bytes are a PNG of the same pixels.
+    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(_last_png(page)))), shown)
+
+
+def test_s_downloads_a_png_of_exactly_what_is_shown(page):
+    seq = _press(page, "c")  # compare mode, labels included
+    _at_rest(page, seq)
+    for old in page.downloads.glob("*"):
+        old.unlink()
+    seq = _press(page, "s")
+    _at_rest(page, seq)
+    done = _wait(lambda: [p for p in page.downloads.glob("shadeview-*.png")], "the download")
+    saved = np.asarray(Image.open(done[0]))
+    shown = _shown(page)
+    assert saved.shape == shown.shape
+    np.testing.assert_array_equal(saved, shown)
+    assert done[0].read_bytes() == _last_png(page)
+
+
+def _get(url, headers=None):
+    try:
+        with urllib.request.urlopen(urllib.request.Request(url, headers=headers or {}), timeout=10) as r:
+            return r.status, r.read()
+    except urllib.error.HTTPError as exc:
+        return exc.code, exc.read()
+
+
+async def _ws_status(url: str, origin: str | None) -> int:
+    import aiohttp
+
+    async with aiohttp.ClientSession() as s:
+        try:
+            async with s.ws_connect(url, origin=origin) as ws:
+                msg = await ws.receive(timeout=10)
+                assert msg.type == aiohttp.WSMsgType.TEXT and json.loads(msg.data)["type"] == "frame"
+                return 101
+        except aiohttp.WSServerHandshakeError as exc:
+            return exc.status
+
+
+def test_without_the_token_every_request_is_refused_and_other_origins_too(server):
+    base = server.base
+    ws = base.replace("http://", "ws://") + "/ws"
+    log_before = server.log()
+    wrong = server.token[:-1] + ("A" if server.token[-1] != "A" else "B")
+    for url in (base + "/", base + "/?token=", base + "/?token=" + wrong, base + "/ws",
+                base + "/favicon.ico"):
+        status, body = _get(url)
+        assert status == 403, url
+        assert b"token" in body and b"<canvas" not in body
+    assert asyncio.run(_ws_status(ws, base)) == 403
+    assert asyncio.run(_ws_status(ws + "?token=nope", base)) == 403
+    assert asyncio.run(_ws_status(ws + "?token=" + server.token, "http://evil.example")) == 403
+    assert asyncio.run(_ws_status(ws + "?token=" + server.token, "http://127.0.0.1:1")) == 403
+    new_log = server.log()[len(log_before):]
+    assert "connected" not in new_log  # no session, so nothing rendered
+    assert asyncio.run(_ws_status(ws + "?token=" + server.token, base)) == 101
+    status, body = _get(server.url)
+    assert status == 200 and b"<canvas" in body
+
+
+BAD_MESSAGES = [
+    b"\x00\x01binary", "not json", "[1, 2]", "null", '"key"', '{"type": "launch"}', '{"type": "key"}',
+    '{"type": "key", "key": "G", "n": 1, "extra": 2}', '{"type": "key", "key": "CTRL+ALT", "n": 1}',
+    '{"type": "key", "key": ["G"], "n": 1}', '{"type": "drag", "mode": "orbit", "from": [0, NaN], "to": [0, 0], "n": 1}',
+    '{"type": "drag", "mode": "orbit", "from": [0, 0], "to": [1e999, 0], "n": 1}',
+    '{"type": "drag", "mode": "spin", "from": [0, 0], "to": [0, 0], "n": 1}',
+    '{"type": "drag", "mode": "pan", "from": [0, 0, 0], "to": [0, 0], "n": 1}',
+    '{"type": "zoom", "notches": 1' + "0" * 400 + ', "n": 1}', '{"type": "zoom", "notches": "in", "n": 1}',
+    '{"type": "zoom", "notches": true, "n": 1}', '{"type": "ack", "seq": -1, "decode_ms": 0}',
+    '{"type": "key", "key": "G", "n": 1e308}', "[" * 2000 + "]" * 2000,
+]
+
+
+async def _abuse(server, flood: int) -> list:
+    """Malformed messages, then a flood, over a raw WebSocket with the token; returns what came back."""
+    import aiohttp
+
+    url = server.base.replace("http://", "ws://") + "/ws?token=" + server.token
+    got = []
+    async with aiohttp.ClientSession() as s, s.ws_connect(url, origin=server.base) as ws:
+        for bad in BAD_MESSAGES:
+            await (ws.send_bytes(bad) if isinstance(bad, bytes) else ws.send_str(bad))
+        for i in range(flood):
+            await ws.send_str(json.dumps({"type": "zoom", "notches": 0.01, "n": i + 1}))
+        await ws.send_str("x" * 10_000)  # over the size limit: this socket is closed (1009), nothing else
+        while True:
+            msg = await ws.receive(timeout=10)
+            if msg.type not in (aiohttp.WSMsgType.TEXT, aiohttp.WSMsgType.BINARY):
+                break
+            if msg.type == aiohttp.WSMsgType.TEXT:
+                got.append(json.loads(msg.data))
+                if got[-1]["type"] == "frame":
+                    await ws.send_str(json.dumps({"type": "ack", "seq": got[-1]["seq"], "decode_ms": 1}))
+    return got
+
+
+def test_malformed_and_flooding_messages_are_dropped_while_the_page_keeps_working(page, server, egl_renderer,
+                                                                                  scene_path):
+    log_before = len(server.log())
+    result = {}
+    abuser = threading.Thread(target=lambda: result.update(got=asyncio.run(_abuse(server, 5000))))
+    abuser.start()
+    # Meanwhile the page goes on: each key still brings its exact frame, promptly.
+    for key, name in (("f", "flat"), ("p", "phong"), ("g", "gouraud")):
+        t0 = time.perf_counter()
+        header = _at_rest(page, _press(page, key), quiet=0.1)
+        assert header["shading"] == name and time.perf_counter() - t0 < 5.0
+    abuser.join(30)
+    assert not abuser.is_alive()
+    np.testing.assert_array_equal(_shown(page), _core(egl_renderer, scene_path, header))
+    # The abuser got frames of its own view and nothing else: no error text, no traceback.
+    assert result["got"] and {m["type"] for m in result["got"]} == {"frame"}
+    assert server.proc.poll() is None
+    log = server.log()[log_before:]
+    assert "Traceback" not in log
+    assert "dropped a message" in log and "unknown type 'launch'" in log and "binary message" in log
+    assert "flood: more than" in log
+    assert "closing its socket: Message size 10000 exceeds limit" in log
+    assert len(log.splitlines()) < 60, "a flood of bad messages became a flood of log lines"
+
+
+async def _second_tab(server, moves: int) -> list[dict]:
+    """A second client that orbits its own view; it reads its frames, then stalls without acknowledging."""
+    import aiohttp
+
+    url = server.base.replace("http://", "ws://") + "/ws?token=" + server.token
+    headers = []
+    async with aiohttp.ClientSession() as s, s.ws_connect(url, origin=server.base) as ws:
+        headers.append(await ws.receive_json(timeout=10))
+        await ws.receive_bytes(timeout=10)
+        await ws.send_json({"type": "ack", "seq": headers[-1]["seq"], "decode_ms": 1})
+        await ws.send_json({"type": "drag", "mode": "orbit", "from": [0, 0], "to": [0.6, 0.3], "n": 1})
+        headers.append(await ws.receive_json(timeout=10))
+        await ws.receive_bytes(timeout=10)
+        # Stalled: never acknowledges, keeps sending moves; the server must not queue frames for it.
+        for i in range(moves):
+            await ws.send_json({"type": "drag", "mode": "orbit", "from": [0, 0], "to": [0.01, 0], "n": i + 2})
+            await asyncio.sleep(0.01)
+        extra = 0
+        try:
+            while True:
+                await ws.receive(timeout=0.5)
+                extra += 1
+        except TimeoutError:
+            pass
+        headers.append({"extra_messages": extra})
+    return headers
+
+
+def test_each_tab_has_its_own_view_and_a_stalled_one_stalls_no_other(page, egl_renderer, scene_path, server):
+    mine = _at_rest(page)
+    result = {}
+    other = threading.Thread(target=lambda: result.update(h=asyncio.run(_second_tab(server, 100))))
+    other.start()
+    for key in ("f", "g"):
+        header = _at_rest(page, _press(page, key), quiet=0.1)
+    other.join(30)
+    first, moved, tail = result["h"]
+    assert moved["camera"]["eye"] != first["camera"]["eye"]  # the other tab orbited its own camera...
+    assert header["camera"] == mine["camera"]  # ...and this tab's did not move
+    assert tail["extra_messages"] == 0  # unacknowledged: no frame queued behind the one in flight
+    np.testing.assert_array_equal(_shown(page), _core(egl_renderer, scene_path, header))
+
+
+def _cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def test_an_idle_page_costs_the_server_no_cpu(page, server):
+    _at_rest(page)
+    frames = len(_frames(page))
+    before = _cpu_seconds(server.proc.pid)
+    time.sleep(3.0)
+    idle = _cpu_seconds(server.proc.pid) - before
+    # One frame here costs ~10 ms of CPU, so a server that re-rendered or polled would show it.
+    assert idle < 0.05, f"the idle server used {idle:.2f} s of CPU in 3 s"
+    assert len(_frames(page)) == frames
+
+
+def test_q_ends_this_tabs_session_only(page, server):
+    _press(page, "q")
+    _wait(lambda: page.execute_script("return window.shadeview.closed"), "the session to end")
+    assert "reload" in page.find_element("id", "notice").text
+    assert server.proc.poll() is None
+    page.get(server.url)
+    _wait(lambda: _frames(page), "a new session's first frame")
+
+
+def test_the_printed_url_is_reachable_through_a_tunnel_like_host_header(server):
+    # Through `ssh -L 9999:127.0.0.1:PORT` the browser says Host: localhost:9999; the page still loads,
+    # and its WebSocket, whose Origin then matches that Host, is accepted.
+    port = urlsplit(server.base).port
+    status, body = _get(server.url, headers={"Host": "localhost:9999"})
+    assert status == 200 and b"<canvas" in body
+    ws = f"ws://127.0.0.1:{port}/ws?token={server.token}"
+    assert asyncio.run(_ws_status_host(ws, "localhost:9999", "http://localhost:9999")) == 101
+
+
+async def _ws_status_host(url: str, host: str, origin: str) -> int:
+    import aiohttp
+
+    async with aiohttp.ClientSession() as s:
+        try:
+            async with s.ws_connect(url, origin=origin, headers={"Host": host}) as ws:
+                msg = await ws.receive(timeout=10)
+                return 101 if msg.type == aiohttp.WSMsgType.TEXT else -1
+        except aiohttp.WSServerHandshakeError as exc:
+            return exc.status
