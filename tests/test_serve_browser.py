@@ -31,6 +31,7 @@ SIZE = (320, 240)
 CHROMIUM_FLAGS = ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
                   "--window-size=1100,800"]
+NO_DISPLAY = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}  # as on a server
 SCENE = """
 [mesh]
 primitive = "icosphere"
@@ -74,7 +75,7 @@ class ServeProcess:
         with open(self.log_path, "w") as log:  # the child keeps its own copy of the descriptor
             self.proc = subprocess.Popen([sys.executable, "-m", "shadeview", "serve", str(scene_path), "--port", "0",
                                           "--backend", "egl", *args], cwd=cwd, stdout=subprocess.PIPE,
-                                         stderr=log, text=True)
+                                         stderr=log, text=True, env=NO_DISPLAY)
         self.url = self.proc.stdout.readline().strip()
         assert self.url.startswith("http://"), f"no URL printed: {self.url!r} {self.log()}"
         self.base = self.url.split("/?")[0]

@@ -100,7 +100,10 @@ def _number(obj: dict, name: str, limit: float) -> float:
     v = obj[name]
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise BadMessage(f"{name}: expected a number, got {_short(v)}")
-    v = float(v)  # a huge JSON integer overflows here rather than later
+    try:
+        v = float(v)
+    except OverflowError:  # a JSON integer of hundreds of digits
+        raise BadMessage(f"{name}: an integer of {len(str(v))} digits is outside [-{limit:g}, {limit:g}]") from None
     if not math.isfinite(v) or abs(v) > limit:
         raise BadMessage(f"{name}: {_short(v)} is outside [-{limit:g}, {limit:g}]")
     return v

@@ -225,11 +225,11 @@ async def _run(server: Server, host: str, port: int, out) -> int:
                    "only the token in the URL keeps them out")
     else:
         server.log(f"from another machine: ssh -N -L {port}:127.0.0.1:{port} THIS-HOST, then open the URL there")
-    print(url_for(host, port, server.token), file=out, flush=True)
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in (signal.SIGINT, signal.SIGTERM):  # before the URL: whoever reads it may stop us at once
         loop.add_signal_handler(sig, stop.set)
+    print(url_for(host, port, server.token), file=out, flush=True)
     try:
         await stop.wait()
     finally:
