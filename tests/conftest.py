@@ -1,4 +1,6 @@
-"""Shared fixtures: one renderer per GL backend, the shared meshes, golden options."""
+"""Shared fixtures: one renderer per GL backend, the shared meshes, strict mode,
+and the suite's own hygiene (nothing written outside pytest's temporary
+folders, no test above ``MAX_TEST_RSS_MB`` of resident memory)."""
 
 from __future__ import annotations
 
@@ -6,27 +8,73 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
 SHARED_MESHES = SHARED / "meshes"
-ARTIFACTS = ROOT / "test-artifacts"
+
+# .ci/run sets this: there a missing ../shared, OSMesa or Xvfb is a failure, never a skip.
+STRICT = os.environ.get("SHADEVIEW_TEST_STRICT") == "1"
+
+# The suite's peak is about 330 MB (README, "Guarantees"); a test past this bound fails.
+MAX_TEST_RSS_MB = 600
+
+# Hypothesis keeps no example database in the working folder: the tests are
+# derandomized, so a database would only be a file written outside tmp.
+settings.register_profile("shadeview", database=None)
+settings.load_profile("shadeview")
 
 
-def pytest_addoption(parser):
-    parser.addoption("--regen-golden", action="store_true", help="rewrite tests/golden/*.png from the current renderer")
+def require(available: bool, reason: str) -> None:
+    """Skip when ``available`` is false, or fail under SHADEVIEW_TEST_STRICT (CI)."""
+    if available:
+        return
+    if STRICT:
+        pytest.fail(f"{reason} (SHADEVIEW_TEST_STRICT=1: CI must have it)")
+    pytest.skip(reason)
+
+
+def shared_mesh(name: str, folder: str = "meshes") -> Path:
+    path = SHARED / folder / name
+    require(path.exists(), f"needs ../shared/{folder}/{name}, which is not beside this checkout")
+    return path
 
 
 @pytest.fixture(scope="session")
-def regen_golden(request):
-    return request.config.getoption("--regen-golden")
+def artifacts(tmp_path_factory) -> Path:
+    """Where failing tests leave pictures: pytest's temporary folder, named in the failure."""
+    return tmp_path_factory.mktemp("artifacts")
 
 
-def shared_mesh(name: str) -> Path:
-    path = SHARED_MESHES / name
-    if not path.exists():
-        pytest.skip(f"needs ../shared/meshes/{name}, which is not beside this checkout")
-    return path
+def _peak_rss_mb() -> float:
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    return 0.0
+
+
+def _reset_peak_rss() -> bool:
+    try:  # Linux resets the high-water mark when "5" is written here
+        with open("/proc/self/clear_refs", "w") as fh:
+            fh.write("5")
+        return True
+    except OSError:
+        return False
+
+
+@pytest.fixture(autouse=True)
+def _rss_bound(request):
+    measured = _reset_peak_rss()
+    yield
+    if measured:
+        peak = _peak_rss_mb()
+        _PEAKS.append((peak, request.node.nodeid))
+        assert peak <= MAX_TEST_RSS_MB, f"this test peaked at {peak:.0f} MB resident, over {MAX_TEST_RSS_MB} MB"
+
+
+_PEAKS: list[float] = []
 
 
 _renderers: dict[str, object] = {}
@@ -42,9 +90,7 @@ def _renderer(backend: str):
             _renderers[backend] = exc
     r = _renderers[backend]
     if isinstance(r, Exception):
-        if backend == "osmesa" and os.environ.get("CI"):
-            pytest.fail(f"OSMesa must work in CI (.ci/run installs libosmesa6): {r}")
-        pytest.skip(f"{backend} backend unavailable here (osmesa needs libosmesa6): {r}")
+        require(False, f"{backend} backend unavailable here (osmesa needs libosmesa6): {r}")
     return r
 
 
@@ -74,3 +120,10 @@ def pytest_sessionfinish(session, exitstatus):
     for r in _renderers.values():
         if not isinstance(r, Exception):
             r.close()
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _PEAKS:
+        peak, test = max(_PEAKS)
+        terminalreporter.write_line(f"peak resident memory of any test: {peak:.0f} MB, {test} "
+                                    f"(bound {MAX_TEST_RSS_MB} MB)")

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import ROOT, SHARED
+from conftest import ROOT, shared_mesh
 from shadeview import BackendError, MeshError, Renderer, Scene, load_mesh, make_primitive
 
 
@@ -81,10 +81,7 @@ def test_triangle_strips_in_ply_are_read(tmp_path, order):
 
 
 def test_the_scanned_head_with_strips_renders(egl_renderer):
-    igea = SHARED / "more-meshes" / "igea.ply"
-    if not igea.exists():
-        pytest.skip("needs ../shared/more-meshes/igea.ply, which is not beside this checkout")
-    m = load_mesh(igea)
+    m = load_mesh(shared_mesh("igea.ply", "more-meshes"))
     assert m.n_faces > 200_000
     img = egl_renderer.render(Scene.from_mesh(m).with_overrides(width=64, height=64))
     assert img.max() > 0.3 and (img.max(axis=-1) > 0.05).mean() > 0.2
@@ -122,16 +119,22 @@ def test_both_backends_unavailable_lists_what_was_tried(monkeypatch):
     assert "\n" not in text
 
 
-def _gl_names(r: Renderer) -> tuple[int, int, int]:
-    """The next names GL hands out for a buffer, a vertex array and a framebuffer: they climb if objects leak."""
+_PROBE_VS = "#version 330 core\nin vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n"
+_PROBE_FS = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+
+
+def _gl_names(r: Renderer) -> tuple[int, ...]:
+    """The next names GL hands out for a buffer, a vertex array, a renderbuffer, a
+    framebuffer, a texture and a program: they climb if objects of that kind leak."""
     with r.current():
+        prog = r.ctx.program(vertex_shader=_PROBE_VS, fragment_shader=_PROBE_FS)
         buf = r.ctx.buffer(b"\0" * 16)
-        prog = r.programs.get(next(iter(r.programs._programs)))
-        vao = r.ctx.vertex_array(prog.program, [])
+        vao = r.ctx.vertex_array(prog, [])
         rb = r.ctx.renderbuffer((1, 1))
         fbo = r.ctx.framebuffer([rb])
-        names = (buf.glo, vao.glo, fbo.glo)
-        for obj in (fbo, rb, vao, buf):
+        tex = r.ctx.texture((1, 1), 4)
+        names = (buf.glo, vao.glo, rb.glo, fbo.glo, tex.glo, prog.glo)
+        for obj in (tex, fbo, rb, vao, buf, prog):
             obj.release()
     return names
 
@@ -141,24 +144,29 @@ def _rss_mb() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def test_two_thousand_renders_through_one_renderer_leak_nothing():
-    scenes = [Scene.from_mesh(make_primitive(k)).with_overrides(width=32, height=32) for k in ("icosphere", "torus")]
+def test_six_hundred_frames_through_one_renderer_leak_nothing():
+    # 256² frames: one leaked readback per render (768 KB) would add 450 MB, ten
+    # times the bound; one leaked GL object per render would move its names by 600.
+    size = 256
+    scenes = [Scene.from_mesh(make_primitive(k)).with_overrides(width=size, height=size) for k in ("icosphere", "torus")]
+    kinds = [dict(), dict(mask=True), dict(depth=True), dict(normal=True), dict(mask=True, depth=True, normal=True)]
     with Renderer(backend="egl") as r:
         for s in scenes:  # warm up every kind of frame once: its objects are made then, and kept
             for shading in ("flat", "gouraud", "phong"):
-                r.render_frame(s, shading, mask=True, depth=True, normal=True)
+                for kw in kinds:
+                    r.render_frame(s, shading, **kw)
         names, rss = [_gl_names(r)], _rss_mb()
-        for i in range(2000):
-            frame = r.render_frame(scenes[i % 2], ("flat", "gouraud", "phong")[i % 3], mask=i % 7 == 0,
-                                   depth=i % 11 == 0, normal=i % 13 == 0)
-            assert np.isfinite(frame.color).all()
-            if i % 1000 == 999:
+        for i in range(600):
+            frame = r.render_frame(scenes[i % 2], ("flat", "gouraud", "phong")[i % 3], **kinds[i % len(kinds)])
+            assert frame.color.shape == (size, size, 3) and frame.color.max() > 0.1
+            if i % 300 == 299:
                 names.append(_gl_names(r))
-        # Mesa hands out max-name + 1, so each probe itself moves the names by one;
-        # a leak of one object per frame would move them by a thousand.
+        # Mesa hands out max-name + 1, so each probe itself moves the names by one
+        # (by three for the program, whose two shaders share its name space).
         steps = np.diff(np.array(names), axis=0)
-        assert (steps <= 1).all(), names
-        assert _rss_mb() - rss < 40, "resident memory grew by more than 40 MB over 2000 renders"
+        assert (steps <= [1, 1, 1, 1, 1, 3]).all(), names
+        grown = _rss_mb() - rss
+        assert grown < 40, f"resident memory grew by {grown:.0f} MB over 600 renders of 256x256"
 
 
 def test_two_hundred_renderer_lifetimes_leak_nothing():
@@ -176,20 +184,37 @@ def test_two_hundred_renderer_lifetimes_leak_nothing():
     assert _rss_mb() - rss < 60, "resident memory grew by more than 60 MB over 190 renderer lifetimes"
 
 
+_BARRIER = None
+
+
+def _join_barrier(barrier):
+    global _BARRIER
+    _BARRIER = barrier
+
+
 def _render_in_worker(args):
     backend, shading = args
-    scene = Scene.from_mesh(make_primitive("torus")).with_overrides(width=48, height=48)
+    scene = Scene.from_mesh(make_primitive("torus")).with_overrides(width=96, height=96)
     with Renderer(backend=backend, quiet=True) as r:
-        return r.render(scene, shading)
+        r.render(scene, shading)  # the context and program are ready: now render all at once
+        _BARRIER.wait(timeout=60)
+        return os.getpid(), r.render(scene, shading)
 
 
 def test_renderers_in_four_processes_at_once_agree():
     ctx = multiprocessing.get_context("spawn")
+    barrier = ctx.Barrier(4)
     jobs = [("egl", s) for s in ("flat", "gouraud", "phong") for _ in range(4)]
-    with ctx.Pool(4) as pool:
-        images = pool.map(_render_in_worker, jobs)
+    # Each worker blocks at the barrier until all four hold a job, so every
+    # group of four runs in four processes at the same moment.
+    with ctx.Pool(4, initializer=_join_barrier, initargs=(barrier,)) as pool:
+        results = pool.map(_render_in_worker, jobs, chunksize=1)
+    pids = [pid for pid, _ in results]
+    images = [img for _, img in results]
     for k in range(3):
         group = images[4 * k: 4 * k + 4]
+        assert len(set(pids[4 * k: 4 * k + 4])) >= 2, pids
         for img in group[1:]:
             np.testing.assert_array_equal(img, group[0])
+    assert len(set(pids)) == 4, pids
     assert np.abs(images[0] - images[4]).max() > 0.01  # flat and Gouraud do differ

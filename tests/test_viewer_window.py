@@ -12,15 +12,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import ROOT
+from conftest import ROOT, require
 
 
 def _need(tool: str) -> str:
     path = shutil.which(tool)
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"{tool} must be installed in CI (.ci/run installs xvfb and xdotool)")
-        pytest.skip(f"needs {tool} for a real X display (apt-get install xvfb xdotool)")
+    require(path is not None, f"needs {tool} for a real X display (apt-get install xvfb xdotool)")
     return path
 
 
