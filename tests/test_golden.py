@@ -1,11 +1,12 @@
-"""Golden-image regressions of the project's meshes and the shared models.
+"""Golden-image regressions of the project's meshes and the shared models, under
+the default scene and under one scene per light type with attenuation on.
 
 These guard against unintended change only; correctness is proven against the
-float64 reference elsewhere. Tolerance: a pixel differs when any channel is
-off by more than 3/255; a case fails when more than 0.5 % of pixels differ or
-any pixel is off by more than 64/255. A failure writes actual, expected and a
-10x amplified diff to test-artifacts/golden/. ``pytest --regen-golden``
-rewrites the references.
+float64 reference elsewhere. Tolerance: a case fails when more than 0.5 % of
+its pixels differ by more than 2/255 in any channel, or any pixel by more than
+16/255. A failure writes actual, expected and a 10x amplified diff into
+pytest's temporary folder and names them. ``python tests/regen_golden.py``
+rewrites the references; no test option does.
 """
 
 from __future__ import annotations
@@ -16,46 +17,23 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import ARTIFACTS, ROOT, SHARED_MESHES
-from shadeview import Scene, load_mesh
+from conftest import require
+from golden_cases import GOLDEN, PROJECT, cases, golden_path, mesh_path, scene_for
 from shadeview.writers import to_uint8
 
-GOLDEN = Path(__file__).parent / "golden"
-PIXEL_TOL = 3
+PIXEL_TOL = 2
 SHARE_TOL = 0.005
-MAX_TOL = 64
-SIZE = 96
-
-PROJECT = ["icosphere-3.obj", "uvsphere-32x16.obj", "torus-48x24.obj", "cube.obj"]
-SHARED = ["stanford-bunny.obj", "fandisk.obj", "spot.obj", "teapot.obj", "suzanne.obj", "cow.obj"]
-CASES = [(m, s) for m in PROJECT + SHARED for s in ("flat", "gouraud", "phong")]
+MAX_TOL = 16
 
 
-def _mesh_path(name):
-    if name in PROJECT:
-        return ROOT / "meshes" / name, "file"
-    path = SHARED_MESHES / name
-    if not path.exists():
-        pytest.skip(f"needs ../shared/meshes/{name}, which is not beside this checkout")
-    return path, "angle"
-
-
-_loaded: dict = {}
-
-
-@pytest.mark.parametrize("name, shading", CASES)
-def test_golden(egl_renderer, regen_golden, name, shading):
-    path, normals = _mesh_path(name)
-    if name not in _loaded:
-        _loaded[name] = Scene.from_mesh(load_mesh(path, normals=normals)).with_overrides(width=SIZE, height=SIZE)
-    actual = to_uint8(egl_renderer.render(_loaded[name], shading))
-    ref_path = GOLDEN / f"{Path(name).stem}-{shading}.png"
-    if regen_golden:
-        GOLDEN.mkdir(exist_ok=True)
-        Image.fromarray(actual).save(ref_path)
-        return
-    assert ref_path.exists(), f"no golden image {ref_path.name}; run pytest --regen-golden"
-    problem = compare_golden(actual, ref_path, ARTIFACTS / "golden")
+@pytest.mark.parametrize("mesh, lighting, shading", cases(), ids=lambda v: Path(v).stem)
+def test_golden(egl_renderer, artifacts, mesh, lighting, shading):
+    if mesh not in PROJECT:
+        require(mesh_path(mesh).exists(), f"needs ../shared/meshes/{mesh}, which is not beside this checkout")
+    actual = to_uint8(egl_renderer.render(scene_for(mesh, lighting), shading))
+    ref_path = golden_path(mesh, lighting, shading)
+    assert ref_path.exists(), f"no golden image {ref_path.name}; run python tests/regen_golden.py"
+    problem = compare_golden(actual, ref_path, artifacts / "golden")
     if problem:
         pytest.fail(problem)
 
@@ -74,8 +52,13 @@ def compare_golden(actual: np.ndarray, ref_path: Path, out: Path) -> str | None:
     Image.fromarray(actual).save(out / f"{stem}-actual.png")
     Image.fromarray(expected).save(out / f"{stem}-expected.png")
     Image.fromarray(np.clip(diff * 10, 0, 255).astype(np.uint8)).save(out / f"{stem}-diff.png")
-    return (f"{stem}: {share:.2%} of pixels differ by more than {PIXEL_TOL}/255 (max {diff.max()}); "
+    return (f"{stem}: {share:.2%} of pixels differ by more than {PIXEL_TOL}/255 (max {diff.max()}/255); "
             f"see {out}/{stem}-{{actual,expected,diff}}.png")
+
+
+def test_golden_files_are_exactly_the_cases():
+    expected = {golden_path(*c).name for c in cases()}
+    assert {p.name for p in GOLDEN.glob("*.png")} == expected
 
 
 def test_a_regression_is_caught_and_pictured(tmp_path):
@@ -86,6 +69,12 @@ def test_a_regression_is_caught_and_pictured(tmp_path):
     nudged = expected.copy()
     nudged[:, :, 0] = np.clip(nudged[:, :, 0].astype(int) + 2, 0, 255)  # within the per-pixel tolerance
     assert compare_golden(nudged, ref, tmp_path / "out") is None
+    dim = expected.copy()
+    dim[40:50, 40:50] = np.clip(dim[40:50, 40:50].astype(int) - 3, 0, 255)  # 1 % of pixels, 3/255 off
+    assert compare_golden(dim, ref, tmp_path / "out")
+    speck = expected.copy()
+    speck[48, 48] = (speck[48, 48].astype(int) + 17) % 256  # one pixel, 17/255 off
+    assert compare_golden(speck, ref, tmp_path / "out")
     broken = expected.copy()
     broken[10:30, 10:30] = 255
     message = compare_golden(broken, ref, tmp_path / "out")
