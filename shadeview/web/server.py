@@ -12,6 +12,7 @@ import hmac
 import ipaddress
 import itertools
 import json
+import re
 import secrets
 import signal
 import socket
@@ -76,7 +77,8 @@ class RenderThread:
 def page_config(scene: Scene, size: tuple[int, int]) -> dict:
     """What the page is told when it loads: the binding table for its keys and help, and the frame size."""
     keys = [{"keys": list(b.keys), "label": key_label(b), "help": b.help} for b in BINDINGS]
-    return {"bindings": keys, "mouse": help_lines()[-1].replace("drop a file: load it", "").strip(),
+    mouse = [part for part in re.split(r"\s{2,}", help_lines()[-1]) if part and not part.startswith("drop")]
+    return {"bindings": keys, "mouse": " · ".join(mouse),
             "size": list(size), "title": scene.source}
 
 

@@ -21,7 +21,7 @@ from .protocol import Ack, Drag, Key, Message, Zoom
 
 REST_S = 0.15  # no pointer move for this long: the view is at rest, send the exact frame
 MOTION_BUDGET_S = 0.040  # the round trip a moving frame should fit in (25 frames a second)
-MIN_SCALE = 0.25
+MIN_SCALE = 0.5  # below half size the picture blurs while moving, and on a vertex-bound mesh it saves nothing
 
 
 class Session:
