@@ -33,6 +33,8 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
+from shadeview.batch.executors import host_cores
+
 ROOT = Path(__file__).resolve().parent.parent
 BUNNY = ROOT.parent / "shared" / "meshes" / "stanford-bunny.obj"
 
@@ -50,7 +52,7 @@ def timed_run(manifest: Path, executor: str, workers: int) -> float:
     env = dict(os.environ)
     env.pop("LP_NUM_THREADS", None)
     if executor == "local-unshared":
-        env["LP_NUM_THREADS"] = str(os.cpu_count() or 1)
+        env["LP_NUM_THREADS"] = str(host_cores())
     cmd = [sys.executable, "-m", "shadeview", "batch", str(manifest), "--force", "--workers", str(workers),
            "--executor", executor.split("-")[0]]
     t0 = time.perf_counter()
@@ -135,7 +137,7 @@ def main() -> None:
                    help="the two job counts whose difference gives the cost per job")
     p.add_argument("--quick", action="store_true", help="one repeat, 4 and 12 jobs, the icosphere only")
     args = p.parse_args()
-    cores = os.cpu_count() or 1
+    cores = host_cores()
     workers = sorted({1, cores})
     counts = (4, 12) if args.quick else tuple(args.jobs)
     meshes = ["icosphere"] if args.quick or not BUNNY.exists() else [str(BUNNY), "icosphere"]

@@ -65,13 +65,16 @@ class Mesh:
         normals: str = "angle",
         file_normals=None,
         source: str = "<array>",
+        copy: bool = True,
     ) -> "Mesh":
         """Validate raw arrays and compute normals with the chosen mode.
 
         ``file_normals`` carries the normals a file stored (mode ``file``) or the
-        analytic ones of a primitive (mode ``exact``).
+        analytic ones of a primitive (mode ``exact``). ``copy=False`` keeps arrays
+        that are already float64 and int64 instead of copying them: for a loader
+        handing over arrays nobody else holds (a 5M-face scan's are 190 MB).
         """
-        p = np.array(positions, dtype=np.float64, copy=True)
+        p = np.array(positions, dtype=np.float64, copy=True if copy else None)
         f = np.asarray(faces)
         if p.ndim != 2 or p.shape[1] != 3:
             raise MeshError(f"{source}: positions must have shape (N, 3), got {p.shape}")
@@ -82,7 +85,7 @@ class Mesh:
         if not np.issubdtype(f.dtype, np.integer):
             raise MeshError(f"{source}: face indices must be integers, got {f.dtype}")
         check_face_count(len(f), source)
-        f = f.astype(np.int64)
+        f = f.astype(np.int64, copy=copy)
         if f.min() < 0 or f.max() >= len(p):
             raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
         if not np.isfinite(p).all():
@@ -184,8 +187,12 @@ def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
     suffix = os.path.splitext(src)[1].lower()
     if suffix not in SUFFIXES:
         raise MeshError(f"{src}: unsupported mesh format {suffix or '(no suffix)'}; expected one of {' '.join(SUFFIXES)}")
-    positions, faces, stored = _read_flattened(src)
-    return Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src)
+    from .readers import read_fast
+
+    # Binary PLY and STL straight into numpy (a tenth of trimesh's time); anything else through trimesh.
+    fast = read_fast(src)
+    positions, faces, stored = fast if fast is not None else _read_flattened(src)
+    return Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src, copy=False)
 
 
 def _read_flattened(src: str):

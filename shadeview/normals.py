@@ -21,6 +21,10 @@ it belongs to, else +Z, so a normal is never NaN and never zero.
 
 from __future__ import annotations
 
+import contextlib
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
 WEIGHTINGS = ("angle", "area", "uniform")
@@ -32,12 +36,38 @@ _FALLBACK = np.array([0.0, 0.0, 1.0])
 # Faces per block: the temporaries of a block stay in cache, where whole-mesh
 # temporaries would cost hundreds of MB of fresh pages on a million faces.
 _BLOCK = 1 << 15
+# Below this many faces a pass takes milliseconds and threads would only add their start-up.
+_PARALLEL_FACES = 1 << 17
+# Faces per accumulation chunk: their weights (3 × 8 MB) are summed while fresh,
+# where whole-mesh (3, F) arrays would cost 126 MB each on 5M faces.
+_CHUNK = 1 << 20
+_MAX_THREADS = 8
+
+
+def _corner_angles(length: np.ndarray, dots: np.ndarray) -> np.ndarray:
+    """atan2(length, dots) for length ≥ 0, through arctan.
+
+    numpy vectorises arctan but runs arctan2 as a scalar libm loop: 0.06 s
+    against 0.4 to 0.9 s for the 15.7M corners of a 5M-face mesh. Each branch
+    is exact to a few ulp: arctan(y/x) for x > 0, and π/2 + arctan(-x/y) for
+    x ≤ 0 (a right or obtuse corner, where -x/y may be inf: arctan gives π/2).
+    Only 0/0, a degenerate face's corner, gives NaN, which the caller masks.
+    """
+    right = dots > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(right, length / dots, -dots / length)
+    angles = np.arctan(t)
+    angles[~right] += np.pi / 2
+    return angles
 
 
 def _face_block(cols, faces: np.ndarray):
     """One block of faces: the cross product (3 arrays), its length, the corner
     angles (3, n) and a validity mask, all on contiguous 1-D component arrays."""
-    v = [[col[faces[:, k]] for col in cols] for k in range(3)]  # v[corner][component]
+    v = []
+    for k in range(3):
+        corner = np.ascontiguousarray(faces[:, k])  # take with a contiguous index runs twice as fast
+        v.append([np.take(col, corner) for col in cols])  # v[corner][component]
     e0 = [v[1][c] - v[0][c] for c in range(3)]
     e1 = [v[2][c] - v[1][c] for c in range(3)]
     e2 = [v[0][c] - v[2][c] for c in range(3)]
@@ -46,46 +76,77 @@ def _face_block(cols, faces: np.ndarray):
     length = np.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
     sq = [e[0] ** 2 + e[1] ** 2 + e[2] ** 2 for e in (e0, e1, e2)]
     ok = (length > _DEGENERATE_REL * np.maximum(np.maximum(sq[0], sq[1]), sq[2])) & np.isfinite(length)
-    # Corner angles by atan2 (exact for slivers): |a × b| is twice the area at
-    # every corner, so the one cross product serves all three.
-    dots = [-(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) for a, b in ((e0, e2), (e1, e0), (e2, e1))]
-    angles = np.arctan2(length, np.stack(dots))
-    return cross, length, angles, ok
+    # Corner angles from atan2 (exact for slivers, unlike arccos of the dot):
+    # |a × b| is twice the area at every corner, so the one cross product serves all three.
+    dots = np.stack([-(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) for a, b in ((e0, e2), (e1, e0), (e2, e1))])
+    return cross, length, _corner_angles(length, dots), ok
 
 
-def _blocks(p: np.ndarray, faces: np.ndarray):
-    cols = [np.ascontiguousarray(p[:, c], dtype=np.float64) for c in range(3)]
-    for start in range(0, len(faces), _BLOCK):
-        sl = slice(start, start + _BLOCK)
-        yield sl, _face_block(cols, faces[sl])
+def _threads(n_faces: int) -> int:
+    """Threads for a pass over ``n_faces``: numpy lets go of the GIL in its gathers,
+    arithmetic and bincounts, so blocks run in parallel on the cores this process may use."""
+    if n_faces < _PARALLEL_FACES:
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, _MAX_THREADS))
 
 
-def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None):
-    """Unit face normals, their mask and, for a weighting, the per-corner weights
-    (3, F) and per-face vectors (3, F) that vertex normals accumulate."""
+def _map(pool, fn, items) -> None:
+    if pool is None:
+        for i in items:
+            fn(i)
+    else:
+        list(pool.map(fn, items))
+
+
+def _pool(n_faces: int, most: int = _MAX_THREADS):
+    threads = min(_threads(n_faces), most)
+    return ThreadPoolExecutor(threads) if threads > 1 else contextlib.nullcontext()
+
+
+def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None, on_chunk=None):
+    """Unit face normals (F, 3) and their mask, a chunk of faces at a time.
+
+    For a weighting, ``on_chunk(slice, ok, corner_w, vec)`` receives each chunk's
+    mask, per-corner weights (3, n), or None where every corner of a usable face
+    weighs 1, and per-face vectors (3, n), so that vertex normals accumulate
+    them while they are fresh instead of keeping (3, F) arrays for the end.
+    Everything is component-major, so each block writes contiguous rows; the
+    face normals returned are the transposed view. Blocks write disjoint
+    slices, so the result does not depend on the threads' order.
+    """
     n = len(faces)
-    fn = np.empty((n, 3))
+    cols = [np.ascontiguousarray(p[:, c], dtype=np.float64) for c in range(3)]
+    fn = np.empty((3, n))
     ok = np.empty(n, dtype=bool)
-    corner_w = np.empty((3, n)) if weighting else None
-    vec = np.empty((3, n)) if weighting else None
-    for sl, (cross, length, angles, good) in _blocks(p, faces):
-        ok[sl] = good
-        inv = np.divide(1.0, length, out=np.zeros_like(length), where=good)
-        for c in range(3):
-            fn[sl, c] = np.where(good, cross[c] * inv, _FALLBACK[c])
-        if weighting is None:
-            continue
-        use = good.astype(np.float64)  # degenerate faces add nothing
-        if weighting == "angle":
-            corner_w[:, sl] = angles * use
-            vec[:, sl] = fn[sl].T
-        elif weighting == "area":
-            corner_w[:, sl] = use
-            vec[:, sl] = np.stack(cross) * use
-        else:
-            corner_w[:, sl] = use
-            vec[:, sl] = fn[sl].T
-    return fn, ok, corner_w, vec
+    with _pool(n) as pool:
+        for first in range(0, n, _CHUNK):
+            size = min(_CHUNK, n - first)
+            corner_w = np.empty((3, size)) if weighting == "angle" else None
+            cross_all = np.empty((3, size)) if weighting == "area" else None
+
+            def block(start: int, first=first, size=size, corner_w=corner_w, cross_all=cross_all) -> None:
+                local = slice(start, min(start + _BLOCK, size))
+                sl = slice(first + local.start, first + local.stop)
+                cross, length, angles, good = _face_block(cols, faces[sl])
+                ok[sl] = good
+                inv = np.divide(1.0, length, out=np.zeros_like(length), where=good)
+                for c in range(3):
+                    fn[c, sl] = np.where(good, cross[c] * inv, _FALLBACK[c])
+                if corner_w is not None:
+                    corner_w[:, local] = np.where(good, angles, 0.0)  # degenerate faces add nothing
+                if cross_all is not None:
+                    for c in range(3):
+                        cross_all[c, local] = np.where(good, cross[c], 0.0)
+
+            _map(pool, block, range(0, size, _BLOCK))
+            if on_chunk is not None:
+                sl = slice(first, first + size)
+                on_chunk(sl, ok[sl], corner_w, cross_all if weighting == "area" else fn[:, sl])
+    return fn.T, ok
 
 
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -93,8 +154,7 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, 
 
     Degenerate faces get the fallback +Z normal and ``False`` in the mask.
     """
-    fn, ok, _, _ = _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64), None)
-    return fn, ok
+    return _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64), None)
 
 
 def _mix(x: np.ndarray) -> np.ndarray:
@@ -107,28 +167,41 @@ def _mix(x: np.ndarray) -> np.ndarray:
 def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique positions and, per vertex, the index of its unique position.
 
-    Sorting one 64-bit hash of each position is several times faster than
-    np.unique over the rows; a collision (never seen, but possible) is caught
-    and settled by the exact row comparison.
+    A 64-bit hash of each position is dropped into a table of about 3 buckets a
+    vertex: a vertex alone in its bucket is unique for certain, and only the
+    crowded rest (a quarter of an indexed scan, every duplicate of an STL) is
+    sorted by hash. An indexed mesh with no duplicates thus costs a bincount,
+    not a sort of every vertex. A hash collision (never seen, but possible) is
+    caught and settled by the exact row comparison.
     """
     p = np.ascontiguousarray(positions, dtype=np.float64)
-    if len(p) == 0:
+    n = len(p)
+    if n == 0:
         return p, np.zeros(0, dtype=np.intp)
     bits = (p + 0.0).view(np.uint64)  # + 0.0 turns -0.0 into 0.0: the same point, the same bits
     with np.errstate(over="ignore"):
         h = _mix(bits[:, 0] ^ _mix(bits[:, 1] ^ _mix(bits[:, 2])))
-    order = np.argsort(h, kind="stable")
-    hs = h[order]
-    starts = np.empty(len(p), dtype=bool)
-    starts[0] = True
-    np.not_equal(hs[1:], hs[:-1], out=starts[1:])
-    inverse = np.empty(len(p), dtype=np.intp)
-    inverse[order] = np.cumsum(starts) - 1
-    first = order[starts]  # stable sort: each group's smallest original index
-    if len(first) < len(p) and not (p[first][inverse] == p).all():
+    shift = np.uint64(64 - max(4, int(n).bit_length() + 1))
+    bucket = (h >> shift).astype(np.intp)
+    crowded = np.flatnonzero(np.bincount(bucket, minlength=int(bucket.max()) + 1)[bucket] > 1)
+    del bucket
+    rep = np.arange(n)  # each vertex's representative: the smallest index at its position
+    if len(crowded):
+        order = crowded[np.argsort(h[crowded], kind="stable")]
+        hs = h[order]
+        starts = np.empty(len(order), dtype=bool)
+        starts[0] = True
+        np.not_equal(hs[1:], hs[:-1], out=starts[1:])
+        rep[order] = order[starts][np.cumsum(starts) - 1]  # stable sort: each group's smallest index
+    is_rep = rep == np.arange(n)
+    if is_rep.all():
+        return p, rep
+    if not (p[rep] == p).all():
         rows = (p + 0.0).view(np.dtype((np.void, 24))).ravel()
         _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    return p[first], inverse.ravel()
+        return p[first], inverse.ravel()
+    first = np.flatnonzero(is_rep)
+    return p[first], (np.cumsum(is_rep) - 1)[rep]
 
 
 def vertex_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "angle") -> np.ndarray:
@@ -148,26 +221,74 @@ def mesh_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "ang
     return _vertex_normals(np.asarray(positions, dtype=np.float64), faces, weighting)
 
 
+def _corner_terms(weighting: str, ok: np.ndarray, corner_w, vec):
+    """What each corner of a chunk adds: per-component vectors (3 of n) for
+    corner k as ``terms(k)``, and the weights' lengths per corner (3 of n)."""
+    if weighting == "uniform":
+        use = ok.astype(np.float64)  # degenerate faces add nothing
+        vec = [vec[c] * use for c in range(3)]
+        return (lambda k, c: vec[c]), [use] * 3
+    if weighting == "area":
+        return (lambda k, c: vec[c]), [np.sqrt(vec[0] ** 2 + vec[1] ** 2 + vec[2] ** 2)] * 3
+    return (lambda k, c: corner_w[k] * vec[c]), corner_w
+
+
 def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str):
-    fn, ok, corner_w, vec = _faces_pass(p, faces, weighting)
-    flat_idx = faces.T.reshape(-1)  # corner-major: every face's first corner, then second, then third
-    acc = np.empty((len(p), 3))
-    for c in range(3):
-        acc[:, c] = np.bincount(flat_idx, (corner_w * vec[c]).reshape(-1), minlength=len(p))
-    # The sum of the weights' lengths tells a true cancellation (a folded sheet)
-    # from a small but meaningful sum. Angle and uniform vectors are unit ones.
-    magnitude = corner_w if weighting != "area" else corner_w * np.linalg.norm(vec, axis=0)
-    total = np.bincount(flat_idx, magnitude.reshape(-1), minlength=len(p))
-    return _unitize_with_fallback(acc, total, faces, fn, ok), fn, ok
+    n = len(p)
+    acc = np.zeros((3, n))
+    bound = [0.0]
+    pool = _pool(len(faces), 3)
+
+    def accumulate(sl, good, corner_w, vec):
+        terms, magnitude = _corner_terms(weighting, good, corner_w, vec)
+        corners = [np.ascontiguousarray(faces[sl, k]) for k in range(3)]
+        bound[0] += sum(float(m.sum()) for m in magnitude)
+
+        # One thread per component, each adding its corners in a fixed order,
+        # so the sums are the same every run.
+        def component(c: int) -> None:
+            for k in range(3):
+                acc[c] += np.bincount(corners[k], terms(k, c), minlength=n)
+
+        _map(workers, component, range(3))
+
+    with pool as workers:
+        fn, ok = _faces_pass(p, faces, weighting, on_chunk=accumulate)
+    length = np.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
+    # The sum of the weights' lengths at a vertex tells a true cancellation (a
+    # folded sheet) from a small but meaningful sum. The sum over the whole mesh
+    # bounds every vertex's, so only vertices that fail against the bound need
+    # their own sum: the same test as summing them all, at a fraction of the cost.
+    with np.errstate(invalid="ignore"):
+        suspect = ~(np.isfinite(length) & (length > 1e-9 * bound[0]) & (length > 0))
+    usable = ~suspect
+    if suspect.any():
+        total = _totals(p, faces[suspect[faces].any(axis=1)], weighting, n)
+        with np.errstate(invalid="ignore"):
+            usable |= np.isfinite(length) & (length > 1e-9 * total) & (length > 0)
+    return _unitize_with_fallback(acc, length, usable, faces, fn, ok), fn, ok
 
 
-def _unitize_with_fallback(
-    acc: np.ndarray, total: np.ndarray, faces: np.ndarray, fn: np.ndarray, ok: np.ndarray
-) -> np.ndarray:
-    length = np.linalg.norm(acc, axis=1)
-    usable = np.isfinite(length) & (length > 1e-9 * total) & (length > 0)
-    out = np.empty_like(acc)
-    out[usable] = acc[usable] / length[usable, None]
+def _totals(p: np.ndarray, faces: np.ndarray, weighting: str, n: int) -> np.ndarray:
+    """Per vertex, the sum of the weights' lengths over ``faces`` (a few, around suspect vertices)."""
+    total = np.zeros(n)
+
+    def add(sl, good, corner_w, vec):
+        _, magnitude = _corner_terms(weighting, good, corner_w, vec)
+        for k in range(3):
+            np.add(total, np.bincount(faces[sl, k], magnitude[k], minlength=n), out=total)
+
+    _faces_pass(p, faces, weighting, on_chunk=add)
+    return total
+
+
+def _unitize_with_fallback(acc: np.ndarray, length: np.ndarray, usable: np.ndarray, faces: np.ndarray,
+                           fn: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """(V, 3) unit normals from the sums ``acc`` (3, V); unusable ones fall back."""
+    out = np.empty((len(length), 3))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for c in range(3):
+            out[:, c] = acc[c] / length
     missing = ~usable
     if missing.any():
         out[missing] = _FALLBACK

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
+TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
           "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
           "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
           "int64": "i8", "uint64": "u8"}
@@ -44,11 +44,11 @@ def _read_strips(path: str) -> np.ndarray | None:
     offset = 0
     for name, count, props in elements:
         if name == "tristrips":
-            indices = _read_list(body, offset, props, fmt, count)
+            indices = read_list(body, offset, props, fmt, count)
             return strips_to_triangles(indices)
         if any(p[0] == "list" for p in props):
             raise StripError(f"element {name!r} before tristrips has variable-size rows")
-        offset += count * sum(np.dtype(_TYPES[p[1]]).itemsize for p in props)
+        offset += count * sum(np.dtype(TYPES[p[1]]).itemsize for p in props)
     return None
 
 
@@ -70,14 +70,14 @@ def _parse_header(lines):
     return fmt, elements
 
 
-def _read_list(body: bytes, offset: int, props, fmt: str, count: int) -> np.ndarray:
+def read_list(body: bytes, offset: int, props, fmt: str, count: int) -> np.ndarray:
     if len(props) != 1 or props[0][0] != "list":
         raise StripError("tristrips must hold one list property")
     _, count_type, index_type, _ = props[0]
     if fmt == "ascii":
         raise StripError("ASCII tristrips are not supported")
     order = "<" if fmt == "binary_little_endian" else ">"
-    ct, it = np.dtype(order + _TYPES[count_type]), np.dtype(order + _TYPES[index_type])
+    ct, it = np.dtype(order + TYPES[count_type]), np.dtype(order + TYPES[index_type])
     out = []
     for _ in range(count):
         if offset + ct.itemsize > len(body):

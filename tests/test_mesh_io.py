@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from conftest import shared_mesh
-from shadeview import MeshError, load_mesh, make_primitive
+from shadeview import Mesh, MeshError, load_mesh, make_primitive
 
 
 @pytest.mark.parametrize("suffix", [".obj", ".ply", ".stl", ".off", ".glb"])
@@ -113,3 +113,102 @@ def test_primitives_are_closed_with_exact_unit_normals():
     np.testing.assert_allclose(np.linalg.norm(ico.positions, axis=1), 1.0, atol=1e-12)
     np.testing.assert_allclose(ico.vertex_normals, ico.positions, atol=1e-12)
     assert make_primitive("icosphere", subdivisions=5).n_faces == 20480
+
+
+def _by_trimesh(path):
+    from shadeview.mesh import _read_flattened
+
+    return _read_flattened(str(path))
+
+
+@pytest.mark.parametrize("folder, name", [("meshes", n) for n in ("stanford-bunny.obj", "fandisk.obj", "teapot.obj",
+                                                                    "cow.obj")] + [("more-meshes", "igea.ply")])
+def test_fast_readers_give_trimesh_arrays_on_real_files(folder, name):
+    from conftest import shared_mesh
+
+    from shadeview.readers import read_fast
+
+    path = shared_mesh(name, folder)
+    fast = read_fast(str(path))
+    assert fast is not None, "the fast reader must take this file"
+    for got, want in zip(fast, _by_trimesh(path)):
+        if want is None:
+            assert got is None
+        else:
+            assert got.dtype == want.dtype and got.shape == want.shape
+            np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("layout", ["ply-little", "ply-big", "ply-normals", "stl"])
+def test_fast_readers_give_trimesh_arrays_on_binary_exports(tmp_path, layout):
+    from shadeview.readers import read_fast
+
+    src = load_mesh(shared_mesh("fandisk.obj"))
+    tm = trimesh.Trimesh(src.positions, src.faces, vertex_normals=src.vertex_normals, process=False)
+    path = tmp_path / f"fandisk.{layout[:3]}"
+    if layout == "stl":
+        tm.export(path)
+    elif layout == "ply-big":
+        header = (f"ply\nformat binary_big_endian 1.0\ncomment written by hand\nelement vertex {len(src.positions)}\n"
+                  "property double x\nproperty double y\nproperty double z\nproperty uchar flag\n"
+                  f"element face {src.n_faces}\nproperty list uchar uint vertex_indices\nend_header\n")
+        vertex = np.zeros(len(src.positions), [("p", ">f8", 3), ("flag", "u1")])
+        vertex["p"] = src.positions
+        face = np.zeros(src.n_faces, [("n", "u1"), ("i", ">u4", 3)])
+        face["n"], face["i"] = 3, src.faces
+        path.write_bytes(header.encode() + vertex.tobytes() + face.tobytes())
+    else:
+        path.write_bytes(trimesh.exchange.ply.export_ply(tm, encoding="binary",
+                                                         include_attributes=layout == "ply-normals"))
+    fast = read_fast(str(path))
+    assert fast is not None
+    want = _by_trimesh(path)
+    np.testing.assert_array_equal(fast[0], want[0])
+    np.testing.assert_array_equal(fast[1], want[1])
+    if layout == "ply-normals":
+        np.testing.assert_allclose(fast[2], src.vertex_normals, atol=1e-6)
+        np.testing.assert_array_equal(load_mesh(path, normals="file").vertex_normals,
+                                      Mesh.from_arrays(*want[:2], normals="file", file_normals=want[2]).vertex_normals)
+    if layout == "ply-big":
+        np.testing.assert_array_equal(fast[0], src.positions)
+
+
+@pytest.mark.parametrize("name, body", [
+    ("quads.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n"),
+    ("textured.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"),
+    ("relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n"),
+    ("groups.obj", "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+    ("colours.obj", "v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nf 1 2 3\n"),
+])
+def test_obj_features_the_fast_reader_leaves_to_trimesh(tmp_path, name, body):
+    from shadeview.readers import read_fast
+
+    path = _write(tmp_path, name, body)
+    assert read_fast(str(path)) is None
+    assert load_mesh(path).n_faces >= 1  # and trimesh reads it as before
+
+
+def test_a_truncated_binary_ply_is_one_clear_error(tmp_path):
+    src = make_primitive("icosphere", subdivisions=2)
+    data = trimesh.exchange.ply.export_ply(trimesh.Trimesh(src.positions, src.faces, process=False), encoding="binary")
+    path = _write(tmp_path, "cut.ply", data[: len(data) * 2 // 3])
+    with pytest.raises(MeshError) as info:
+        load_mesh(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_slow_load_shows_progress_on_the_command_line(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    def render(**env):
+        return subprocess.run([sys.executable, "-m", "shadeview", "render", str(shared_mesh("fandisk.obj")), "-o",
+                               str(tmp_path / "out.png"), "--size", "8x8"], capture_output=True, text=True,
+                              env={**os.environ, **env}, timeout=120, check=False)
+
+    r = render(SHADEVIEW_PROGRESS_AFTER="0")  # every load counts as slow
+    assert r.returncode == 0, r.stderr
+    assert "loading fandisk.obj (" in r.stderr and " MB): " in r.stderr and "loaded fandisk.obj in " in r.stderr
+    r = render()  # a quick load says nothing
+    assert r.returncode == 0 and "load" not in r.stderr, r.stderr

@@ -143,3 +143,75 @@ def test_a_uv_seam_is_welded_but_the_vertices_stay_split():
     np.testing.assert_allclose(a[3], a[1], atol=1e-15)  # both copies of the seam vertex agree
     np.testing.assert_allclose(a[[0, 1, 2, 5]], b[[0, 1, 2, 5]], atol=1e-15)
     assert len(a) == 6
+
+
+def _plain_reference(p, f, weighting):
+    """The textbook computation, written for clarity not speed: exact weld by
+    np.unique, arctan2 corner angles, np.add.at accumulation, all in float64."""
+    _, first, inverse = np.unique(p, axis=0, return_index=True, return_inverse=True)
+    g = inverse.ravel()[f]
+    corners = p[f]
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    length = np.linalg.norm(cross, axis=1)
+    unit = cross / np.where(length > 0, length, 1.0)[:, None]
+    acc = np.zeros((len(first), 3))
+    for k in range(3):
+        a = corners[:, (k + 1) % 3] - corners[:, k]
+        b = corners[:, (k + 2) % 3] - corners[:, k]
+        angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.sum(a * b, axis=1))
+        w = {"angle": angle[:, None] * unit, "area": cross, "uniform": unit}[weighting]
+        np.add.at(acc, g[:, k], w)
+    with np.errstate(divide="ignore", invalid="ignore"):  # folded and degenerate vertices: the caller masks them
+        return (acc / np.linalg.norm(acc, axis=1)[:, None])[inverse.ravel()]
+
+
+REAL = [("meshes", n) for n in ("stanford-bunny.obj", "fandisk.obj", "spot.obj", "teapot.obj", "suzanne.obj", "cow.obj")]
+
+
+@pytest.mark.parametrize("folder, name", REAL + [("more-meshes", "igea.ply")])
+def test_fast_normals_match_the_plain_computation_on_real_files(folder, name):
+    from conftest import shared_mesh
+
+    from shadeview import load_mesh
+    from shadeview.normals import weld
+
+    path = shared_mesh(name, folder)
+    m = load_mesh(path)
+    used = np.unique(m.faces)
+    for weighting in ("angle", "area", "uniform"):
+        fast = vertex_normals(m.positions, m.faces, weighting)[used]
+        slow = _plain_reference(m.positions, m.faces, weighting)[used]
+        # Real scans have degenerate faces and folded vertices that both treat as
+        # special; everywhere else the two agree to rounding.
+        fine = np.isfinite(slow).all(axis=1)
+        assert fine.mean() > 0.99
+        np.testing.assert_allclose(fast[fine], slow[fine], atol=1e-10, err_msg=f"{path.name} {weighting}")
+    welded, index = weld(m.positions)
+    np.testing.assert_array_equal(welded[index], m.positions)  # every vertex maps to its own position
+    assert len(welded) == len(np.unique(m.positions, axis=0))
+
+
+def test_corner_angles_without_arctan2_agree_to_a_few_ulp():
+    from shadeview.normals import _corner_angles
+
+    rng = np.random.default_rng(7)
+    y = np.concatenate([rng.random(10_000), [0.0, 0.0, 1e-300, 1e-12, 1.0, 5e-324]])
+    x = np.concatenate([rng.normal(size=10_000) * 10.0 ** rng.integers(-8, 8, 10_000), [1.0, -1.0, -1.0, 1.0, 0.0, 1e-300]])
+    got = _corner_angles(y, x[None, :])[0]
+    want = np.arctan2(y, x)
+    np.testing.assert_allclose(got, want, rtol=4 * np.finfo(float).eps, atol=0)
+
+
+def test_weld_finds_every_duplicate_among_many_unique_positions():
+    from shadeview.normals import weld
+
+    rng = np.random.default_rng(3)
+    p = rng.random((200_000, 3))
+    dup = rng.integers(0, len(p), 5_000)
+    p = np.vstack([p, p[dup], [[-0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]])  # -0 and +0 are one point
+    welded, index = weld(p)
+    assert len(welded) == 200_001
+    np.testing.assert_array_equal(welded[index], p + 0.0)
+    np.testing.assert_array_equal(index[200_000:205_000], index[dup])
+    unique_p, _ = weld(p[:200_000])
+    assert len(unique_p) == 200_000

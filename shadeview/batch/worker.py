@@ -79,7 +79,9 @@ def _png(rgb) -> bytes:
     from PIL import Image
 
     buf = io.BytesIO()
-    Image.fromarray(to_uint8(rgb)).save(buf, format="PNG")
+    # Level 3 makes the same size as Pillow's default 6 here (65 KB for a 512² bunny) in half the time
+    # (7 against 15 ms), and encoding is the serial part of a job that the raster threads cannot share.
+    Image.fromarray(to_uint8(rgb)).save(buf, format="PNG", compress_level=3)
     return buf.getvalue()
 
 
