@@ -17,6 +17,9 @@ SHARED_MESHES = SHARED / "meshes"
 # .ci/run sets this: there a missing ../shared, OSMesa or Xvfb is a failure, never a skip.
 STRICT = os.environ.get("SHADEVIEW_TEST_STRICT") == "1"
 
+# The mutation check (tests/mutation.py) runs its quick passes on EGL alone.
+BACKENDS = os.environ.get("SHADEVIEW_TEST_BACKENDS", "egl,osmesa").split(",")
+
 # The suite's peak is about 330 MB (README, "Guarantees"); a test past this bound fails.
 MAX_TEST_RSS_MB = 600
 
@@ -94,7 +97,16 @@ def _renderer(backend: str):
     return r
 
 
-@pytest.fixture(params=["egl", "osmesa"])
+def pytest_configure(config):
+    expected = os.environ.get("SHADEVIEW_EXPECT_PACKAGE")
+    if expected:  # the mutation check: fail at once if the mutant copy is not the package under test
+        import shadeview
+
+        if not os.path.realpath(shadeview.__file__).startswith(os.path.realpath(expected)):
+            raise pytest.UsageError(f"testing {shadeview.__file__}, not the copy in {expected}")
+
+
+@pytest.fixture(params=BACKENDS)
 def renderer(request):
     """A renderer for each backend; OSMesa skips only where libosmesa6 is missing."""
     r = _renderer(request.param)

@@ -1,0 +1,215 @@
+"""The mutation check: plant each known bug, one at a time, and prove the suite fails.
+
+    python tests/mutation.py              # every mutant; exit 1 if any survives
+    python tests/mutation.py --table      # also print the README's table
+    python tests/mutation.py blinn        # only the mutants whose name contains "blinn"
+
+Each mutant is one or more exact text edits of a file of ``shaders/`` or
+``shadeview/``, applied to a fresh copy of the package in a temporary folder
+(the working tree is never touched). The repository's own tests then run
+against that copy (``PYTHONPATH``, checked by conftest), on EGL alone, stopping
+at the first failure. An edit whose text is not found exactly once is an error
+of this script, so a mutant cannot rot into a no-op when the code changes.
+First the same tests must pass on an unmutated copy: otherwise every mutant
+would be "caught" by a broken suite.
+
+Run by .ci/run after the suite; about two and a half minutes on two cores.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    path: str  # relative to the repository: shaders/… or shadeview/…
+    edits: tuple[tuple[str, str], ...]  # (exact old text, new text), each old text present exactly once
+    tests: tuple[str, ...] = tuple(REFERENCE)
+    also: tuple[tuple[str, tuple[tuple[str, str], ...]], ...] = ()  # edits of further files
+
+
+MUTANTS = (
+    Mutant("attenuation divide not floored (NaN on the light's foot)", "shaders/illumination.glsl",
+           (("return 1.0 / max(denom, 1e-30);", "return 1.0 / denom;"),)),
+    Mutant("directional intensities indexed in reverse", "shaders/illumination.glsl",
+           (("I += direct_light(N, u_dir_L[i], V, u_dir_I[i]);",
+             "I += direct_light(N, u_dir_L[i], V, u_dir_I[NUM_DIR_LIGHTS - 1 - i]);"),)),
+    Mutant("spot axes indexed in reverse", "shaders/illumination.glsl",
+           (("float cos_g = dot(-L, u_spot_dir[i]);", "float cos_g = dot(-L, u_spot_dir[NUM_SPOT_LIGHTS - 1 - i]);"),)),
+    Mutant("point positions indexed in reverse", "shaders/illumination.glsl",
+           (("vec3 L = towards(u_point_pos[i], P, d);",
+             "vec3 L = towards(u_point_pos[NUM_POINT_LIGHTS - 1 - i], P, d);"),)),
+    Mutant("specular kept where N·L <= 0", "shaders/illumination.glsl",
+           (("    if (ndotl <= 0.0) return vec3(0.0);\n    vec3 I = u_kd * Ip * ndotl;",
+             "    vec3 I = u_kd * Ip * max(ndotl, 0.0);"),)),
+    Mutant("Gouraud interpolated without perspective", "shaders/gouraud.vert",
+           (("out vec3 v_intensity;", "noperspective out vec3 v_intensity;"),),
+           also=(("shaders/gouraud.frag", (("in vec3 v_intensity;", "noperspective in vec3 v_intensity;"),)),)),
+    Mutant("Phong interpolated without perspective", "shaders/phong.vert",
+           (("out vec3 v_pos;\nout vec3 v_normal;", "noperspective out vec3 v_pos;\nnoperspective out vec3 v_normal;"),),
+           also=(("shaders/phong.frag", (("in vec3 v_pos;\nin vec3 v_normal;",
+                                          "noperspective in vec3 v_pos;\nnoperspective in vec3 v_normal;"),)),)),
+    Mutant("Gouraud clamped per vertex", "shaders/gouraud.vert",
+           (("v_intensity = illuminate(a_pos, a_normal);", "v_intensity = clamp(illuminate(a_pos, a_normal), 0.0, 1.0);"),)),
+    Mutant("spot smoothstep edges swapped", "shaders/illumination.glsl",
+           (("smoothstep(u_spot_cos_cutoff[i], u_spot_cos_inner[i], cos_g)",
+             "smoothstep(u_spot_cos_inner[i], u_spot_cos_cutoff[i], cos_g)"),)),
+    Mutant("attenuation with d in place of d²", "shaders/illumination.glsl",
+           (("denom += att.z * d * d;", "denom += att.z * d;"),)),
+    Mutant("spot exponent dropped", "shaders/illumination.glsl",
+           (("f *= phong_power(cos_g, u_spot_exponent[i]);", "f *= phong_power(cos_g, min(u_spot_exponent[i], 0.0));"),)),
+    Mutant("0⁰ = 0 in the specular power", "shaders/illumination.glsl",
+           (("return n == 0.0 ? 1.0 : pow(max(x, 0.0), n);", "return n == 0.0 ? float(x > 0.0) : pow(max(x, 0.0), n);"),)),
+    Mutant("Blinn's half vector in place of R", "shaders/illumination.glsl",
+           (("    vec3 R = 2.0 * ndotl * N - L;\n    I += u_ks * Ip * phong_power(dot(R, V), u_shininess);",
+             "    vec3 H = normalize(L + V);\n    I += u_ks * Ip * phong_power(dot(N, H), u_shininess);"),)),
+    Mutant("no renormalisation in Phong", "shaders/phong.frag",
+           (("vec3 N = len > 0.0 ? v_normal / len : vec3(0.0, 0.0, 1.0);",
+             "vec3 N = len > 0.0 ? v_normal : vec3(0.0, 0.0, 1.0);"),)),
+    Mutant("flat lit at a vertex, not the centroid", "shaders/flat.vert",
+           (("v_intensity = illuminate(a_centroid, a_face_normal);", "v_intensity = illuminate(a_pos, a_face_normal);"),)),
+    Mutant("ambient term dropped", "shaders/illumination.glsl",
+           # min(Ia, 0) is 0 for every valid scene, yet keeps the uniform alive: a value bug, not a link error.
+           (("    I += u_ambient;", "    I += u_ambient * min(u_ambient.x, 0.0);"),)),
+    Mutant("sRGB applied to clamp=False output", "shaders/output.glsl",
+           (("    vec3 c = min(I, vec3(3.4e38));", "    vec3 c = min(I, vec3(3.4e38));\n#if SRGB_OUTPUT\n    c = srgb_encode(c);\n#endif"),)),
+    Mutant("a half-pixel shift of the projection", "shadeview/renderer.py",
+           (("    return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)",
+             "    proj = perspective(cam.fov, width / height, near, far)\n    proj[0, 2] += 1.0 / width\n"
+             "    proj[1, 2] += 1.0 / height\n    return View(origin, view, proj, near, far)"),)),
+    Mutant("node normals not inverse-transposed", "shadeview/mesh.py",
+           (("return normals @ inv_t.T", "return normals @ linear.T"),), tests=("tests/test_gltf_nodes.py",)),
+    Mutant("mirrored node keeps its winding", "shadeview/mesh.py",
+           (("parts_f.append(faces[:, [0, 2, 1]] if np.linalg.det(t[:3, :3]) < 0 else faces)", "parts_f.append(faces)"),),
+           tests=("tests/test_gltf_nodes.py",)),
+    Mutant("every readback kept forever (a leak)", "shadeview/renderer.py",
+           (('        fbo.read_into(out, components=components, dtype="f4")\n        return out',
+             '        fbo.read_into(out, components=components, dtype="f4")\n        _KEPT.append(out)\n        return out'),
+            ("MAX_CACHED_MESHES = 8\n", "MAX_CACHED_MESHES = 8\n_KEPT = []\n")),
+           tests=("tests/test_stress_inputs.py::test_six_hundred_frames_through_one_renderer_leak_nothing",)),
+    Mutant("PNG written in place, not atomically", "shadeview/writers.py",
+           (('atomic_write(path, lambda fh: Image.fromarray(to_uint8(rgb)).save(fh, format="PNG"))',
+             'Image.fromarray(to_uint8(rgb)).save(path, format="PNG")'),), tests=("tests/test_atomic_writes.py",)),
+)
+
+
+def _copy_package(dest: Path) -> Path:
+    pkg = dest / "shadeview"
+    shutil.copytree(ROOT / "shadeview", pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "shaders", pkg / "shaders", ignore=shutil.ignore_patterns("__pycache__"))
+    return dest
+
+
+def _target(copy: Path, rel: str) -> Path:
+    head, _, rest = rel.partition("/")
+    return copy / "shadeview" / ("shaders" if head == "shaders" else "") / rest
+
+
+def _apply(copy: Path, rel: str, edits) -> None:
+    path = _target(copy, rel)
+    text = path.read_text()
+    for old, new in edits:
+        count = text.count(old)
+        if count != 1:
+            raise SystemExit(f"mutation.py: {rel}: {old!r} occurs {count} times, not once; update the mutant")
+        text = text.replace(old, new)
+    path.write_text(text)
+
+
+def _run_tests(copy: Path, tests, log: Path) -> tuple[bool, str]:
+    env = {**os.environ, "PYTHONPATH": str(copy), "SHADEVIEW_EXPECT_PACKAGE": str(copy / "shadeview"),
+           "SHADEVIEW_TEST_BACKENDS": "egl", "PYTHONDONTWRITEBYTECODE": "1"}
+    # -P: python -m would put the working folder, with the real package in it, before PYTHONPATH.
+    cmd = [sys.executable, "-P", "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-W", "ignore", "-rf",
+           "--basetemp", str(copy / "pytest-tmp"), *tests]
+    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    log.write_text(r.stdout + r.stderr)
+    failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", r.stdout, re.M)
+    if r.returncode == 0:
+        return True, ""
+    return False, failed[0] if failed else f"pytest exit {r.returncode}"
+
+
+def _reason(log: Path) -> str:
+    """The first assertion line of a failed run, so a kill by an unrelated error is seen."""
+    lines = [line[1:].strip() for line in log.read_text().splitlines() if line.startswith("E ")]
+    return lines[0][:160] if lines else ""
+
+
+def _trial(mutant: Mutant, workdir: Path) -> dict:
+    copy = _copy_package(Path(tempfile.mkdtemp(dir=workdir)))
+    _apply(copy, mutant.path, mutant.edits)
+    for rel, edits in mutant.also:
+        _apply(copy, rel, edits)
+    start = time.monotonic()
+    passed, caught_by = _run_tests(copy, mutant.tests, copy / "pytest.log")
+    return {"mutant": mutant, "survived": passed, "caught_by": caught_by, "seconds": time.monotonic() - start,
+            "log": copy / "pytest.log"}
+
+
+def markdown(results) -> str:
+    rows = ["| planted bug | where | caught by |", "|---|---|---|"]
+    for r in results:
+        m = r["mutant"]
+        where = ", ".join([m.path.split("/")[-1], *(rel.split("/")[-1] for rel, _ in m.also)])
+        caught = "**survived**" if r["survived"] else f"`{r['caught_by'].replace('tests/', '')}`"
+        rows.append(f"| {m.name} | `{where}` | {caught} |")
+    return "\n".join(rows)
+
+
+def main(argv) -> int:
+    table = "--table" in argv
+    wanted = [a for a in argv[1:] if not a.startswith("--")]
+    mutants = [m for m in MUTANTS if not wanted or any(w in m.name for w in wanted)]
+    with tempfile.TemporaryDirectory(prefix="shadeview-mutants-") as tmp:
+        work = Path(tmp)
+        # Check every edit applies before spending time on any run.
+        for m in mutants:
+            probe = _copy_package(Path(tempfile.mkdtemp(dir=work)))
+            _apply(probe, m.path, m.edits)
+            for rel, edits in m.also:
+                _apply(probe, rel, edits)
+            shutil.rmtree(probe)
+        start = time.monotonic()
+        baseline_tests = sorted({t for m in mutants for t in m.tests})
+        clean = _copy_package(Path(tempfile.mkdtemp(dir=work)))
+        ok, caught = _run_tests(clean, baseline_tests, clean / "pytest.log")
+        if not ok:
+            print((clean / "pytest.log").read_text()[-3000:], file=sys.stderr)
+            print(f"mutation.py: the unmutated copy fails its tests ({caught}); fix the suite first", file=sys.stderr)
+            return 1
+        print(f"mutation.py: unmutated copy passes {len(baseline_tests)} test files "
+              f"({time.monotonic() - start:.0f} s)", flush=True)
+        with ThreadPoolExecutor(max_workers=max(1, min(2, os.cpu_count() or 1))) as pool:
+            results = []
+            for r in pool.map(lambda m: _trial(m, work), mutants):
+                verdict = "SURVIVED" if r["survived"] else f"caught by {r['caught_by']}: {_reason(r['log'])}"
+                print(f"  {r['mutant'].name}: {verdict} ({r['seconds']:.0f} s)", flush=True)
+                if r["survived"]:
+                    print("    " + r["log"].read_text()[-400:].replace("\n", "\n    "), flush=True)
+                results.append(r)
+        survivors = [r for r in results if r["survived"]]
+        print(f"mutation.py: {len(results) - len(survivors)} of {len(results)} mutants caught "
+              f"in {time.monotonic() - start:.0f} s")
+        if table:
+            print(markdown(results))
+        return 1 if survivors else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
