@@ -255,7 +255,7 @@ def test_g_and_p_change_the_picture_as_the_shading_models_should(page, egl_rende
     assert np.hypot(ys.mean() - peak[0], xs.mean() - peak[1]) < 40
 
 
-def test_dragging_orbits_with_moving_jpeg_frames_then_the_exact_frame(page, egl_renderer, scene_path):
+def test_dragging_orbits_with_moving_jpeg_frames_then_the_exact_frame(page, egl_renderer, scene_path, tmp_path):
     from selenium.webdriver.common.action_chains import ActionChains
 
     before_header = _at_rest(page)
@@ -276,6 +276,18 @@ def test_dragging_orbits_with_moving_jpeg_frames_then_the_exact_frame(page, egl_
     np.testing.assert_array_equal(shown, _core(egl_renderer, scene_path, header))
     # The exact frame's bytes are a PNG of the same pixels.
     np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(_last_png(page)))), shown)
+    # And they are what `shadeview render` writes for a scene file with the camera the header reports.
+    cam = header["camera"]
+    assert not cam["framing"]
+    scene = tmp_path / "same-view.toml"
+    scene.write_text(SCENE.split("[camera]")[0] + "[camera]\n" + "".join(
+        f"{k} = [{', '.join(map(repr, cam[k]))}]\n" for k in ("eye", "target", "up")) + f"fov = {cam['fov']!r}\n")
+    out = tmp_path / "render.png"
+    r = subprocess.run([sys.executable, "-m", "shadeview", "render", str(scene), "-o", str(out), "--size",
+                        f"{SIZE[0]}x{SIZE[1]}", "--shading", header["shading"], "--backend", "egl"],
+                       capture_output=True, text=True, timeout=60, check=False)
+    assert r.returncode == 0, r.stderr
+    np.testing.assert_array_equal(np.asarray(Image.open(out)), shown)
 
 
 def test_s_downloads_a_png_of_exactly_what_is_shown(page):
@@ -314,8 +326,11 @@ async def _ws_status(url: str, origin: str | None) -> int:
             return exc.status
 
 
-def test_without_the_token_every_request_is_refused_and_other_origins_too(server):
+def test_without_the_token_every_request_is_refused_and_other_origins_too(server, browser):
     base = server.base
+    browser.get(base + "/")
+    assert "403" in browser.find_element("tag name", "body").text
+    assert not browser.find_elements("id", "view")
     ws = base.replace("http://", "ws://") + "/ws"
     log_before = server.log()
     wrong = server.token[:-1] + ("A" if server.token[-1] != "A" else "B")
@@ -460,6 +475,7 @@ def test_q_ends_this_tabs_session_only(page, server):
     _wait(lambda: page.execute_script("return window.shadeview.closed"), "the session to end")
     assert "reload" in page.find_element("id", "notice").text
     assert server.proc.poll() is None
+    _wait(lambda: server.log().rstrip().endswith("frames"), "the server to close the session")
     page.get(server.url)
     _wait(lambda: _frames(page), "a new session's first frame")
 

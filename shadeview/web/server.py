@@ -12,6 +12,7 @@ import hmac
 import ipaddress
 import itertools
 import json
+import os
 import re
 import secrets
 import signal
@@ -79,7 +80,7 @@ def page_config(scene: Scene, size: tuple[int, int]) -> dict:
     keys = [{"keys": list(b.keys), "label": key_label(b), "help": b.help} for b in BINDINGS]
     mouse = [part for part in re.split(r"\s{2,}", help_lines()[-1]) if part and not part.startswith("drop")]
     return {"bindings": keys, "mouse": " · ".join(mouse),
-            "size": list(size), "title": scene.source}
+            "size": list(size), "title": os.path.basename(scene.source)}  # the page needs no server paths
 
 
 class Server:
