@@ -222,7 +222,7 @@ def chart(result: dict, path: Path) -> None:
             ("orbit frame (JPEG, round trip)", result["orbit"]["split_ms"])]
     colours = {"render": "#4c78a8", "encode": "#f58518", "send": "#54a24b", "decode": "#b279a2"}
     fig, ax = plt.subplots(figsize=(8, 2.8), dpi=110)
-    for y, (label, parts) in enumerate(rows):
+    for y, (_, parts) in enumerate(rows):
         left = 0.0
         for k, c in colours.items():
             ax.barh(y, parts[k], left=left, color=c, label=k if y == 0 else None)
@@ -242,7 +242,18 @@ def chart(result: dict, path: Path) -> None:
 
 def report(result: dict) -> str:
     k, o, d, m = result["key"], result["orbit"], result["desktop"], result["machine"]
-    ks, os_ = k["split_ms"], o["split_ms"]
+    def row(label: str, total: str, parts: dict | None = None) -> str:
+        cells = [f"{parts[c]:.1f}" for c in ("render", "encode", "send", "decode")] if parts else [""] * 4
+        return f"| {label} | {total} | " + " | ".join(cells) + " |"
+
+    table = "\n".join([
+        row(f"key → exact frame on the page (PNG {SIZE[0]}×{SIZE[1]}, {k['png_kb']:.0f} kB)",
+            f"**{k['latency_ms']:.1f}** (p90 {k['latency_p90_ms']:.1f})", k["split_ms"]),
+        row(f"orbiting: move → frame on the page (JPEG {o['size'][0]}×{o['size'][1]}, {o['jpeg_kb']:.0f} kB)",
+            f"{o['input_to_frame_ms']:.1f}", o["split_ms"]),
+        row(f"desktop viewer, one frame drawn (`Viewer.draw`, {d['viewer_backend']})", f"{d['viewer_draw_ms']:.1f}"),
+        row("the server's render call alone (`Renderer.render`, EGL, float32 read back)",
+            f"{d['renderer_render_egl_ms']:.1f}")])
     return f"""# shadeview serve: latency and frame rate in a browser
 
 Written by `benchmarks/serve_latency.py` on {m['date']}.
@@ -264,10 +275,7 @@ Written by `benchmarks/serve_latency.py` on {m['date']}.
 
 | | total | render | encode | send | decode + draw |
 |---|---:|---:|---:|---:|---:|
-| key → exact frame on the page (PNG {SIZE[0]}×{SIZE[1]}, {k['png_kb']:.0f} kB) | **{k['latency_ms']:.1f}** (p90 {k['latency_p90_ms']:.1f}) | {ks['render']:.1f} | {ks['encode']:.1f} | {ks['send']:.1f} | {ks['decode']:.1f} |
-| orbiting: move → frame on the page (JPEG {o['size'][0]}×{o['size'][1]}, {o['jpeg_kb']:.0f} kB) | {o['input_to_frame_ms']:.1f} | {os_['render']:.1f} | {os_['encode']:.1f} | {os_['send']:.1f} | {os_['decode']:.1f} |
-| desktop viewer, one frame drawn (`Viewer.draw`, {d['viewer_backend']}) | {d['viewer_draw_ms']:.1f} | | | | |
-| the server's render call alone (`Renderer.render`, EGL, float32 read back) | {d['renderer_render_egl_ms']:.1f} | | | | |
+{table}
 
 - **Orbiting:** **{o['fps']:.1f} frames per second** drawn by the page ({o['frames']} frames; median interval
   {o['frame_interval_ms']:.1f} ms), at the JPEG scale the server settled on ({o['size'][0]}×{o['size'][1]}, scaled up

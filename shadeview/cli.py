@@ -110,7 +110,6 @@ def main(argv: list[str] | None = None) -> int:
 
 def cmd_render(args) -> int:
     from .renderer import Renderer
-    from .scene import Scene
     from .writers import check_output_path, write_image, write_pil
 
     if args.turntable is not None:
@@ -137,7 +136,6 @@ FRAME_MS = 40  # 25 frames a second; GIF stores hundredths, and browsers slow an
 
 
 def cmd_turntable(args) -> int:
-    import dataclasses
 
     from PIL import Image
 
@@ -199,7 +197,8 @@ def cmd_view(args) -> int:
     scene = _load_input(args)  # a bad file fails here, before any window opens
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise ShadeviewError("shadeview view needs a display and none is set (DISPLAY); "
-                             "use shadeview render INPUT -o OUT.png to render without one")
+                             "use shadeview serve INPUT to view it in a browser, "
+                             "or shadeview render INPUT -o OUT.png to render without one")
     from .viewer.app import Viewer
 
     viewer = Viewer(scene, shading=args.shading, size=args.size or (960, 720))

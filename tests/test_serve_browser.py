@@ -175,7 +175,8 @@ def _shown(driver) -> np.ndarray:
     data = driver.execute_script("""
         const c = document.getElementById('view');
         const px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-        let s = ''; for (let i = 0; i < px.length; i += 8192) s += String.fromCharCode.apply(null, px.subarray(i, i + 8192));
+        let s = '';
+        for (let i = 0; i < px.length; i += 8192) s += String.fromCharCode.apply(null, px.subarray(i, i + 8192));
         return [c.width, c.height, btoa(s)];""")
     w, h, b64 = data
     return np.frombuffer(base64.b64decode(b64), np.uint8).reshape(h, w, 4)[..., :3]
@@ -353,7 +354,8 @@ def test_without_the_token_every_request_is_refused_and_other_origins_too(server
 BAD_MESSAGES = [
     b"\x00\x01binary", "not json", "[1, 2]", "null", '"key"', '{"type": "launch"}', '{"type": "key"}',
     '{"type": "key", "key": "G", "n": 1, "extra": 2}', '{"type": "key", "key": "CTRL+ALT", "n": 1}',
-    '{"type": "key", "key": ["G"], "n": 1}', '{"type": "drag", "mode": "orbit", "from": [0, NaN], "to": [0, 0], "n": 1}',
+    '{"type": "key", "key": ["G"], "n": 1}',
+    '{"type": "drag", "mode": "orbit", "from": [0, NaN], "to": [0, 0], "n": 1}',
     '{"type": "drag", "mode": "orbit", "from": [0, 0], "to": [1e999, 0], "n": 1}',
     '{"type": "drag", "mode": "spin", "from": [0, 0], "to": [0, 0], "n": 1}',
     '{"type": "drag", "mode": "pan", "from": [0, 0, 0], "to": [0, 0], "n": 1}',

@@ -39,10 +39,11 @@ class Session:
         self.download = False  # S: the page saves the next exact frame
         self.motion_until = 0.0
         self.input_n = 0
-        self.seq = 0
-        self.waiting_since: float | None = None  # the frame the page has not acknowledged yet
+        self.seq = 0  # the last frame sent
+        self.waiting_since: float | None = None  # set from render start until the page acknowledges frame seq
         self.scale = 1.0
         self.frames = 0
+        self._rendering = False
         self._wake = asyncio.Event()
 
     # --- input, on the event loop -------------------------------------------------
@@ -50,7 +51,8 @@ class Session:
     def handle(self, msg: Message) -> None:
         now = self.clock()
         if isinstance(msg, Ack):
-            if msg.seq == self.seq and self.waiting_since is not None:
+            # Only the frame on its way counts: an ack sent ahead, for a frame still rendering, is ignored.
+            if msg.seq == self.seq and self.waiting_since is not None and not self._rendering:
                 if self.exact_due:  # a moving frame: steer the scale by its round trip
                     self._adapt(now - self.waiting_since)
                 self.waiting_since = None
@@ -119,6 +121,7 @@ class Session:
         self.exact_due = fmt == "jpeg"
         download, self.download = self.download and fmt == "png", self.download and fmt != "png"
         self.waiting_since = self.clock()
+        self._rendering = True
         try:
             data, render_ms, encode_ms = await self._render(snap, fmt)
         except ShadeviewError as exc:  # shown on the page's status line; the session goes on
@@ -127,10 +130,13 @@ class Session:
             self.waiting_since = None
             await self._send_json({"type": "notice", "message": self.state.message})
             return
+        finally:
+            self._rendering = False
         self.seq += 1
         self.frames += 1
+        status = f"{os.path.basename(self.state.base.source)} | {self.state.status(render_ms)}"
         header.update(seq=self.seq, bytes=len(data), render_ms=round(render_ms, 3), encode_ms=round(encode_ms, 3),
-                      download=download, status=f"{os.path.basename(self.state.base.source)} | {self.state.status(render_ms)}")
+                      download=download, status=status)
         await self._send_json(header)
         await self._send_bytes(data)
 
