@@ -424,7 +424,7 @@ def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list
         add(f"sv_{sh}", "shadeview", lambda sh=sh: s.sv.render(s.scene, shading=sh))
     for sh in SHADINGS:  # each its own cycle: in round r all three draw view r % len(MOVING_DEG)
         add(f"sv_{sh}_moving", "shadeview",
-            lambda sh=sh, views=itertools.cycle(s.moving): s.sv.render(next(views), shading=sh))
+            lambda sh=sh, views=itertools.cycle(s.moving): s.sv.render(next(views), shading=sh))  # noqa: B008
     for name in BARE_PROGRAMS:
         add(f"bare_{name}", "bare", lambda name=name: s.bare.render(name))
     out += [Variant(f"pyrender_{p}", "pyrender", w.frame_fn(key)) for p, w in workers.items()]
@@ -677,7 +677,7 @@ def md_frame_table(report: dict) -> list[str]:
     keys = list(report["meshes"])
     meshes = report["meshes"]
     head = "| variant | " + " | ".join(f"{k} ms | ×floor" for k in keys) + " |"
-    lines = ["## Frame time", "", f"Median ms per frame; ×floor = against bare_unlit of the same mesh.", "",
+    lines = ["## Frame time", "", "Median ms per frame; ×floor = against bare_unlit of the same mesh.", "",
              head, "|---|" + "---:|---:|" * len(keys)]
     names = [n for n, v in meshes[keys[0]]["variants"].items() if v["group"] != "diagnostic"]
     for n in names:

@@ -11,12 +11,11 @@ import math
 
 import numpy as np
 
+from .vectors import unit as _unit
+
 # The smallest near/far ratio the fit allows: with a 24-bit depth buffer this
 # still separates surfaces 1e-3 of the scene's size apart at the far plane.
 MIN_NEAR_RATIO = 1e-4
-
-
-from .vectors import unit as _unit
 
 
 def look_at(eye, target, up) -> np.ndarray:

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .scene import AmbientLight, DirectionalLight, Material, PointLight, SpotLight
+from .scene import AmbientLight, DirectionalLight, Material, SpotLight
 from .vectors import unit
 
 

@@ -5,10 +5,13 @@ folders, no test above ``MAX_TEST_RSS_MB`` of resident memory)."""
 from __future__ import annotations
 
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import pytest
 from hypothesis import settings
+from hypothesis.configuration import set_hypothesis_home_dir
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
@@ -23,10 +26,12 @@ BACKENDS = os.environ.get("SHADEVIEW_TEST_BACKENDS", "egl,osmesa").split(",")
 # The suite's peak is about 330 MB (README, "Guarantees"); a test past this bound fails.
 MAX_TEST_RSS_MB = 600
 
-# Hypothesis keeps no example database in the working folder: the tests are
-# derandomized, so a database would only be a file written outside tmp.
+# Hypothesis keeps no example database (the tests are derandomized) and its
+# other caches live in a temporary folder, not .hypothesis/ in the checkout.
 settings.register_profile("shadeview", database=None)
 settings.load_profile("shadeview")
+_HYPOTHESIS_HOME = tempfile.mkdtemp(prefix="shadeview-hypothesis-")
+set_hypothesis_home_dir(_HYPOTHESIS_HOME)
 
 
 def require(available: bool, reason: str) -> None:
@@ -128,13 +133,43 @@ def osmesa_renderer():
     return _renderer("osmesa")
 
 
+def _stray_files() -> set[str] | None:
+    """Untracked or ignored files in the checkout, less the venv, the install's egg-info and bytecode."""
+    import subprocess
+
+    try:
+        r = subprocess.run(["git", "status", "--porcelain", "--ignored", "--untracked-files=all"], cwd=ROOT,
+                           capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    if r.returncode != 0:
+        return None  # not a git checkout: nothing to compare
+    paths = {line[3:] for line in r.stdout.splitlines() if line[:2] in ("??", "!!")}
+    return {p for p in paths if not (p.startswith(".venv/") or ".egg-info/" in p or "__pycache__/" in p)}
+
+
+def pytest_sessionstart(session):
+    session.config._shadeview_stray = _stray_files()
+
+
 def pytest_sessionfinish(session, exitstatus):
     for r in _renderers.values():
         if not isinstance(r, Exception):
             r.close()
+    shutil.rmtree(_HYPOTHESIS_HOME, ignore_errors=True)
+    before = getattr(session.config, "_shadeview_stray", None)
+    after = _stray_files() if before is not None else None
+    if after is not None and after - before:
+        new = sorted(after - before)
+        session.config._shadeview_wrote = new
+        session.exitstatus = 1  # the suite wrote into the checkout: a failure, not a warning
 
 
 def pytest_terminal_summary(terminalreporter):
+    wrote = getattr(terminalreporter.config, "_shadeview_wrote", None)
+    if wrote:
+        terminalreporter.write_line(f"FAILED: the tests wrote into the checkout, outside pytest's tmp: {wrote[:10]}",
+                                    red=True)
     if _PEAKS:
         peak, test = max(_PEAKS)
         terminalreporter.write_line(f"peak resident memory of any test: {peak:.0f} MB, {test} "

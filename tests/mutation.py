@@ -87,7 +87,8 @@ MUTANTS = (
            # min(Ia, 0) is 0 for every valid scene, yet keeps the uniform alive: a value bug, not a link error.
            (("    I += u_ambient;", "    I += u_ambient * min(u_ambient.x, 0.0);"),)),
     Mutant("sRGB applied to clamp=False output", "shaders/output.glsl",
-           (("    vec3 c = min(I, vec3(3.4e38));", "    vec3 c = min(I, vec3(3.4e38));\n#if SRGB_OUTPUT\n    c = srgb_encode(c);\n#endif"),)),
+           (("    vec3 c = min(I, vec3(3.4e38));",
+             "    vec3 c = min(I, vec3(3.4e38));\n#if SRGB_OUTPUT\n    c = srgb_encode(c);\n#endif"),)),
     Mutant("a half-pixel shift of the projection", "shadeview/renderer.py",
            (("    return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)",
              "    proj = perspective(cam.fov, width / height, near, far)\n    proj[0, 2] += 1.0 / width\n"

@@ -68,9 +68,10 @@ def test_background_and_coverage(renderer):
     scene = scene.replace(render=scene.render.__class__(width=80, height=60, background=(0.1, 0.2, 0.3)))
     frame = renderer.render_frame(scene, "phong", mask=True)
     assert frame.color.shape == (60, 80, 3) and frame.color.dtype == np.float32
-    np.testing.assert_allclose(frame.color[~frame.mask], np.broadcast_to([0.1, 0.2, 0.3], frame.color[~frame.mask].shape), atol=1e-6)
+    background = frame.color[~frame.mask]
+    np.testing.assert_allclose(background, np.broadcast_to([0.1, 0.2, 0.3], background.shape), atol=1e-6)
     _, covered, _, _ = render_reference(scene, "phong")
-    assert (frame.mask != covered).mean() < 0.02
+    assert (frame.mask != covered).mean() <= 0.005
 
 
 def test_row_zero_is_the_top(renderer):
@@ -87,7 +88,8 @@ def test_row_zero_is_the_top(renderer):
 def test_srgb_is_not_applied_to_unclamped_output(renderer, shading):
     from shadeview import RenderSettings
 
-    scene = sphere_scene("mixed", ka=(1, 1, 1)).replace(lights=tuple(_scaled(l, 3.0) for l in LIGHT_SETS["mixed"]))
+    bright = tuple(_scaled(light, 3.0) for light in LIGHT_SETS["mixed"])
+    scene = sphere_scene("mixed", ka=(1, 1, 1)).replace(lights=bright)
     linear = render_checked(renderer, scene, shading, clamp=False)
     srgb_scene = scene.replace(render=RenderSettings(width=96, height=96, srgb=True, background=(0.2, 0.3, 1.5)))
     encoded = render_checked(renderer, srgb_scene, shading, clamp=False)

@@ -6,7 +6,6 @@ equal subdivision flat > Gouraud > Phong: the course's claim, measured.
 
 from __future__ import annotations
 
-import numpy as np
 
 from reference import error_stats, sphere_truth
 from scenes import sphere_scene

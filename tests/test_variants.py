@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import itertools
 
 import numpy as np
 import pytest
 
 from scenes import LIGHT_SETS, sphere_scene
-from shadeview import AmbientLight, DirectionalLight, PointLight, ShaderError, SpotLight
+from shadeview import PointLight, ShaderError
 from shadeview.variants import key_for, light_uniforms
 
 

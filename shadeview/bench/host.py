@@ -6,7 +6,6 @@ import os
 import sys
 import tempfile
 
-import numpy as np
 
 from ..gpu_mesh import GpuMesh
 from ..mesh import _read_flattened

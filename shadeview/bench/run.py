@@ -73,7 +73,8 @@ def summary_markdown(p: dict) -> str:
         f"- **Machine:** {m['cpu']}, {m['cores']} cores, {m['platform']}, Python {m['python']}.",
         f"- **GL:** {gl['renderer']} | {gl['version']} | {gl['vendor']} (backend {gl['backend']}).",
         f"- **Frame time:** median of {p['frames']} frames after a warm-up, interleaved round-robin across the three "
-        "models; clear + draw + readback into float32, no MSAA; every frame does all of its work (nothing is cached between frames but buffers and programs). "
+        "models; clear + draw + readback into float32, no MSAA; every frame does all of its work "
+        "(nothing is cached between frames but buffers and programs). "
         "First frame: a fresh renderer (context, compile, upload, draw, readback), Mesa's disk shader cache warm.",
         f"- **Error:** {p['error_measure']}.", "",
         "![error against time](error_vs_time.png)", "",
@@ -90,7 +91,8 @@ def summary_markdown(p: dict) -> str:
         lines.append(f"| {s['skip']} | {s['faces']:,} | {s['width']}x{s['height']} | {s['with_skip_ms']:.1f} | "
                      f"{s['without_skip_ms']:.1f} | {s['ratio']:.2f} | {verdict} | {s['max_pixel_difference']:.2g} |")
     lines += ["", "## Host-side costs", "",
-              "| mesh | faces | load ms | normals ms | trimesh normals ms | ratio | upload ms |", "|---|---:|---:|---:|---:|---:|---:|"]
+              "| mesh | faces | load ms | normals ms | trimesh normals ms | ratio | upload ms |",
+              "|---|---:|---:|---:|---:|---:|---:|"]
     for h in p["host"]:
         tm = h.get("trimesh_normals_ms")
         lines.append(f"| {h['mesh']} | {h['faces']:,} | {h['load_ms']:.0f} | {h['normals_ms']:.0f} | "

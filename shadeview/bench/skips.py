@@ -18,7 +18,7 @@ from ..renderer import Renderer, view_for
 from ..scene import AmbientLight, DirectionalLight, Material, PointLight, Scene, SpotLight
 from ..shaderlib import assemble, shader_dir
 from ..variants import key_for, light_uniforms
-from .accuracy import CAMERA, scene_for
+from .accuracy import scene_for
 from .timing import interleaved
 from ..vectors import unit as _unit
 
