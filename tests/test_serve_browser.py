@@ -291,6 +291,39 @@ def test_dragging_orbits_with_moving_jpeg_frames_then_the_exact_frame(page, egl_
     np.testing.assert_array_equal(np.asarray(Image.open(out)), shown)
 
 
+def _coverage(img: np.ndarray):
+    ys, xs = np.nonzero(img.max(axis=-1) > 10)
+    return len(xs), xs.mean(), ys.mean()
+
+
+def test_right_drag_pans_and_the_wheel_zooms(page, egl_renderer, scene_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+    from selenium.webdriver.common.actions.mouse_button import MouseButton
+    from selenium.webdriver.common.actions.wheel_input import ScrollOrigin
+
+    _at_rest(page)
+    area0, x0, _ = _coverage(_shown(page))
+    canvas = page.find_element("id", "view")
+    seq = _frames(page)[-1]["seq"]
+    actions = ActionBuilder(page, duration=40)
+    actions.pointer_action.move_to(canvas).pointer_down(MouseButton.RIGHT)
+    for _ in range(6):
+        actions.pointer_action.move_by(8, 0)
+    actions.pointer_action.pointer_up(MouseButton.RIGHT)
+    actions.perform()
+    header = _at_rest(page, seq)
+    area1, x1, _ = _coverage(_shown(page))
+    assert x1 - x0 > 20 and abs(area1 - area0) < 0.1 * area0  # moved with the cursor, same size
+    np.testing.assert_array_equal(_shown(page), _core(egl_renderer, scene_path, header))
+    seq = _frames(page)[-1]["seq"]
+    ActionChains(page).scroll_from_origin(ScrollOrigin.from_element(canvas), 0, -300).perform()  # wheel up: closer
+    header = _at_rest(page, seq)
+    area2, _, _ = _coverage(_shown(page))
+    assert area2 > 1.3 * area1
+    np.testing.assert_array_equal(_shown(page), _core(egl_renderer, scene_path, header))
+
+
 def test_s_downloads_a_png_of_exactly_what_is_shown(page):
     seq = _press(page, "c")  # compare mode, labels included
     _at_rest(page, seq)

@@ -221,13 +221,15 @@ async def _run(server: Server, host: str, port: int, out) -> int:
         await site.start()
     except OSError as exc:
         await runner.cleanup()
-        raise ShadeviewError(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+        hint = "; --port 0 picks a free port" if port else ""
+        raise ShadeviewError(f"cannot listen on {host}:{port}: {exc.strerror or exc}{hint}") from None
     port = runner.addresses[0][1]
     if not is_loopback(host):
         server.log(f"warning: listening on {host}, so anyone who can reach this machine's network can connect; "
                    "only the token in the URL keeps them out")
     else:
-        server.log(f"from another machine: ssh -N -L {port}:127.0.0.1:{port} THIS-HOST, then open the URL there")
+        server.log(f"from another machine: ssh -N -L {port}:127.0.0.1:{port} {socket.gethostname()}, "
+                   "then open the URL there")
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):  # before the URL: whoever reads it may stop us at once
