@@ -92,7 +92,7 @@ def test_dropped_messages_are_logged_but_never_in_a_flood_of_lines():
     assert len(lines) == 8 and lines[0] == "dropped a message from tab 1: reason 0"
     now[0] = 2.5
     log.drop("tab 1", "reason 0")
-    assert len(lines) == 9 and lines[-1].endswith("(992 more held back)")
+    assert len(lines) == 9 and lines[-1].endswith("(992 held back since the last line)")
 
 
 def test_the_page_config_carries_the_binding_table(egl_renderer):

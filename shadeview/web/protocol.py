@@ -155,8 +155,9 @@ class DropLog:
     log lines. The same reason is logged once per ``every`` seconds, and at most ``lines`` lines go
     out in that time; what was held back is counted in the next line."""
 
-    def __init__(self, write, every: float = 2.0, lines: int = 8, clock=time.monotonic):
-        self.write, self.every, self.lines, self.clock = write, every, lines, clock
+    def __init__(self, write, every: float = 2.0, lines: int = 8, clock=time.monotonic,
+                 what: str = "dropped a message from"):
+        self.write, self.every, self.lines, self.clock, self.what = write, every, lines, clock, what
         self._seen: dict[str, float] = {}
         self._window = -math.inf
         self._written = 0
@@ -173,4 +174,4 @@ class DropLog:
         self._seen[reason] = now
         self._written += 1
         more, self.held = self.held, 0
-        self.write(f"dropped a message from {who}: {reason}" + (f" ({more} more held back)" if more else ""))
+        self.write(f"{self.what} {who}: {reason}" + (f" ({more} held back since the last line)" if more else ""))

@@ -91,7 +91,7 @@ class Server:
         self.err = err
         self.drops = DropLog(self.log)
         self.floods = DropLog(self.log)  # apart, so bad messages never hide that a flood is going on
-        self.refusals = DropLog(self.log)
+        self.refusals = DropLog(self.log, what="refused a request from")
         self.sockets: set[web.WebSocketResponse] = set()
         self._ids = itertools.count(1)
         page = resources.files(__package__).joinpath("page.html").read_text(encoding="utf-8")
@@ -119,7 +119,7 @@ class Server:
     async def _need_token(self, request: web.Request, handler):
         given = request.query.get("token", "")
         if not hmac.compare_digest(given.encode("utf-8", "replace"), self.token.encode()):
-            self.refusals.drop(request.remote or "?", f"{request.method} {request.path} without the right token",)
+            self.refusals.drop(request.remote or "?", f"{request.method} {request.path} without the right token")
             return web.Response(status=403, text="403: this shadeview server needs the token from the URL it printed\n")
         return await handler(request)
 
