@@ -2,7 +2,9 @@
 //   I = ka*Ia + sum f_att * f_spot * (kd*Ip*max(N.L,0) + ks*Ip*max(R.V,0)^n)
 // Provides: vec3 illuminate(vec3 P, vec3 N) with P relative to the mesh centre
 // and N of unit length. The flat, Gouraud and Phong programs differ only in
-// where they call it. Reads the defines of lights_pars.glsl.
+// where they call it. Reads the defines of lights_pars.glsl, and
+// GENERIC_LIGHT_LOOP (0): the benchmark's run-time loop (generic.frag) then
+// gets the per-light pieces (phong_term, attenuation, spot_cone) to call.
 #include "lights_pars.glsl"
 
 // 0^0 is 1 by the formula's convention; GLSL leaves pow(0, 0) undefined.
@@ -10,18 +12,50 @@ float phong_power(float x, float n) {
     return n == 0.0 ? 1.0 : pow(max(x, 0.0), n);
 }
 
-#if NUM_DIRECT_LIGHTS > 0
-// One light's diffuse and specular term, before attenuation and the cone.
-// The specular lobe is 0 wherever the surface faces away from the light.
-vec3 direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip) {
+#ifndef GENERIC_LIGHT_LOOP
+#define GENERIC_LIGHT_LOOP 0
+#endif
+
+#if NUM_DIRECT_LIGHTS > 0 || GENERIC_LIGHT_LOOP
+// One light's diffuse and specular term for the material (kd, ks, n), before
+// attenuation and the cone. The specular lobe is 0 wherever the surface faces
+// away from the light.
+vec3 phong_term(vec3 N, vec3 L, vec3 V, vec3 Ip, vec3 kd, vec3 ks, float n) {
     float ndotl = dot(N, L);
     if (ndotl <= 0.0) return vec3(0.0);
-    vec3 I = u_kd * Ip * ndotl;
+    vec3 I = kd * Ip * ndotl;
 #if HAS_SPECULAR
     vec3 R = 2.0 * ndotl * N - L;
-    I += u_ks * Ip * phong_power(dot(R, V), u_shininess);
+    I += ks * Ip * phong_power(dot(R, V), n);
 #endif
     return I;
+}
+#endif
+
+#if NUM_DIRECT_LIGHTS > 0
+vec3 direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip) {
+#if HAS_SPECULAR
+    return phong_term(N, L, V, Ip, u_kd, u_ks, u_shininess);
+#else
+    return phong_term(N, L, V, Ip, u_kd, vec3(0.0), 0.0);
+#endif
+}
+#endif
+
+#if NUM_SPOT_LIGHTS > 0 || GENERIC_LIGHT_LOOP
+// f_spot inside the cone (the caller has checked cos_g >= cos_cutoff), with
+// the exponent and the smooth edge only where the variant has them.
+float spot_cone(float cos_g, float cos_cutoff, float cos_inner, float exponent) {
+    float f = 1.0;
+#if SPOT_EXPONENT
+    f *= phong_power(cos_g, exponent);
+#endif
+#if SPOT_SMOOTH
+    // inner == cutoff means a hard edge, where smoothstep is undefined.
+    if (cos_inner > cos_cutoff)
+        f *= smoothstep(cos_cutoff, cos_inner, cos_g);
+#endif
+    return f;
 }
 #endif
 
@@ -87,15 +121,7 @@ vec3 illuminate(vec3 P, vec3 N) {
         vec3 L = towards(u_spot_pos[i], P, d);
         float cos_g = dot(-L, u_spot_dir[i]);
         if (cos_g < u_spot_cos_cutoff[i]) continue;
-        float f = 1.0;
-#if SPOT_EXPONENT
-        f *= phong_power(cos_g, u_spot_exponent[i]);
-#endif
-#if SPOT_SMOOTH
-        // inner == cutoff means a hard edge, where smoothstep is undefined.
-        if (u_spot_cos_inner[i] > u_spot_cos_cutoff[i])
-            f *= smoothstep(u_spot_cos_cutoff[i], u_spot_cos_inner[i], cos_g);
-#endif
+        float f = spot_cone(cos_g, u_spot_cos_cutoff[i], SPOT_COS_INNER(i), SPOT_EXPONENT_OF(i));
         vec3 c = direct_light(N, L, V, u_spot_I[i]) * f;
 #if HAS_ATTENUATION
         c *= attenuation(u_spot_att[i], d);

@@ -69,9 +69,15 @@ uniform vec3 u_spot_I[NUM_SPOT_LIGHTS];
 uniform float u_spot_cos_cutoff[NUM_SPOT_LIGHTS];
 #if SPOT_SMOOTH
 uniform float u_spot_cos_inner[NUM_SPOT_LIGHTS];
+#define SPOT_COS_INNER(i) u_spot_cos_inner[i]
+#else
+#define SPOT_COS_INNER(i) 0.0
 #endif
 #if SPOT_EXPONENT
 uniform float u_spot_exponent[NUM_SPOT_LIGHTS];
+#define SPOT_EXPONENT_OF(i) u_spot_exponent[i]
+#else
+#define SPOT_EXPONENT_OF(i) 0.0
 #endif
 #if HAS_ATTENUATION
 uniform vec3 u_spot_att[NUM_SPOT_LIGHTS];

@@ -33,11 +33,11 @@ def camera_rays(camera, width, height):
     return eye, d / np.linalg.norm(d, axis=-1, keepdims=True), f
 
 
-def raycast(positions, faces, eye, dirs, budget=1_500_000):
+def raycast(positions, faces, eye, dirs, budget=400_000):
     """Nearest hit per ray: face index (-1 for none), barycentrics (.., 3), distance t.
 
     Rays go in chunks of ``budget // faces`` so the (rays, faces, 3) temporaries
-    stay near 36 MB each, whatever the mesh: the suite's memory bound.
+    stay near 10 MB each, whatever the mesh: the suite's memory bound.
     """
     shape = dirs.shape[:-1]
     chunk = max(1, budget // max(len(faces), 1))

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import sys
-from pathlib import Path
 
 import moderngl
 import numpy as np
@@ -22,13 +21,11 @@ from .accuracy import scene_for
 from .timing import interleaved
 from ..vectors import unit as _unit
 
-HERE = Path(__file__).parent
 TYPES = {AmbientLight: 0, DirectionalLight: 1, PointLight: 2, SpotLight: 3}
 
 
 def _read(name: str) -> str:
-    local = HERE / name
-    return (local if local.exists() else shader_dir() / name).read_text()
+    return (shader_dir() / name).read_text()
 
 
 class GenericPhong:
