@@ -21,8 +21,8 @@ it belongs to, else +Z, so a normal is never NaN and never zero.
 
 from __future__ import annotations
 
-import contextlib
 import os
+from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -38,9 +38,6 @@ _FALLBACK = np.array([0.0, 0.0, 1.0])
 _BLOCK = 1 << 15
 # Below this many faces a pass takes milliseconds and threads would only add their start-up.
 _PARALLEL_FACES = 1 << 17
-# Faces per accumulation chunk: their weights (3 × 8 MB) are summed while fresh,
-# where whole-mesh (3, F) arrays would cost 126 MB each on 5M faces.
-_CHUNK = 1 << 20
 _MAX_THREADS = 8
 
 
@@ -94,58 +91,58 @@ def _threads(n_faces: int) -> int:
     return max(1, min(cores, _MAX_THREADS))
 
 
-def _map(pool, fn, items) -> None:
-    if pool is None:
-        for i in items:
-            fn(i)
-    else:
-        list(pool.map(fn, items))
+def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None = None, prepare=None, sink=None):
+    """Unit face normals (F, 3) and their mask, in blocks of faces on threads.
 
-
-def _pool(n_faces: int, most: int = _MAX_THREADS):
-    threads = min(_threads(n_faces), most)
-    return ThreadPoolExecutor(threads) if threads > 1 else contextlib.nullcontext()
-
-
-def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None, on_chunk=None):
-    """Unit face normals (F, 3) and their mask, a chunk of faces at a time.
-
-    For a weighting, ``on_chunk(slice, ok, corner_w, vec)`` receives each chunk's
-    mask, per-corner weights (3, n), or None where every corner of a usable face
-    weighs 1, and per-face vectors (3, n), so that vertex normals accumulate
-    them while they are fresh instead of keeping (3, F) arrays for the end.
-    Everything is component-major, so each block writes contiguous rows; the
-    face normals returned are the transposed view. Blocks write disjoint
-    slices, so the result does not depend on the threads' order.
+    For a weighting, ``prepare(sl, ok, corner_w, vec)`` receives each block's
+    mask, per-corner weights (3, n) or None where every corner of a usable
+    face weighs 1, and per-face vectors (3, n), while they are fresh (no
+    (3, F) arrays are kept for the end), on the worker thread that computed
+    the block; ``sink`` receives what it returns, on this thread, strictly in
+    block order, so what the sink sums is the same to the last bit however
+    many threads ran. Everything is
+    component-major, so each block writes contiguous rows; the face normals
+    returned are the transposed view.
     """
     n = len(faces)
     cols = [np.ascontiguousarray(p[:, c], dtype=np.float64) for c in range(3)]
     fn = np.empty((3, n))
     ok = np.empty(n, dtype=bool)
-    with _pool(n) as pool:
-        for first in range(0, n, _CHUNK):
-            size = min(_CHUNK, n - first)
-            corner_w = np.empty((3, size)) if weighting == "angle" else None
-            cross_all = np.empty((3, size)) if weighting == "area" else None
 
-            def block(start: int, first=first, size=size, corner_w=corner_w, cross_all=cross_all) -> None:
-                local = slice(start, min(start + _BLOCK, size))
-                sl = slice(first + local.start, first + local.stop)
-                cross, length, angles, good = _face_block(cols, faces[sl])
-                ok[sl] = good
-                inv = np.divide(1.0, length, out=np.zeros_like(length), where=good)
-                for c in range(3):
-                    fn[c, sl] = np.where(good, cross[c] * inv, _FALLBACK[c])
-                if corner_w is not None:
-                    corner_w[:, local] = np.where(good, angles, 0.0)  # degenerate faces add nothing
-                if cross_all is not None:
-                    for c in range(3):
-                        cross_all[c, local] = np.where(good, cross[c], 0.0)
+    def block(start: int):
+        sl = slice(start, min(start + _BLOCK, n))
+        cross, length, angles, good = _face_block(cols, faces[sl])
+        ok[sl] = good
+        inv = np.divide(1.0, length, out=np.zeros_like(length), where=good)
+        for c in range(3):
+            fn[c, sl] = np.where(good, cross[c] * inv, _FALLBACK[c])
+        if sink is None:
+            return None
+        corner_w = np.where(good, angles, 0.0) if weighting == "angle" else None  # degenerate faces add nothing
+        vec = [np.where(good, x, 0.0) for x in cross] if weighting == "area" else fn[:, sl]
+        return prepare(sl, good, corner_w, vec)
 
-            _map(pool, block, range(0, size, _BLOCK))
-            if on_chunk is not None:
-                sl = slice(first, first + size)
-                on_chunk(sl, ok[sl], corner_w, cross_all if weighting == "area" else fn[:, sl])
+    starts = range(0, n, _BLOCK)
+    threads = _threads(n)
+    if threads == 1:
+        results = map(block, starts)
+        for result in results:
+            if result is not None:
+                sink(result)
+    else:
+        with ThreadPoolExecutor(threads) as pool:
+            # A window of blocks in flight: memory stays a few blocks deep
+            # while the workers stay ahead of the sink.
+            window = deque(pool.submit(block, s) for s in starts[: 2 * threads])
+            for s in starts[2 * threads:]:
+                result = window.popleft().result()
+                window.append(pool.submit(block, s))
+                if result is not None:
+                    sink(result)
+            while window:
+                result = window.popleft().result()
+                if result is not None:
+                    sink(result)
     return fn.T, ok
 
 
@@ -154,7 +151,7 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, 
 
     Degenerate faces get the fallback +Z normal and ``False`` in the mask.
     """
-    return _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64), None)
+    return _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
 
 
 def _mix(x: np.ndarray) -> np.ndarray:
@@ -164,13 +161,19 @@ def _mix(x: np.ndarray) -> np.ndarray:
     return x ^ (x >> np.uint64(31))
 
 
+def _sharing(buckets: np.ndarray) -> np.ndarray:
+    """Indices of the keys whose bucket holds another key too."""
+    b = buckets.astype(np.intp)
+    return np.flatnonzero(np.bincount(b, minlength=int(b.max()) + 1)[b] > 1)
+
+
 def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique positions and, per vertex, the index of its unique position.
 
     A 64-bit hash of each position is dropped into a table of about 3 buckets a
     vertex: a vertex alone in its bucket is unique for certain, and only the
-    crowded rest (a quarter of an indexed scan, every duplicate of an STL) is
-    sorted by hash. An indexed mesh with no duplicates thus costs a bincount,
+    crowded rest (a few percent of an indexed scan after a second round,
+    every duplicate of an STL) is sorted by hash. An indexed mesh with no duplicates thus costs a bincount,
     not a sort of every vertex. A hash collision (never seen, but possible) is
     caught and settled by the exact row comparison.
     """
@@ -180,11 +183,15 @@ def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return p, np.zeros(0, dtype=np.intp)
     bits = (p + 0.0).view(np.uint64)  # + 0.0 turns -0.0 into 0.0: the same point, the same bits
     with np.errstate(over="ignore"):
+        # A finaliser per coordinate: xor-ing odd multiples instead maps (x, y, z) and
+        # (-x, y, -z) to one hash (a sign flip is the top bit), and symmetric meshes collide.
         h = _mix(bits[:, 0] ^ _mix(bits[:, 1] ^ _mix(bits[:, 2])))
-    shift = np.uint64(64 - max(4, int(n).bit_length() + 1))
-    bucket = (h >> shift).astype(np.intp)
-    crowded = np.flatnonzero(np.bincount(bucket, minlength=int(bucket.max()) + 1)[bucket] > 1)
-    del bucket
+    # Two rounds of buckets, the top bits then the low bits of the crowded: a
+    # vertex alone in either is unique, which leaves a few percent to sort.
+    crowded = _sharing(h >> np.uint64(64 - max(4, int(n).bit_length() + 1)))
+    if len(crowded) > 1024:
+        low = h[crowded] & np.uint64((1 << (int(len(crowded)).bit_length() + 1)) - 1)
+        crowded = crowded[_sharing(low)]
     rep = np.arange(n)  # each vertex's representative: the smallest index at its position
     if len(crowded):
         order = crowded[np.argsort(h[crowded], kind="stable")]
@@ -237,23 +244,20 @@ def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str):
     n = len(p)
     acc = np.zeros((3, n))
     bound = [0.0]
-    pool = _pool(len(faces), 3)
 
-    def accumulate(sl, good, corner_w, vec):
+    def prepare(sl, good, corner_w, vec):  # on a worker: everything but the additions
         terms, magnitude = _corner_terms(weighting, good, corner_w, vec)
         corners = [np.ascontiguousarray(faces[sl, k]) for k in range(3)]
-        bound[0] += sum(float(m.sum()) for m in magnitude)
+        return corners, [[terms(k, c) for c in range(3)] for k in range(3)], sum(float(m.sum()) for m in magnitude)
 
-        # One thread per component, each adding its corners in a fixed order,
-        # so the sums are the same every run.
-        def component(c: int) -> None:
-            for k in range(3):
-                acc[c] += np.bincount(corners[k], terms(k, c), minlength=n)
+    def accumulate(item):  # here, in block order
+        corners, terms, magnitude = item
+        bound[0] += magnitude
+        for k in range(3):
+            for c in range(3):
+                np.add.at(acc[c], corners[k], terms[k][c])
 
-        _map(workers, component, range(3))
-
-    with pool as workers:
-        fn, ok = _faces_pass(p, faces, weighting, on_chunk=accumulate)
+    fn, ok = _faces_pass(p, faces, weighting, prepare, accumulate)
     length = np.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
     # The sum of the weights' lengths at a vertex tells a true cancellation (a
     # folded sheet) from a small but meaningful sum. The sum over the whole mesh
@@ -273,12 +277,12 @@ def _totals(p: np.ndarray, faces: np.ndarray, weighting: str, n: int) -> np.ndar
     """Per vertex, the sum of the weights' lengths over ``faces`` (a few, around suspect vertices)."""
     total = np.zeros(n)
 
-    def add(sl, good, corner_w, vec):
-        _, magnitude = _corner_terms(weighting, good, corner_w, vec)
+    def add(item):
+        sl, magnitude = item
         for k in range(3):
-            np.add(total, np.bincount(faces[sl, k], magnitude[k], minlength=n), out=total)
+            np.add.at(total, faces[sl, k], magnitude[k])
 
-    _faces_pass(p, faces, weighting, on_chunk=add)
+    _faces_pass(p, faces, weighting, lambda sl, good, w, v: (sl, _corner_terms(weighting, good, w, v)[1]), add)
     return total
 
 
