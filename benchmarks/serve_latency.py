@@ -157,6 +157,34 @@ def orbit(driver, seconds: float) -> dict:
             "split_ms": {k: med([p[k] for p in parts]) for k in ("render", "encode", "send", "decode")}}
 
 
+def raw_client(url: str, presses: int, desktop: "Desktop") -> dict:
+    """The server's render and encode times with a bare WebSocket client and no browser running:
+    the same key presses, so the difference to the browser's figures is Chromium's share of the cores."""
+    import asyncio
+
+    import aiohttp
+
+    async def run():
+        base, query = url.split("/?")
+        renders, encodes = [], []
+        async with aiohttp.ClientSession() as s, s.ws_connect(base.replace("http", "ws") + "/ws?" + query,
+                                                              origin=base) as ws:
+            for i in range(presses + 4):
+                header = await ws.receive_json()
+                await ws.receive_bytes()
+                await ws.send_json({"type": "ack", "seq": header["seq"], "decode_ms": 0})
+                if i > 4:  # the answer to a press after the warm-up ones
+                    renders.append(header["render_ms"])
+                    encodes.append(header["encode_ms"])
+                    desktop.sample("raw")
+                    desktop.sample("raw")
+                await asyncio.sleep(0.05)
+                await ws.send_json({"type": "key", "key": "GP"[i % 2], "n": i + 1})
+        return {"render_ms": med(renders), "encode_ms": med(encodes), "presses": len(renders)}
+
+    return asyncio.run(run())
+
+
 # --- the desktop side ------------------------------------------------------------------------
 
 class Desktop:
@@ -173,23 +201,26 @@ class Desktop:
         self.viewer = Viewer(scene, size=size, headless=True, watch_shaders=False, out=io.StringIO())
         self.renderer = Renderer(backend="egl")
         self.state = ViewerState.for_scene(scene)
-        self.draws, self.renders = [], []
+        self.draws: dict[str, list] = {}
+        self.renders: dict[str, list] = {}
         for _ in range(5):  # compile, upload, warm the caches
-            self.sample(record=False)
+            self.sample(None)
 
-    def sample(self, record: bool = True) -> None:
+    def sample(self, phase: str | None = "browser") -> None:
         self.viewer.state.camera.orbit((0.0, 0.0), (0.02, 0.005))
         self.viewer.draw()
         self.state.camera.orbit((0.0, 0.0), (0.02, 0.005))
         t0 = time.perf_counter()
         self.renderer.render(self.state.scene(*self.size))
-        if record:
-            self.renders.append((time.perf_counter() - t0) * 1e3)
-            self.draws.append(self.viewer.frame_ms)
+        if phase is not None:
+            self.renders.setdefault(phase, []).append((time.perf_counter() - t0) * 1e3)
+            self.draws.setdefault(phase, []).append(self.viewer.frame_ms)
 
     def result(self) -> dict:
-        return {"viewer_draw_ms": med(self.draws), "viewer_backend": self.viewer.renderer.backend,
-                "renderer_render_egl_ms": med(self.renders), "frames": len(self.draws)}
+        """Per phase ("browser": Chromium running; "raw": a bare client), so each is compared under its own load."""
+        return {phase: {"viewer_draw_ms": med(self.draws[phase]), "viewer_backend": self.viewer.renderer.backend,
+                        "renderer_render_egl_ms": med(self.renders[phase]), "frames": len(self.draws[phase])}
+                for phase in self.draws}
 
     def close(self) -> None:
         self.viewer.close()
@@ -227,7 +258,7 @@ def chart(result: dict, path: Path) -> None:
         for k, c in colours.items():
             ax.barh(y, parts[k], left=left, color=c, label=k if y == 0 else None)
             left += parts[k]
-    d = result["desktop"]
+    d = result["desktop"]["browser"]
     ax.barh(2, d["viewer_draw_ms"], color="#9d9da1", label="desktop viewer draw")
     ax.set_yticks([0, 1, 2], [r[0] for r in rows] + [f"desktop viewer frame ({d['viewer_backend']})"])
     ax.invert_yaxis()
@@ -241,9 +272,11 @@ def chart(result: dict, path: Path) -> None:
 
 
 def report(result: dict) -> str:
-    k, o, d, m = result["key"], result["orbit"], result["desktop"], result["machine"]
+    k, o, m, raw = result["key"], result["orbit"], result["machine"], result["raw"]
+    d, dr = result["desktop"]["browser"], result["desktop"]["raw"]
     def row(label: str, total: str, parts: dict | None = None) -> str:
-        cells = [f"{parts[c]:.1f}" for c in ("render", "encode", "send", "decode")] if parts else [""] * 4
+        cells = [f"{parts[c]:.1f}" if parts[c] == parts[c] else "" for c in ("render", "encode", "send", "decode")] \
+            if parts else [""] * 4
         return f"| {label} | {total} | " + " | ".join(cells) + " |"
 
     table = "\n".join([
@@ -253,7 +286,13 @@ def report(result: dict) -> str:
             f"{o['input_to_frame_ms']:.1f}", o["split_ms"]),
         row(f"desktop viewer, one frame drawn (`Viewer.draw`, {d['viewer_backend']})", f"{d['viewer_draw_ms']:.1f}"),
         row("the server's render call alone (`Renderer.render`, EGL, float32 read back)",
-            f"{d['renderer_render_egl_ms']:.1f}")])
+            f"{d['renderer_render_egl_ms']:.1f}"),
+        "| *the same key presses from a bare WebSocket client, no browser running:* | | | | | |",
+        row("the server's frame (compose + PNG encode)", f"{raw['render_ms'] + raw['encode_ms']:.1f}",
+            {"render": raw["render_ms"], "encode": raw["encode_ms"], "send": float("nan"), "decode": float("nan")}),
+        row(f"desktop viewer, one frame drawn (`Viewer.draw`, {dr['viewer_backend']})", f"{dr['viewer_draw_ms']:.1f}"),
+        row("the server's render call alone (`Renderer.render`, EGL, float32 read back)",
+            f"{dr['renderer_render_egl_ms']:.1f}")])
     return f"""# shadeview serve: latency and frame rate in a browser
 
 Written by `benchmarks/serve_latency.py` on {m['date']}.
@@ -266,7 +305,7 @@ Written by `benchmarks/serve_latency.py` on {m['date']}.
   presses, each until its exact PNG is drawn. Orbit: a real left-drag through ChromeDriver, a pointer move every
   16 ms for {ORBIT_S:g} s; the first fifth of the frames (the scale adapting) left out. Desktop: {d['frames']}
   frames after 5 warm-up ones, the camera orbiting every frame, two after each key press's frame (interleaved,
-  so under the same load as the browser's figures).
+  so under the same load as the browser's figures); and {dr['frames']} more between the bare client's presses.
 - **Regenerate** (from the repository root): `python benchmarks/serve_latency.py`
 
 ![the split of a frame's time](serve_latency.png)
@@ -284,6 +323,14 @@ Written by `benchmarks/serve_latency.py` on {m['date']}.
   server, the event loop, the WebSocket frames and the browser's message dispatch; while orbiting it also holds the
   wait for the frame still in flight (a move that arrives then goes into the next frame). On a remote machine
   through an SSH tunnel, add the network's round trip.
+- **The server's render against the bare call:** the server's render (`render_frame` + `to_uint8` + the copy into
+  the frame, on its render thread, after an idle gap) took {k['split_ms']['render']:.1f} ms with the browser running
+  and {raw['render_ms']:.1f} ms with a bare WebSocket client ({raw['presses']} presses), against
+  {d['renderer_render_egl_ms']:.1f} and {dr['renderer_render_egl_ms']:.1f} ms for the bare `Renderer.render` call in
+  this script's own process, back to back with a desktop frame. The gap stays without the browser, so it is not
+  Chromium's share of the cores; the uint8 conversion (about 4 ms at this size on a quiet machine) and the idle gap
+  before each served frame (cold caches, raster threads asleep: about 4 ms more, measured apart) explain part of it,
+  and the rest is not pinned down by this run.
 - "Render" for the web is compose + readback into uint8 (`Renderer.render_frame` + `to_uint8`); for the desktop
   viewer it is `Viewer.draw` into the window's framebuffer with no readback.
 """
@@ -325,6 +372,10 @@ def main() -> int:
         screenshot(driver, args.output / "serve_latency_page.png")
     finally:
         driver.quit()
+    try:
+        say("the same key presses from a bare WebSocket client, no browser running")
+        result["raw"] = raw_client(url, KEY_PRESSES, desktop)
+    finally:
         proc.terminate()
         proc.wait(20)
         result["desktop"] = desktop.result()
