@@ -5,7 +5,8 @@ Backends, tried in this order by ``auto``:
 * ``egl``: moderngl's standalone EGL context (Mesa llvmpipe, or the GPU's
   driver); the fast path and the default.
 * ``osmesa``: Mesa's off-screen renderer through GLFW's null platform, which
-  glcontext itself cannot make (shared/NOTES.md). Needs Debian's libosmesa6.
+  glcontext itself cannot make (it has no OSMesa backend; GLFW 3.4 has one
+  built in). Needs Debian's libosmesa6.
 
 ``SHADEVIEW_BACKEND`` picks one when the caller says ``auto``.
 """

@@ -45,3 +45,11 @@ def test_the_module_table_names_real_files():
                 folder = ROOT / name.rsplit("/", 1)[0]
                 stem = name.rsplit("/", 1)[1]
                 assert list(folder.glob(stem.replace("*", "*"))), name
+
+
+def test_the_mutation_table_lists_every_mutant():
+    import mutation
+
+    text = (ROOT / "README.md").read_text()
+    for m in mutation.MUTANTS:
+        assert f"| {m.name} |" in text, m.name
