@@ -515,23 +515,62 @@ def test_q_ends_this_tabs_session_only(page, server):
     _wait(lambda: _frames(page), "a new session's first frame")
 
 
-def test_the_printed_url_is_reachable_through_a_tunnel_like_host_header(server):
-    # Through `ssh -L 9999:127.0.0.1:PORT` the browser says Host: localhost:9999; the page still loads,
-    # and its WebSocket, whose Origin then matches that Host, is accepted.
-    port = urlsplit(server.base).port
-    status, body = _get(server.url, headers={"Host": "localhost:9999"})
-    assert status == 200 and b"<canvas" in body
-    ws = f"ws://127.0.0.1:{port}/ws?token={server.token}"
-    assert asyncio.run(_ws_status_host(ws, "localhost:9999", "http://localhost:9999")) == 101
+class Tunnel:
+    """What `ssh -N -L LOCAL:127.0.0.1:PORT host` does, on this machine: a TCP relay from localhost:LOCAL to the
+    server's port, so the browser's Host and Origin name the tunnel's end, not the server."""
+
+    def __init__(self, port: int):
+        self.port = port
+        self.loop = asyncio.new_event_loop()
+        started = threading.Event()
+        self.thread = threading.Thread(target=self._run, args=(started,), daemon=True)
+        self.thread.start()
+        assert started.wait(10)
+
+    def _run(self, started):
+        asyncio.set_event_loop(self.loop)
+        self.listener = self.loop.run_until_complete(asyncio.start_server(self._relay, "127.0.0.1", 0))
+        self.local = self.listener.sockets[0].getsockname()[1]
+        started.set()
+        self.loop.run_forever()
+
+    async def _relay(self, reader, writer):
+        up_reader, up_writer = await asyncio.open_connection("127.0.0.1", self.port)
+
+        async def pipe(src, dst):
+            try:
+                while data := await src.read(65536):
+                    dst.write(data)
+                    await dst.drain()
+            except ConnectionError:
+                pass
+            finally:
+                dst.close()
+
+        await asyncio.gather(pipe(reader, up_writer), pipe(up_reader, writer))
+
+    def close(self):
+        async def shutdown():
+            self.listener.close()
+            tasks = [t for t in asyncio.all_tasks() if t is not asyncio.current_task()]
+            for t in tasks:
+                t.cancel()
+            await asyncio.gather(*tasks, return_exceptions=True)
+            self.loop.stop()
+
+        asyncio.run_coroutine_threadsafe(shutdown(), self.loop)
+        self.thread.join(10)
+        self.loop.close()
 
 
-async def _ws_status_host(url: str, host: str, origin: str) -> int:
-    import aiohttp
-
-    async with aiohttp.ClientSession() as s:
-        try:
-            async with s.ws_connect(url, origin=origin, headers={"Host": host}) as ws:
-                msg = await ws.receive(timeout=10)
-                return 101 if msg.type == aiohttp.WSMsgType.TEXT else -1
-        except aiohttp.WSServerHandshakeError as exc:
-            return exc.status
+def test_through_a_tunnel_the_page_works_as_on_the_server(browser, server, egl_renderer, scene_path):
+    tunnel = Tunnel(urlsplit(server.base).port)
+    try:
+        # The URL a user opens at the tunnel's end: the same token, the tunnel's port, "localhost".
+        browser.get(f"http://localhost:{tunnel.local}/?token={server.token}")
+        _wait(lambda: _frames(browser), "the first frame through the tunnel")
+        header = _at_rest(browser, _press(browser, "g"))
+        assert header["shading"] == "gouraud"
+        np.testing.assert_array_equal(_shown(browser), _core(egl_renderer, scene_path, header))
+    finally:
+        tunnel.close()
