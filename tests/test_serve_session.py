@@ -1,0 +1,106 @@
+"""One tab's frame pacing, with the real ViewerState and an instant stand-in for the render thread."""
+
+from __future__ import annotations
+
+import asyncio
+
+from shadeview import Scene, make_primitive
+from shadeview.viewer.state import ViewerState
+from shadeview.web.protocol import Ack, Drag, Key
+from shadeview.web.session import REST_S, Session
+
+
+class Tab:
+    """A session whose frames are recorded instead of rendered and sent."""
+
+    def __init__(self):
+        self.sent: list[dict] = []
+        self.rendered: list[tuple] = []
+        state = ViewerState.for_scene(Scene.from_mesh(make_primitive("icosphere", subdivisions=1)))
+        self.session = Session(state, (64, 48), "tab", self._render, self._json, self._bytes, log=lambda _: None)
+
+    async def _render(self, snap, fmt):
+        self.rendered.append((fmt, snap.width, snap.height))
+        return b"image", 1.0, 0.5
+
+    async def _json(self, msg):
+        self.sent.append(msg)
+
+    async def _bytes(self, data):
+        pass
+
+    def frames(self):
+        return [m for m in self.sent if m["type"] == "frame"]
+
+    def ack(self):
+        self.session.handle(Ack(self.frames()[-1]["seq"], 1.0))
+
+
+async def _settle(seconds=0.02):
+    await asyncio.sleep(seconds)
+
+
+def test_one_frame_in_flight_and_moves_fold_into_the_next():
+    async def run():
+        tab = Tab()
+        pump = asyncio.create_task(tab.session.run())
+        await _settle()
+        assert [f["format"] for f in tab.frames()] == ["png"]  # the first frame, exact
+        for i in range(20):  # moves while the page has not drawn the first frame yet
+            tab.session.handle(Drag("orbit", (0.0, 0.0), (0.01 * i, 0.0), i + 1))
+        await _settle()
+        assert len(tab.frames()) == 1  # nothing queued behind the frame in flight
+        tab.ack()
+        await _settle()
+        frames = tab.frames()
+        assert [f["format"] for f in frames] == ["png", "jpeg"] and frames[-1]["input"] == 20  # latest wins
+        tab.ack()
+        await _settle(REST_S + 0.1)
+        assert [f["format"] for f in tab.frames()] == ["png", "jpeg", "png"]  # at rest: the exact frame follows
+        assert tab.rendered[-1] == ("png", 64, 48)
+        tab.ack()
+        await _settle(0.3)
+        assert len(tab.frames()) == 3  # and then nothing: an idle tab renders nothing
+        pump.cancel()
+
+    asyncio.run(run())
+
+
+def test_a_key_gets_the_exact_frame_at_once_and_s_marks_it_for_download():
+    async def run():
+        tab = Tab()
+        pump = asyncio.create_task(tab.session.run())
+        await _settle()
+        tab.ack()
+        tab.session.handle(Key("G", 1))
+        await _settle()
+        assert tab.frames()[-1]["format"] == "png" and tab.frames()[-1]["shading"] == "gouraud"
+        assert tab.frames()[-1]["download"] is False
+        tab.ack()
+        tab.session.handle(Key("S", 2))
+        await _settle()
+        assert tab.frames()[-1]["download"] is True and tab.frames()[-1]["format"] == "png"
+        tab.ack()
+        tab.session.handle(Key("Q", 3))
+        await asyncio.wait_for(pump, 1.0)  # Q ends this tab's session
+        assert tab.sent[-1]["type"] == "bye"
+
+    asyncio.run(run())
+
+
+def test_an_ack_ahead_of_its_frame_is_ignored():
+    async def run():
+        tab = Tab()
+        pump = asyncio.create_task(tab.session.run())
+        await _settle()
+        seq = tab.frames()[-1]["seq"]
+        tab.session.handle(Ack(seq + 1, 1.0))  # for a frame not sent yet
+        tab.session.handle(Key("F", 1))
+        await _settle()
+        assert len(tab.frames()) == 1  # still waiting for the page to draw frame 1
+        tab.session.handle(Ack(seq, 1.0))
+        await _settle()
+        assert len(tab.frames()) == 2
+        pump.cancel()
+
+    asyncio.run(run())
