@@ -38,20 +38,39 @@ FACES_20M = 20_000_000
 SV_LOAD = """
 import json, resource, sys, time
 import shadeview
-t = time.perf_counter()
-m = shadeview.load_mesh(sys.argv[1])
-s = time.perf_counter() - t
-print(json.dumps({"s": s, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "faces": m.n_faces}))
+t, c = time.perf_counter(), time.process_time()
+m = shadeview.load_mesh(sys.argv[1], normals=sys.argv[2] if len(sys.argv) > 2 else "angle")
+s, cpu = time.perf_counter() - t, time.process_time() - c
+print(json.dumps({"s": s, "cpu_s": cpu, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "faces": m.n_faces}))
+"""
+SV_PHASES = """
+import json, resource, sys, time
+from shadeview import normals as N
+from shadeview.mesh import Mesh
+from shadeview.readers import read_fast
+out, t, c = {}, time.perf_counter(), time.process_time()
+def phase(name):
+    global t, c
+    out[name] = time.process_time() - c
+    t, c = time.perf_counter(), time.process_time()
+p, f, _ = read_fast(sys.argv[1]); phase("read")
+N.weld(p); phase("weld")
+N._faces_pass(p, f); phase("face normals alone")
+N._vertex_normals(p, f, "angle"); phase("face and vertex normals")
+Mesh.from_arrays(p, f, copy=False); phase("Mesh.from_arrays (weld, normals, checks)")
+print(json.dumps({"s": sum(out.values()), "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "phases_cpu_s": out}))
 """
 O3D_LOAD = """
 import json, resource, sys, time
 import open3d as o3d
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-t = time.perf_counter()
+t, c = time.perf_counter(), time.process_time()
 m = o3d.io.read_triangle_mesh(sys.argv[1])
 m.compute_vertex_normals()
-s = time.perf_counter() - t
-print(json.dumps({"s": s, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+s, cpu = time.perf_counter() - t, time.process_time() - c
+print(json.dumps({"s": s, "cpu_s": cpu, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "import_rss_mb": base, "faces": len(m.triangles)}))
 """
 
@@ -120,8 +139,9 @@ def ensure_o3d(venv: Path, log) -> Path | None:
     return py
 
 
-def run_inside(python: str, code: str, path: Path) -> dict:
-    r = subprocess.run([python, "-c", code, str(path)], capture_output=True, text=True, timeout=1800, check=False)
+def run_inside(python: str, code: str, path: Path, *extra: str) -> dict:
+    r = subprocess.run([python, "-c", code, str(path), *extra], capture_output=True, text=True, timeout=1800,
+                       check=False)
     if r.returncode != 0:
         raise SystemExit(f"large_scan: {python} on {path.name} failed: {r.stderr[-800:]}")
     return json.loads(r.stdout.strip().splitlines()[-1])
@@ -164,8 +184,10 @@ def main() -> None:
         make(tmp, "5m")
         sizes = {"ply": ply.stat().st_size, "obj": obj.stat().st_size}
         cases = {"shadeview load ply": lambda: run_inside(sys.executable, SV_LOAD, ply),
+                 "shadeview load ply, area weights": lambda: run_inside(sys.executable, SV_LOAD, ply, "area"),
                  "shadeview load obj": lambda: run_inside(sys.executable, SV_LOAD, obj),
-                 "shadeview render ply": lambda: run_render(ply, tmp / "out.png")}
+                 "shadeview render ply": lambda: run_render(ply, tmp / "out.png"),
+                 "shadeview phases (CPU s)": lambda: run_inside(sys.executable, SV_PHASES, ply)}
         if o3d is not None:
             cases["open3d load ply"] = lambda: run_inside(str(o3d), O3D_LOAD, ply)
             cases["open3d load obj"] = lambda: run_inside(str(o3d), O3D_LOAD, obj)
@@ -187,7 +209,8 @@ def main() -> None:
                 print(f"large_scan: {name}: {results[name][-1]['s']:.2f} s, {results[name][-1]['rss_mb']:.0f} MB",
                       file=log, flush=True)
     summary = {name: {"s": statistics.median(r["s"] for r in runs), "rss_mb": statistics.median(r["rss_mb"] for r in runs),
-                      "runs": runs} for name, runs in results.items()}
+                      "cpu_s": statistics.median(r.get("cpu_s", float("nan")) for r in runs), "runs": runs}
+               for name, runs in results.items()}
     payload = {"date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"), "cores": os.cpu_count(),
                "platform": platform.platform(), "repeats": args.repeats, "file_bytes": sizes, "cases": summary}
     args.output.mkdir(parents=True, exist_ok=True)
@@ -204,12 +227,13 @@ def report(p: dict) -> str:
               "file and compute vertex normals, timed after the imports; peak RSS = the process's `ru_maxrss`, "
               "imports included. `shadeview render` = the whole command, from the interpreter's start to the PNG "
               "(512², Phong, EGL llvmpipe)."), "",
-             "| case | faces | file MB | time s | peak RSS MB | RSS bytes a face |",
-             "|---|---:|---:|---:|---:|---:|"]
+             "| case | faces | file MB | time s | CPU s | peak RSS MB | RSS bytes a face |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
     for name, r in c.items():
         faces = FACES_20M if "20M" in name else FACES_5M
         kind = "ply_20m" if "20M" in name else ("obj" if "obj" in name else "ply")
-        lines.append(f"| {name} | {faces:,} | {p['file_bytes'].get(kind, 0) / 1e6:.0f} | {r['s']:.2f} | "
+        cpu = f"{r['cpu_s']:.2f}" if r["cpu_s"] == r["cpu_s"] else "–"  # NaN: timed from outside
+        lines.append(f"| {name} | {faces:,} | {p['file_bytes'].get(kind, 0) / 1e6:.0f} | {r['s']:.2f} | {cpu} | "
                      f"{r['rss_mb']:.0f} | {r['rss_mb'] * 2**20 / faces:.0f} |")
     lines += ["", "## Against the goals", ""]
 
@@ -217,6 +241,8 @@ def report(p: dict) -> str:
         return c[a][key] / c[b][key] if a in c and b in c else float("nan")
 
     goals = [("load + normals, PLY, time against Open3D", ratio("shadeview load ply", "open3d load ply", "s"), 1.0),
+             ("the same with area weights, as Open3D computes them",
+              ratio("shadeview load ply, area weights", "open3d load ply", "s"), 1.0),
              ("load + normals, PLY, peak RSS against Open3D", ratio("shadeview load ply", "open3d load ply", "rss_mb"),
               1.5),
              ("load + normals, OBJ, time against Open3D", ratio("shadeview load obj", "open3d load obj", "s"), 0.5)]
@@ -232,6 +258,15 @@ def report(p: dict) -> str:
         lines.append(f"- 20,000,000 faces (the limit): load {c['shadeview load ply 20M']['s']:.1f} s, render "
                      f"{r['s']:.1f} s, peak {r['rss_mb']:,.0f} MB, {r['rss_mb'] * 2**20 / FACES_20M:.0f} bytes a face "
                      "for the whole command.")
+    if "shadeview phases (CPU s)" in c:
+        runs = c["shadeview phases (CPU s)"]["runs"]
+        names = list(runs[0]["phases_cpu_s"])
+        med = {n: statistics.median(r["phases_cpu_s"][n] for r in runs) for n in names}
+        lines += ["", "## Where shadeview's load goes", "",
+                  "CPU seconds of each step on the 5M-face PLY, one fresh process, median over the runs (the "
+                  "steps are repeated one after the other, so they overlap: Mesh.from_arrays includes the weld and "
+                  "the normals):", ""]
+        lines += [f"- {n}: {v:.2f} s" for n, v in med.items()]
     lines.append("")
     return "\n".join(lines)
 

@@ -21,6 +21,7 @@ it belongs to, else +Z, so a normal is never NaN and never zero.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
@@ -151,7 +152,8 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, 
 
     Degenerate faces get the fallback +Z normal and ``False`` in the mask.
     """
-    return _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
+    with small_pages():
+        return _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
 
 
 def _mix(x: np.ndarray) -> np.ndarray:
@@ -211,6 +213,28 @@ def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p[first], (np.cumsum(is_rep) - 1)[rep]
 
 
+@contextlib.contextmanager
+def small_pages():
+    """numpy asks Linux for transparent huge pages for every array over 4 MB.
+    Where the kernel compacts memory to find them (THP defrag "madvise", the
+    default on many VMs), faulting in fresh arrays costs 5x more: 0.18 against
+    0.04 s for 100 MB here, 0.3 s of a 5M-face load. The loaders' arrays are
+    touched once, so plain pages serve them better; numpy's setting is restored after."""
+    try:
+        from numpy._core.multiarray import _set_madvise_hugepage
+    except ImportError:  # numpy < 2 keeps it under numpy.core; without it, nothing to change
+        try:
+            from numpy.core.multiarray import _set_madvise_hugepage
+        except ImportError:
+            yield
+            return
+    before = _set_madvise_hugepage(False)
+    try:
+        yield
+    finally:
+        _set_madvise_hugepage(before)
+
+
 def vertex_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "angle") -> np.ndarray:
     """Unit vertex normals (V, 3) accumulated from the faces around each vertex (welded)."""
     return mesh_normals(positions, faces, weighting)[0]
@@ -221,11 +245,12 @@ def mesh_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "ang
     if weighting not in WEIGHTINGS:
         raise ValueError(f"unknown normal weighting {weighting!r}; expected one of {', '.join(WEIGHTINGS)}")
     faces = np.asarray(faces, dtype=np.int64)
-    welded, index = weld(positions)
-    if len(welded) < len(index):
-        vn, fn, ok = _vertex_normals(welded, index[faces], weighting)
-        return vn[index], fn, ok
-    return _vertex_normals(np.asarray(positions, dtype=np.float64), faces, weighting)
+    with small_pages():
+        welded, index = weld(positions)
+        if len(welded) < len(index):
+            vn, fn, ok = _vertex_normals(welded, index[faces], weighting)
+            return vn[index], fn, ok
+        return _vertex_normals(np.asarray(positions, dtype=np.float64), faces, weighting)
 
 
 def _corner_terms(weighting: str, ok: np.ndarray, corner_w, vec):

@@ -16,6 +16,7 @@ import warnings
 
 import numpy as np
 
+from .normals import small_pages
 from .ply_strips import TYPES, StripError, read_list, strips_to_triangles
 
 _HEADER_MAX = 1 << 16  # a PLY header longer than this is not one we know
@@ -29,11 +30,12 @@ def read_fast(path: str):
     if suffix not in (".ply", ".stl", ".obj"):
         return None
     try:
-        if suffix == ".obj":
-            with open(path, "rb") as fh:
-                return _read_obj(fh.read())
-        with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
-            return _read_ply(data) if suffix == ".ply" else _read_stl(data)
+        with small_pages():
+            if suffix == ".obj":
+                with open(path, "rb") as fh:
+                    return _read_obj(fh.read())
+            with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
+                return _read_ply(data) if suffix == ".ply" else _read_stl(data)
     except (OSError, ValueError, KeyError, IndexError, BufferError, StripError):  # odd or broken: trimesh words it
         return None
 
