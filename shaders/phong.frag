@@ -1,7 +1,11 @@
 #version 330 core
 // Phong shading: the interpolated normal is renormalised, then lit per pixel.
+// Reads TWO_SIDED (default 0): a back face is lit with its normal negated.
 #include "illumination.glsl"
 #include "output.glsl"
+#ifndef TWO_SIDED
+#define TWO_SIDED 0
+#endif
 
 in vec3 v_pos;
 in vec3 v_normal;
@@ -10,5 +14,8 @@ void main() {
     // Opposite vertex normals can interpolate to zero; keep any unit vector then.
     float len = length(v_normal);
     vec3 N = len > 0.0 ? v_normal / len : vec3(0.0, 0.0, 1.0);
+#if TWO_SIDED
+    if (!gl_FrontFacing) N = -N;
+#endif
     f_color = encode_output(illuminate(v_pos, N));
 }

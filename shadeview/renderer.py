@@ -234,10 +234,11 @@ class Renderer:
         ctx.wireframe = False
         ctx.depth_func = "<"
         ctx.provoking_vertex = moderngl.LAST_VERTEX_CONVENTION  # flat shading's facet owns its last vertex
+        # The Y flip mirrors the winding: culling and gl_FrontFacing (two-sided lighting) both need this.
+        ctx.front_face = "cw" if flip_y else "ccw"
         if cull:
             ctx.enable(moderngl.CULL_FACE)
             ctx.cull_face = "back"
-            ctx.front_face = "cw" if flip_y else "ccw"  # the Y flip mirrors the winding
         else:
             ctx.disable(moderngl.CULL_FACE)
         bg = np.asarray(scene.render.background, dtype=np.float64)

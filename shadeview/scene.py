@@ -97,6 +97,7 @@ class RenderSettings:
     height: int = 512
     background: RGB = (0.0, 0.0, 0.0)
     srgb: bool = False
+    two_sided: bool = True  # a back face is lit with its normal negated, not left dark
 
 
 @dataclass(frozen=True, eq=False)
@@ -251,6 +252,7 @@ _RENDER = {
     "height": (S.integer(1, MAX_SIZE), RenderSettings.height),
     "background": (S.rgb(), RenderSettings.background),
     "srgb": (S.boolean, RenderSettings.srgb),
+    "two_sided": (S.boolean, RenderSettings.two_sided),
 }
 _TOP = {"mesh": None, "material": None, "lights": None, "camera": None, "render": None}
 

@@ -38,6 +38,7 @@ class VariantKey:
     flip_y: bool = True  # offscreen frames are drawn upside down so the readback needs no flip
     face_normals: bool = False  # buffers stage of flat shading: the facet's normal, not the vertex's
     nonfinite_flag: bool = False  # alpha 2 marks pixels whose unclamped intensity is NaN or Inf (tests)
+    two_sided: bool = False  # back faces lit with the normal negated; off for closed meshes, which show none
 
     @property
     def lit(self) -> bool:
@@ -62,7 +63,7 @@ class VariantKey:
             )
         if self.stage in ("flat", "gouraud", "phong"):
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
-                     NONFINITE_FLAG=int(self.nonfinite_flag))
+                     NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided))
         return d
 
     @property
@@ -98,7 +99,19 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         srgb=scene.render.srgb,
         flip_y=flip_y,
         nonfinite_flag=nonfinite_flag,
+        two_sided=scene.render.two_sided and shows_back_faces(scene),
     )
+
+
+def shows_back_faces(scene: Scene) -> bool:
+    """Whether a back face can be seen: always for an open mesh; for a closed,
+    consistently wound one (inside-out files are re-wound when they load) only
+    when the eye, or the near plane, reaches inside its bounding sphere."""
+    mesh, cam = scene.mesh, scene.camera
+    if not mesh.is_closed:
+        return True
+    reach = float(np.linalg.norm(np.subtract(cam.eye, mesh.center))) - (cam.near or 0.0)
+    return reach <= mesh.radius
 
 
 def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.ndarray) -> dict[str, np.ndarray]:

@@ -28,14 +28,14 @@ import numpy as np
 
 from reference import error_stats, render_reference
 
-# Worst over the suite's 174 clamped cases: p99 0.00043/255 (a spot with a 0° inner
-# cone, flat), RMSE 0.00011/255 (shininess 1024, Phong); max 0.0094/255.
-P99_TOL = 0.00085 / 255
-RMSE_TOL = 0.0002 / 255
+# Worst over the suite's 220 cases, clamped: p99 0.00095/255 and RMSE 0.00035/255 (a
+# closed sphere seen from inside at a 70° field of view, Phong); max 0.0094/255.
+P99_TOL = 0.0019 / 255
+RMSE_TOL = 0.0007 / 255
 # Unclamped cases, relative to max(1, the largest reference value): p99 0.00040/255, RMSE 0.00006/255.
 P99_TOL_HDR = 0.0008 / 255
 RMSE_TOL_HDR = 0.00012 / 255
-# Measured worst: no pixel changes coverage; 0.14 % of covered pixels show another facet.
+# Measured worst: 0.011 % of pixels change coverage; 0.14 % of covered pixels show another facet.
 COVERAGE_TOL = 0.005
 FACET_TOL = 0.003
 

@@ -72,13 +72,22 @@ def _reset_peak_rss() -> bool:
         return False
 
 
+def _rss_now_mb() -> float:
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
 @pytest.fixture(autouse=True)
 def _rss_bound(request):
     measured = _reset_peak_rss()
+    start = _rss_now_mb()
     yield
     if measured:
         peak = _peak_rss_mb()
         _PEAKS.append((peak, request.node.nodeid))
+        if os.environ.get("SHADEVIEW_RSS_LOG"):
+            with open(os.environ["SHADEVIEW_RSS_LOG"], "a") as fh:
+                fh.write(f"{start:.0f} {peak:.0f} {request.node.nodeid}\n")
         assert peak <= MAX_TEST_RSS_MB, f"this test peaked at {peak:.0f} MB resident, over {MAX_TEST_RSS_MB} MB"
 
 

@@ -85,6 +85,13 @@ MUTANTS = (
     Mutant("ambient term dropped", "shaders/illumination.glsl",
            # min(Ia, 0) is 0 for every valid scene, yet keeps the uniform alive: a value bug, not a link error.
            (("    I += u_ambient;", "    I += u_ambient * min(u_ambient.x, 0.0);"),)),
+    Mutant("two-sided Phong lights a back face with its front normal", "shaders/phong.frag",
+           (("    if (!gl_FrontFacing) N = -N;\n", ""),), tests=("tests/test_two_sided.py",)),
+    Mutant("two-sided Gouraud picks the front side everywhere", "shaders/gouraud.frag",
+           (("gl_FrontFacing ? v_intensity : v_intensity_back", "gl_FrontFacing ? v_intensity : v_intensity"),),
+           tests=("tests/test_two_sided.py",)),
+    Mutant("the winding not mirrored with the Y flip", "shadeview/renderer.py",
+           (('ctx.front_face = "cw" if flip_y else "ccw"', 'ctx.front_face = "ccw"'),), tests=("tests/test_two_sided.py",)),
     Mutant("sRGB applied to clamp=False output", "shaders/output.glsl",
            (("    vec3 c = min(I, vec3(3.4e38));",
              "    vec3 c = min(I, vec3(3.4e38));\n#if SRGB_OUTPUT\n    c = srgb_encode(c);\n#endif"),)),

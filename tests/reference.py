@@ -9,6 +9,11 @@ formula in float64 (README, "The illumination model"):
     I = ka·ΣIa + Σ f_att·f_spot·(kd·Ip·max(N·L,0) + ks·Ip·max(R·V,0)^n),  R = 2(N·L)N − L
 
 with the specular term 0 where N·L <= 0, and a single clamp at the end.
+
+Two-sided lighting (``render.two_sided``): where the ray meets a facet from
+behind (its winding's normal points away from the eye), the shading normal is
+negated: the facet's normal for flat, the vertex normals for Gouraud (both
+sides lit at the vertices), the interpolated normal for Phong.
 """
 
 from __future__ import annotations
@@ -130,20 +135,27 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     p = mesh.positions
     face, bary, t = raycast(p, mesh.faces, eye, dirs)
     covered = face >= 0
-    tri = mesh.faces[np.maximum(face, 0)]
+    hit = np.maximum(face, 0)
+    tri = mesh.faces[hit]
     mat, lights = scene.material, scene.lights
+    fn = _unit(np.cross(p[mesh.faces[:, 1]] - p[mesh.faces[:, 0]], p[mesh.faces[:, 2]] - p[mesh.faces[:, 0]]))
+    two_sided = getattr(scene.render, "two_sided", False)
+    back = two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0)  # the ray meets the facet from behind
     if shading == "flat":
         centroid = p[mesh.faces].mean(axis=1)
-        fn = _unit(np.cross(p[mesh.faces[:, 1]] - p[mesh.faces[:, 0]], p[mesh.faces[:, 2]] - p[mesh.faces[:, 0]]))
-        per_face = illuminate(centroid, fn, eye, mat, lights)
-        img = per_face[np.maximum(face, 0)]
+        img = illuminate(centroid, fn, eye, mat, lights)[hit]
+        if two_sided:
+            img = np.where(back[..., None], illuminate(centroid, -fn, eye, mat, lights)[hit], img)
     elif shading == "gouraud":
         per_vertex = illuminate(p, mesh.vertex_normals, eye, mat, lights)
         img = np.einsum("hwk,hwkc->hwc", bary, per_vertex[tri])
+        if two_sided:
+            behind = illuminate(p, -mesh.vertex_normals, eye, mat, lights)
+            img = np.where(back[..., None], np.einsum("hwk,hwkc->hwc", bary, behind[tri]), img)
     else:
         P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
         N = _unit(np.einsum("hwk,hwkc->hwc", bary, mesh.vertex_normals[tri]))
-        img = illuminate(P, N, eye, mat, lights)
+        img = illuminate(P, np.where(back[..., None], -N, N), eye, mat, lights)
     if clamp:
         img = np.clip(img, 0, 1)
     bg = np.asarray(scene.render.background, float)
