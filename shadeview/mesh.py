@@ -19,7 +19,7 @@ from .normals import WEIGHTINGS, face_normals, mesh_normals, unitize_file_normal
 NORMAL_MODES = WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 # Limits that turn an out-of-memory kill into a clear error (README: "Limits").
-# A face costs about 250 bytes on the host while it loads and 100 on the GPU.
+# A face costs about 105 bytes of peak host memory while it loads (benchmarks/large_scan.md) and 100 on the GPU.
 DEFAULT_MAX_FACES = 20_000_000
 DEFAULT_MAX_FILE_BYTES = 2 << 30
 
