@@ -203,23 +203,31 @@ class Desktop:
         self.state = ViewerState.for_scene(scene)
         self.draws: dict[str, list] = {}
         self.renders: dict[str, list] = {}
+        self.quantise: dict[str, list] = {}
         for _ in range(5):  # compile, upload, warm the caches
             self.sample(None)
 
     def sample(self, phase: str | None = "browser") -> None:
+        from shadeview.writers import to_uint8
+
         self.viewer.state.camera.orbit((0.0, 0.0), (0.02, 0.005))
         self.viewer.draw()
         self.state.camera.orbit((0.0, 0.0), (0.02, 0.005))
         t0 = time.perf_counter()
-        self.renderer.render(self.state.scene(*self.size))
+        color = self.renderer.render(self.state.scene(*self.size))
+        t1 = time.perf_counter()
+        to_uint8(color)  # what the server adds to a render: the same quantisation as `shadeview render`
+        t2 = time.perf_counter()
         if phase is not None:
-            self.renders.setdefault(phase, []).append((time.perf_counter() - t0) * 1e3)
+            self.renders.setdefault(phase, []).append((t1 - t0) * 1e3)
+            self.quantise.setdefault(phase, []).append((t2 - t1) * 1e3)
             self.draws.setdefault(phase, []).append(self.viewer.frame_ms)
 
     def result(self) -> dict:
         """Per phase ("browser": Chromium running; "raw": a bare client), so each is compared under its own load."""
         return {phase: {"viewer_draw_ms": med(self.draws[phase]), "viewer_backend": self.viewer.renderer.backend,
-                        "renderer_render_egl_ms": med(self.renders[phase]), "frames": len(self.draws[phase])}
+                        "renderer_render_egl_ms": med(self.renders[phase]),
+                        "to_uint8_ms": med(self.quantise[phase]), "frames": len(self.draws[phase])}
                 for phase in self.draws}
 
     def close(self) -> None:
@@ -287,12 +295,14 @@ def report(result: dict) -> str:
         row(f"desktop viewer, one frame drawn (`Viewer.draw`, {d['viewer_backend']})", f"{d['viewer_draw_ms']:.1f}"),
         row("the server's render call alone (`Renderer.render`, EGL, float32 read back)",
             f"{d['renderer_render_egl_ms']:.1f}"),
+        row("its quantisation to 8 bits (`to_uint8`, as `shadeview render`)", f"{d['to_uint8_ms']:.1f}"),
         "| *the same key presses from a bare WebSocket client, no browser running:* | | | | | |",
         row("the server's frame (compose + PNG encode)", f"{raw['render_ms'] + raw['encode_ms']:.1f}",
             {"render": raw["render_ms"], "encode": raw["encode_ms"], "send": float("nan"), "decode": float("nan")}),
         row(f"desktop viewer, one frame drawn (`Viewer.draw`, {dr['viewer_backend']})", f"{dr['viewer_draw_ms']:.1f}"),
         row("the server's render call alone (`Renderer.render`, EGL, float32 read back)",
-            f"{dr['renderer_render_egl_ms']:.1f}")])
+            f"{dr['renderer_render_egl_ms']:.1f}"),
+        row("its quantisation to 8 bits (`to_uint8`, as `shadeview render`)", f"{dr['to_uint8_ms']:.1f}")])
     return f"""# shadeview serve: latency and frame rate in a browser
 
 Written by `benchmarks/serve_latency.py` on {m['date']}.
@@ -323,14 +333,14 @@ Written by `benchmarks/serve_latency.py` on {m['date']}.
   server, the event loop, the WebSocket frames and the browser's message dispatch; while orbiting it also holds the
   wait for the frame still in flight (a move that arrives then goes into the next frame). On a remote machine
   through an SSH tunnel, add the network's round trip.
-- **The server's render against the bare call:** the server's render (`render_frame` + `to_uint8` + the copy into
-  the frame, on its render thread, after an idle gap) took {k['split_ms']['render']:.1f} ms with the browser running
-  and {raw['render_ms']:.1f} ms with a bare WebSocket client ({raw['presses']} presses), against
-  {d['renderer_render_egl_ms']:.1f} and {dr['renderer_render_egl_ms']:.1f} ms for the bare `Renderer.render` call in
-  this script's own process, back to back with a desktop frame. The gap stays without the browser, so it is not
-  Chromium's share of the cores; the uint8 conversion (about 4 ms at this size on a quiet machine) and the idle gap
-  before each served frame (cold caches, raster threads asleep: about 4 ms more, measured apart) explain part of it,
-  and the rest is not pinned down by this run.
+- **The server's render against the bare call:** the server's "render" is `render_frame` plus `to_uint8` (the
+  quantisation `shadeview render` applies, which the exact frame must share), on its render thread after an idle
+  gap: {k['split_ms']['render']:.1f} ms with the browser running and {raw['render_ms']:.1f} ms with a bare WebSocket
+  client ({raw['presses']} presses). The bare call plus its quantisation, measured in this script's own process back
+  to back with a desktop frame, comes to {d['renderer_render_egl_ms'] + d['to_uint8_ms']:.1f} and
+  {dr['renderer_render_egl_ms'] + dr['to_uint8_ms']:.1f} ms; what remains of the gap is the idle gap before each served
+  frame (cold caches, llvmpipe's raster threads asleep) and the load of the moment, which this shared machine does
+  not hold still.
 - "Render" for the web is compose + readback into uint8 (`Renderer.render_frame` + `to_uint8`); for the desktop
   viewer it is `Viewer.draw` into the window's framebuffer with no readback.
 """

@@ -57,6 +57,9 @@ class Composer:
     def compose(self, snap: Snapshot) -> np.ndarray:
         if snap.wireframe or snap.normals:
             image = self._drawn(snap)
+        elif len(snap.panels) == 1:  # the common case: the quantised frame is the picture, no copy
+            _, _, scene, shading = snap.panels[0]
+            image = to_uint8(self.renderer.render_frame(scene, shading, cull=snap.cull).color)
         else:
             image = np.zeros((snap.height, snap.width, 3), np.uint8)
             for x, pw, scene, shading in snap.panels:
