@@ -125,6 +125,11 @@ class GpuMesh:
             vao = self._vaos[key] = self.ctx.vertex_array(program, [(self._buffers[name], "3f", "a_pos")])
         return vao
 
+    def forget_program(self, glo: int) -> None:
+        """Drop the vertex arrays made for the program of GL name ``glo``, which the cache released."""
+        for key in [k for k in self._vaos if k[0] == glo]:
+            self._vaos.pop(key).release()
+
     def forget_programs(self) -> None:
         """Drop the vertex arrays bound to programs that a shader reload replaced."""
         for vao in self._vaos.values():

@@ -9,6 +9,7 @@ shader that ignores a light is the user's experiment, not our misspelling.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -50,21 +51,40 @@ class Program:
         self.program.release()
 
 
-class ProgramCache:
-    """Maps a VariantKey to its compiled Program; compiles each key once."""
+# A compiled variant holds about 1.3 MB of llvmpipe's machine code: past this
+# many, the least recently used is released (a long batch over many lighting
+# set-ups, or the test suite, would otherwise grow without bound).
+MAX_PROGRAMS = 64
 
-    def __init__(self, ctx: moderngl.Context, root=None, read=None):
+
+class ProgramCache:
+    """Maps a VariantKey to its compiled Program; compiles each key once while
+    it stays among the ``max_programs`` most recently used."""
+
+    def __init__(self, ctx: moderngl.Context, root=None, read=None, max_programs: int = MAX_PROGRAMS,
+                 on_evict=None):
         self.ctx = ctx
         self.root = Path(root) if root is not None else None  # None: the installed shaders/ folder
         self._read = read
         self.strict = True  # False once a live reload has replaced the shipped programs
-        self._programs: dict[VariantKey, Program] = {}
+        self._programs: OrderedDict[VariantKey, Program] = OrderedDict()
         self.compiles = 0  # for tests: how often a compiler ran
+        self.max_programs = max_programs
+        # Told the GL name of each evicted program: vertex arrays made for it must
+        # go too, since GL may hand the same name to the next program.
+        self._on_evict = on_evict
 
     def get(self, key: VariantKey) -> Program:
         prog = self._programs.get(key)
-        if prog is None:
-            prog = self._programs[key] = self.compile(key)
+        if prog is not None:
+            self._programs.move_to_end(key)
+            return prog
+        prog = self._programs[key] = self.compile(key)
+        while len(self._programs) > self.max_programs:
+            _, old = self._programs.popitem(last=False)
+            if self._on_evict is not None:
+                self._on_evict(old.program.glo)
+            old.release()
         return prog
 
     def compile(self, key: VariantKey) -> Program:
@@ -105,7 +125,7 @@ class ProgramCache:
                 prog.release()
             self.strict = strict
             raise
-        old, self._programs = self._programs, fresh
+        old, self._programs = self._programs, OrderedDict(fresh)
         for prog in old.values():
             prog.release()
         return len(fresh)

@@ -93,7 +93,7 @@ class Renderer:
         self.ctx: moderngl.Context = self._gl.ctx
         self.backend = self._gl.backend
         self.size = (width, height)
-        self.programs = ProgramCache(self.ctx, root=shader_root)
+        self.programs = ProgramCache(self.ctx, root=shader_root, on_evict=self._forget_program)
         self._meshes: OrderedDict[int, GpuMesh] = OrderedDict()
         self._targets: dict[tuple, moderngl.Framebuffer] = {}
         self.max_size = self._gl.max_size
@@ -163,6 +163,10 @@ class Renderer:
                 self._draw_lines(scene, gpu, view, "edges", (0.05, 0.05, 0.05))
             if normals > 0:
                 self._draw_lines(scene, gpu, view, ("normals", normals), (0.2, 0.9, 0.3))
+
+    def _forget_program(self, glo: int) -> None:
+        for gpu in self._meshes.values():
+            gpu.forget_program(glo)
 
     def reload_shaders(self) -> int:
         """Recompile every cached program from the files on disk; see ProgramCache.reload."""

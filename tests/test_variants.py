@@ -89,3 +89,31 @@ def test_flat_layout_gives_each_facet_its_own_last_vertex():
     np.testing.assert_array_equal(source[faces], mesh.faces)
     assert set(source) == set(range(len(mesh.positions)))
     assert len(source) < 2 * mesh.n_faces
+
+
+def test_the_program_cache_evicts_the_least_recently_used(egl_renderer):
+    # More variants than the cache holds: the oldest are released (with their
+    # vertex arrays), a reused one is kept, and every frame stays right.
+    from shadeview import AmbientLight, PointLight
+    from scenes import sphere_scene
+
+    r = egl_renderer
+    base = sphere_scene("point", size=(24, 24))
+    cache = r.programs
+    old_max, cache.max_programs = cache.max_programs, 4
+    try:
+        scenes = [base.replace(lights=(AmbientLight(0.1),) + (PointLight((2.0, 2.0, 3.0), 1.0),) * n)
+                  for n in range(1, 7)]
+        first = r.render(scenes[0], "phong")
+        for s in scenes:
+            r.render(s, "phong")
+            r.render(scenes[-1], "phong")  # the most used stays cached
+            assert len(cache) <= 4
+        compiles = cache.compiles
+        r.render(scenes[-1], "phong")
+        assert cache.compiles == compiles  # still cached
+        again = r.render(scenes[0], "phong")  # evicted long ago: compiled again, same picture
+        assert cache.compiles == compiles + 1
+        np.testing.assert_array_equal(again, first)
+    finally:
+        cache.max_programs = old_max
