@@ -231,6 +231,9 @@ def test_the_page_shows_the_frame_the_status_line_and_the_help_of_the_binding_ta
     seq = _press(page, "h")
     _at_rest(page, seq)
     assert not page.find_element("id", "help").is_displayed()
+    from selenium.webdriver.common.keys import Keys
+
+    assert _at_rest(page, _press(page, Keys.TAB))["shading"] == "flat"  # named keys map as the window names them
 
 
 def test_g_and_p_change_the_picture_as_the_shading_models_should(page, egl_renderer, scene_path):
