@@ -1,12 +1,11 @@
 #version 330 core
-// Line overlays (wireframe edges, vertex normals): positions only, drawn a
-// hair nearer the eye than the shaded surface so the lines win the depth test.
+// Line overlays (wireframe edges, vertex normals, boxes, markers): positions only.
+// The lines win the depth test because the renderer offsets the shaded fill
+// behind them (polygon offset), which holds at every zoom; a constant nudge here did not.
 #include "transform.glsl"
 
 in vec3 a_pos;
 
 void main() {
-    vec4 clip = project(a_pos);
-    clip.z -= 2e-4 * clip.w;
-    gl_Position = clip;
+    gl_Position = project(a_pos);
 }

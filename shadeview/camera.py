@@ -1,4 +1,4 @@
-"""Camera matrices in float64: GL look-at, GL perspective, near/far fitting.
+"""Camera matrices in float64: GL look-at, GL perspective and orthographic, near/far fitting.
 
 Conventions (the tests and the CPU reference rely on them): right-handed eye
 space looking down -Z, clip-space depth in [-1, 1], pixel centres at +0.5,
@@ -40,6 +40,16 @@ def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.
     m[2, 2] = (far + near) / (near - far)
     m[2, 3] = 2.0 * far * near / (near - far)
     m[3, 2] = -1.0
+    return m
+
+
+def orthographic(half_height: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """GL orthographic projection (glOrtho) of a view ``2 * half_height`` tall, centred on the axis."""
+    m = np.eye(4)
+    m[0, 0] = 1.0 / (half_height * aspect)
+    m[1, 1] = 1.0 / half_height
+    m[2, 2] = -2.0 / (far - near)
+    m[2, 3] = -(far + near) / (far - near)
     return m
 
 

@@ -111,15 +111,19 @@ class GpuMesh:
             self._vaos[key] = vao
         return vao
 
-    def lines_vao(self, program: moderngl.Program, length: float) -> moderngl.VertexArray:
-        """Vertex normals as line segments ``length`` long, for the viewer's overlay."""
-        key = (program.glo, "normal_lines", length)
+    def lines_vao(self, program: moderngl.Program, length: float, limit: int | None = None) -> moderngl.VertexArray:
+        """Vertex normals as line segments ``length`` long, for the viewer's overlay; at most ``limit``
+        of them, a fixed random sample (spread over the surface whatever the file's vertex order)."""
+        key = (program.glo, "normal_lines", length, limit)
         vao = self._vaos.get(key)
         if vao is None:
             m = self.mesh
-            start = m.positions - self.origin
-            segments = np.stack([start, start + m.vertex_normals * length], axis=1).astype("f4")
-            name = f"normal_lines:{length!r}"
+            start, normals = m.positions - self.origin, m.vertex_normals
+            if limit is not None and len(start) > limit:
+                keep = np.sort(np.random.default_rng(0).choice(len(start), limit, replace=False))
+                start, normals = start[keep], normals[keep]
+            segments = np.stack([start, start + normals * length], axis=1).astype("f4")
+            name = f"normal_lines:{length!r}:{limit}"
             self._buffers[name] = self.ctx.buffer(segments.tobytes())
             self.uploads += 1
             vao = self._vaos[key] = self.ctx.vertex_array(program, [(self._buffers[name], "3f", "a_pos")])

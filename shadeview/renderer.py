@@ -6,6 +6,7 @@ Every front end (command line, viewer, benchmark, tests) draws through
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -13,7 +14,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from .camera import fit_near_far, frame_sphere, look_at, perspective
+from .camera import fit_near_far, frame_sphere, look_at, orthographic, perspective
 from .context import GLContext, create_context
 from .errors import ShadeviewError
 from .gpu_mesh import GpuMesh
@@ -59,8 +60,12 @@ class View:
         return self.view @ t
 
 
-def view_for(scene: Scene, width: int, height: int) -> View:
-    """The camera of ``scene`` as float64 matrices, near/far fitted when not given."""
+def view_for(scene: Scene, width: int, height: int, ortho: bool = False) -> View:
+    """The camera of ``scene`` as float64 matrices, near/far fitted when not given.
+
+    ``ortho`` projects orthographically; the view is as tall at the target as the
+    perspective one, so toggling keeps the object's size there.
+    """
     cam = scene.camera
     origin = scene.mesh.center
     eye = np.subtract(cam.eye, origin)
@@ -75,6 +80,13 @@ def view_for(scene: Scene, width: int, height: int) -> View:
         near = min(near, cam.far * 0.5)
     near = cam.near if cam.near is not None else near
     far = cam.far if cam.far is not None else far
+    if ortho:
+        distance = float(np.linalg.norm(eye - np.subtract(cam.target, origin)))
+        depth = -view[2, 3]  # of the mesh centre, which is the origin of these coordinates
+        # No perspective divide, so nothing forces near > 0: an eye inside the mesh still sees all of it.
+        near, far = (depth - scene.mesh.radius) * 1.01 - 1e-9, (depth + scene.mesh.radius) * 1.01 + 1e-9
+        half = math.tan(math.radians(cam.fov) / 2.0) * distance
+        return View(origin, view, orthographic(half, width / height, near, far), near, far)
     return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)
 
 
@@ -118,10 +130,9 @@ class Renderer:
         w, h = self._frame_size(scene)
         view = view_for(scene, w, h)
         with self.current():
-            gpu = self._gpu_mesh(scene.mesh)
             fbo = self._target("color", w, h)
             fbo.use()
-            self._draw(scene, shading, gpu, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
+            self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
             if mask or nonfinite:  # one read of all four channels: alpha is the coverage (and the flag)
                 rgba = self._read(fbo, w, h, 4)
                 frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > 0.5)
@@ -130,39 +141,61 @@ class Renderer:
             else:
                 frame = Frame(self._read(fbo, w, h, 3))
             if depth or normal:
-                buf = self._draw_buffers(scene, shading, gpu, view, w, h)
+                buf = self._draw_buffers(scene, shading, view, w, h)
                 covered = buf[..., 3] > 0.0
                 if depth:
                     frame.depth = np.where(covered, buf[..., 3], 0.0).astype("f4")
                 if normal:
                     frame.normal = np.where(covered[..., None], buf[..., :3], 0.0).astype("f4")
             if face:
-                if scene.mesh.n_faces >= 2**24:
+                if scene.n_faces >= 2**24:
                     raise ShadeviewError("face indices are exact only below 2^24 facets")
-                frame.face = self._draw_face_ids(scene, shading, gpu, view, w, h)
+                frame.face = self._draw_face_ids(scene, shading, view, w, h)
         return frame
 
     def draw(self, scene: Scene, shading: str | None, framebuffer: moderngl.Framebuffer,
              viewport: tuple[int, int, int, int], *, cull: bool = False, wireframe: bool = False,
-             normals: float = 0.0) -> None:
+             normals: float = 0.0, max_normals: int | None = None, ortho: bool = False,
+             lines: tuple = ()) -> None:
         """Draw into someone else's framebuffer (a window's), bottom-up, with no readback.
 
         This is the same drawing as ``render_frame``'s; only the target and the
-        Y orientation differ. ``wireframe`` overlays the edges; ``normals`` > 0
-        draws each vertex normal as a line that long (in scene units).
+        Y orientation differ. ``wireframe`` overlays the edges in a colour that
+        stands out from the background; ``normals`` > 0 draws vertex normals as
+        lines that long (in scene units), at most ``max_normals`` of them.
+        ``ortho`` projects orthographically. ``lines`` are extra overlays, each
+        ``(segments, rgb, on_top)`` with segments an (N, 2, 3) array of world
+        points; ``on_top`` ones ignore depth and are not clipped by near/far.
         """
         shading = self._check_shading(scene, shading)
         x, y, w, h = viewport
-        view = view_for(scene, w, h)
+        view = view_for(scene, w, h, ortho)
         with self.current():
             gpu = self._gpu_mesh(scene.mesh)
             framebuffer.use()
             self.ctx.viewport = viewport
-            self._draw(scene, shading, gpu, view, clamp=True, flip_y=False, cull=cull, panel=viewport)
+            if wireframe:  # push the fill back so its edges never tie with the lines drawn on it
+                self.ctx.polygon_offset = (1.0, 1.0)
+            self._draw(scene, shading, view, clamp=True, flip_y=False, cull=cull, panel=viewport)
+            self.ctx.polygon_offset = (0.0, 0.0)
             if wireframe:
-                self._draw_lines(scene, gpu, view, "edges", (0.05, 0.05, 0.05))
+                self._draw_lines(scene, gpu, view, "edges", wire_color(scene.render.background))
             if normals > 0:
-                self._draw_lines(scene, gpu, view, ("normals", normals), (0.2, 0.9, 0.3))
+                self._draw_lines(scene, gpu, view, ("normals", normals, max_normals), (0.2, 0.9, 0.3))
+            for segments, color, on_top in lines:
+                self._draw_lines(scene, gpu, view, ("world", segments, on_top), color)
+
+    def draw_screen_lines(self, scene: Scene, framebuffer: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
+                          segments: np.ndarray, color) -> None:
+        """Lines given in the viewport's normalised coordinates, x and y in [-1, 1] (an axes gizmo)."""
+        with self.current():
+            framebuffer.use()
+            self.ctx.viewport = viewport
+            prog = self.programs.get(key_for(scene, "unlit", flip_y=False))
+            prog.set_uniforms({"u_mvp": np.eye(4), "u_color": np.asarray(color, dtype=np.float64)})
+            self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+            self._line_batch(prog, np.asarray(segments, dtype=np.float64))
+            self.ctx.enable(moderngl.DEPTH_TEST)
 
     def _forget_program(self, glo: int) -> None:
         for gpu in self._meshes.values():
@@ -230,7 +263,7 @@ class Renderer:
             raise ShadeviewError(f"size {w}x{h} exceeds this GL's maximum of {self.max_size} pixels a side")
         return w, h
 
-    def _draw(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, *, clamp: bool, flip_y: bool,
+    def _draw(self, scene: Scene, shading: str, view: View, *, clamp: bool, flip_y: bool,
               cull: bool, panel: tuple[int, int, int, int] | None = None, nonfinite: bool = False) -> None:
         ctx = self.ctx
         ctx.enable(moderngl.DEPTH_TEST)
@@ -251,9 +284,10 @@ class Renderer:
             if scene.render.srgb:
                 bg = _srgb(bg)
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
-        self._draw_shaded(scene, shading, gpu, view, clamp, flip_y, nonfinite)
+        self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
 
-    def _gpu_mesh(self, mesh: Mesh) -> GpuMesh:
+    def _gpu_mesh(self, mesh: Mesh, keep: int = MAX_CACHED_MESHES) -> GpuMesh:
+        """The mesh's GPU buffers, cached; ``keep`` meshes stay (a scene's every object, at least)."""
         gpu = self._meshes.get(id(mesh))
         if gpu is not None and gpu.alive_for(mesh):
             self._meshes.move_to_end(id(mesh))
@@ -261,9 +295,18 @@ class Renderer:
         if gpu is not None:  # the id was reused by a new object
             gpu.release()
         gpu = self._meshes[id(mesh)] = GpuMesh(self.ctx, mesh)
-        while len(self._meshes) > MAX_CACHED_MESHES:
+        while len(self._meshes) > max(keep, MAX_CACHED_MESHES):
             self._meshes.popitem(last=False)[1].release()
         return gpu
+
+    def _visible(self, scene: Scene, view: View) -> list[tuple[int, Object, GpuMesh]]:
+        """(index, object, GPU mesh) of each object whose bounding sphere the view can see."""
+        objects = scene.objects
+        if len(objects) == 1:  # nothing to gain: the one object is what the camera frames
+            return [(0, objects[0], self._gpu_mesh(objects[0].mesh))]
+        centers = np.array([o.mesh.center for o in objects]) - view.origin
+        seen = spheres_visible(view.mvp, centers, [o.mesh.radius for o in objects])
+        return [(i, o, self._gpu_mesh(o.mesh, len(objects))) for i, o in enumerate(objects) if seen[i]]
 
     def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
         # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.
@@ -279,28 +322,66 @@ class Renderer:
             self._targets[(kind, w, h)] = fbo
         return fbo
 
-    def _draw_shaded(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, clamp: bool, flip_y: bool,
+    def _draw_shaded(self, scene: Scene, shading: str, view: View, clamp: bool, flip_y: bool,
                      nonfinite: bool = False) -> None:
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
-        mvp = {"u_mvp": view.mvp.T}
-        prog = self.programs.get(key_for(scene, shading, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite))
-        prog.set_uniforms({**mvp, **light_uniforms(prog.key, scene, gpu.origin, eye)})
-        if shading == "flat":
-            gpu.vao(prog.program, ("a_pos", "a_centroid", "a_face_normal"), "flat").render(moderngl.TRIANGLES)
-        else:
-            gpu.vao(prog.program, ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
+        # Objects grouped by variant and material: each group's uniforms are set
+        # once, then each object adds only its offset from the scene's centre.
+        groups: dict[tuple, list] = {}
+        for _, obj, gpu in self._visible(scene, view):
+            key = key_for(scene, shading, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)
+            groups.setdefault((key, scene.material_of(obj)), []).append(gpu)
+        attrs = ("a_pos", "a_centroid", "a_face_normal") if shading == "flat" else ("a_pos", "a_normal")
+        layout = "flat" if shading == "flat" else "smooth"
+        for (key, material), gpus in groups.items():
+            prog = self.programs.get(key)
+            shared = {"u_mvp": view.mvp.T, **light_uniforms(key, scene, view.origin, eye, material)}
+            for i, gpu in enumerate(gpus):
+                if key.offset:
+                    shared["u_offset"] = gpu.origin - view.origin
+                if i == 0:
+                    prog.set_uniforms(shared)
+                elif key.offset:
+                    prog.write("u_offset", shared["u_offset"])
+                gpu.vao(prog.program, attrs, layout).render(moderngl.TRIANGLES)
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
-        """Unlit line overlays on the shaded mesh: its edges, or its vertex normals."""
+        """Unlit line overlays on the shaded mesh: its edges, its vertex normals, or world segments."""
         prog = self.programs.get(key_for(scene, "unlit", flip_y=False))
-        prog.set_uniforms({"u_mvp": view.mvp.T, "u_color": np.asarray(color)})
+        prog.set_uniforms({"u_mvp": view.mvp.T, "u_color": np.asarray(color, dtype=np.float64)})
         self.ctx.depth_func = "<="
         if lines == "edges":
             self.ctx.wireframe = True
             gpu.vao(prog.program, ("a_pos",)).render(moderngl.TRIANGLES)
             self.ctx.wireframe = False
+        elif lines[0] == "normals":
+            gpu.lines_vao(prog.program, lines[1], lines[2]).render(moderngl.LINES)
         else:
-            gpu.lines_vao(prog.program, lines[1]).render(moderngl.LINES)
+            segments, on_top = np.asarray(lines[1], dtype=np.float64).reshape(-1, 2, 3) - gpu.origin, lines[2]
+            if on_top:
+                # Markers (a light far behind the object, or beside the eye) may lie outside the fitted
+                # near and far planes: keep them unclipped in depth, but drop any that reach behind the eye.
+                if view.near > 0:
+                    z = segments @ view.view[2, :3] + view.view[2, 3]
+                    segments = segments[(z < -1e-2 * view.near).all(axis=1)]
+                self.ctx.disable(moderngl.DEPTH_TEST)
+                self.ctx.enable_direct(GL_DEPTH_CLAMP)
+            self._line_batch(prog, segments)
+            if on_top:
+                self.ctx.disable_direct(GL_DEPTH_CLAMP)
+                self.ctx.enable(moderngl.DEPTH_TEST)
+
+    def _line_batch(self, prog, segments: np.ndarray) -> None:
+        """Draw a few host-side segments (boxes, markers, gizmo) through a buffer made for this draw."""
+        if len(segments) == 0:
+            return
+        points = np.zeros((segments.shape[0] * 2, 3), "f4")
+        points[:, : segments.shape[2]] = segments.reshape(-1, segments.shape[2])
+        buf = self.ctx.buffer(points.tobytes())
+        vao = self.ctx.vertex_array(prog.program, [(buf, "3f", "a_pos")])
+        vao.render(moderngl.LINES)
+        vao.release()
+        buf.release()
 
     def _draw_buffers(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, w: int, h: int) -> np.ndarray:
         fbo = self._target("buffers", w, h)
@@ -327,6 +408,15 @@ class Renderer:
         out = np.empty((h, w, components), dtype="f4")
         fbo.read_into(out, components=components, dtype="f4")
         return out
+
+
+GL_DEPTH_CLAMP = 0x864F
+
+
+def wire_color(background) -> tuple[float, float, float]:
+    """Wireframe edges that show on the background: warm and bright on a dark one, near black on a light one."""
+    luma = float(np.dot(np.clip(np.asarray(background, dtype=np.float64), 0.0, 1.0), (0.2126, 0.7152, 0.0722)))
+    return (1.0, 0.8, 0.2) if luma < 0.5 else (0.08, 0.08, 0.08)
 
 
 def _release_fbo(fbo: moderngl.Framebuffer) -> None:

@@ -26,9 +26,13 @@ def make_viewer(osmesa_renderer, tmp_path):
 
     made = []
 
-    def make(scene=None, **kw):
+    def make(scene=None, plain=True, **kw):
+        """``plain``: no gizmo and no start-up hint, so the window shows exactly the core renderer's picture."""
         scene = scene or _sphere_scene()
         v = Viewer(scene, size=kw.pop("size", SIZE), headless=True, out=io.StringIO(), **kw)
+        if plain:
+            v.state.show_axes = False
+            v.state.dismiss_message()
         made.append(v)
         return v
 
@@ -154,17 +158,22 @@ def test_the_phong_highlight_is_round_where_gouraud_is_not(make_viewer):
     assert iou(g_blob) < 0.5 and g_cv > 1.5 * p_cv
 
 
-def test_screenshot_matches_the_framebuffer(make_viewer, tmp_path, monkeypatch):
+def test_screenshot_matches_the_framebuffer_and_s_confirms_on_screen(make_viewer, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    v = make_viewer()
-    _press(v, glfw.KEY_C)  # compare mode, labels included: exactly what is shown
+    v = make_viewer(plain=False)
+    _press(v, glfw.KEY_D)  # the start-up hint goes
+    _press(v, glfw.KEY_C)  # compare mode, labels, dividers and gizmo included: exactly what is shown
     _press(v, glfw.KEY_S)
     v.step(0)
-    shown = v.read_screen()
     files = list(tmp_path.glob("shadeview-*.png"))
     assert len(files) == 1
     assert v.out.getvalue().strip() == str(files[0])
+    assert v.state.message == f"saved {files[0].name}"
+    confirmed = v.read_screen()
+    _press(v, glfw.KEY_D)
+    shown = _shown(v)
     np.testing.assert_array_equal(np.asarray(Image.open(files[0])), shown)
+    assert np.abs(confirmed.astype(int) - shown).max() > 100  # the confirmation was on screen
 
 
 def test_compare_mode_shows_three_labelled_models_with_one_camera(make_viewer):
@@ -173,12 +182,15 @@ def test_compare_mode_shows_three_labelled_models_with_one_camera(make_viewer):
     shown = _shown(v)
     from shadeview.viewer.app import panels
 
-    for (x, pw), name in zip(panels(300, 3), ("flat", "gouraud", "phong")):
+    for i, ((x, pw), name) in enumerate(zip(panels(300, 3), ("flat", "gouraud", "phong"))):
         scene = v.state.scene(pw, 100)
         core = (np.clip(v.renderer.render(scene, name), 0, 1) * 255 + 0.5).astype(np.uint8)
         panel = shown[:, x : x + pw]
         label = np.zeros(panel.shape[:2], bool)
         label[:45] = True  # the label sits in the top strip
+        if i > 0:  # a one-pixel divider, grey top to bottom, on the panel's first column
+            assert (panel[:, 0] == 140).all(), name
+            label[:, 0] = True
         assert np.abs(panel.astype(int) - core.astype(int))[~label].max() <= 1, name
         assert np.abs(panel.astype(int) - core.astype(int))[label].max() > 50, f"{name} has no label"
 
@@ -191,6 +203,10 @@ def test_overlays_and_culling_change_the_picture(make_viewer):
         changed = _shown(v)
         assert (np.abs(changed.astype(int) - plain.astype(int)).max(axis=-1) > 30).mean() > 0.005, key
         _press(v, key)
+        for _ in range(20):  # the help of a small window has pages: H steps through them, then hides it
+            if not v.state.show_help:
+                break
+            _press(v, key)
         np.testing.assert_array_equal(_shown(v), plain)
     _press(v, glfw.KEY_B)  # a closed sphere: culling changes nothing visible
     assert np.abs(_shown(v).astype(int) - plain.astype(int)).max() <= 1
@@ -227,7 +243,14 @@ def test_dropping_files(make_viewer, tmp_path):
     shown = _shown(v)  # the message is drawn, nothing crashed
     assert shown.shape == (SIZE[1], SIZE[0], 3)
     v.window._on_drop(v.window.handle, [str(ROOT / "meshes" / "torus-48x24.obj")])
-    assert v.state.base.mesh.n_faces == 2304 and v.state.message == ""
+    assert v.state.base.mesh.n_faces == 2304
+    n_vertices = len(v.state.base.mesh.positions)
+    assert v.state.message == f"loaded torus-48x24.obj: 2,304 triangles, {n_vertices:,} vertices"
+    v.step(0)
+    title = v.window.title
+    assert title.startswith("shadeview | torus-48x24.obj | phong |") and f"{n_vertices:,} vertices" in title
+    assert "headlight" in title  # a bare mesh file: its light rides with the camera
+    _press(v, glfw.KEY_D)
     assert np.abs(_shown(v).astype(int) - _core(v).astype(int)).max() <= 1
 
 
@@ -239,12 +262,18 @@ def test_shader_edits_reload_live_and_errors_keep_the_last_good_program(make_vie
     first = _shown(v)
     out = shaders / "output.glsl"
     out.write_text(_replace_once(out.read_text(), "return vec4(c, alpha);", "return vec4(1.0, 0.0, 0.0, 1.0);"))
+    _shown(v)
+    assert v.state.message == "shaders reloaded"
+    _press(v, glfw.KEY_D)
     red = _shown(v)
     covered = first.max(axis=-1) > 10
     assert (red[covered] == [255, 0, 0]).all()
     (shaders / "illumination.glsl").write_text("this is not GLSL\n")
     after = _shown(v)
-    assert "shader error" in v.state.message and "illumination.glsl" in v.state.message
+    # File, line and reason, and none of the compiler's banner; it stays until fixed or dismissed.
+    assert v.state.message.startswith("shader error") and v.state.message_until is None
+    assert "illumination.glsl line 1: illegal use of reserved word `this'" in v.state.message
+    assert "=====" not in v.state.message
     assert "illumination.glsl" in capsys.readouterr().err
     assert (after[covered & (np.arange(after.shape[0])[:, None] < 60)] == [255, 0, 0]).all()  # still the red program
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 import time
 from datetime import datetime
@@ -10,19 +11,26 @@ from pathlib import Path
 
 import numpy as np
 
-from ..compare import LABELS
 from ..errors import ShadeviewError
 from ..renderer import Renderer
 from ..scene import SHADINGS, Scene
 from ..shaderlib import shader_dir
 from ..writers import write_image
-from .bindings import help_lines
-from .overlay import Overlay
-from .state import ViewerState
+from . import views
+from .bindings import help_rows
+from .overlay import Overlay, help_layout, wrap
+from .state import ERROR_S, ViewerState
 from .window import Window
 
 POLL_S = 0.5  # how often an idle viewer wakes to look for shader edits
-NORMAL_LENGTH = 0.08  # vertex-normal lines, in bounding radii
+NORMAL_LENGTH = 0.08  # vertex-normal lines, in bounding radii (the longest they get)
+HINT_S = 5.0  # the start-up hint's time on screen
+LABELS = {"flat": "flat", "gouraud": "Gouraud", "phong": "Phong"}
+GIZMO = 84  # the axes gizmo's square, in pixels
+AXIS_COLORS = ((1.0, 0.35, 0.3), (0.35, 0.9, 0.35), (0.4, 0.6, 1.0))
+BOX_COLOR = (0.45, 0.75, 1.0)
+MARKER_COLORS = ((1.0, 1.0, 1.0), (0.55, 0.55, 0.55))  # selected, not selected
+DIVIDER = (0.55, 0.55, 0.55)
 
 
 class Viewer:
@@ -42,6 +50,8 @@ class Viewer:
         self.frame_ms: float | None = None
         self.watch_shaders = watch_shaders
         self._shader_stamp = self._stamp()
+        self._normals: tuple[int, float, int] | None = None  # (id of the mesh, length, count) of the overlay
+        self.state.notify("H: help", HINT_S)
 
     # --- events from the window ----------------------------------------------
 
@@ -52,13 +62,23 @@ class Viewer:
     def on_drag(self, kind: str, p0, p1) -> None:
         if kind == "orbit":
             self.state.camera.orbit(p0, p1)
+        elif kind == "light":
+            self.state.drag_lights(p0, p1)
         else:
             w, h = self.fb_size
             self.state.camera.pan(p1[0] - p0[0], p1[1] - p0[1], aspect=w / max(h, 1))
         self.dirty = True
 
-    def on_scroll(self, notches: float) -> None:
-        self.state.camera.zoom(notches)
+    def on_scroll(self, notches: float, cursor=None) -> None:
+        w, h = self.fb_size
+        aspect, toward = w / max(h, 1), cursor
+        if cursor is not None and self.state.compare:  # the cursor's place within the panel under it
+            u = (cursor[0] + 1.0) / 2.0 * 3.0
+            i = min(max(int(u), 0), 2)
+            toward, aspect = (2.0 * (u - i) - 1.0, cursor[1]), aspect / 3.0
+        mesh = self.state.base.mesh
+        self.state.camera.zoom(notches, toward=toward, aspect=aspect,
+                               surface=lambda o, d: views.first_hit(mesh.positions, mesh.faces, o, d))
         self.dirty = True
 
     def on_resize(self, width: int, height: int) -> None:
@@ -69,10 +89,13 @@ class Viewer:
         try:
             scene = Scene.from_mesh(paths[0])
         except ShadeviewError as exc:
-            self._notice(f"cannot load: {exc}")
+            self._notice(f"cannot load: {exc}", ERROR_S)
             return
         self.state.replace_scene(scene)
-        self.state.message = ""
+        m = scene.mesh
+        more = f" (the first of the {len(paths)} files dropped)" if len(paths) > 1 else ""
+        self.state.notify(f"loaded {os.path.basename(paths[0])}: {m.n_faces:,} triangles, "
+                          f"{len(m.positions):,} vertices{more}")
         self.dirty = True
 
     def on_refresh(self) -> None:
@@ -90,19 +113,31 @@ class Viewer:
 
     def step(self, timeout: float = POLL_S) -> bool:
         """Wait for events (or the poll timeout), redraw if needed; False once the viewer should quit."""
+        until = self.state.message_until
+        if until is not None:  # wake once when the message is due to go, not before
+            timeout = min(timeout, max(0.0, until - self.state.clock()))
         self.window.wait(timeout)
         if self.window.should_close:
             self.state.running = False
         if self.watch_shaders:
             self._check_shaders()
+        if self.state.expire_message():
+            self.dirty = True
+        if self.state.lights_requested:
+            self.state.lights_requested = False
+            print(self.state.lights_toml(), file=self.out, flush=True)
+            self.state.notify("lights printed to stdout as TOML")
+            self.dirty = True
         if self.state.running and self.dirty:
             self.draw()
             if self.state.screenshot_requested:
                 self.state.screenshot_requested = False
                 try:
-                    self.screenshot()
+                    path = self.screenshot()
+                    self.state.notify(f"saved {os.path.basename(path)}")
                 except ShadeviewError as exc:  # a read-only folder must not end the session
-                    self._notice(f"screenshot not saved: {exc}")
+                    self._notice(f"screenshot not saved: {exc}", ERROR_S)
+                self.draw()  # the confirmation is on screen, never in the picture it confirms
             self.window.swap()
         return self.state.running
 
@@ -111,28 +146,81 @@ class Viewer:
         if w == 0 or h == 0:  # minimised
             return
         t0 = time.perf_counter()
+        st = self.state
         screen = self.renderer.ctx.screen
-        shadings = SHADINGS if self.state.compare else (self.state.shading,)
+        shadings = SHADINGS if st.compare else (st.shading,)
+        lines = self._world_lines()
+        length, count = self._normal_lines() if st.normals else (0.0, None)
         for i, (x, pw) in enumerate(panels(w, len(shadings))):
             if pw < 1:  # a window narrower than three pixels in compare mode
                 continue
-            scene = self.state.scene(pw, h)
-            self.renderer.draw(scene, shadings[i], screen, (x, 0, pw, h), cull=self.state.cull,
-                               wireframe=self.state.wireframe,
-                               normals=NORMAL_LENGTH * scene.mesh.radius if self.state.normals else 0.0)
+            scene = st.scene(pw, h)
+            self.renderer.draw(scene, shadings[i], screen, (x, 0, pw, h), cull=st.cull, wireframe=st.wireframe,
+                               normals=length, max_normals=count, ortho=st.ortho, lines=lines)
+        scene = st.scene(w, h)
+        if st.show_axes and w > 2 * GIZMO and h > GIZMO:
+            self._draw_gizmo(scene, w, h)
         with self.renderer.current():
-            if self.state.compare:
+            if st.compare:
+                for x, _ in panels(w, 3)[1:]:  # thin dividers between the panels
+                    self.renderer.ctx.clear(*DIVIDER, 1.0, viewport=(x, 0, 1, h))
                 for (x, _), name in zip(panels(w, 3), SHADINGS):
                     self.overlay.draw_text([LABELS[name]], x + 8, 8, (w, h))
-            if self.state.show_help:
-                self.overlay.draw_text(help_lines(), 8, 40, (w, h))
-            if self.state.message:
-                self.overlay.draw_text([self.state.message[:160]], 8, h - 40, (w, h), color=(255, 120, 110))
+            if st.show_help:
+                size, pages = help_layout(help_rows(), w - 16, h - 48)
+                st.help_pages = len(pages)
+                page = pages[min(st.help_page, len(pages) - 1)]
+                if len(pages) > 1:
+                    page = page[:-1] + [page[-1] + [("H", f"more ({st.help_page + 1} of {len(pages)})")]]
+                x = 8
+                for rows in page:
+                    x += self.overlay.draw_text(rows, x, 40, (w, h), size=size)[0] + 8
+            if st.message:
+                error = st.message.startswith(("shader error", "cannot", "screenshot not"))
+                text = wrap(st.message, w - 16 - (GIZMO if st.show_axes else 0))
+                room = max(1, (h // 3) // 20)  # a third of the window at most; the start says the most
+                text = text[:room - 1] + [text[room - 1] + " …"] if len(text) > room else text
+                th = self.overlay.text_size(text)[1]
+                self.overlay.draw_text(text, 8, h - th - 8, (w, h), color=(255, 120, 110) if error else (255,) * 3)
             self.renderer.ctx.finish()
         self.frame_ms = (time.perf_counter() - t0) * 1e3
-        self.window.set_title(f"shadeview | {self.state.status(self.frame_ms)}")
+        self.window.set_title(f"shadeview | {os.path.basename(st.base.source)} | {st.status(self.frame_ms)}")
         self.dirty = False
         self.draws += 1
+
+    def _world_lines(self) -> tuple:
+        """The bounding box and the light markers, as the renderer's world-space line overlays."""
+        st, mesh = self.state, self.state.base.mesh
+        lines = []
+        if st.show_box:
+            lines.append((views.box_segments(mesh.bounds), BOX_COLOR, False))
+        if st.show_markers:
+            for light, selected in st.marked_lights():
+                at = views.light_anchor(light, st.camera.target, mesh.radius)
+                color = MARKER_COLORS[0] if selected else MARKER_COLORS[1]
+                lines.append((views.marker_segments(at, 0.06 * mesh.radius), color, True))
+        return tuple(lines)
+
+    def _normal_lines(self) -> tuple[float, int]:
+        mesh = self.state.base.mesh
+        if self._normals is None or self._normals[0] != id(mesh):
+            count = min(len(mesh.positions), views.MAX_NORMALS)
+            self._normals = (id(mesh), views.normal_length(mesh.positions, mesh.faces, count, mesh.radius), count)
+        return self._normals[1], self._normals[2]
+
+    def _draw_gizmo(self, scene: Scene, w: int, h: int) -> None:
+        viewport = (w - GIZMO - 4, 4, GIZMO, GIZMO)
+        ends = []
+        for axis, segment in views.gizmo_segments(self.state.camera.matrix):
+            self.renderer.draw_screen_lines(scene, self.renderer.ctx.screen, viewport, segment, AXIS_COLORS[axis])
+            ends.append((axis, segment[0, 1]))
+        with self.renderer.current():
+            for axis, (ex, ey) in ends:
+                px = viewport[0] + (ex * 1.18 + 1.0) / 2.0 * GIZMO
+                py = h - (viewport[1] + (ey * 1.18 + 1.0) / 2.0 * GIZMO)
+                rgb = tuple(int(c * 255) for c in AXIS_COLORS[axis])
+                self.overlay.draw_text(["XYZ"[axis]], int(px) - 9, int(py) - 12, (w, h), size=11, color=rgb,
+                                       box=(0, 0, 0, 0))
 
     def read_screen(self) -> np.ndarray:
         """What the window shows: uint8 (H, W, 3), row 0 at the top, at framebuffer resolution."""
@@ -177,16 +265,34 @@ class Viewer:
             with self.renderer.current():
                 self.overlay.forget_programs()
         except ShadeviewError as exc:
-            self._notice(f"shader error, keeping the last good program: {exc}")
+            print(f"shadeview: shader error, keeping the last good program: {' '.join(str(exc).split())}",
+                  file=sys.stderr, flush=True)
+            self.state.notify(shader_error_text(str(exc)), None)  # stays until fixed or dismissed
+            self.dirty = True
             return
-        self.state.message = ""
+        self.state.notify("shaders reloaded")
         self.dirty = True
 
-    def _notice(self, text: str) -> None:
+    def _notice(self, text: str, seconds: float) -> None:
         line = " ".join(text.split())
         print(f"shadeview: {line}", file=sys.stderr, flush=True)
-        self.state.message = line
+        self.state.notify(line, seconds)
         self.dirty = True
+
+
+_GLSL_ERROR = re.compile(r"(\S+\.(?:glsl|vert|frag)):(\d+)(?:\(\d+\))?: (error|warning): (.*?)"
+                         r"(?=\s+\S+\.(?:glsl|vert|frag):\d+(?:\(\d+\))?: (?:error|warning):|$)", re.S)
+
+
+def shader_error_text(text: str) -> str:
+    """A compile log as the lines a person needs: each error's file, line and reason, nothing of the
+    compiler's banner. A text with no such line (a missing file) is kept whole."""
+    text = " ".join(text.split())
+    found = _GLSL_ERROR.findall(text)
+    if not found:
+        return f"shader error: {text} (the last good program stays in use)"
+    parts = [f"{name} line {line}: {reason.strip()}" for name, line, kind, reason in found if kind == "error"]
+    return "shader error: " + "; ".join(parts or [text]) + " (the last good program stays in use)"
 
 
 def panels(width: int, count: int) -> list[tuple[int, int]]:

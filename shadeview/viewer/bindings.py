@@ -14,7 +14,7 @@ class Binding:
 
 
 BINDINGS: tuple[Binding, ...] = (
-    Binding(("F", "1"), "shade_flat", "flat (Lambert) shading"),
+    Binding(("F", "1"), "shade_flat", "flat shading: one colour per facet, lit at its centre"),
     Binding(("G", "2"), "shade_gouraud", "Gouraud shading"),
     Binding(("P", "3"), "shade_phong", "Phong shading"),
     Binding(("TAB",), "cycle_shading", "cycle the three shading models"),
@@ -22,28 +22,52 @@ BINDINGS: tuple[Binding, ...] = (
     Binding(("W",), "toggle_wireframe", "wireframe overlay"),
     Binding(("N",), "toggle_normals", "show vertex normals"),
     Binding(("B",), "toggle_cull", "back-face culling on or off"),
-    Binding(("L",), "cycle_lights", "cycle the lights: all, then each alone"),
+    Binding(("X",), "toggle_box", "bounding box"),
+    Binding(("Z",), "toggle_axes", "axes gizmo in the corner"),
+    Binding(("K",), "cycle_background", "background: the scene's, dark grey, white"),
+    Binding(("L",), "cycle_lights", "select the lights: all, each alone, none"),
+    Binding(("E",), "toggle_follow", "lights follow the camera (headlight) or stay in the world"),
+    Binding(("M",), "toggle_markers", "light markers"),
+    Binding(("T",), "request_lights", "print the lights as TOML to stdout"),
     Binding(("A",), "toggle_ambient", "ambient light on or off"),
     Binding(("+",), "shininess_up", "raise shininess n"),
     Binding(("-",), "shininess_down", "lower shininess n"),
-    Binding(("R",), "reset_camera", "reset the camera"),
+    Binding(("O",), "toggle_ortho", "orthographic or perspective projection"),
+    Binding(("4",), "view_front", "front view (from +Z)"),
+    Binding(("5",), "view_back", "back view (from -Z)"),
+    Binding(("6",), "view_left", "left view (from -X)"),
+    Binding(("7",), "view_right", "right view (from +X)"),
+    Binding(("8",), "view_top", "top view (from +Y)"),
+    Binding(("9",), "view_bottom", "bottom view (from -Y)"),
+    Binding(("HOME", "."), "frame_all", "frame the whole scene"),
+    Binding(("R",), "reset_camera", "reset the camera and the lights"),
     Binding(("S",), "request_screenshot", "save a PNG screenshot of the window"),
+    Binding(("D",), "dismiss_message", "dismiss the message"),
     Binding(("H",), "toggle_help", "this help"),
     Binding(("Q", "ESCAPE"), "quit", "quit"),
 )
 
 KEYMAP: dict[str, str] = {key: b.action for b in BINDINGS for key in b.keys}
 
-_SHOWN = {"TAB": "Tab", "ESCAPE": "Esc"}
+_SHOWN = {"TAB": "Tab", "ESCAPE": "Esc", "HOME": "Home"}
+
+MOUSE = (("left-drag", "orbit"), ("right- or shift-drag", "pan"), ("ctrl+left-drag", "move the selected lights"),
+         ("wheel", "zoom toward the cursor"), ("drop a file", "load it"))
 
 
 def key_label(binding: Binding) -> str:
     return ", ".join(_SHOWN.get(k, k) for k in binding.keys)
 
 
+def help_rows() -> list[tuple[str, str]]:
+    """(keys, what they do) for the help overlay, which sets them in two aligned columns."""
+    return [(key_label(b), b.help) for b in BINDINGS] + [("", "")] + list(MOUSE)
+
+
 def help_lines() -> list[str]:
     width = max(len(key_label(b)) for b in BINDINGS)
     lines = [f"{key_label(b):<{width}}  {b.help}" for b in BINDINGS]
+    # The browser front end reads its mouse help from this last line; it has no light drag and zooms to the target.
     return lines + ["", "left-drag: orbit   right- or shift-drag: pan   wheel: zoom   drop a file: load it"]
 
 

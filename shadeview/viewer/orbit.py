@@ -20,6 +20,7 @@ ZOOM_STEP = 0.85  # distance factor per wheel notch
 MIN_DISTANCE = 0.02  # in bounding radii: not through the surface at once
 MAX_DISTANCE = 100.0
 MAX_PAN = 10.0  # how far the target may wander from the mesh centre, in radii
+NEAR_MARGIN = 0.03  # zooming in stops this far (in radii) in front of the surface
 
 
 def arcball_point(x: float, y: float) -> np.ndarray:
@@ -57,15 +58,26 @@ class OrbitCamera:
         eye, target = np.asarray(camera.eye, float), np.asarray(camera.target, float)
         back = eye - target
         distance = float(np.linalg.norm(back))
-        back /= distance
-        right = np.cross(np.asarray(camera.up, float), back)
-        right /= np.linalg.norm(right)
-        up = np.cross(back, right)
-        rotation = pyrr.quaternion.create_from_matrix(np.stack([right, up, back], axis=1))
+        rotation = _facing(back / distance, np.asarray(camera.up, float))
         return cls(target, distance, rotation, camera.fov, float(radius), np.asarray(center, float), camera.framing)
 
     def axis(self, local) -> np.ndarray:
         return pyrr.quaternion.apply_to_vector(self.rotation, np.asarray(local, float))
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """3×3 camera-local -> world: the columns are the screen's right, its up and the way back to the eye."""
+        return np.stack([self.axis(e) for e in np.eye(3)], axis=1)
+
+    def look_from(self, back, up) -> None:
+        """A preset view: the eye on the ``back`` side of the target, ``up`` up the screen; distance kept."""
+        self.rotation = _facing(np.asarray(back, float), np.asarray(up, float))
+
+    def frame(self, center, radius: float) -> None:
+        """Aim at the whole bounding sphere from the current direction, refitted to each panel's aspect."""
+        self.target = np.asarray(center, float).copy()
+        self.distance = radius / math.sin(math.radians(self.fov) / 2.0) * 1.05
+        self.fit = True
 
     @property
     def eye(self) -> np.ndarray:
@@ -92,8 +104,41 @@ class OrbitCamera:
             target = self.center + offset * (limit / norm)
         self.target = target
 
-    def zoom(self, notches: float) -> None:
-        """Wheel notches towards (+) or away from (-) the target, within the limits."""
+    def zoom(self, notches: float, toward: tuple[float, float] | None = None, aspect: float = 1.0,
+             surface=None) -> None:
+        """Wheel notches towards (+) or away from (-) the target, within the limits.
+
+        ``toward`` (a screen point) keeps the point under the cursor, at the target's depth,
+        under the cursor. ``surface(origin, direction)`` gives the distance to the first facet
+        along a ray, or None: the eye then stops NEAR_MARGIN radii in front of the surface,
+        so the near plane never cuts into it.
+        """
         self.fit = False  # the user chose a distance: keep it
-        d = self.distance * ZOOM_STEP**notches
-        self.distance = float(np.clip(d, MIN_DISTANCE * self.radius, MAX_DISTANCE * self.radius))
+        k = float(np.clip(self.distance * ZOOM_STEP**notches, MIN_DISTANCE * self.radius,
+                          MAX_DISTANCE * self.radius)) / self.distance
+        target = self.target
+        if toward is not None:
+            half_h = math.tan(math.radians(self.fov) / 2.0) * self.distance
+            under = self.target + self.axis([toward[0] * half_h * aspect, toward[1] * half_h, 0.0])
+            target = under + k * (self.target - under)  # scaling about the cursor's point keeps it in place
+        distance = self.distance * k
+        if surface is not None and k < 1.0:
+            back = self.axis([0.0, 0.0, 1.0])
+            reach = float(np.linalg.norm(target - self.center)) + 2.0 * self.radius + distance
+            t = surface(target + back * reach, -back)  # from well outside, so the outer surface comes first
+            if t is not None:
+                closest = reach - t + NEAR_MARGIN * self.radius  # how near the target the eye may come
+                if distance < closest:
+                    if self.distance <= closest:  # already as near as allowed: stay put
+                        return
+                    target = target + (self.target - target) * (closest - distance) / (self.distance - distance)
+                    distance = closest
+        self.target, self.distance = target, distance
+
+
+def _facing(back: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """The rotation (quaternion) whose local +Z is ``back`` and whose local +Y is as near ``up`` as it can be."""
+    back = back / np.linalg.norm(back)
+    right = np.cross(up, back)
+    right /= np.linalg.norm(right)
+    return pyrr.quaternion.create_from_matrix(np.stack([right, np.cross(back, right), back], axis=1))

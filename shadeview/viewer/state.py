@@ -2,18 +2,36 @@
 
 Keys arrive as names ("G", "TAB", "+") and turn into method calls through the
 binding table; ``scene()`` derives the Scene the renderer draws.
+
+Lights are kept in the frame they live in: in the world, or, when they follow
+the camera (the headlight of a bare mesh file), in camera coordinates relative
+to the eye, so orbiting carries them round with the eye.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 
-from ..scene import SHADINGS, AmbientLight, Scene
+import numpy as np
+import pyrr
+
+from ..scene import SHADINGS, AmbientLight, Scene, default_lights
 from .bindings import KEYMAP
-from .orbit import OrbitCamera
+from .orbit import OrbitCamera, arcball_rotation
+from .views import PRESETS
 
 MAX_SHININESS = 4096.0
+MESSAGE_S = 6.0  # how long a notice stays on screen
+ERROR_S = 20.0  # an error stays longer: it is read, not glanced at
+BACKGROUNDS = (None, (0.18, 0.18, 0.2), (1.0, 1.0, 1.0))  # None: the scene's own
+BACKGROUND_NAMES = ("the scene's background", "dark grey background", "white background")
+
+
+def is_default_scene(scene: Scene) -> bool:
+    """A bare mesh file's scene: its lights are the default pair placed by its camera."""
+    return scene.lights == default_lights(scene.mesh, scene.camera)
 
 
 @dataclass
@@ -24,14 +42,26 @@ class ViewerState:
     wireframe: bool = False
     normals: bool = False
     cull: bool = False
-    light_index: int | None = None  # None: all lights; else only this non-ambient light
+    light_index: int | None = None  # None: all lights; 0..n-1: only that light; n: no direct light
     ambient: bool = True
     shininess: float = 32.0
     show_help: bool = False
+    help_page: int = 0
+    help_pages: int = 1  # how many pages the help needs in the window as it is (the window's owner says)
+    ortho: bool = False
+    show_box: bool = False
+    show_axes: bool = True
+    show_markers: bool = False
+    background: int = 0  # index into BACKGROUNDS
     running: bool = True
     screenshot_requested: bool = False
-    message: str = ""  # a one-line notice for the HUD (a load or shader error)
+    lights_requested: bool = False  # print the lights as TOML (the window's owner does the printing)
+    message: str = ""  # a notice for the HUD (a load, a save, a shader error)
+    message_until: float | None = None  # when it goes (the clock's time); None: until replaced or dismissed
+    clock: object = time.monotonic
     camera: OrbitCamera = field(init=False)
+    follow: bool = field(init=False)  # lights ride with the camera
+    _lights: tuple = field(init=False, repr=False)  # in world or camera-local terms, as ``follow`` says
 
     def __post_init__(self):
         self.shininess = self.base.material.shininess
@@ -50,6 +80,17 @@ class ViewerState:
             return False
         getattr(self, action)()
         return True
+
+    def notify(self, text: str, seconds: float | None = MESSAGE_S) -> None:
+        self.message = " ".join(text.split())
+        self.message_until = None if seconds is None else self.clock() + seconds
+
+    def expire_message(self) -> bool:
+        """Drop a notice whose time is up; True when one went (the picture changed)."""
+        if self.message and self.message_until is not None and self.clock() >= self.message_until:
+            self.message, self.message_until = "", None
+            return True
+        return False
 
     # --- actions (named in bindings.BINDINGS) ------------------------------------
 
@@ -84,7 +125,9 @@ class ViewerState:
         elif self.light_index is None:
             self.light_index = 0
         else:
-            self.light_index = None if self.light_index + 1 >= count else self.light_index + 1
+            self.light_index = None if self.light_index >= count else self.light_index + 1
+        self.notify(f"{self.lights_label()} (ctrl+drag moves {'them' if self.light_index is None else 'it'})"
+                    if self.light_index != count else self.lights_label())
 
     def toggle_ambient(self):
         self.ambient = not self.ambient
@@ -96,17 +139,109 @@ class ViewerState:
         self.shininess = self.shininess / 2.0 if self.shininess >= 2.0 else 0.0
 
     def reset_camera(self):
+        """The first frame exactly: the scene's camera, and its lights where they started."""
         mesh = self.base.mesh
         self.camera = OrbitCamera.from_camera(self.base.camera, mesh.center, mesh.radius)
+        self.follow = False
+        self._lights = self.base.lights
+        if is_default_scene(self.base):
+            self.toggle_follow(quiet=True)
+
+    def toggle_follow(self, quiet: bool = False):
+        """Lights ride with the camera, or stay in the world; either way they stay where they are now."""
+        r, eye = self.camera.matrix, self.camera.eye
+        if self.follow:
+            self._lights = tuple(_moved(l, lambda p: eye + r @ p, lambda d: r @ d) for l in self._lights)
+        else:
+            self._lights = tuple(_moved(l, lambda p: r.T @ (p - eye), lambda d: r.T @ d) for l in self._lights)
+        self.follow = not self.follow
+        if not quiet:
+            self.notify("lights follow the camera" if self.follow else "lights stay in the world")
+
+    def toggle_ortho(self):
+        self.ortho = not self.ortho
+
+    def view_front(self):
+        self._preset("front")
+
+    def view_back(self):
+        self._preset("back")
+
+    def view_left(self):
+        self._preset("left")
+
+    def view_right(self):
+        self._preset("right")
+
+    def view_top(self):
+        self._preset("top")
+
+    def view_bottom(self):
+        self._preset("bottom")
+
+    def _preset(self, name: str):
+        self.camera.look_from(*PRESETS[name])
+        self.notify(f"{name} view")
+
+    def frame_all(self):
+        self.camera.frame(self.base.mesh.center, self.base.mesh.radius)
+
+    def toggle_box(self):
+        self.show_box = not self.show_box
+
+    def toggle_axes(self):
+        self.show_axes = not self.show_axes
+
+    def toggle_markers(self):
+        self.show_markers = not self.show_markers
+
+    def cycle_background(self):
+        self.background = (self.background + 1) % len(BACKGROUNDS)
+        self.notify(BACKGROUND_NAMES[self.background])
+
+    def request_lights(self):
+        self.lights_requested = True
 
     def request_screenshot(self):
         self.screenshot_requested = True
 
     def toggle_help(self):
-        self.show_help = not self.show_help
+        """Show the help; in a window too small for all of it, each press shows the next page, then hides it."""
+        if not self.show_help:
+            self.show_help, self.help_page = True, 0
+        elif self.help_page + 1 < self.help_pages:
+            self.help_page += 1
+        else:
+            self.show_help = False
+
+    def dismiss_message(self):
+        self.message, self.message_until = "", None
 
     def quit(self):
         self.running = False
+
+    # --- the mouse -------------------------------------------------------------
+
+    def drag_lights(self, p0: tuple[float, float], p1: tuple[float, float]) -> None:
+        """Turn the selected lights about the target with the cursor, as an orbit drag turns the object."""
+        q = arcball_rotation(p0, p1)
+        r = self.camera.matrix
+        local = np.stack([pyrr.quaternion.apply_to_vector(q, e) for e in np.eye(3)], axis=1)
+        turn = r @ local @ r.T  # the screen-space turn, in world axes
+        target, eye = self.camera.target, self.camera.eye
+        lights, world = list(self._lights), self.world_lights()
+        for i in self._selected():
+            now = _moved(world[i], lambda p: target + turn @ (p - target), lambda d: turn @ d)
+            lights[i] = _moved(now, lambda p: r.T @ (p - eye), lambda d: r.T @ d) if self.follow else now
+        self._lights = tuple(lights)
+        self.show_markers = True
+
+    def _selected(self) -> list[int]:
+        """Indices into the scene's lights of the direct lights L has selected."""
+        direct = [i for i, l in enumerate(self._lights) if not isinstance(l, AmbientLight)]
+        if self.light_index is None:
+            return direct
+        return direct[self.light_index:self.light_index + 1]
 
     # --- what to draw --------------------------------------------------------
 
@@ -114,16 +249,31 @@ class ViewerState:
     def direct_lights(self):
         return [l for l in self.base.lights if not isinstance(l, AmbientLight)]
 
+    def world_lights(self) -> tuple:
+        """Every light of the scene (none switched off), where it is now in the world."""
+        if not self.follow:
+            return self._lights
+        r, eye = self.camera.matrix, self.camera.eye
+        return tuple(_moved(l, lambda p: eye + r @ p, lambda d: r @ d) for l in self._lights)
+
+    def marked_lights(self) -> list[tuple[object, bool]]:
+        """Each direct light in world coordinates, and whether L has selected it (for the markers)."""
+        world, chosen = self.world_lights(), set(self._selected())
+        return [(l, i in chosen) for i, l in enumerate(world) if not isinstance(l, AmbientLight)]
+
     def lights(self):
-        ambient = [l for l in self.base.lights if isinstance(l, AmbientLight)] if self.ambient else []
-        direct = self.direct_lights
+        world = self.world_lights()
+        ambient = [l for l in world if isinstance(l, AmbientLight)] if self.ambient else []
+        direct = [l for l in world if not isinstance(l, AmbientLight)]
         if self.light_index is not None:
-            direct = [direct[self.light_index]]
+            direct = direct[self.light_index:self.light_index + 1]
         return tuple(ambient + direct)
 
     def scene(self, width: int, height: int) -> Scene:
         material = dataclasses.replace(self.base.material, shininess=self.shininess)
-        render = dataclasses.replace(self.base.render, width=width, height=height, shading=self.shading)
+        background = BACKGROUNDS[self.background] or self.base.render.background
+        render = dataclasses.replace(self.base.render, width=width, height=height, shading=self.shading,
+                                     background=background)
         return dataclasses.replace(self.base, material=material, lights=self.lights(),
                                    camera=self.camera.to_camera(self.base.camera), render=render)
 
@@ -134,12 +284,50 @@ class ViewerState:
         self.shininess = scene.material.shininess
         self.reset_camera()
 
+    def lights_toml(self) -> str:
+        """The lights as they are now, in world coordinates, as a scene file's ``[[lights]]`` tables."""
+        out = []
+        for light in self.world_lights():
+            out += ["[[lights]]", f'type = "{light.type}"']
+            out += [f"{name} = {_toml_value(value)}" for name, value in dataclasses.asdict(light).items()
+                    if name != "type" and value is not None]
+            out.append("")
+        return "\n".join(out)
+
+    def lights_label(self) -> str:
+        count = len(self.direct_lights)
+        if self.light_index is None:
+            return "all lights"
+        if self.light_index >= count:
+            return "no direct light"
+        return f"light {self.light_index + 1} of {count} ({self.direct_lights[self.light_index].type})"
+
     def status(self, frame_ms: float | None = None) -> str:
-        lights = "all lights" if self.light_index is None else f"light {self.light_index + 1} of {len(self.direct_lights)}"
+        lights = self.lights_label().split(" (")[0]
+        mesh = self.base.mesh
         parts = ["compare" if self.compare else self.shading, lights, "ambient on" if self.ambient else "ambient off",
-                 f"n={self.shininess:g}", f"{self.base.mesh.n_faces:,} triangles"]
+                 f"n={self.shininess:g}", f"{mesh.n_faces:,} triangles", f"{len(mesh.positions):,} vertices",
+                 "headlight" if self.follow else "world lights"]
+        if self.ortho:
+            parts.append("orthographic")
         if self.cull:
             parts.append("culling")
         if frame_ms is not None:
             parts.append(f"{frame_ms:.1f} ms")
         return " | ".join(parts)
+
+
+def _moved(light, position, direction):
+    """``light`` with its position and direction mapped (the maps take and return float64 3-vectors)."""
+    changes = {}
+    if hasattr(light, "position"):
+        changes["position"] = tuple(float(v) for v in position(np.asarray(light.position, np.float64)))
+    if hasattr(light, "direction"):
+        changes["direction"] = tuple(float(v) for v in direction(np.asarray(light.direction, np.float64)))
+    return dataclasses.replace(light, **changes) if changes else light
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(round(float(value), 6))

@@ -1,7 +1,8 @@
 """The GLFW window, kept thin: it turns native callbacks into a few generic calls.
 
 The listener gets ``on_key(name)``, ``on_drag(kind, p0, p1)`` with kind
-"orbit" or "pan" and points in normalised coordinates, ``on_scroll(notches)``,
+"orbit", "pan" or "light" (ctrl+left-drag) and points in normalised
+coordinates, ``on_scroll(notches, cursor)``,
 ``on_resize(fb_width, fb_height)``, ``on_drop(paths)`` and ``on_refresh()``.
 Nothing else in the viewer imports glfw.
 """
@@ -14,8 +15,9 @@ from ..context import GLContext, window_context
 
 _NAMED = {
     glfw.KEY_TAB: "TAB", glfw.KEY_ESCAPE: "ESCAPE", glfw.KEY_EQUAL: "+", glfw.KEY_KP_ADD: "+",
-    glfw.KEY_MINUS: "-", glfw.KEY_KP_SUBTRACT: "-",
+    glfw.KEY_MINUS: "-", glfw.KEY_KP_SUBTRACT: "-", glfw.KEY_HOME: "HOME",
 }
+_UNNAMED = {glfw.KEY_PERIOD: ".", glfw.KEY_KP_DECIMAL: "."}  # when the platform has no layout name for them
 
 
 def key_name(key: int, scancode: int) -> str | None:
@@ -27,7 +29,7 @@ def key_name(key: int, scancode: int) -> str | None:
         return name.upper()
     if glfw.KEY_A <= key <= glfw.KEY_Z or glfw.KEY_0 <= key <= glfw.KEY_9:
         return chr(key)
-    return None
+    return _UNNAMED.get(key)
 
 
 class Window:
@@ -37,6 +39,7 @@ class Window:
         self.listener = listener
         self._drag: tuple[str, tuple[float, float]] | None = None
         self._cursor = (0.0, 0.0)  # the last position GLFW reported, in normalised units
+        self.title = title
         h = self.handle
         glfw.set_key_callback(h, self._on_key)
         glfw.set_mouse_button_callback(h, self._on_mouse_button)
@@ -63,6 +66,7 @@ class Window:
         glfw.swap_buffers(self.handle)
 
     def set_title(self, title: str) -> None:
+        self.title = title  # GLFW 3.3 cannot read a title back; tests and the HUD read it here
         glfw.set_window_title(self.handle, title)
 
     def close(self) -> None:
@@ -85,6 +89,8 @@ class Window:
     def _on_mouse_button(self, _window, button, action, mods):
         if action == glfw.PRESS:
             kind = "pan" if button == glfw.MOUSE_BUTTON_RIGHT or mods & glfw.MOD_SHIFT else "orbit"
+            if kind == "orbit" and mods & glfw.MOD_CONTROL:
+                kind = "light"
             if button in (glfw.MOUSE_BUTTON_LEFT, glfw.MOUSE_BUTTON_RIGHT):
                 self._drag = (kind, self._cursor)
         elif action == glfw.RELEASE:
@@ -100,7 +106,7 @@ class Window:
             self._drag = (kind, p1)
 
     def _on_scroll(self, _window, _dx, dy):
-        self.listener.on_scroll(dy)
+        self.listener.on_scroll(dy, self._cursor)
 
     def _on_framebuffer_size(self, _window, width, height):
         self.listener.on_resize(width, height)
