@@ -53,6 +53,8 @@ def timed_run(manifest: Path, executor: str, workers: int) -> float:
     env.pop("LP_NUM_THREADS", None)
     if executor == "local-unshared":
         env["LP_NUM_THREADS"] = str(host_cores())
+    elif executor == "local-1thread":
+        env["LP_NUM_THREADS"] = "1"
     cmd = [sys.executable, "-m", "shadeview", "batch", str(manifest), "--force", "--workers", str(workers),
            "--executor", executor.split("-")[0]]
     t0 = time.perf_counter()
@@ -68,7 +70,7 @@ def measure(mesh: str, counts, worker_counts, executors, repeats: int, log) -> l
         manifests = {n: write_case(Path(tmp), mesh, n) for n in counts}
         # The unshared pool differs from the shared one only with several workers.
         plan = [(e, w, n) for e in executors for w in worker_counts for n in counts
-                if not (e == "local-unshared" and w == 1)]
+                if not (e == "local-unshared" and w == 1) and not (e == "local-1thread" and w > 1)]
         times = {key: [] for key in plan}
         for rep in range(repeats):
             for key in plan[rep % len(plan):] + plan[: rep % len(plan)]:  # interleaved, rotating start
@@ -121,6 +123,11 @@ def derived(rows: list[dict]) -> list[str]:
                 eff = many["steady_images_per_s"] / one["steady_images_per_s"] / (workers[-1] / workers[0])
                 lines.append(f"- {m}, {e}: {workers[-1]} workers render {many['steady_images_per_s']:.1f} images/s "
                              f"once started, {eff:.0%} scaling efficiency against one worker.")
+        single, many = by.get((m, "local-1thread", workers[0])), by.get((m, "local", workers[-1]))
+        if single and many and workers[-1] > workers[0]:
+            eff = many["steady_images_per_s"] / single["steady_images_per_s"] / (workers[-1] / workers[0])
+            lines.append(f"- {m}, local: {eff:.0%} efficiency against one worker with one raster thread, the unit "
+                         "that each of the workers now is.")
         local, dask = by.get((m, "local", workers[-1])), by.get((m, "dask", workers[-1]))
         if local and dask:
             lines.append(f"- {m}: Dask against the local pool at {workers[-1]} workers: "
@@ -143,8 +150,8 @@ def main() -> None:
     meshes = ["icosphere"] if args.quick or not BUNNY.exists() else [str(BUNNY), "icosphere"]
     rows = []
     for mesh in meshes:
-        rows += measure(mesh, counts, workers, ("local", "local-unshared", "dask"), 1 if args.quick else args.repeats,
-                        sys.stderr)
+        rows += measure(mesh, counts, workers, ("local", "local-unshared", "local-1thread", "dask"),
+                        1 if args.quick else args.repeats, sys.stderr)
     split = [cost_split(mesh, counts[1], cores) for mesh in meshes]
     payload = {"date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"), "cores": cores,
                "platform": platform.platform(), "rows": rows, "dask_split": split}
@@ -165,7 +172,12 @@ def report(p: dict) -> str:
             "- `local-unshared` is the pool before this change: every worker's llvmpipe starts one raster thread per "
             "core, so two workers on two cores run four threads that fight over the cores. Now each worker gets "
             "cores / workers threads (LP_NUM_THREADS, set in each worker process unless the user set it; a GPU "
-            "driver ignores it).", ""]
+            "driver ignores it). `local-1thread` is one worker with one raster thread.",
+            "- Efficiency against one worker is bounded by the one worker itself: it rasterises on every core, and "
+            "only its serial part (readback, 8-bit conversion, PNG encoding, Python) leaves a core idle for a second "
+            "worker to fill. With R core-seconds of rasterising and S of serial work a job, one worker takes R/2 + S "
+            "and two take (R + S)/2 each, so efficiency is (R/2 + S)/(R + S): 90 % needs S ≥ 4R. See the cost split "
+            "below for R and S.", ""]
     return "\n".join(head + body + tail + split_report(p))
 
 
