@@ -289,3 +289,275 @@ def _replace_once(text: str, old: str, new: str) -> str:
     # An edit that silently matched nothing would make the test prove nothing.
     assert text.count(old) == 1, f"{old!r} is not in the shader exactly once"
     return text.replace(old, new)
+
+
+# --- the issue-12 viewer: headlight, lights by hand, solid wires, projections, overlays, text ----------------
+
+def _drag(v, start, end, button=glfw.MOUSE_BUTTON_LEFT, mods=0, steps=8):
+    w = v.window
+    w._on_cursor(w.handle, *start)
+    w._on_mouse_button(w.handle, button, glfw.PRESS, mods)
+    for t in np.linspace(0, 1, steps + 1)[1:]:
+        w._on_cursor(w.handle, start[0] + t * (end[0] - start[0]), start[1] + t * (end[1] - start[1]))
+    w._on_mouse_button(w.handle, button, glfw.RELEASE, 0)
+
+
+def _covered_mean(img):
+    g = img.astype(float).mean(axis=-1)
+    return float(g[g > 3].mean())
+
+
+def test_the_back_of_the_teapot_is_lit_under_the_headlight(make_viewer):
+    from conftest import shared_mesh
+
+    scene = Scene.from_mesh(str(shared_mesh("teapot.obj")))
+    v = make_viewer(scene, size=(160, 120))
+    front = _shown(v)
+    start = v.state.camera.axis([0, 0, 1])
+
+    def half_turn():
+        for _ in range(2):  # centre to right edge twice
+            _drag(v, (80, 60), (159.999, 60))
+        assert np.dot(v.state.camera.axis([0, 0, 1]), start) < -0.95  # we now look at its back
+        return _shown(v)
+
+    back = half_turn()
+    assert "headlight" in v.window.title
+    assert np.abs(back.astype(int) - _core(v).astype(int)).max() <= 1
+    _press(v, glfw.KEY_R)
+    _press(v, glfw.KEY_E)  # lights stay in the world: the light is left where the eye started
+    _press(v, glfw.KEY_D)
+    dark = half_turn()
+    assert "world lights" in v.window.title
+    assert _covered_mean(back) > 0.75 * _covered_mean(front)
+    assert _covered_mean(back) > 2.0 * _covered_mean(dark), (_covered_mean(back), _covered_mean(dark))
+
+
+def _peak(img):
+    g = img.astype(float).mean(axis=-1)
+    return np.array(np.unravel_index(np.argmax(g), g.shape), float)  # (row, column)
+
+
+def test_ctrl_drag_moves_the_highlight_in_all_three_models_and_in_compare(make_viewer):
+    v = make_viewer(size=(200, 200))
+    peaks = {}
+    for key, name in ((glfw.KEY_F, "flat"), (glfw.KEY_G, "gouraud"), (glfw.KEY_P, "phong")):
+        _press(v, key)
+        peaks[name] = _peak(_shown(v))
+    _drag(v, (100, 100), (40, 130), mods=glfw.MOD_CONTROL)  # the light swings left and down
+    moved_phong = _shown(v)
+    assert v.state.show_markers
+    # Phong's highlight is where the float64 ray cast of the new lights puts it.
+    truth, _ = sphere_truth(v.state.scene(200, 200))
+    np.testing.assert_allclose(_peak(moved_phong), _peak(truth), atol=3)
+    for key, name in ((glfw.KEY_F, "flat"), (glfw.KEY_G, "gouraud"), (glfw.KEY_P, "phong")):
+        _press(v, key)
+        dy, dx = _peak(_shown(v)) - peaks[name]
+        assert dx < -15 and dy > 5, (name, dx, dy)
+    # Compare mode: each panel's highlight moves with the same drag.
+    _press(v, glfw.KEY_R)
+    _press(v, glfw.KEY_C)
+    from shadeview.viewer.app import panels
+
+    before = _shown(v)
+    _drag(v, (100, 100), (130, 100), mods=glfw.MOD_CONTROL)
+    after = _shown(v)
+    for x, pw in panels(200, 3):
+        lower = slice(45, 200)  # below the labels
+        dx = _peak(after[lower, x + 1:x + pw])[1] - _peak(before[lower, x + 1:x + pw])[1]
+        assert dx > 3, (x, dx)
+
+
+def _project(v, points):
+    from shadeview.renderer import view_for
+
+    w, h = v.fb_size
+    scene = v.state.scene(w, h)
+    view = view_for(scene, w, h, v.state.ortho)
+    p = np.c_[np.asarray(points, float) - scene.mesh.center, np.ones(len(points))] @ view.mvp.T
+    ndc = p[:, :3] / p[:, 3:]
+    return np.c_[(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h]  # x, y from the top-left, in pixels
+
+
+def test_wire_pixels_are_solid_along_a_cubes_edges_at_several_zooms(make_viewer):
+    from shadeview.renderer import wire_color
+
+    cube = make_primitive("cube", size=2.0)
+    scene = Scene(mesh=cube, lights=(AmbientLight(0.3), PointLight((3, 4, 5), 1.0)),
+                  camera=Camera(eye=(3.0, 2.2, 4.0), fov=40))
+    v = make_viewer(scene, size=(240, 240))
+    _press(v, glfw.KEY_W)
+    wire = np.array(wire_color(scene.render.background)) * 255
+    eye_side = lambda n: np.dot(n, v.state.camera.eye) > 1.0  # a face the eye sees: its plane is x·n = 1
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    # The cube's edges on a face the eye sees; the diagonals too, for a triangle mesh's wireframe shows them.
+    for notches in (0, 1, 2):  # the distance goes 6.1, 5.2, 3.7: the cube from a third to all of the frame
+        v.window._on_scroll(v.window.handle, 0, notches)
+        img = _shown(v).astype(float)
+        is_wire = (np.abs(img - wire) <= 3).all(axis=-1)
+        checked = 0
+        for axis in range(3):
+            for sign in (-1, 1):
+                n = np.zeros(3)
+                n[axis] = sign
+                if not eye_side(n):
+                    continue
+                face = corners[corners[:, axis] == sign]
+                for a in range(4):
+                    for b in range(a + 1, 4):
+                        if np.sum(face[a] != face[b]) != 1:
+                            continue  # diagonals depend on the triangulation; the edges do not
+                        for t in np.linspace(0.08, 0.92, 25):
+                            x, y = _project(v, [face[a] + t * (face[b] - face[a])])[0]
+                            if not (2 <= x < 238 and 2 <= y < 238):
+                                continue
+                            near = is_wire[int(y) - 1:int(y) + 2, int(x) - 1:int(x) + 2]
+                            assert near.any(), (notches, face[a], face[b], t)
+                            checked += 1
+        assert checked > 100, notches
+
+
+def test_the_orthographic_image_of_a_cube_seen_front_on_is_a_square_of_the_true_size(make_viewer):
+    import math
+
+    from shadeview.renderer import view_for
+
+    cube = make_primitive("cube", size=2.0)
+    scene = Scene.from_mesh(cube)
+    v = make_viewer(scene, size=(240, 180))
+    _press(v, glfw.KEY_4)  # the front view
+    _press(v, glfw.KEY_O)
+    _press(v, glfw.KEY_D)  # the "front view" notice goes
+    shown = _shown(v)
+    assert "orthographic" in v.window.title
+
+    def extent(img):
+        ys, xs = np.nonzero(img.max(axis=-1) > 3)
+        return xs.max() - xs.min() + 1, ys.max() - ys.min() + 1, len(xs)
+
+    w, h, area = extent(shown)
+    view = view_for(v.state.scene(240, 180), 240, 180, True)
+    distance = 1.0 / (view.projection[1, 1] * math.tan(math.radians(v.state.camera.fov) / 2))
+    side = 180 / (distance * math.tan(math.radians(v.state.camera.fov) / 2))  # 2 units of a view 2·half tall
+    assert abs(w - h) <= 1 and abs(w - side) <= 2, (w, h, side)
+    assert area >= 0.97 * w * h  # a filled square, not an outline
+    # Panned aside it stays the same square (perspective would show a side face and change size).
+    _drag(v, (120, 90), (150, 100), button=glfw.MOUSE_BUTTON_RIGHT)
+    w2, h2, _ = extent(_shown(v))
+    assert (w2, h2) == (w, h)
+    # In perspective the front face is nearer than the target, so it looks larger by distance/(distance - 1).
+    _press(v, glfw.KEY_O)
+    _press(v, glfw.KEY_4)
+    _press(v, glfw.KEY_HOME)
+    _press(v, glfw.KEY_D)
+    wp, hp, _ = extent(_shown(v))
+    assert abs(wp - side * distance / (distance - 1.0)) <= 3 and abs(wp - hp) <= 1, (wp, side, distance)
+
+
+def test_the_start_up_hint_shows_then_goes_with_one_redraw_and_the_viewer_stays_idle(make_viewer):
+    v = make_viewer(plain=False)
+    now = [1000.0]
+    v.state.clock = lambda: now[0]
+    v.state.notify("H: help", 5.0)  # as at start-up, on the test's clock
+    hinted = _shown(v)
+    corner = hinted[-40:, :60].astype(int)
+    drawn = v.draws
+    now[0] += 4.0
+    v.step(0)
+    assert v.draws == drawn and v.state.message == "H: help"
+    now[0] += 1.5
+    v.step(0)  # the hint's time is up: one redraw without it
+    assert v.draws == drawn + 1 and v.state.message == ""
+    for _ in range(5):
+        v.step(0)
+    assert v.draws == drawn + 1
+    assert np.abs(v.read_screen()[-40:, :60].astype(int) - corner).max() > 100  # the text was there, and went
+
+
+def test_the_axes_gizmo_sits_in_a_corner_and_z_hides_it(make_viewer):
+    from shadeview.viewer.app import AXIS_COLORS, GIZMO
+
+    v = make_viewer(plain=False, size=(240, 180))
+    _press(v, glfw.KEY_D)
+    _press(v, glfw.KEY_4)  # front view: X points right, Y up
+    _press(v, glfw.KEY_D)
+    shown = _shown(v).astype(int)
+    corner = shown[-GIZMO - 4:-4, -GIZMO - 4:-4]
+    c = GIZMO // 2
+    red, green = (np.array(AXIS_COLORS[0]) * 255).astype(int), (np.array(AXIS_COLORS[1]) * 255).astype(int)
+    near = lambda img, rgb: (np.abs(img - rgb) <= 3).all(axis=-1)
+    assert near(corner[c - 1:c + 2, c + 8:c + 28], red).any(axis=0).all()  # X: right of the centre
+    assert near(corner[c - 28:c - 8, c - 1:c + 2], green).any(axis=1).all()  # Y: above it
+    _press(v, glfw.KEY_Z)
+    assert np.abs(_shown(v).astype(int) - _core(v).astype(int)).max() <= 1
+
+
+def test_the_bounding_box_and_the_background_keys(make_viewer):
+    from shadeview.renderer import wire_color
+    from shadeview.viewer.app import BOX_COLOR
+
+    v = make_viewer(size=(200, 200))
+    _press(v, glfw.KEY_X)
+    shown = _shown(v).astype(int)
+    box = (np.abs(shown - np.array(BOX_COLOR) * 255) <= 3).all(axis=-1)
+    lo, hi = v.state.base.mesh.bounds
+    for corner in [(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]:
+        x, y = _project(v, [corner])[0]
+        if 1 <= x < 199 and 1 <= y < 199:
+            assert box[int(y) - 1:int(y) + 2, int(x) - 1:int(x) + 2].any(), corner
+    _press(v, glfw.KEY_X)
+    _press(v, glfw.KEY_K)
+    _press(v, glfw.KEY_D)
+    grey = _shown(v)
+    np.testing.assert_array_equal(grey[0, 0], [46, 46, 51])  # (0.18, 0.18, 0.2)
+    assert np.abs(grey.astype(int) - _core(v).astype(int)).max() <= 1
+    _press(v, glfw.KEY_K)  # white: the wireframe turns dark to show on it
+    assert np.mean(wire_color(v.state.scene(8, 8).render.background)) < 0.2
+    _press(v, glfw.KEY_W)
+    _press(v, glfw.KEY_D)
+    assert (_shown(v)[0, 0] == 255).all()
+
+
+def test_light_markers_show_where_the_light_is_and_t_prints_the_lights(make_viewer):
+    import tomllib
+
+    from shadeview.viewer.app import MARKER_COLORS
+
+    v = make_viewer(_sphere_scene(light=(0.45, 0.35, 2.0), ks=0.0), size=(200, 200))  # in view, no white highlight
+    _press(v, glfw.KEY_M)
+    shown = _shown(v).astype(int)
+    light = v.state.lights()[1].position
+    x, y = _project(v, [light])[0]
+    marker = (shown == np.array(MARKER_COLORS[0]) * 255).all(axis=-1)
+    ys, xs = np.nonzero(marker)
+    assert len(xs) > 5 and abs(xs.mean() - x) < 3 and abs(ys.mean() - y) < 3
+    _press(v, glfw.KEY_T)
+    v.step(0)
+    lights = tomllib.loads(v.out.getvalue())["lights"]
+    np.testing.assert_allclose(lights[1]["position"], light, atol=1e-6)
+    assert v.state.message == "lights printed to stdout as TOML"
+
+
+def test_normals_are_thinned_and_scaled_on_a_dense_mesh(make_viewer):
+    from shadeview.viewer.views import MAX_NORMALS
+
+    dense = Scene.from_mesh(make_primitive("icosphere", subdivisions=5))  # 10,242 vertices
+    v = make_viewer(dense, size=(200, 200))
+    plain = _shown(v)
+    _press(v, glfw.KEY_N)
+    drawn = _shown(v)
+    length, count = v._normal_lines()
+    assert count == MAX_NORMALS and length < 0.05
+    green = (np.abs(drawn.astype(int) - plain).max(axis=-1) > 30)
+    assert 0.01 < green.mean() < 0.25  # visible, and not a hairball over the whole sphere
+
+
+def test_the_wheel_zooms_toward_the_cursor(make_viewer):
+    v = make_viewer(size=(200, 200))
+    w = v.window
+    w._on_cursor(w.handle, 170, 100)  # right of the centre
+    target = v.state.camera.target.copy()
+    w._on_scroll(w.handle, 0, 3)
+    moved = v.state.camera.target - target
+    right = v.state.camera.axis([1, 0, 0])
+    assert np.dot(moved, right) > 0.1 and abs(np.dot(moved, v.state.camera.axis([0, 1, 0]))) < 1e-9
