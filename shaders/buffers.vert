@@ -22,5 +22,5 @@ out float v_depth;
 void main() {
     gl_Position = project(a_pos);
     v_normal = a_normal;
-    v_depth = -dot(u_view_z, vec4(a_pos, 1.0));
+    v_depth = -dot(u_view_z, vec4(scene_position(a_pos), 1.0));
 }

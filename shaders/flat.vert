@@ -21,8 +21,8 @@ flat out vec3 v_intensity_back;
 
 void main() {
     gl_Position = project(a_pos);
-    v_intensity = illuminate(a_centroid, a_face_normal);
+    v_intensity = illuminate(scene_position(a_centroid), a_face_normal);
 #if TWO_SIDED
-    v_intensity_back = illuminate(a_centroid, -a_face_normal);
+    v_intensity_back = illuminate(scene_position(a_centroid), -a_face_normal);
 #endif
 }

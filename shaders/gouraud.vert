@@ -18,8 +18,8 @@ out vec3 v_intensity_back;
 
 void main() {
     gl_Position = project(a_pos);
-    v_intensity = illuminate(a_pos, a_normal);
+    v_intensity = illuminate(scene_position(a_pos), a_normal);
 #if TWO_SIDED
-    v_intensity_back = illuminate(a_pos, -a_normal);
+    v_intensity_back = illuminate(scene_position(a_pos), -a_normal);
 #endif
 }

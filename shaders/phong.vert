@@ -10,6 +10,6 @@ out vec3 v_normal;
 
 void main() {
     gl_Position = project(a_pos);
-    v_pos = a_pos;
+    v_pos = scene_position(a_pos);
     v_normal = a_normal;
 }

@@ -4,13 +4,13 @@ from .errors import BackendError, MeshError, SceneError, ShaderError, ShadeviewE
 from .mesh import Mesh, load_mesh
 from .primitives import make_primitive
 from .renderer import Frame, Renderer
-from .scene import (AmbientLight, Camera, DirectionalLight, Material, PointLight, RenderSettings, Scene,
+from .scene import (AmbientLight, Camera, DirectionalLight, Material, Object, PointLight, RenderSettings, Scene,
                     SpotLight)
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "AmbientLight", "BackendError", "Camera", "DirectionalLight", "Frame", "Material", "Mesh", "MeshError",
+    "AmbientLight", "BackendError", "Camera", "DirectionalLight", "Frame", "Material", "Mesh", "MeshError", "Object",
     "PointLight", "RenderSettings", "Renderer", "Scene", "SceneError", "ShaderError", "ShadeviewError",
     "SpotLight", "load_mesh", "make_primitive",
 ]

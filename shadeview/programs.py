@@ -42,6 +42,12 @@ class Program:
         for name, value in values.items():
             self.program[name].write(np.ascontiguousarray(value, dtype=np.float32).tobytes())
 
+    def write(self, name: str, value) -> None:
+        """Change one uniform between draws, after ``set_uniforms`` has set them all."""
+        if name not in self.uniforms:
+            raise ShaderError(f"{self.key.files[0]}: program has no uniform {name}")
+        self.program[name].write(np.ascontiguousarray(value, dtype=np.float32).tobytes())
+
     def set_sampler(self, name: str, unit: int) -> None:
         if name not in self.samplers:
             raise ShaderError(f"{self.key.files[0]}: program has no sampler {name}")

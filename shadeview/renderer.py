@@ -20,7 +20,8 @@ from .errors import ShadeviewError
 from .gpu_mesh import GpuMesh
 from .mesh import Mesh
 from .programs import ProgramCache
-from .scene import SHADINGS, Scene
+from .frustum import spheres_visible
+from .scene import SHADINGS, Object, Scene
 from .variants import key_for, light_uniforms
 
 MAX_CACHED_MESHES = 8
@@ -67,13 +68,13 @@ def view_for(scene: Scene, width: int, height: int, ortho: bool = False) -> View
     perspective one, so toggling keeps the object's size there.
     """
     cam = scene.camera
-    origin = scene.mesh.center
+    origin, radius = scene.bounds
     eye = np.subtract(cam.eye, origin)
     if cam.framing:  # the default camera: keep its direction, fit its distance to this frame's aspect
-        eye = frame_sphere(np.subtract(cam.target, origin), scene.mesh.radius, cam.fov, width / height,
+        eye = frame_sphere(np.subtract(cam.target, origin), radius, cam.fov, width / height,
                            eye - np.subtract(cam.target, origin))
     view = look_at(eye, np.subtract(cam.target, origin), cam.up)
-    near, far = fit_near_far(view, np.zeros(3), scene.mesh.radius)
+    near, far = fit_near_far(view, np.zeros(3), radius)
     if cam.near is not None and cam.far is None:
         far = max(far, cam.near * 1.0001)
     if cam.far is not None and cam.near is None:
@@ -84,7 +85,7 @@ def view_for(scene: Scene, width: int, height: int, ortho: bool = False) -> View
         distance = float(np.linalg.norm(eye - np.subtract(cam.target, origin)))
         depth = -view[2, 3]  # of the mesh centre, which is the origin of these coordinates
         # No perspective divide, so nothing forces near > 0: an eye inside the mesh still sees all of it.
-        near, far = (depth - scene.mesh.radius) * 1.01 - 1e-9, (depth + scene.mesh.radius) * 1.01 + 1e-9
+        near, far = (depth - radius) * 1.01 - 1e-9, (depth + radius) * 1.01 + 1e-9
         half = math.tan(math.radians(cam.fov) / 2.0) * distance
         return View(origin, view, orthographic(half, width / height, near, far), near, far)
     return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)
@@ -109,6 +110,7 @@ class Renderer:
         self._meshes: OrderedDict[int, GpuMesh] = OrderedDict()
         self._targets: dict[tuple, moderngl.Framebuffer] = {}
         self.max_size = self._gl.max_size
+        self.objects_drawn = 0
 
     # --- public API ----------------------------------------------------------
 
@@ -328,7 +330,9 @@ class Renderer:
         # Objects grouped by variant and material: each group's uniforms are set
         # once, then each object adds only its offset from the scene's centre.
         groups: dict[tuple, list] = {}
-        for _, obj, gpu in self._visible(scene, view):
+        visible = self._visible(scene, view)
+        self.objects_drawn = len(visible)  # for tests and benchmarks: what the frustum test left
+        for _, obj, gpu in visible:
             key = key_for(scene, shading, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)
             groups.setdefault((key, scene.material_of(obj)), []).append(gpu)
         attrs = ("a_pos", "a_centroid", "a_face_normal") if shading == "flat" else ("a_pos", "a_normal")
@@ -383,25 +387,34 @@ class Renderer:
         vao.release()
         buf.release()
 
-    def _draw_buffers(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, w: int, h: int) -> np.ndarray:
+    def _draw_buffers(self, scene: Scene, shading: str, view: View, w: int, h: int) -> np.ndarray:
         fbo = self._target("buffers", w, h)
         fbo.use()
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = shading == "flat"
         prog = self.programs.get(key_for(scene, "buffers", face_normals=flat))
-        prog.set_uniforms({"u_mvp": view.mvp.T, "u_view_z": view.view[2]})
-        gpu.vao(prog.program, ("a_pos", "a_normal"), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
+        uniforms = {"u_mvp": view.mvp.T, "u_view_z": view.view[2]}
+        for _, _, gpu in self._visible(scene, view):
+            if prog.key.offset:
+                uniforms["u_offset"] = gpu.origin - view.origin
+            prog.set_uniforms(uniforms)
+            gpu.vao(prog.program, ("a_pos", "a_normal"), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
         return self._read(fbo, w, h, 4)
 
-    def _draw_face_ids(self, scene: Scene, shading: str, gpu: GpuMesh, view: View, w: int, h: int) -> np.ndarray:
+    def _draw_face_ids(self, scene: Scene, shading: str, view: View, w: int, h: int) -> np.ndarray:
         fbo = self._target("face_id", w, h)
         fbo.use()
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = shading == "flat"
         prog = self.programs.get(key_for(scene, "face_id", face_normals=flat))
-        prog.set_uniforms({"u_mvp": view.mvp.T})  # the depth varying is dead here, and so is u_view_z
-        # Both layouts list facet f as triangle f, so gl_PrimitiveID is the facet's index.
-        gpu.vao(prog.program, ("a_pos",), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
+        uniforms = {"u_mvp": view.mvp.T}  # the depth varying is dead here, and so is u_view_z
+        bases = np.concatenate([[0], np.cumsum([o.mesh.n_faces for o in scene.objects])])
+        for index, _, gpu in self._visible(scene, view):
+            if prog.key.offset:  # facets numbered across the objects, in their order
+                uniforms.update(u_offset=gpu.origin - view.origin, u_face_base=np.array(float(bases[index])))
+            prog.set_uniforms(uniforms)
+            # Both layouts list facet f as triangle f, so gl_PrimitiveID is the facet's index.
+            gpu.vao(prog.program, ("a_pos",), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
         return self._read(fbo, w, h, 1)[..., 0].astype(np.int32) - 1
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:

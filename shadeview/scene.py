@@ -1,7 +1,7 @@
-"""Scene description: mesh, material, lights, camera and render settings.
+"""Scene description: objects (meshes with their materials), lights, camera and render settings.
 
 ``Scene.load`` reads TOML or JSON (the same keys), validates every value with
-its key path in the error, and loads the mesh. ``Scene.from_mesh`` gives the
+its key path in the error, and loads the meshes. ``Scene.from_mesh`` gives the
 documented default scene for a bare mesh. Pure Python and numpy; no GL.
 """
 
@@ -12,6 +12,8 @@ import json
 import os
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -101,20 +103,71 @@ class RenderSettings:
 
 
 @dataclass(frozen=True, eq=False)
-class Scene:
+class Object:
+    """One mesh of a scene, in world coordinates, with its own material (None: the scene's)."""
+
     mesh: Mesh
+    material: Material | None = None
+    name: str = ""
+
+
+class Bounds(NamedTuple):
+    """A bounding sphere: what framing, near/far fitting and culling need of a mesh or a scene."""
+
+    center: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A scene of one mesh (``mesh``) or several objects (``objects``).
+
+    A one-object scene has both: ``mesh`` is its mesh. A scene of several has
+    ``mesh = None``. ``material`` is the default of every object without one.
+    """
+
+    mesh: Mesh | None = None
     material: Material = Material()
     lights: tuple[Light, ...] = ()
     camera: Camera = Camera()
     render: RenderSettings = RenderSettings()
     source: str = "<scene>"
+    objects: tuple[Object, ...] = ()
 
-    replace = dataclasses.replace
+    def replace(self, **changes) -> "Scene":
+        """A copy with ``changes``; a new ``mesh`` replaces the single object's mesh, new ``objects`` the mesh."""
+        if "mesh" in changes and "objects" not in changes:
+            if len(self.objects) > 1:
+                raise SceneError(f"{self.source}: the scene has {len(self.objects)} objects; replace objects, not mesh")
+            keep = self.objects[0] if self.objects else Object(changes["mesh"])
+            changes["objects"] = (dataclasses.replace(keep, mesh=changes["mesh"]),)
+        elif "objects" in changes and "mesh" not in changes:
+            changes["mesh"] = None
+        return dataclasses.replace(self, **changes)
 
     def __post_init__(self):
         # Scenes built in Python get the same checks as scene files, where they enter.
-        if not isinstance(self.mesh, Mesh):
-            raise SceneError(f"{self.source}: mesh: expected a shadeview Mesh, got {type(self.mesh).__name__}")
+        objects = self.objects or ((Object(self.mesh),) if self.mesh is not None else ())
+        if not objects:
+            raise SceneError(f"{self.source}: a scene needs a mesh or at least one object")
+        checked = []
+        for i, obj in enumerate(objects):
+            where = "mesh" if not self.objects else f"objects[{i}]"
+            if not isinstance(obj, Object):
+                raise SceneError(f"{self.source}: {where}: expected a shadeview Object, got {type(obj).__name__}")
+            if not isinstance(obj.mesh, Mesh):
+                raise SceneError(f"{self.source}: {where}: expected a shadeview Mesh, got {type(obj.mesh).__name__}")
+            if obj.material is not None:
+                try:
+                    obj = dataclasses.replace(obj, material=Material(
+                        **S.check_table(dataclasses.asdict(obj.material), _MATERIAL, f"{where}.material")))
+                except S.Invalid as exc:
+                    raise S.scene_error(self.source, exc) from None
+            checked.append(obj)
+        if self.mesh is not None and (len(checked) != 1 or checked[0].mesh is not self.mesh):
+            raise SceneError(f"{self.source}: give mesh or objects, not both")
+        object.__setattr__(self, "objects", tuple(checked))
+        object.__setattr__(self, "mesh", checked[0].mesh if len(checked) == 1 else None)
         try:
             material = Material(**S.check_table(dataclasses.asdict(self.material), _MATERIAL, "material"))
             render = RenderSettings(**S.check_table(dataclasses.asdict(self.render), _RENDER, "render"))
@@ -160,6 +213,21 @@ class Scene:
             lights = default_lights(mesh, camera)
         return cls(mesh=mesh, camera=camera, lights=tuple(lights), render=render, source=mesh.source, **overrides)
 
+    def material_of(self, obj: Object) -> Material:
+        return obj.material if obj.material is not None else self.material
+
+    @cached_property
+    def bounds(self) -> Bounds:
+        """The bounding sphere of every object: the one mesh's own for a one-object scene."""
+        if len(self.objects) == 1:
+            m = self.objects[0].mesh
+            return Bounds(m.center, m.radius)
+        return merged_bounds([o.mesh for o in self.objects])
+
+    @property
+    def n_faces(self) -> int:
+        return sum(o.mesh.n_faces for o in self.objects)
+
     def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
         r = self.render
         r = dataclasses.replace(
@@ -174,14 +242,23 @@ class Scene:
 DEFAULT_VIEW = (0.35, 0.25, 1.0)  # a three-quarter view from +Z, slightly right and above
 
 
-def default_camera(mesh: Mesh, render: RenderSettings = RenderSettings(), fov: float = 45.0) -> Camera:
-    """A camera that frames the mesh's bounding sphere from ``DEFAULT_VIEW``."""
+def merged_bounds(meshes) -> Bounds:
+    """A sphere around the meshes' bounding spheres, centred on their joint bounding box."""
+    lo = np.min([m.bounds[0] for m in meshes], axis=0)
+    hi = np.max([m.bounds[1] for m in meshes], axis=0)
+    center = (lo + hi) / 2
+    radius = max(float(np.linalg.norm(m.center - center)) + m.radius for m in meshes)
+    return Bounds(center, radius)
+
+
+def default_camera(mesh, render: RenderSettings = RenderSettings(), fov: float = 45.0) -> Camera:
+    """A camera that frames the bounding sphere of ``mesh`` (a Mesh or Bounds) from ``DEFAULT_VIEW``."""
     eye = frame_sphere(mesh.center, mesh.radius, fov, render.width / render.height, DEFAULT_VIEW)
     return Camera(eye=tuple(eye), target=tuple(mesh.center), up=(0.0, 1.0, 0.0), fov=fov, framing=True)
 
 
-def default_lights(mesh: Mesh, camera: Camera) -> tuple[Light, ...]:
-    """Ambient plus a white point light above and to the right of the eye."""
+def default_lights(mesh, camera: Camera) -> tuple[Light, ...]:
+    """Ambient plus a white point light above and to the right of the eye (``mesh``: a Mesh or Bounds)."""
     eye = np.asarray(camera.eye)
     offset = np.array([0.5, 0.5, 0.0]) * mesh.radius
     return (AmbientLight(), PointLight(position=tuple(eye + offset)))
@@ -254,63 +331,89 @@ _RENDER = {
     "srgb": (S.boolean, RenderSettings.srgb),
     "two_sided": (S.boolean, RenderSettings.two_sided),
 }
-_TOP = {"mesh": None, "material": None, "lights": None, "camera": None, "render": None}
+_TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
+_OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, "")}
 
 
 def _build(data, source: str, base_dir: str | None = None) -> Scene:
     if base_dir is None:
         base_dir = os.path.dirname(os.path.abspath(source))
     top = S.check_table(data, {k: (lambda v, p: v, None) for k in _TOP}, "")
-    if top["mesh"] is None:
-        raise S.Invalid("mesh", "missing required table (give path = ... or primitive = ...)")
-    mesh = _build_mesh(top["mesh"], base_dir, source)
+    if top["mesh"] is not None and top["objects"] is not None:
+        raise S.Invalid("objects", "give [mesh] (one object) or [[objects]], not both")
+    if top["mesh"] is None and top["objects"] is None:
+        raise S.Invalid("mesh", "missing required table (give path = ... or primitive = ..., or [[objects]])")
     table = lambda key: {} if top[key] is None else top[key]  # absent is empty; `material = 0` is an error
     material = Material(**S.check_table(table("material"), _MATERIAL, "material"))
+    if top["mesh"] is not None:
+        objects = (Object(_build_mesh(top["mesh"], base_dir, source)),)
+    else:
+        objects = _build_objects(top["objects"], base_dir, source)
+    bounds = objects[0].mesh if len(objects) == 1 else merged_bounds([o.mesh for o in objects])
     render = RenderSettings(**S.check_table(table("render"), _RENDER, "render"))
-    camera = _build_camera(table("camera"), mesh, render)
+    camera = _build_camera(table("camera"), bounds, render)
     if top["lights"] is None:
-        lights = default_lights(mesh, camera)
+        lights = default_lights(bounds, camera)
     else:
         if not isinstance(top["lights"], list):
             raise S.Invalid("lights", "expected an array of tables ([[lights]])")
         lights = tuple(_build_light(item, f"lights[{i}]") for i, item in enumerate(top["lights"]))
-    return Scene(mesh=mesh, material=material, lights=lights, camera=camera, render=render, source=source)
+    return Scene(objects=objects, material=material, lights=lights, camera=camera, render=render, source=source)
 
 
-def _build_mesh(table, base_dir: str, source: str) -> Mesh:
+def _build_objects(items, base_dir: str, source: str) -> tuple[Object, ...]:
+    if not isinstance(items, list) or not items:
+        raise S.Invalid("objects", "expected a non-empty array of tables ([[objects]])")
+    out = []
+    for i, item in enumerate(items):
+        path = f"objects[{i}]"
+        if not isinstance(item, dict):
+            raise S.Invalid(path, "expected a table")
+        t = S.check_table(item, _OBJECT, path)
+        mesh = _build_mesh(t["mesh"], base_dir, source, f"{path}.mesh")
+        material = None
+        if t["material"] is not None:
+            if not isinstance(t["material"], dict):
+                raise S.Invalid(f"{path}.material", "expected a table")
+            material = Material(**S.check_table(t["material"], _MATERIAL, f"{path}.material"))
+        out.append(Object(mesh, material, t["name"]))
+    return tuple(out)
+
+
+def _build_mesh(table, base_dir: str, source: str, where: str = "mesh") -> Mesh:
     if not isinstance(table, dict):
-        raise S.Invalid("mesh", "expected a table")
+        raise S.Invalid(where, "expected a table")
     if ("path" in table) == ("primitive" in table):
-        raise S.Invalid("mesh", "give exactly one of path = ... or primitive = ...")
-    transform = S.matrix4(table["transform"], "mesh.transform") if "transform" in table else None
+        raise S.Invalid(where, "give exactly one of path = ... or primitive = ...")
+    transform = S.matrix4(table["transform"], f"{where}.transform") if "transform" in table else None
     table = {k: v for k, v in table.items() if k != "transform"}
-    mesh = _load_mesh_table(table, base_dir)
+    mesh = _load_mesh_table(table, base_dir, where)
     if transform is None:
         return mesh
     try:
         return mesh.transformed(transform)
     except MeshError as exc:
-        raise S.Invalid("mesh.transform", str(exc).split(": ", 1)[-1]) from None
+        raise S.Invalid(f"{where}.transform", str(exc).split(": ", 1)[-1]) from None
 
 
-def _load_mesh_table(table: dict, base_dir: str) -> Mesh:
+def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> Mesh:
     if "path" in table:
-        t = S.check_table(table, {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "angle")}, "mesh")
+        t = S.check_table(table, {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "angle")}, where)
         path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
         if t["normals"] == "exact":
-            raise S.Invalid("mesh.normals", "'exact' is for primitives; a mesh file can use angle, area, uniform or file")
+            raise S.Invalid(f"{where}.normals", "'exact' is for primitives; a mesh file can use angle, area, uniform or file")
         return load_mesh(path, normals=t["normals"])
-    name = S.choice(*PARAMETERS)(table["primitive"], "mesh.primitive")
+    name = S.choice(*PARAMETERS)(table["primitive"], f"{where}.primitive")
     params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
     fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
-    t = S.check_table(table, fields, "mesh")
+    t = S.check_table(table, fields, where)
     if t["normals"] == "file":
-        raise S.Invalid("mesh.normals", "a primitive stores no file normals; use exact, angle, area or uniform")
+        raise S.Invalid(f"{where}.normals", "a primitive stores no file normals; use exact, angle, area or uniform")
     given = {k: v for k, v in t.items() if k in PARAMETERS[name] and v is not None}
     try:
         return make_primitive(name, normals=t["normals"], **given)
     except (SceneError, MeshError) as exc:
-        raise S.Invalid("mesh", str(exc)) from None
+        raise S.Invalid(where, str(exc)) from None
 
 
 def _primitive_param(key: str) -> S.Field:

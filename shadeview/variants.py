@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import AmbientLight, DirectionalLight, PointLight, Scene, SpotLight
+from .scene import AmbientLight, DirectionalLight, Material, Object, PointLight, Scene, SpotLight
 from .vectors import unit as _unit
 
 @dataclass(frozen=True)
@@ -39,13 +39,14 @@ class VariantKey:
     face_normals: bool = False  # buffers stage of flat shading: the facet's normal, not the vertex's
     nonfinite_flag: bool = False  # alpha 2 marks pixels whose unclamped intensity is NaN or Inf (tests)
     two_sided: bool = False  # back faces lit with the normal negated; off for closed meshes, which show none
+    offset: bool = False  # several objects: positions move from their mesh's centre to the scene's (u_offset)
 
     @property
     def lit(self) -> bool:
         return self.stage in ("flat", "gouraud", "phong")
 
     def defines(self) -> dict[str, int]:
-        d = {"FLIP_Y": int(self.flip_y)}
+        d = {"FLIP_Y": int(self.flip_y), "OBJECT_OFFSET": int(self.offset)}
         if self.stage in ("buffers", "face_id"):
             d["FACE_NORMALS"] = int(self.face_normals)
         if self.lit:
@@ -74,11 +75,16 @@ class VariantKey:
 
 
 def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True,
-            face_normals: bool = False, nonfinite_flag: bool = False) -> VariantKey:
+            face_normals: bool = False, nonfinite_flag: bool = False, obj: Object | None = None) -> VariantKey:
+    """The variant that draws ``obj`` (the scene's only object when None) at ``stage``."""
+    obj = obj if obj is not None else scene.objects[0]
+    offset = len(scene.objects) > 1
     lights = scene.lights
-    m = scene.material
+    m = scene.material_of(obj)
     if stage not in ("flat", "gouraud", "phong"):
-        return VariantKey(stage, flip_y=flip_y, face_normals=face_normals)
+        # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several.
+        offset = offset and stage in ("buffers", "face_id")
+        return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset)
     ambient = any(isinstance(l, AmbientLight) and any(l.intensity) for l in lights) and any(m.ka)
     attenuated = [l for l in lights if isinstance(l, (PointLight, SpotLight))]
     spots = [l for l in lights if isinstance(l, SpotLight)]
@@ -99,26 +105,29 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         srgb=scene.render.srgb,
         flip_y=flip_y,
         nonfinite_flag=nonfinite_flag,
-        two_sided=scene.render.two_sided and shows_back_faces(scene),
+        two_sided=scene.render.two_sided and shows_back_faces(scene, obj.mesh),
+        offset=offset,
     )
 
 
-def shows_back_faces(scene: Scene) -> bool:
-    """Whether a back face can be seen: always for an open mesh; for a closed,
-    consistently wound one (inside-out files are re-wound when they load) only
-    when the eye, or the near plane, reaches inside its bounding sphere."""
-    mesh, cam = scene.mesh, scene.camera
+def shows_back_faces(scene: Scene, mesh) -> bool:
+    """Whether a back face of ``mesh`` can be seen: always for an open mesh; for a
+    closed, consistently wound one (inside-out files are re-wound when they load)
+    only when the eye, or the near plane, reaches inside its bounding sphere."""
+    cam = scene.camera
     if not mesh.is_closed:
         return True
     reach = float(np.linalg.norm(np.subtract(cam.eye, mesh.center))) - (cam.near or 0.0)
     return reach <= mesh.radius
 
 
-def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.ndarray) -> dict[str, np.ndarray]:
-    """Values of every lighting uniform of ``key``'s program, positions relative to ``origin``."""
+def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.ndarray,
+                   material: Material | None = None) -> dict[str, np.ndarray]:
+    """Values of every lighting uniform of ``key``'s program, positions relative to ``origin``,
+    for ``material`` (the scene's when None)."""
     if not key.lit:
         return {}
-    m = scene.material
+    m = material if material is not None else scene.material
     u: dict[str, np.ndarray] = {}
     if key.num_dir + key.num_point + key.num_spot:
         u["u_kd"] = np.array(m.kd)

@@ -126,42 +126,71 @@ def illuminate(P, N, eye, material, lights):
     return I
 
 
+def _parts(scene):
+    """(mesh, material) of each object, in order; a one-mesh scene is one part."""
+    objects = getattr(scene, "objects", None) or ()
+    if not objects:
+        return [(scene.mesh, scene.material)]
+    return [(o.mesh, o.material if o.material is not None else scene.material) for o in objects]
+
+
 def render_reference(scene, shading, width=None, height=None, clamp=True):
-    """(image (H, W, 3), covered mask (H, W), face index, depth along the view axis)."""
-    mesh = scene.mesh
+    """(image (H, W, 3), covered mask (H, W), face index, depth along the view axis).
+
+    Several objects are ray-cast together (their faces numbered one after
+    another, in order), so the nearest surface wins whichever object holds it;
+    each pixel is then shaded with its own object's material.
+    """
+    parts = _parts(scene)
     width = width or scene.render.width
     height = height or scene.render.height
     eye, dirs, forward = camera_rays(scene.camera, width, height)
-    p = mesh.positions
-    face, bary, t = raycast(p, mesh.faces, eye, dirs)
+    offsets = np.cumsum([0] + [len(m.positions) for m, _ in parts])
+    p = np.concatenate([m.positions for m, _ in parts])
+    faces = np.concatenate([m.faces + off for (m, _), off in zip(parts, offsets)])
+    normals = np.concatenate([m.vertex_normals for m, _ in parts])
+    owner = np.concatenate([np.full(len(m.faces), k) for k, (m, _) in enumerate(parts)])
+    face, bary, t = raycast(p, faces, eye, dirs)
     covered = face >= 0
     hit = np.maximum(face, 0)
-    tri = mesh.faces[hit]
-    mat, lights = scene.material, scene.lights
-    fn = _unit(np.cross(p[mesh.faces[:, 1]] - p[mesh.faces[:, 0]], p[mesh.faces[:, 2]] - p[mesh.faces[:, 0]]))
-    two_sided = getattr(scene.render, "two_sided", False)
-    back = two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0)  # the ray meets the facet from behind
-    if shading == "flat":
-        centroid = p[mesh.faces].mean(axis=1)
-        img = illuminate(centroid, fn, eye, mat, lights)[hit]
-        if two_sided:
-            img = np.where(back[..., None], illuminate(centroid, -fn, eye, mat, lights)[hit], img)
-    elif shading == "gouraud":
-        per_vertex = illuminate(p, mesh.vertex_normals, eye, mat, lights)
-        img = np.einsum("hwk,hwkc->hwc", bary, per_vertex[tri])
-        if two_sided:
-            behind = illuminate(p, -mesh.vertex_normals, eye, mat, lights)
-            img = np.where(back[..., None], np.einsum("hwk,hwkc->hwc", bary, behind[tri]), img)
-    else:
-        P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
-        N = _unit(np.einsum("hwk,hwkc->hwc", bary, mesh.vertex_normals[tri]))
-        img = illuminate(P, np.where(back[..., None], -N, N), eye, mat, lights)
+    img = np.zeros(dirs.shape)
+    for k, (_, material) in enumerate(parts):
+        mine = covered & (owner[hit] == k)
+        if mine.any() or k == 0:
+            shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading)
+            img = np.where(mine[..., None], shaded, img)
     if clamp:
         img = np.clip(img, 0, 1)
     bg = np.asarray(scene.render.background, float)
     img = np.where(covered[..., None], img, bg)
     depth = np.where(covered, t * np.sum(dirs * forward, axis=-1), 0.0)
     return img, covered, face, depth
+
+
+def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading):
+    """Every pixel shaded with one material (the caller keeps those of its object)."""
+    lights = scene.lights
+    hit = np.maximum(face, 0)
+    tri = faces[hit]
+    fn = _unit(np.cross(p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]))
+    two_sided = getattr(scene.render, "two_sided", False)
+    back = two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0)  # the ray meets the facet from behind
+    if shading == "flat":
+        centroid = p[faces].mean(axis=1)
+        img = illuminate(centroid, fn, eye, mat, lights)[hit]
+        if two_sided:
+            img = np.where(back[..., None], illuminate(centroid, -fn, eye, mat, lights)[hit], img)
+    elif shading == "gouraud":
+        per_vertex = illuminate(p, vertex_normals, eye, mat, lights)
+        img = np.einsum("hwk,hwkc->hwc", bary, per_vertex[tri])
+        if two_sided:
+            behind = illuminate(p, -vertex_normals, eye, mat, lights)
+            img = np.where(back[..., None], np.einsum("hwk,hwkc->hwc", bary, behind[tri]), img)
+    else:
+        P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
+        N = _unit(np.einsum("hwk,hwkc->hwc", bary, vertex_normals[tri]))
+        img = illuminate(P, np.where(back[..., None], -N, N), eye, mat, lights)
+    return img
 
 
 def sphere_truth(scene, width=None, height=None, center=(0, 0, 0), radius=1.0):
