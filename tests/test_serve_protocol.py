@@ -132,7 +132,9 @@ def _state():
     scene = Scene(mesh=make_primitive("icosphere", subdivisions=2),
                   material=Material(ka=0.1, kd=(0.5, 0.2, 0.2), ks=0.8, shininess=40),
                   lights=(AmbientLight(0.2), PointLight((0.7, 1.9, 4.0), 1.0)), camera=Camera(eye=(0, 0, 3.5), fov=40))
-    return ViewerState.for_scene(scene)
+    state = ViewerState.for_scene(scene)
+    state.show_axes = False  # as a web session starts: the frame at rest is the core renderer's
+    return state
 
 
 def test_a_plain_frame_is_exactly_the_core_renderers(composer, egl_renderer):
@@ -159,7 +161,8 @@ def test_compare_tiles_three_exact_panels_under_labels(composer, egl_renderer):
     for (x, pw), name in zip(panels(300, 3), ("flat", "gouraud", "phong")):
         core = to_uint8(egl_renderer.render(state.scene(pw, 100), name))
         panel = image[:, x:x + pw]
-        np.testing.assert_array_equal(panel[45:], core[45:])
+        first = 1 if x else 0  # the divider's column
+        np.testing.assert_array_equal(panel[45:, first:], core[45:, first:])
         assert np.abs(panel[:45].astype(int) - core[:45]).max() > 50, f"{name} has no label"
 
 
@@ -174,3 +177,37 @@ def test_overlays_are_drawn_as_in_the_desktop_viewer(composer, egl_renderer):
         assert (np.abs(drawn.astype(int) - plain).max(axis=-1) > 30).mean() > 0.005, key
         state.press(key)
     np.testing.assert_array_equal(composer.compose(snapshot(state, 160, 120)), plain)  # back on the exact path
+
+
+def test_every_overlay_is_drawn_as_the_desktop_window_draws_it(composer, osmesa_renderer):
+    """The same ViewerState through the desktop viewer's window (GLFW null + OSMesa) and through the
+    web's off-screen composer (EGL): the same picture, to a rounding step."""
+    import io
+
+    from shadeview import DirectionalLight
+    from shadeview.viewer.app import Viewer
+    from shadeview.viewer.state import ViewerState
+    from shadeview.web.frames import snapshot
+
+    base = _state().base
+    # A directional light's marker sits up-beam of the target, inside the frame.
+    scene = base.replace(lights=(*base.lights, DirectionalLight((-1.0, -0.5, -1.0), 0.4)))
+    v = Viewer(scene, size=(320, 200), headless=True, out=io.StringIO(), watch_shaders=False)
+    try:
+        for keys in ("", "X", "M", "Z", "N", "W", "O", "C", "XMZNWOC"):
+            v.state = ViewerState.for_scene(scene)
+            v.state.show_axes = False
+            for key in keys:
+                v.state.press(key)
+            v.state.message = ""  # the window's start-up hint is not part of the web frame
+            v.state.camera.orbit((0.0, 0.0), (0.3, 0.2))
+            v.draw()
+            window = v.read_screen().astype(int)
+            web = composer.compose(snapshot(v.state, 320, 200)).astype(int)
+            assert np.abs(window - web).max() <= 1, keys or "plain"
+            if not keys:
+                plain = web
+            else:  # and each overlay shows
+                assert (np.abs(web - plain).max(axis=-1) > 30).sum() > 5, keys
+    finally:
+        v.close()

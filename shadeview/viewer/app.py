@@ -189,38 +189,21 @@ class Viewer:
         self.draws += 1
 
     def _world_lines(self) -> tuple:
-        """The bounding box and the light markers, as the renderer's world-space line overlays."""
-        st, mesh = self.state, self.state.base.mesh
-        lines = []
-        if st.show_box:
-            lines.append((views.box_segments(mesh.bounds), BOX_COLOR, False))
-        if st.show_markers:
-            for light, selected in st.marked_lights():
-                at = views.light_anchor(light, st.camera.target, mesh.radius)
-                color = MARKER_COLORS[0] if selected else MARKER_COLORS[1]
-                lines.append((views.marker_segments(at, 0.06 * mesh.radius), color, True))
-        return tuple(lines)
+        return world_lines(self.state)
 
     def _normal_lines(self) -> tuple[float, int]:
         mesh = self.state.base.mesh
         if self._normals is None or self._normals[0] != id(mesh):
-            count = min(len(mesh.positions), views.MAX_NORMALS)
-            self._normals = (id(mesh), views.normal_length(mesh.positions, mesh.faces, count, mesh.radius), count)
+            self._normals = (id(mesh), *normal_lines(mesh))
         return self._normals[1], self._normals[2]
 
     def _draw_gizmo(self, scene: Scene, w: int, h: int) -> None:
-        viewport = (w - GIZMO - 4, 4, GIZMO, GIZMO)
-        ends = []
-        for axis, segment in views.gizmo_segments(self.state.camera.matrix):
-            self.renderer.draw_screen_lines(scene, self.renderer.ctx.screen, viewport, segment, AXIS_COLORS[axis])
-            ends.append((axis, segment[0, 1]))
+        viewport, segments, labels = gizmo_parts(self.state, w, h)
+        for segment, color in segments:
+            self.renderer.draw_screen_lines(scene, self.renderer.ctx.screen, viewport, segment, color)
         with self.renderer.current():
-            for axis, (ex, ey) in ends:
-                px = viewport[0] + (ex * 1.18 + 1.0) / 2.0 * GIZMO
-                py = h - (viewport[1] + (ey * 1.18 + 1.0) / 2.0 * GIZMO)
-                rgb = tuple(int(c * 255) for c in AXIS_COLORS[axis])
-                self.overlay.draw_text(["XYZ"[axis]], int(px) - 9, int(py) - 12, (w, h), size=11, color=rgb,
-                                       box=(0, 0, 0, 0))
+            for text, x, y, rgb in labels:
+                self.overlay.draw_text([text], x, y, (w, h), size=11, color=rgb, box=(0, 0, 0, 0))
 
     def read_screen(self) -> np.ndarray:
         """What the window shows: uint8 (H, W, 3), row 0 at the top, at framebuffer resolution."""
@@ -293,6 +276,43 @@ def shader_error_text(text: str) -> str:
         return f"shader error: {text} (the last good program stays in use)"
     parts = [f"{name} line {line}: {reason.strip()}" for name, line, kind, reason in found if kind == "error"]
     return "shader error: " + "; ".join(parts or [text]) + " (the last good program stays in use)"
+
+
+# What the frame holds besides the shaded mesh, as data: the desktop window and the browser's
+# off-screen frames (shadeview/web/frames.py) draw the same overlays from these.
+
+def world_lines(state: ViewerState) -> tuple:
+    """The bounding box and the light markers, as the renderer's world-space line overlays."""
+    mesh = state.base.mesh
+    lines = []
+    if state.show_box:
+        lines.append((views.box_segments(mesh.bounds), BOX_COLOR, False))
+    if state.show_markers:
+        for light, selected in state.marked_lights():
+            at = views.light_anchor(light, state.camera.target, mesh.radius)
+            color = MARKER_COLORS[0] if selected else MARKER_COLORS[1]
+            lines.append((views.marker_segments(at, 0.06 * mesh.radius), color, True))
+    return tuple(lines)
+
+
+def normal_lines(mesh) -> tuple[float, int]:
+    """How long the vertex-normal lines are drawn, and how many of them."""
+    count = min(len(mesh.positions), views.MAX_NORMALS)
+    return views.normal_length(mesh.positions, mesh.faces, count, mesh.radius), count
+
+
+def gizmo_parts(state: ViewerState, w: int, h: int):
+    """The axes gizmo of a w x h frame: its viewport (bottom-up), its (segment, colour) lines and its
+    (letter, x, y from the top, rgb) labels."""
+    viewport = (w - GIZMO - 4, 4, GIZMO, GIZMO)
+    segments, labels = [], []
+    for axis, segment in views.gizmo_segments(state.camera.matrix):
+        segments.append((segment, AXIS_COLORS[axis]))
+        ex, ey = segment[0, 1]
+        px = viewport[0] + (ex * 1.18 + 1.0) / 2.0 * GIZMO
+        py = h - (viewport[1] + (ey * 1.18 + 1.0) / 2.0 * GIZMO)
+        labels.append(("XYZ"[axis], int(px) - 9, int(py) - 12, tuple(int(c * 255) for c in AXIS_COLORS[axis])))
+    return viewport, segments, labels
 
 
 def panels(width: int, count: int) -> list[tuple[int, int]]:

@@ -2,9 +2,11 @@
 
 The plain view and each compare panel are ``Renderer.render_frame`` quantised
 by ``to_uint8``, exactly what ``shadeview render`` writes, so a frame at rest
-is bit-identical to it. Wireframe and normal overlays exist only in
-``Renderer.draw`` (the desktop viewer's path), so those frames are drawn that
-way into an 8-bit off-screen framebuffer, as into the desktop viewer's window.
+is bit-identical to it. The overlays (wireframe, normals, bounding box, light
+markers, axes gizmo) and the orthographic projection exist only in
+``Renderer.draw`` (the desktop viewer's path), so such frames are drawn that
+way into an 8-bit off-screen framebuffer, as into the desktop viewer's
+window, from the same descriptions the window uses (``viewer.app``).
 """
 
 from __future__ import annotations
@@ -15,15 +17,15 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from ..compare import LABELS
 from ..scene import SHADINGS, Scene
-from ..viewer.app import NORMAL_LENGTH, panels
+from ..viewer.app import DIVIDER, GIZMO, LABELS, gizmo_parts, normal_lines, panels, world_lines
 from ..viewer.overlay import text_image
 from ..viewer.state import ViewerState
 from ..writers import to_uint8
 
 JPEG_QUALITY = 80
 PNG_LEVEL = 1  # lossless at any level; level 1 encodes a 960x540 frame in half the time of the default 6
+GIZMO_TEXT = {"size": 11, "box": (0, 0, 0, 0)}  # as the desktop viewer sets its axis letters
 
 
 @dataclass(frozen=True)
@@ -37,14 +39,28 @@ class Snapshot:
     compare: bool
     cull: bool
     wireframe: bool
-    normals: bool
+    normals: tuple[float, int] | None  # (length, count) of the vertex-normal lines, None when off
+    ortho: bool
+    lines: tuple  # world-space line overlays: bounding box, light markers
+    gizmo: tuple | None  # gizmo_parts() of this frame, None when off
+
+    @property
+    def exact(self) -> bool:
+        """Whether the frame is the core renderer's picture (plus compare labels), as `shadeview render` makes it."""
+        return not (self.wireframe or self.normals or self.ortho or self.lines or self.gizmo)
 
 
 def snapshot(state: ViewerState, width: int, height: int) -> Snapshot:
     shadings = SHADINGS if state.compare else (state.shading,)
     tiles = tuple((x, pw, state.scene(pw, height), s) for (x, pw), s in zip(panels(width, len(shadings)), shadings)
                   if pw >= 1)
-    return Snapshot(width, height, tiles, state.compare, state.cull, state.wireframe, state.normals)
+    normals = normal_lines(state.base.mesh) if state.normals else None
+    # The gizmo needs room, as in the window; state.scene(width, height) is the scene it is drawn with.
+    gizmo = None
+    if state.show_axes and width > 2 * GIZMO and height > GIZMO:
+        gizmo = (gizmo_parts(state, width, height), state.scene(width, height))
+    return Snapshot(width, height, tiles, state.compare, state.cull, state.wireframe, normals, state.ortho,
+                    world_lines(state), gizmo)
 
 
 class Composer:
@@ -55,7 +71,7 @@ class Composer:
         self._fbo: moderngl.Framebuffer | None = None
 
     def compose(self, snap: Snapshot) -> np.ndarray:
-        if snap.wireframe or snap.normals:
+        if not snap.exact:
             image = self._drawn(snap)
         elif len(snap.panels) == 1:  # the common case: the quantised frame is the picture, no copy
             _, _, scene, shading = snap.panels[0]
@@ -65,19 +81,28 @@ class Composer:
             for x, pw, scene, shading in snap.panels:
                 frame = self.renderer.render_frame(scene, shading, cull=snap.cull)
                 image[:, x:x + pw] = to_uint8(frame.color)
+        if snap.gizmo is not None:
+            for text, x, y, rgb in snap.gizmo[0][2]:
+                blend_text(image, [text], x, y, color=rgb, **GIZMO_TEXT)
         if snap.compare:
+            for x, _, _, _ in snap.panels[1:]:  # thin dividers between the panels, as in the window
+                image[:, x] = to_uint8(np.asarray(DIVIDER))
             for x, _, _, shading in snap.panels:
                 blend_text(image, [LABELS[shading]], x + 8, 8)
         return image
 
     def _drawn(self, snap: Snapshot) -> np.ndarray:
         w, h = snap.width, snap.height
+        length, count = snap.normals or (0.0, None)
         with self.renderer.current() as ctx:
             fbo = self._target(ctx, w, h)
             for x, pw, scene, shading in snap.panels:
-                length = NORMAL_LENGTH * scene.mesh.radius if snap.normals else 0.0
                 self.renderer.draw(scene, shading, fbo, (x, 0, pw, h), cull=snap.cull, wireframe=snap.wireframe,
-                                   normals=length)
+                                   normals=length, max_normals=count, ortho=snap.ortho, lines=snap.lines)
+            if snap.gizmo is not None:
+                (viewport, segments, _), scene = snap.gizmo
+                for segment, color in segments:
+                    self.renderer.draw_screen_lines(scene, fbo, viewport, segment, color)
             data = fbo.read(viewport=(0, 0, w, h), components=3, alignment=1)
         return np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
 
@@ -99,17 +124,18 @@ class Composer:
             self._fbo = None
 
 
-def blend_text(image: np.ndarray, lines: list[str], x: int, y: int) -> None:
+def blend_text(image: np.ndarray, lines: list[str], x: int, y: int, **style) -> None:
     """Draw the viewer's text box (the same Pillow image as the desktop overlay) onto ``image`` in place."""
-    text = text_image(lines)
-    h = min(text.shape[0], image.shape[0] - y)
-    w = min(text.shape[1], image.shape[1] - x)
+    text = text_image(lines, **style)
+    x0, y0 = max(x, 0), max(y, 0)
+    h = min(text.shape[0] - (y0 - y), image.shape[0] - y0)
+    w = min(text.shape[1] - (x0 - x), image.shape[1] - x0)
     if h <= 0 or w <= 0:
         return
-    src = text[:h, :w].astype(np.float32)
+    src = text[y0 - y:y0 - y + h, x0 - x:x0 - x + w].astype(np.float32)
     alpha = src[..., 3:] / 255.0
-    dst = image[y:y + h, x:x + w].astype(np.float32)
-    image[y:y + h, x:x + w] = (src[..., :3] * alpha + dst * (1.0 - alpha) + 0.5).astype(np.uint8)
+    dst = image[y0:y0 + h, x0:x0 + w].astype(np.float32)
+    image[y0:y0 + h, x0:x0 + w] = (src[..., :3] * alpha + dst * (1.0 - alpha) + 0.5).astype(np.uint8)
 
 
 def encode(image: np.ndarray, fmt: str) -> bytes:

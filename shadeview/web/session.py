@@ -34,6 +34,8 @@ class Session:
         self._render, self._send_json, self._send_bytes = render, send_json, send_bytes
         self.log, self.clock = log, clock
         self.state.show_help = True  # a web page has no other hint of its keys; H hides it
+        # Without the gizmo the frame at rest is exactly `shadeview render`'s picture of the view; Z shows it.
+        self.state.show_axes = False
         self.dirty = True
         self.exact_due = False  # the frame on the page is a moving one: the exact one must follow
         self.download = False  # S: the page saves the next exact frame
