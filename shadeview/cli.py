@@ -39,21 +39,28 @@ def build_parser() -> argparse.ArgumentParser:
     from .mesh import NORMAL_MODES
     from .scene import SHADINGS
 
-    p = _Parser(prog="shadeview", description="Flat, Gouraud and Phong shading of triangle meshes.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    from . import __version__
+
+    p = _Parser(prog="shadeview", description="Flat, Gouraud and Phong shading of triangle meshes.",
+                epilog="Run shadeview COMMAND --help for a command's options and their defaults.")
+    p.add_argument("--version", action="version", version=f"shadeview {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     r = sub.add_parser("render", help="render a scene or mesh file to PNG or NPY")
     r.add_argument("input", help="a scene (.toml, .json) or a mesh file (.obj .ply .stl .off .glb .gltf)")
     r.add_argument("-o", "--output", required=True, help="OUT.png (8-bit) or OUT.npy (float32 H×W×3)")
-    r.add_argument("--shading", choices=SHADINGS, help="override the scene's shading model")
+    r.add_argument("--shading", choices=SHADINGS, help="override the scene's shading model (default: the "
+                   "scene's render.shading; phong for a mesh file)")
     r.add_argument("--compare", action="store_true", help="flat | Gouraud | Phong side by side (PNG only)")
     r.add_argument("--turntable", type=int, metavar="N", help="an orbit of N frames as an animated .gif, .webp or "
                    ".png (APNG)")
-    r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size")
+    r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size (default: the scene's "
+                   "render.width x height; 512x512 for a mesh file)")
     r.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
     v.add_argument("input", help="a scene (.toml, .json) or a mesh file")
-    v.add_argument("--shading", choices=SHADINGS, help="start with this shading model")
+    v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
+                   "phong for a mesh file)")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
     v.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
     sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
@@ -61,30 +68,39 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     sv.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
     sv.add_argument("--size", type=_size, metavar="WxH", help="frame size (default 960x540)")
-    sv.add_argument("--shading", choices=SHADINGS, help="start with this shading model")
+    sv.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
+                    "phong for a mesh file)")
     sv.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
     sv.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     b = sub.add_parser("bench", help="run time against error of the three models, skips, host costs")
     b.add_argument("--quick", action="store_true", help="fewer sizes, meshes and frames (under a minute)")
     b.add_argument("-o", "--output", default="bench-results", help="output folder (default bench-results)")
-    b.add_argument("--size", type=_size, action="append", metavar="WxH", help="frame size; repeat for several")
+    b.add_argument("--size", type=_size, action="append", metavar="WxH", help="frame size; repeat for several "
+                   "(default 512x512 and 1920x1080; --quick: 128x128)")
     b.add_argument("--frames", type=int, metavar="N", help="timed frames per variant (default 30, quick 5)")
-    b.add_argument("--bunny", metavar="PATH", help="the Stanford bunny for the host-cost table")
-    b.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend")
+    b.add_argument("--bunny", metavar="PATH", help="the Stanford bunny for the host-cost table (default: none, "
+                   "the table is left out)")
+    b.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     bt = sub.add_parser("batch", help="render every job of a sweep manifest, resumably")
     bt.add_argument("manifest", help="a .toml or .json manifest")
     bt.add_argument("--workers", type=int, metavar="N", help="worker processes (default: the core count)")
-    bt.add_argument("--executor", choices=("local", "dask"), default="local", help="local process pool or Dask")
+    bt.add_argument("--executor", choices=("local", "dask"), default="local", help="local process pool or Dask "
+                    "(default local)")
     bt.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                     "(default: a LocalCluster on this machine)")
     bt.add_argument("--force", action="store_true", help="redo every job, even those already done")
-    bt.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend in each worker")
+    bt.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend in each worker (default auto: "
+                    "EGL, then OSMesa)")
     sub.add_parser("doctor", help="show which GL backends work and the package versions")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:  # a bare `shadeview`: what it can do, and where to read more
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
     try:
         if args.command == "render":
             return cmd_render(args)

@@ -364,6 +364,16 @@ def test_box_markers_and_gizmo_geometry():
     np.testing.assert_allclose(axes[0][0, 1], [0.8, 0.0], atol=1e-12)
     np.testing.assert_allclose(axes[1][0, 1], [0.0, 0.8], atol=1e-12)
     np.testing.assert_allclose(axes[2][0, 1], [0.0, 0.0], atol=1e-12)
+    s = _state()
+    s.press("8")  # from the top, the screen's up is -Z: +Z points down the screen, +Y at the eye
+    axes = dict(gizmo_segments(s.camera.matrix))
+    np.testing.assert_allclose(axes[0][0, 1], [0.8, 0.0], atol=1e-12)
+    np.testing.assert_allclose(axes[1][0, 1], [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(axes[2][0, 1], [0.0, -0.8], atol=1e-12)
+    s.camera.orbit((0.0, 0.0), (0.3, 0.4))  # any view: each axis is drawn as the camera sees it
+    r = s.camera.matrix
+    for i, segment in gizmo_segments(r):
+        np.testing.assert_allclose(segment[0, 1], 0.8 * (r.T @ np.eye(3)[i])[:2], atol=1e-12)
 
 
 def test_normals_are_shorter_on_a_dense_mesh():

@@ -111,3 +111,60 @@ def test_a_bad_file_fails_before_any_window(tmp_path):
     r = subprocess.run([sys.executable, "-m", "shadeview", "view", "missing.obj"], cwd=tmp_path,
                        env={**os.environ, "DISPLAY": ":999"}, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "missing.obj: no such file" in r.stderr
+
+
+def test_the_headlight_follows_a_real_orbit_and_the_top_view_key(display, tmp_path):
+    """A torus is the same from behind, so under the headlight the half-turned view is as bright as the
+    first; with the lights left in the world (E) it goes dark. From the top (8) it is a round ring."""
+    env = {**os.environ, "DISPLAY": display}
+    viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "torus-48x24.obj"),
+                               "--size", "320x240"], cwd=tmp_path, env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        found = _xdotool(display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
+        assert found.returncode == 0, found.stderr
+        window = found.stdout.split()[0]
+        _xdotool(display, "key", "--window", window, "z")  # no gizmo in the pictures
+        shots = []
+
+        def shot():
+            _xdotool(display, "key", "--window", window, "d", "s")  # no notice in the picture either
+            assert _wait_for(lambda: len(list(tmp_path.glob("shadeview-*.png"))) > len(shots)), viewer.stderr
+            newest = sorted(set(tmp_path.glob("shadeview-*.png")) - set(shots), key=os.path.getmtime)[-1]
+            shots.append(newest)
+            time.sleep(0.3)
+            return np.asarray(Image.open(newest)).astype(float).mean(axis=-1)
+
+        def half_turn():
+            for _ in range(2):  # centre to the right edge: a quarter turn each
+                _xdotool(display, "mousemove", "--window", window, "160", "120", "mousedown", "1")
+                for x in range(170, 320, 10):
+                    _xdotool(display, "mousemove", "--window", window, str(x), "120")
+                    time.sleep(0.02)
+                _xdotool(display, "mousemove", "--window", window, "319", "120", "mouseup", "1")
+                time.sleep(0.2)
+
+        def lit(g):
+            return g[g > 10].mean()
+
+        first = shot()
+        half_turn()
+        behind = shot()
+        assert abs(lit(behind) - lit(first)) < 0.15 * lit(first), (lit(first), lit(behind))
+        _xdotool(display, "key", "--window", window, "r", "e")  # back to the start, lights stay in the world
+        half_turn()
+        dark = shot()
+        assert lit(dark) < 0.6 * lit(behind), (lit(dark), lit(behind))
+        _xdotool(display, "key", "--window", window, "8")
+        top = shot()
+        ys, xs = np.nonzero(top > 10)
+        assert abs((xs.max() - xs.min()) - (ys.max() - ys.min())) <= 3  # a circle, not the ellipse of before
+        assert top[120, 160] <= 10  # the hole in the middle
+        fy, fx = np.nonzero(first > 10)
+        assert (fx.max() - fx.min()) - (fy.max() - fy.min()) > 20
+        _xdotool(display, "key", "--window", window, "q")
+        assert viewer.wait(20) == 0, viewer.stderr.read()
+    finally:
+        if viewer.poll() is None:
+            viewer.kill()
+            viewer.wait()

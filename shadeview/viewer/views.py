@@ -81,7 +81,7 @@ def gizmo_segments(camera_to_world: np.ndarray, length: float = 0.8) -> list[tup
 
     Returns (axis index, (1, 2, 2) segment from the centre), farthest axis first so nearer ones draw over it.
     """
-    eye_axes = np.asarray(camera_to_world, np.float64).T  # rows: the world axes in camera coordinates
+    eye_axes = np.asarray(camera_to_world, np.float64)  # row i: world axis i in camera coordinates (R^T e_i)
     order = np.argsort(eye_axes[:, 2])  # most negative z (pointing away) first
     return [(int(i), np.array([[[0.0, 0.0], eye_axes[i, :2] * length]])) for i in order]
 
