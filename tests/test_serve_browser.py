@@ -327,6 +327,26 @@ def test_right_drag_pans_and_the_wheel_zooms(page, egl_renderer, scene_path):
     np.testing.assert_array_equal(_shown(page), _core(egl_renderer, scene_path, header))
 
 
+def test_ctrl_drag_turns_the_lights_not_the_camera(page, egl_renderer, scene_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.keys import Keys
+
+    before = _at_rest(page)
+    shown = _shown(page)
+    seq = _frames(page)[-1]["seq"]
+    canvas = page.find_element("id", "view")
+    chain = ActionChains(page, duration=40).key_down(Keys.CONTROL).move_to_element(canvas).click_and_hold()
+    for _ in range(8):
+        chain.move_by_offset(-10, 0)
+    chain.release().key_up(Keys.CONTROL).perform()
+    header = _at_rest(page, seq)
+    assert header["camera"] == before["camera"]  # the view stayed
+    moved = _shown(page)
+    # The shading moved with the light over much of the sphere: far more than the thin marker lines cover.
+    changed = (np.abs(moved.astype(int) - shown.astype(int)).max(axis=-1) > 20).mean()
+    assert changed > 0.05, changed
+
+
 def test_s_downloads_a_png_of_exactly_what_is_shown(page):
     seq = _press(page, "c")  # compare mode, labels included
     _at_rest(page, seq)
@@ -411,7 +431,7 @@ async def _abuse(server, flood: int) -> list:
         for bad in BAD_MESSAGES:
             await (ws.send_bytes(bad) if isinstance(bad, bytes) else ws.send_str(bad))
         for i in range(flood):
-            await ws.send_str(json.dumps({"type": "zoom", "notches": 0.01, "n": i + 1}))
+            await ws.send_str(json.dumps({"type": "zoom", "notches": 0.01, "at": [0, 0], "n": i + 1}))
         await ws.send_str("x" * 10_000)  # over the size limit: this socket is closed (1009), nothing else
         while True:
             msg = await ws.receive(timeout=10)

@@ -25,7 +25,7 @@ def test_the_four_message_types_parse():
     assert parse('{"type": "key", "key": "+", "n": 0}') == Key("+", 0)
     assert parse('{"type": "drag", "mode": "pan", "from": [0, 0.5], "to": [-1, 7.9], "n": 9}') == \
         Drag("pan", (0.0, 0.5), (-1.0, 7.9), 9)
-    assert parse('{"type": "zoom", "notches": -1.5, "n": 2}') == Zoom(-1.5, 2)
+    assert parse('{"type": "zoom", "notches": -1.5, "at": [0.25, -1], "n": 2}') == Zoom(-1.5, (0.25, -1.0), 2)
     assert parse('{"type": "ack", "seq": 12, "decode_ms": 3.25}') == Ack(12, 3.25)
 
 
@@ -34,12 +34,14 @@ def test_the_four_message_types_parse():
     ("", "not JSON"),
     ("{'type': 'key'}", "not JSON"),
     ("[" * 2000 + "]" * 2000, "not JSON"),
-    ('{"type": "zoom", "notches": NaN, "n": 1}', "NaN is not a number JSON allows"),
-    ('{"type": "zoom", "notches": -Infinity, "n": 1}', "-Infinity is not a number JSON allows"),
-    ('{"type": "zoom", "notches": 1e999, "n": 1}', "notches: inf is outside [-50, 50]"),
-    ('{"type": "zoom", "notches": ' + "9" * 400 + ', "n": 1}', "notches: "),
-    ('{"type": "zoom", "notches": 51, "n": 1}', "outside [-50, 50]"),
-    ('{"type": "zoom", "notches": true, "n": 1}', "notches: expected a number, got True"),
+    ('{"type": "zoom", "notches": NaN, "at": [0, 0], "n": 1}', "NaN is not a number JSON allows"),
+    ('{"type": "zoom", "notches": -Infinity, "at": [0, 0], "n": 1}', "-Infinity is not a number JSON allows"),
+    ('{"type": "zoom", "notches": 1e999, "at": [0, 0], "n": 1}', "notches: inf is outside [-50, 50]"),
+    ('{"type": "zoom", "notches": ' + "9" * 400 + ', "at": [0, 0], "n": 1}', "notches: "),
+    ('{"type": "zoom", "notches": 51, "at": [0, 0], "n": 1}', "outside [-50, 50]"),
+    ('{"type": "zoom", "notches": 1, "n": 1}', "zoom: missing at"),
+    ('{"type": "zoom", "notches": 1, "at": [0, 1e300], "n": 1}', "at: 1e+300 is outside [-8, 8]"),
+    ('{"type": "zoom", "notches": true, "at": [0, 0], "n": 1}', "notches: expected a number, got True"),
     ("[]", "expected a JSON object, got list"),
     ('{"type": "exec", "code": "rm"}', "unknown type 'exec'"),
     ('{"kind": "key"}', "unknown type None"),

@@ -70,15 +70,7 @@ class Viewer:
         self.dirty = True
 
     def on_scroll(self, notches: float, cursor=None) -> None:
-        w, h = self.fb_size
-        aspect, toward = w / max(h, 1), cursor
-        if cursor is not None and self.state.compare:  # the cursor's place within the panel under it
-            u = (cursor[0] + 1.0) / 2.0 * 3.0
-            i = min(max(int(u), 0), 2)
-            toward, aspect = (2.0 * (u - i) - 1.0, cursor[1]), aspect / 3.0
-        mesh = self.state.base.mesh
-        self.state.camera.zoom(notches, toward=toward, aspect=aspect,
-                               surface=lambda o, d: views.first_hit(mesh.positions, mesh.faces, o, d))
+        scroll(self.state, notches, cursor, self.fb_size)
         self.dirty = True
 
     def on_resize(self, width: int, height: int) -> None:
@@ -280,6 +272,20 @@ def shader_error_text(text: str) -> str:
 
 # What the frame holds besides the shaded mesh, as data: the desktop window and the browser's
 # off-screen frames (shadeview/web/frames.py) draw the same overlays from these.
+
+def scroll(state: ViewerState, notches: float, cursor, size: tuple[int, int]) -> None:
+    """The wheel: zoom toward the point under the cursor (in its own panel when comparing), stopping in
+    front of the surface. The browser's wheel comes here too."""
+    w, h = size
+    aspect, toward = w / max(h, 1), cursor
+    if cursor is not None and state.compare:  # the cursor's place within the panel under it
+        u = (cursor[0] + 1.0) / 2.0 * 3.0
+        i = min(max(int(u), 0), 2)
+        toward, aspect = (2.0 * (u - i) - 1.0, cursor[1]), aspect / 3.0
+    mesh = state.base.mesh
+    state.camera.zoom(notches, toward=toward, aspect=aspect,
+                      surface=lambda o, d: views.first_hit(mesh.positions, mesh.faces, o, d))
+
 
 def world_lines(state: ViewerState) -> tuple:
     """The bounding box and the light markers, as the renderer's world-space line overlays."""

@@ -67,7 +67,7 @@ def help_rows() -> list[tuple[str, str]]:
 def help_lines() -> list[str]:
     width = max(len(key_label(b)) for b in BINDINGS)
     lines = [f"{key_label(b):<{width}}  {b.help}" for b in BINDINGS]
-    # The browser front end reads its mouse help from this last line; it has no light drag and zooms to the target.
+    # (The browser's page builds its mouse help from MOUSE.)
     return lines + ["", "left-drag: orbit   right- or shift-drag: pan   wheel: zoom   drop a file: load it"]
 
 

@@ -33,7 +33,7 @@ class Key:
 
 @dataclass(frozen=True)
 class Drag:
-    mode: str  # "orbit" or "pan"
+    mode: str  # "orbit", "pan" or "light" (the selected lights turn, as with ctrl+drag in the window)
     p0: tuple[float, float]
     p1: tuple[float, float]
     n: int
@@ -42,6 +42,7 @@ class Drag:
 @dataclass(frozen=True)
 class Zoom:
     notches: float
+    at: tuple[float, float]  # the cursor, which the zoom keeps in place
     n: int
 
 
@@ -53,7 +54,7 @@ class Ack:
 
 Message = Key | Drag | Zoom | Ack
 
-_FIELDS = {"key": {"key", "n"}, "drag": {"mode", "from", "to", "n"}, "zoom": {"notches", "n"},
+_FIELDS = {"key": {"key", "n"}, "drag": {"mode", "from", "to", "n"}, "zoom": {"notches", "at", "n"},
            "ack": {"seq", "decode_ms"}}
 
 
@@ -84,11 +85,11 @@ def parse(data) -> Message:
             raise BadMessage(f"key: {_short(key)} is not a key of the binding table")
         return Key(key, _count(obj, "n"))
     if kind == "drag":
-        if obj["mode"] not in ("orbit", "pan"):
-            raise BadMessage(f"drag: mode {_short(obj['mode'])}; expected orbit or pan")
+        if obj["mode"] not in ("orbit", "pan", "light"):
+            raise BadMessage(f"drag: mode {_short(obj['mode'])}; expected orbit, pan or light")
         return Drag(obj["mode"], _point(obj, "from"), _point(obj, "to"), _count(obj, "n"))
     if kind == "zoom":
-        return Zoom(_number(obj, "notches", MAX_NOTCHES), _count(obj, "n"))
+        return Zoom(_number(obj, "notches", MAX_NOTCHES), _point(obj, "at"), _count(obj, "n"))
     return Ack(_count(obj, "seq"), max(0.0, _number(obj, "decode_ms", MAX_MS)))
 
 

@@ -13,7 +13,6 @@ import ipaddress
 import itertools
 import json
 import os
-import re
 import secrets
 import signal
 import socket
@@ -28,7 +27,7 @@ from aiohttp import WSMsgType, web
 from ..errors import ShadeviewError
 from ..renderer import Renderer
 from ..scene import Scene
-from ..viewer.bindings import BINDINGS, help_lines, key_label
+from ..viewer.bindings import BINDINGS, MOUSE, key_label
 from ..viewer.state import ViewerState
 from .frames import Composer, Snapshot, encode
 from .protocol import MAX_MESSAGE_BYTES, BadMessage, DropLog, RateLimit, parse
@@ -78,7 +77,7 @@ class RenderThread:
 def page_config(scene: Scene, size: tuple[int, int]) -> dict:
     """What the page is told when it loads: the binding table for its keys and help, and the frame size."""
     keys = [{"keys": list(b.keys), "label": key_label(b), "help": b.help} for b in BINDINGS]
-    mouse = [part for part in re.split(r"\s{2,}", help_lines()[-1]) if part and not part.startswith("drop")]
+    mouse = [f"{gesture}: {action}" for gesture, action in MOUSE if not gesture.startswith("drop")]  # no uploads
     return {"bindings": keys, "mouse": " · ".join(mouse),
             "size": list(size), "title": os.path.basename(scene.source)}  # the page needs no server paths
 

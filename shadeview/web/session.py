@@ -15,6 +15,7 @@ import os
 import time
 
 from ..errors import ShadeviewError
+from ..viewer.app import scroll
 from ..viewer.state import ViewerState
 from .frames import Snapshot, snapshot
 from .protocol import Ack, Drag, Key, Message, Zoom
@@ -68,13 +69,15 @@ class Session:
         elif isinstance(msg, Drag):
             if msg.mode == "orbit":
                 self.state.camera.orbit(msg.p0, msg.p1)
+            elif msg.mode == "light":
+                self.state.drag_lights(msg.p0, msg.p1)
             else:
                 w, h = self.size
                 self.state.camera.pan(msg.p1[0] - msg.p0[0], msg.p1[1] - msg.p0[1], aspect=w / h)
             self.motion_until = now + REST_S
             self._changed(msg.n)
         elif isinstance(msg, Zoom):
-            self.state.camera.zoom(msg.notches)
+            scroll(self.state, msg.notches, msg.at, self.size)
             self.motion_until = now + REST_S
             self._changed(msg.n)
         self._wake.set()
