@@ -22,7 +22,7 @@ PRESETS: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]
 }
 
 RAY_CHUNK = 65536  # faces per step of the ray cast: a few MB of temporaries
-RAY_MAX_FACES = 2_000_000  # past this the cast costs more than a wheel notch may; the sphere bound is used instead
+RAY_MAX_FACES = 500_000  # about 90 ms a notch here (60 ms at 327,680 faces); past it the zoom keeps only its radius bound
 MAX_NORMALS = 3000  # the normals overlay thins a dense mesh to this many
 
 
