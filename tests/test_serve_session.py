@@ -81,7 +81,16 @@ def test_a_key_gets_the_exact_frame_at_once_and_s_marks_it_for_download():
         await _settle()
         assert tab.frames()[-1]["download"] is True and tab.frames()[-1]["format"] == "png"
         tab.ack()
-        tab.session.handle(Key("Q", 3))
+        tab.session.handle(Key("T", 3))  # the lights as TOML, shown by the page (the window prints them)
+        await _settle()
+        assert "[[lights]]" in tab.frames()[-1]["lights"]
+        tab.ack()
+        tab.session.handle(Key("K", 4))  # a notice that times out: the page is told when
+        await _settle()
+        assert tab.frames()[-1]["lights"] is None
+        assert tab.frames()[-1]["message"] and 0 < tab.frames()[-1]["message_s"] <= 10
+        tab.ack()
+        tab.session.handle(Key("Q", 5))
         await asyncio.wait_for(pump, 1.0)  # Q ends this tab's session
         assert tab.sent[-1]["type"] == "bye"
 

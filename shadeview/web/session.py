@@ -47,6 +47,7 @@ class Session:
         self.scale = 1.0
         self.frames = 0
         self._rendering = False
+        self.lights_text: str | None = None  # T's TOML, for the next frame's header
         self._wake = asyncio.Event()
 
     # --- input, on the event loop -------------------------------------------------
@@ -64,6 +65,9 @@ class Session:
             if self.state.screenshot_requested:
                 self.state.screenshot_requested = False
                 self.download = True
+            if self.state.lights_requested:  # T: the window prints them; the page shows them
+                self.state.lights_requested = False
+                self.lights_text = self.state.lights_toml()
             self.motion_until = 0.0  # a key asks for the exact frame at once
             self._changed(msg.n)
         elif isinstance(msg, Drag):
@@ -146,9 +150,16 @@ class Session:
         await self._send_bytes(data)
 
     def _header(self, fmt: str, w: int, h: int) -> dict:
-        cam = self.state.camera.to_camera(self.state.base.camera)
+        st = self.state
+        cam = st.camera.to_camera(st.base.camera)
+        st.expire_message()
+        # The page hides a notice when its time is up, so an idle tab needs no frame for that.
+        until = st.message_until
+        message_s = None if until is None else max(0.0, round(until - st.clock(), 3))
+        lights, self.lights_text = self.lights_text, None
         return {"type": "frame", "format": fmt, "width": w, "height": h, "full": list(self.size),
-                "input": self.input_n, "help": self.state.show_help, "message": self.state.message,
+                "input": self.input_n, "help": st.show_help, "message": st.message, "message_s": message_s,
+                "lights": lights,
                 "camera": {"eye": [float(v) for v in cam.eye], "target": [float(v) for v in cam.target],
                            "up": [float(v) for v in cam.up], "fov": float(cam.fov), "framing": bool(cam.framing)},
                 "shading": "compare" if self.state.compare else self.state.shading}
