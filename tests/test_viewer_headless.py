@@ -561,3 +561,22 @@ def test_the_wheel_zooms_toward_the_cursor(make_viewer):
     moved = v.state.camera.target - target
     right = v.state.camera.axis([1, 0, 0])
     assert np.dot(moved, right) > 0.1 and abs(np.dot(moved, v.state.camera.axis([0, 1, 0]))) < 1e-9
+
+
+@pytest.mark.parametrize("key, ratio", [(glfw.KEY_4, 2.7 / 0.7), (glfw.KEY_5, 2.7 / 0.7), (glfw.KEY_6, 2.7 / 0.7),
+                                        (glfw.KEY_7, 2.7 / 0.7), (glfw.KEY_8, 1.0), (glfw.KEY_9, 1.0)])
+def test_preset_view_keys_show_the_torus_edge_on_or_as_a_ring(make_viewer, key, ratio):
+    # The torus (major radius 1, minor 0.35, axis +Y) is 2.7 wide and 0.7 tall from every side, and a
+    # ring 2.7 across with a hole of radius 0.65 from the top and the bottom; orthographic, so exactly so.
+    v = make_viewer(Scene.from_mesh(str(ROOT / "meshes" / "torus-48x24.obj")), size=(240, 240))
+    v.state.camera.orbit((0.0, 0.0), (0.4, 0.3))  # from wherever the user was
+    _press(v, glfw.KEY_O)
+    _press(v, key)
+    _press(v, glfw.KEY_PERIOD)  # and framed again
+    _press(v, glfw.KEY_D)
+    img = _shown(v)
+    ys, xs = np.nonzero(img.max(axis=-1) > 3)
+    w, h = xs.max() - xs.min() + 1, ys.max() - ys.min() + 1
+    assert abs(w / h - ratio) < 0.04 * ratio, (w, h)
+    hole = img[115:125, 115:125].max()
+    assert bool(hole <= 3) is (ratio == 1.0)  # the hole shows only from above and below
