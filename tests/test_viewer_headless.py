@@ -203,7 +203,7 @@ def test_overlays_and_culling_change_the_picture(make_viewer):
         changed = _shown(v)
         assert (np.abs(changed.astype(int) - plain.astype(int)).max(axis=-1) > 30).mean() > 0.005, key
         _press(v, key)
-        for _ in range(20):  # the help of a small window has pages: H steps through them, then hides it
+        for _ in range(100):  # the help of a small window has pages: H steps through them, then hides it
             if not v.state.show_help:
                 break
             _press(v, key)

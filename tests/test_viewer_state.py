@@ -413,12 +413,12 @@ def test_help_columns_line_up_and_the_help_fits_a_small_window():
     second = [x[np.nonzero(np.diff(x) > 8)[0][-1] + 1] for x in starts]  # where the description starts
     assert second[0] == second[1]
     for w, hh, one_page in ((320, 240, False), (640, 480, True), (960, 720, True)):
-        size, pages = help_layout(help_rows(), w - 16, hh - 48)
+        size, pages = help_layout(help_rows(), w - 16, hh - 80)
         assert (len(pages) == 1) is one_page
         assert [r for page in pages for block in page for r in block] == help_rows()  # all of it, in order
         for page in pages:
             images = [text_image(b + [("H", "more (1 of 9)")], size=size) for b in page]
-            assert max(i.shape[0] for i in images) <= hh - 48 and sum(i.shape[1] + 8 for i in images) <= w, (w, hh)
+            assert max(i.shape[0] for i in images) <= hh - 80 and sum(i.shape[1] + 8 for i in images) <= w, (w, hh)
     s = _state()
     s.help_pages = 3
     shown = []

@@ -159,7 +159,7 @@ class Viewer:
                 for (x, _), name in zip(panels(w, 3), SHADINGS):
                     self.overlay.draw_text([LABELS[name]], x + 8, 8, (w, h))
             if st.show_help:
-                size, pages = help_layout(help_rows(), w - 16, h - 48)
+                size, pages = help_layout(help_rows(), w - 16, h - 80)  # room below for a message line
                 st.help_pages = len(pages)
                 page = pages[min(st.help_page, len(pages) - 1)]
                 if len(pages) > 1:
