@@ -27,6 +27,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from conftest import require
+
 SIZE = (320, 240)
 CHROMIUM_FLAGS = ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -60,10 +62,9 @@ fov = 40
 
 def _need(tool: str) -> str:
     path = shutil.which(tool)
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"{tool} must be installed in CI (.ci/run installs chromium and chromium-driver)")
-        pytest.skip(f"needs {tool} (apt-get install chromium chromium-driver)")
+    if path is None and os.environ.get("CI"):
+        pytest.fail(f"{tool} must be installed in CI (.ci/run installs chromium and chromium-driver)")
+    require(path is not None, f"needs {tool} (apt-get install chromium chromium-driver)")  # fails when strict
     return path
 
 
