@@ -444,6 +444,7 @@ def test_a_shader_log_becomes_file_line_and_reason():
            "illumination.glsl:1: error: illegal use of reserved word `this' illumination.glsl:1: error: syntax "
            "error, unexpected ERROR_TOK")
     text = shader_error_text(log)
-    assert "illumination.glsl line 1: illegal use of reserved word `this'" in text
-    assert "illumination.glsl line 1: syntax error, unexpected ERROR_TOK" in text
+    assert "illumination.glsl line 1: illegal use of reserved word `this'; syntax error, unexpected ERROR_TOK" in text
+    two = shader_error_text("a.glsl:3(5): error: x undeclared b.vert:7: warning: unused b.vert:9: error: bad")
+    assert two == "shader error: a.glsl line 3: x undeclared; b.vert line 9: bad (the last good program stays in use)"
     assert "=====" not in text and "Compiler failed" not in text

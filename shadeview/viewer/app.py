@@ -266,7 +266,11 @@ def shader_error_text(text: str) -> str:
     found = _GLSL_ERROR.findall(text)
     if not found:
         return f"shader error: {text} (the last good program stays in use)"
-    parts = [f"{name} line {line}: {reason.strip()}" for name, line, kind, reason in found if kind == "error"]
+    where: dict[tuple[str, str], list[str]] = {}  # one place, all it says: a bad line often gives three errors
+    for name, line, kind, reason in found:
+        if kind == "error":
+            where.setdefault((name, line), []).append(reason.strip())
+    parts = [f"{name} line {line}: {'; '.join(reasons)}" for (name, line), reasons in where.items()]
     return "shader error: " + "; ".join(parts or [text]) + " (the last good program stays in use)"
 
 
