@@ -154,3 +154,18 @@ def test_frustum_spheres_by_hand():
     # inside; behind the eye; straddling far (z = -5 is 10 from the eye); past far; beyond
     # the right plane (x = tan 30° · 5 = 2.89 at z = 0); straddling it; at the eye, before near.
     assert spheres_visible(mvp, centers, radii).tolist() == [True, False, True, False, False, True, False]
+
+
+def test_the_readme_example_of_several_objects_loads():
+    import tomllib
+
+    from conftest import ROOT, shared_mesh
+
+    text = (ROOT / "README.md").read_text()
+    block = text[text.index("### Several objects"):]
+    block = block[block.index("```toml") + 7: block.index("```", block.index("```toml") + 7)]
+    data = tomllib.loads(block.replace('"bunny.obj"', f'"{shared_mesh("stanford-bunny.obj")}"'))
+    scene = Scene.from_dict(data)
+    assert [o.name for o in scene.objects] == ["ball", "bunny"]
+    assert scene.material_of(scene.objects[0]).kd == (0.8, 0.2, 0.1)
+    assert scene.material_of(scene.objects[1]).ks == (0.5, 0.5, 0.5)
