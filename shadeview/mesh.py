@@ -159,14 +159,31 @@ class Mesh:
         # Weld by exact position first: seams and split corners (a UV sphere's
         # meridian, a cube's 24 vertices) are not holes.
         f = weld(self.positions)[1][self.faces]
-        directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
         n = np.int64(len(self.positions))
-        key = directed[:, 0] * n + directed[:, 1]
-        rev = directed[:, 1] * n + directed[:, 0]
-        uniq, counts = np.unique(key, return_counts=True)
-        if (counts != 1).any():
+        # One sort of one key per directed edge: the undirected edge, times two, plus
+        # its direction. Closed and consistently wound means the sorted keys pair up
+        # as (2e, 2e + 1), each edge once each way (np.unique and np.isin over 15.7M
+        # edges of a 5M-face scan took 50 s; this sort takes 0.5 s of the 0.7 to 1.5 here).
+        codes, loops = [], []
+        for k in range(3):
+            a, b = f[:, k], f[:, (k + 1) % 3]
+            code = (np.minimum(a, b) * n + np.maximum(a, b)) * 2 + (a > b)
+            same = a == b  # an edge of a degenerate face: its own reverse, so it must only be unique
+            if same.any():
+                loops.append(code[same])
+                code = code[~same]
+            codes.append(code)
+        if loops:
+            looped = np.sort(np.concatenate(loops))
+            if (looped[1:] == looped[:-1]).any():
+                return False
+        code = np.concatenate(codes)
+        del codes
+        code.sort()
+        if len(code) % 2:
             return False
-        return bool(np.isin(rev, uniq, assume_unique=False).all())
+        first, second = code[0::2], code[1::2]
+        return bool(not (first & 1).any() and (second == first + 1).all() and (first[1:] > second[:-1]).all())
 
 
 def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:

@@ -212,3 +212,35 @@ def test_a_slow_load_shows_progress_on_the_command_line(tmp_path):
     assert "loading fandisk.obj (" in r.stderr and " MB): " in r.stderr and "loaded fandisk.obj in " in r.stderr
     r = render()  # a quick load says nothing
     assert r.returncode == 0 and "load" not in r.stderr, r.stderr
+
+
+def _closed_by_set_lookup(m):
+    """The definition, spelt out: every directed edge once, and its reverse there too."""
+    from shadeview.normals import weld
+
+    f = weld(m.positions)[1][m.faces]
+    directed = [tuple(e) for k in range(3) for e in np.stack([f[:, k], f[:, (k + 1) % 3]], axis=1)]
+    edges = set(directed)
+    return len(edges) == len(directed) and all((b, a) in edges for a, b in directed)
+
+
+def test_is_closed_agrees_with_the_definition():
+    rng = np.random.default_rng(5)
+    cases = [make_primitive(name) for name in ("icosphere", "uvsphere", "torus", "cube", "plane")]
+    cases += [load_mesh(shared_mesh(name)) for name in ("teapot.obj", "cow.obj", "spot.obj", "suzanne.obj")]
+    ball = make_primitive("icosphere", subdivisions=2)
+    for change in range(8):  # holes, flipped facets, doubled facets, degenerate facets
+        f = ball.faces.copy()
+        pick = rng.integers(0, len(f), 1 + change % 3)
+        if change % 4 == 0:
+            f = np.delete(f, pick, axis=0)
+        elif change % 4 == 1:
+            f[pick] = f[pick][:, ::-1]
+        elif change % 4 == 2:
+            f = np.vstack([f, f[pick]])
+        else:
+            f = np.vstack([f, [[0, 0, 1]] * (1 + change % 2)])
+        cases.append(Mesh.from_arrays(ball.positions, f))
+    got = [m.is_closed for m in cases]
+    assert got == [_closed_by_set_lookup(m) for m in cases]
+    assert got[:5] == [True, True, True, True, False] and not all(got[9:])
