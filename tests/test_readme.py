@@ -36,15 +36,40 @@ def test_every_relative_link_and_picture_exists():
                 assert (doc.parent / target).exists(), f"{doc.name} links to missing {target}"
 
 
-def test_the_module_table_names_real_files():
+def _module_table_entries() -> list[str]:
+    """The paths the module table names: in each cell the first carries its folder, the rest share it."""
     text = (ROOT / "README.md").read_text()
     table = text[text.index("## How it is built"):text.index("Each program is specialised")]
-    for cell in re.findall(r"`([^`]+)`", table):
-        for name in (n.strip() for n in cell.split(",")):
-            if name.startswith(("shadeview/", "shaders/")):
-                folder = ROOT / name.rsplit("/", 1)[0]
-                stem = name.rsplit("/", 1)[1]
-                assert list(folder.glob(stem.replace("*", "*"))), name
+    entries = []
+    for row in table.splitlines():
+        if not row.startswith("| `"):
+            continue
+        names = re.findall(r"`([^`]+)`", row.split("|")[1])
+        folder = names[0].rsplit("/", 1)[0] + "/" if "/" in names[0].rstrip("/") else ""
+        entries.append(names[0])
+        entries += [folder + n for n in names[1:]]
+    return entries
+
+
+def test_the_module_table_names_real_files():
+    for name in _module_table_entries():
+        matches = [ROOT / name] if name.endswith("/") else list(ROOT.glob(name))
+        assert matches and all(m.exists() for m in matches), name
+
+
+def test_the_module_table_names_every_module_and_shader():
+    entries = _module_table_entries()
+    covered = set()
+    for name in entries:
+        if name.endswith("/"):
+            covered |= {p for p in (ROOT / name).rglob("*.py")}
+        else:
+            covered |= set(ROOT.glob(name))
+    wanted = [p for p in (ROOT / "shadeview").rglob("*.py") if p.name != "__init__.py" or p.parent == ROOT]
+    wanted += [p for p in (ROOT / "shadeview" / "web").glob("*.html")]
+    wanted += [p for p in (ROOT / "shaders").iterdir() if p.suffix in (".glsl", ".vert", ".frag")]
+    missing = sorted(str(p.relative_to(ROOT)) for p in wanted if p not in covered and "__pycache__" not in p.parts)
+    assert not missing, f"the README's module table does not name {missing}"
 
 
 def test_the_mutation_table_lists_every_mutant():
