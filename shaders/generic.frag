@@ -51,7 +51,9 @@ void main() {
                 f *= cos_g < u_cos_cutoff[i] ? 0.0 : spot_cone(cos_g, u_cos_cutoff[i], u_cos_inner[i], u_exponent[i]);
             }
         }
-        I += f * phong_term(N, L, V, u_I[i], u_kd, u_ks, u_shininess);
+        vec3 spec;
+        vec3 diff = phong_term(N, L, V, u_I[i], u_kd, u_ks, u_shininess, spec);
+        I += f * (diff + spec);
     }
     f_color = encode_output(I);
 }

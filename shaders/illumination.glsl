@@ -1,8 +1,10 @@
 // The Phong illumination model, evaluated at one point: the only copy of it.
-//   I = ka*Ia + sum f_att * f_spot * (kd*Ip*max(N.L,0) + ks*Ip*max(R.V,0)^n)
-// Provides: vec3 illuminate(vec3 P, vec3 N) with P relative to the mesh centre
-// and N of unit length. The flat, Gouraud and Phong programs differ only in
-// where they call it. Reads the defines of lights_pars.glsl, and
+//   I = C*(ka*Ia + sum f_att*f_spot*kd*Ip*max(N.L,0)) + sum f_att*f_spot*ks*Ip*max(R.V,0)^n
+// Provides: vec3 illuminate(vec3 P, vec3 N), the whole formula with C = 1, and
+// illuminate_parts(P, N, out D, out S): the ambient and diffuse sum D, which the
+// surface colour C multiplies, and the specular sum S apart. P is relative to
+// the scene's centre and N of unit length. The flat, Gouraud and Phong
+// programs differ only in where they call it. Reads the defines of lights_pars.glsl, and
 // GENERIC_LIGHT_LOOP (0): the benchmark's run-time loop (generic.frag) then
 // gets the per-light pieces (phong_term, attenuation, spot_cone) to call.
 #include "lights_pars.glsl"
@@ -17,28 +19,33 @@ float phong_power(float x, float n) {
 #endif
 
 #if NUM_DIRECT_LIGHTS > 0 || GENERIC_LIGHT_LOOP
-// One light's diffuse and specular term for the material (kd, ks, n), before
-// attenuation and the cone. The specular lobe is 0 wherever the surface faces
-// away from the light.
-vec3 phong_term(vec3 N, vec3 L, vec3 V, vec3 Ip, vec3 kd, vec3 ks, float n) {
+// One light's diffuse term for the material (kd, ks, n), and its specular term
+// in `spec`, before attenuation and the cone. The specular lobe is 0 wherever
+// the surface faces away from the light.
+vec3 phong_term(vec3 N, vec3 L, vec3 V, vec3 Ip, vec3 kd, vec3 ks, float n, out vec3 spec) {
+    spec = vec3(0.0);
     float ndotl = dot(N, L);
     if (ndotl <= 0.0) return vec3(0.0);
     vec3 I = kd * Ip * ndotl;
 #if HAS_SPECULAR
     vec3 R = 2.0 * ndotl * N - L;
-    I += ks * Ip * phong_power(dot(R, V), n);
+    spec = ks * Ip * phong_power(dot(R, V), n);
 #endif
     return I;
 }
 #endif
 
 #if NUM_DIRECT_LIGHTS > 0
-vec3 direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip) {
+// Adds one light, weighted by f (attenuation and cone), to the two sums.
+void direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip, float f, inout vec3 D, inout vec3 S) {
+    vec3 spec;
 #if HAS_SPECULAR
-    return phong_term(N, L, V, Ip, u_kd, u_ks, u_shininess);
+    vec3 diff = phong_term(N, L, V, Ip, u_kd, u_ks, u_shininess, spec);
 #else
-    return phong_term(N, L, V, Ip, u_kd, vec3(0.0), 0.0);
+    vec3 diff = phong_term(N, L, V, Ip, u_kd, vec3(0.0), 0.0, spec);
 #endif
+    D += f * diff;
+    S += f * spec;
 }
 #endif
 
@@ -88,10 +95,11 @@ vec3 towards(vec3 Q, vec3 P, out float d) {
     return d > 0.0 ? D / d : vec3(0.0);
 }
 
-vec3 illuminate(vec3 P, vec3 N) {
-    vec3 I = vec3(0.0);
+void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
+    D = vec3(0.0);
+    S = vec3(0.0);
 #if HAS_AMBIENT
-    I += u_ambient;
+    D += u_ambient;
 #endif
 #if HAS_SPECULAR
     float eye_d;
@@ -101,18 +109,18 @@ vec3 illuminate(vec3 P, vec3 N) {
 #endif
 #if NUM_DIR_LIGHTS > 0
     for (int i = 0; i < NUM_DIR_LIGHTS; ++i) {
-        I += direct_light(N, u_dir_L[i], V, u_dir_I[i]);
+        direct_light(N, u_dir_L[i], V, u_dir_I[i], 1.0, D, S);
     }
 #endif
 #if NUM_POINT_LIGHTS > 0
     for (int i = 0; i < NUM_POINT_LIGHTS; ++i) {
         float d;
         vec3 L = towards(u_point_pos[i], P, d);
-        vec3 c = direct_light(N, L, V, u_point_I[i]);
+        float f = 1.0;
 #if HAS_ATTENUATION
-        c *= attenuation(u_point_att[i], d);
+        f = attenuation(u_point_att[i], d);
 #endif
-        I += c;
+        direct_light(N, L, V, u_point_I[i], f, D, S);
     }
 #endif
 #if NUM_SPOT_LIGHTS > 0
@@ -122,12 +130,16 @@ vec3 illuminate(vec3 P, vec3 N) {
         float cos_g = dot(-L, u_spot_dir[i]);
         if (cos_g < u_spot_cos_cutoff[i]) continue;
         float f = spot_cone(cos_g, u_spot_cos_cutoff[i], SPOT_COS_INNER(i), SPOT_EXPONENT_OF(i));
-        vec3 c = direct_light(N, L, V, u_spot_I[i]) * f;
 #if HAS_ATTENUATION
-        c *= attenuation(u_spot_att[i], d);
+        f *= attenuation(u_spot_att[i], d);
 #endif
-        I += c;
+        direct_light(N, L, V, u_spot_I[i], f, D, S);
     }
 #endif
-    return I;
+}
+
+vec3 illuminate(vec3 P, vec3 N) {
+    vec3 D, S;
+    illuminate_parts(P, N, D, S);
+    return D + S;
 }

@@ -127,9 +127,12 @@ def _flat_normals(r: Renderer, mesh, size, frames):
         r.render(scene, "flat")
         key = key_for(scene, "flat")
         defines = key.defines()
-        text = assemble("flat.vert", defines).text.replace(
-            "in vec3 a_face_normal;", "in vec3 a_face_normal;\nin vec3 a_normal;\nuniform float u_zero;"
-        ).replace("illuminate(a_centroid, a_face_normal);", "illuminate(a_centroid, a_face_normal) + u_zero * a_normal;")
+        text = assemble("flat.vert", defines).text
+        lit = "illuminate(scene_position(a_centroid), a_face_normal);"
+        if lit not in text:  # the twin must really read the normals, or it measures nothing
+            raise RuntimeError("bench: flat.vert no longer lights the facet as the twin expects")
+        text = text.replace("in vec3 a_face_normal;", "in vec3 a_face_normal;\nin vec3 a_normal;\nuniform float u_zero;")
+        text = text.replace(lit, lit[:-1] + " + u_zero * a_normal;")
         frag = assemble("flat.frag", defines).text
         prog = r.ctx.program(vertex_shader=text, fragment_shader=frag)
         source, _ = gpu._flat
