@@ -157,10 +157,10 @@ def test_the_headlight_follows_a_real_orbit_and_the_top_view_key(display, tmp_pa
         assert lit(dark) < 0.6 * lit(behind), (lit(dark), lit(behind))
         _xdotool(display, "key", "--window", window, "8")
         top = shot()
-        ys, xs = np.nonzero(top > 10)
-        assert abs((xs.max() - xs.min()) - (ys.max() - ys.min())) <= 3  # a circle, not the ellipse of before
-        assert top[120, 160] <= 10  # the hole in the middle
-        fy, fx = np.nonzero(first > 10)
+        ys, xs = np.nonzero(top > 3)  # ambient alone gives about 9/255: the unlit side still counts as the torus
+        assert abs((xs.max() - xs.min()) - (ys.max() - ys.min())) <= 3, (xs.min(), xs.max(), ys.min(), ys.max())
+        assert top[120, 160] <= 3  # the hole in the middle shows the black background
+        fy, fx = np.nonzero(first > 3)
         assert (fx.max() - fx.min()) - (fy.max() - fy.min()) > 20
         _xdotool(display, "key", "--window", window, "q")
         assert viewer.wait(20) == 0, viewer.stderr.read()
