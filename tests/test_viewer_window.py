@@ -144,8 +144,8 @@ def test_the_headlight_follows_a_real_orbit_and_the_top_view_key(display, tmp_pa
                 _xdotool(display, "mousemove", "--window", window, "319", "120", "mouseup", "1")
                 time.sleep(0.2)
 
-        def lit(g):
-            return g[g > 10].mean()
+        def lit(g):  # the mean over the torus, its ambient-only side (about 9/255) included
+            return g[g > 3].mean()
 
         first = shot()
         half_turn()
