@@ -58,7 +58,8 @@ p, f, _ = read_fast(sys.argv[1]); phase("read")
 N.weld(p); phase("weld")
 N._faces_pass(p, f); phase("face normals alone")
 N._vertex_normals(p, f, "angle"); phase("face and vertex normals")
-Mesh.from_arrays(p, f, copy=False); phase("Mesh.from_arrays (weld, normals, checks)")
+m = Mesh.from_arrays(p, f, copy=False); phase("Mesh.from_arrays (weld, normals, checks)")
+m.is_closed; phase("Mesh.is_closed (asked by the renderer for two-sided lighting)")
 print(json.dumps({"s": sum(out.values()), "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "phases_cpu_s": out}))
 """
@@ -265,7 +266,8 @@ def report(p: dict) -> str:
         lines += ["", "## Where shadeview's load goes", "",
                   "CPU seconds of each step on the 5M-face PLY, one fresh process, median over the runs (the "
                   "steps are repeated one after the other, so they overlap: Mesh.from_arrays includes the weld and "
-                  "the normals):", ""]
+                  "the normals). `shadeview render` adds to the load the closedness test (two-sided lighting is "
+                  "compiled out for a closed mesh), the GPU upload and llvmpipe's draw of 5M triangles:", ""]
         lines += [f"- {n}: {v:.2f} s" for n, v in med.items()]
     lines.append("")
     return "\n".join(lines)
