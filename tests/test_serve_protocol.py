@@ -213,3 +213,16 @@ def test_every_overlay_is_drawn_as_the_desktop_window_draws_it(composer, osmesa_
                 assert (np.abs(web - plain).max(axis=-1) > 30).sum() > 5, keys
     finally:
         v.close()
+
+
+def test_releasing_the_composer_leaves_the_renderer_clean(egl_renderer):
+    from shadeview.web.frames import Composer, snapshot
+
+    c = Composer(egl_renderer)
+    state = _state()
+    state.press("W")  # a drawn frame: the composer's own framebuffer is bound afterwards
+    c.compose(snapshot(state, 90, 70))
+    c.release()
+    egl_renderer.render(state.scene(33, 21))  # a new target size: the renderer re-binds what was bound
+    with egl_renderer.current() as ctx:
+        assert ctx.error == "GL_NO_ERROR"

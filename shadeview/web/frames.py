@@ -117,7 +117,10 @@ class Composer:
 
     def release(self) -> None:
         if self._fbo is not None:
-            with self.renderer.current():
+            with self.renderer.current() as ctx:
+                # Unbind it first: the renderer's next new target re-binds whatever was bound, and a
+                # deleted framebuffer name there is GL_INVALID_OPERATION.
+                ctx.detect_framebuffer(0).use()
                 for att in (*self._fbo.color_attachments, self._fbo.depth_attachment):
                     att.release()
                 self._fbo.release()
