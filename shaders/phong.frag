@@ -3,6 +3,7 @@
 // Reads TWO_SIDED (default 0): a back face is lit with its normal negated.
 #include "illumination.glsl"
 #include "output.glsl"
+#include "color_frag.glsl"
 #ifndef TWO_SIDED
 #define TWO_SIDED 0
 #endif
@@ -17,5 +18,11 @@ void main() {
 #if TWO_SIDED
     if (!gl_FrontFacing) N = -N;
 #endif
+#if HAS_COLOR
+    vec3 D, S;
+    illuminate_parts(v_pos, N, D, S);
+    f_color = encode_output(surface_color() * D + S);
+#else
     f_color = encode_output(illuminate(v_pos, N));
+#endif
 }

@@ -2,6 +2,7 @@
 // Phong shading: position and normal are interpolated (perspective-correct)
 // and the illumination is evaluated per fragment in phong.frag.
 #include "transform.glsl"
+#include "color_vert.glsl"
 
 in vec3 a_pos;
 in vec3 a_normal;
@@ -12,4 +13,5 @@ void main() {
     gl_Position = project(a_pos);
     v_pos = scene_position(a_pos);
     v_normal = a_normal;
+    pass_color();
 }

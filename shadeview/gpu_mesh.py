@@ -19,10 +19,11 @@ from .mesh import Mesh
 
 # Which buffer feeds each vertex attribute, and the index buffer, per layout.
 LAYOUTS = {
-    "smooth": ({"a_pos": "positions", "a_normal": "normals"}, "indices"),
+    "smooth": ({"a_pos": "positions", "a_normal": "normals", "a_color": "colors", "a_uv": "uvs"}, "indices"),
     "flat": ({"a_pos": "flat_positions", "a_centroid": "flat_centroids", "a_face_normal": "flat_face_normals",
-              "a_normal": "flat_face_normals"}, "flat_indices"),
+              "a_normal": "flat_face_normals", "a_color": "flat_colors", "a_uv": "flat_uvs"}, "flat_indices"),
 }
+FORMATS = {"a_uv": "2f"}  # every other attribute is a vec3
 
 
 def flat_layout(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
@@ -82,7 +83,11 @@ class GpuMesh:
             return m.vertex_normals.astype("f4").tobytes()
         if name == "indices":
             return m.faces.astype("u4").tobytes()
+        if name in ("colors", "uvs"):
+            return getattr(m, name).astype("f4").tobytes()
         source, faces = self._flat
+        if name in ("flat_colors", "flat_uvs"):  # the colour varies per pixel: every corner keeps its own
+            return getattr(m, name[5:])[source].astype("f4").tobytes()
         if name == "flat_positions":
             return (m.positions[source] - self.origin).astype("f4").tobytes()
         if name == "flat_indices":
@@ -105,7 +110,7 @@ class GpuMesh:
             # reads no normal): bind only what the program has, and upload no more.
             present = [a for a in attributes if a in program and isinstance(program[a], moderngl.Attribute)]
             sources, index_name = LAYOUTS[layout]
-            content = [(self.buffer(sources[a]), "3f", a) for a in present]
+            content = [(self.buffer(sources[a]), FORMATS.get(a, "3f"), a) for a in present]
             index = self.buffer(index_name)
             vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
             self._vaos[key] = vao

@@ -38,6 +38,20 @@ def limit(name: str, default: int) -> int:
     return value
 
 
+def _vertex_array(values, shape, what: str, source: str, lo=None, hi=None) -> np.ndarray | None:
+    """A per-vertex attribute checked where it enters: shape, finite, in range."""
+    if values is None:
+        return None
+    a = np.array(values, dtype=np.float64)
+    if a.shape != shape:
+        raise MeshError(f"{source}: {what} must have shape {shape}, got {a.shape}")
+    if not np.isfinite(a).all():
+        raise MeshError(f"{source}: NaN or Inf in the {what}")
+    if (lo is not None and a.min() < lo) or (hi is not None and a.max() > hi):
+        raise MeshError(f"{source}: {what} must lie in [{lo:g}, {hi:g}], got {a.min():g}..{a.max():g}")
+    return a
+
+
 def check_face_count(n: int, source: str) -> None:
     cap = limit("SHADEVIEW_MAX_FACES", DEFAULT_MAX_FACES)
     if n > cap:
@@ -55,6 +69,8 @@ class Mesh:
     face_ok: np.ndarray  # False for degenerate faces, which shade with a fallback normal
     source: str = "<array>"
     normals: str = "angle"
+    colors: np.ndarray | None = None  # (V, 3) linear RGB in [0, 1] per vertex, or None
+    uvs: np.ndarray | None = None  # (V, 2) texture coordinates (v = 0 at the image's bottom), or None
 
     @classmethod
     def from_arrays(
@@ -66,6 +82,8 @@ class Mesh:
         file_normals=None,
         source: str = "<array>",
         copy: bool = True,
+        colors=None,
+        uvs=None,
     ) -> "Mesh":
         """Validate raw arrays and compute normals with the chosen mode.
 
@@ -103,7 +121,9 @@ class Mesh:
             vn = unitize_file_normals(fn_arr, lambda: mesh_normals(p, f, "angle")[0])
         else:
             raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
-        return cls(p, f, vn, fn, ok, source=source, normals=normals)
+        return cls(p, f, vn, fn, ok, source=source, normals=normals,
+                   colors=_vertex_array(colors, (len(p), 3), "vertex colours", source, 0.0, 1.0),
+                   uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source))
 
     def transformed(self, matrix) -> "Mesh":
         """The mesh under an affine 4×4 model matrix (column vectors), in float64.
@@ -125,7 +145,8 @@ class Mesh:
         positions = self.positions @ linear.T + m[:3, 3]
         normals = self.vertex_normals @ np.linalg.inv(linear)  # (inv(A)^T n) for row vectors
         faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces
-        out = Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, source=self.source)
+        out = Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, source=self.source,
+                               colors=self.colors, uvs=self.uvs)
         out.normals = self.normals  # still the mode they were made with, now transformed
         return out
 

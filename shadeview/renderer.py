@@ -7,6 +7,7 @@ Every front end (command line, viewer, benchmark, tests) draws through
 from __future__ import annotations
 
 import math
+import weakref
 from collections import OrderedDict
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -22,9 +23,12 @@ from .mesh import Mesh
 from .programs import ProgramCache
 from .frustum import spheres_visible
 from .scene import SHADINGS, Object, Scene
+from .texture import Texture
 from .variants import key_for, light_uniforms
 
 MAX_CACHED_MESHES = 8
+MAX_CACHED_TEXTURES = 64
+GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear before filtering
 
 
 @dataclass
@@ -109,6 +113,7 @@ class Renderer:
         self.programs = ProgramCache(self.ctx, root=shader_root, on_evict=self._forget_program)
         self._meshes: OrderedDict[int, GpuMesh] = OrderedDict()
         self._targets: dict[tuple, moderngl.Framebuffer] = {}
+        self._textures: OrderedDict[int, tuple] = OrderedDict()
         self.max_size = self._gl.max_size
         self.objects_drawn = 0
 
@@ -219,7 +224,10 @@ class Renderer:
                 gpu.release()
             for fbo in self._targets.values():
                 _release_fbo(fbo)
+            for _, tex in self._textures.values():
+                tex.release()
             self.programs.clear()
+        self._textures.clear()
         self._meshes.clear()
         self._targets.clear()
         if self._owns_context:
@@ -301,6 +309,31 @@ class Renderer:
             self._meshes.popitem(last=False)[1].release()
         return gpu
 
+    def _gpu_texture(self, texture: Texture) -> moderngl.Texture:
+        """The texture on the GPU, uploaded once: sRGB, mipmapped, trilinear, anisotropic where the GL does it right."""
+        entry = self._textures.get(id(texture))
+        if entry is not None and entry[0]() is texture:
+            self._textures.move_to_end(id(texture))
+            return entry[1]
+        if entry is not None:  # the id was reused by a new texture
+            entry[1].release()
+        img = texture.image[::-1]  # GL's row 0 is the bottom: v = 0 at the picture's bottom
+        h, w = img.shape[:2]
+        tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(img).tobytes(), alignment=1,
+                               internal_format=GL_SRGB8)
+        tex.build_mipmaps()
+        tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        # llvmpipe's anisotropic filter also blurs a magnified texture, which the
+        # GL's rule leaves to the bilinear filter: 0.24 off the exact bilinear
+        # value against 0.0012 without (tests/test_colors.py), so not there.
+        tex.anisotropy = 1.0 if "llvmpipe" in self._gl.info.get("renderer", "") else self.ctx.max_anisotropy
+        tex.repeat_x = texture.wrap_u == "repeat"
+        tex.repeat_y = texture.wrap_v == "repeat"
+        self._textures[id(texture)] = (weakref.ref(texture), tex)
+        while len(self._textures) > MAX_CACHED_TEXTURES:
+            self._textures.popitem(last=False)[1][1].release()
+        return tex
+
     def _visible(self, scene: Scene, view: View) -> list[tuple[int, Object, GpuMesh]]:
         """(index, object, GPU mesh) of each object whose bounding sphere the view can see."""
         objects = scene.objects
@@ -327,19 +360,23 @@ class Renderer:
     def _draw_shaded(self, scene: Scene, shading: str, view: View, clamp: bool, flip_y: bool,
                      nonfinite: bool = False) -> None:
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
-        # Objects grouped by variant and material: each group's uniforms are set
-        # once, then each object adds only its offset from the scene's centre.
+        # Objects grouped by variant, material and texture: each group's uniforms
+        # are set once, then each object adds only its offset from the scene's centre.
         groups: dict[tuple, list] = {}
         visible = self._visible(scene, view)
         self.objects_drawn = len(visible)  # for tests and benchmarks: what the frustum test left
         for _, obj, gpu in visible:
             key = key_for(scene, shading, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)
-            groups.setdefault((key, scene.material_of(obj)), []).append(gpu)
+            groups.setdefault((key, scene.material_of(obj), obj.texture), []).append(gpu)
         attrs = ("a_pos", "a_centroid", "a_face_normal") if shading == "flat" else ("a_pos", "a_normal")
+        attrs += ("a_color", "a_uv")  # bound only where the variant reads them
         layout = "flat" if shading == "flat" else "smooth"
-        for (key, material), gpus in groups.items():
+        for (key, material, texture), gpus in groups.items():
             prog = self.programs.get(key)
             shared = {"u_mvp": view.mvp.T, **light_uniforms(key, scene, view.origin, eye, material)}
+            if texture is not None:
+                self._gpu_texture(texture).use(0)
+                prog.set_sampler("u_texture", 0)
             for i, gpu in enumerate(gpus):
                 if key.offset:
                     shared["u_offset"] = gpu.origin - view.origin

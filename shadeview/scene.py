@@ -22,6 +22,7 @@ from .camera import frame_sphere
 from .errors import MeshError, SceneError
 from .mesh import NORMAL_MODES, Mesh, load_mesh
 from .primitives import MIN_INT, PARAMETERS, make_primitive
+from .texture import Texture
 from .vectors import unit, usable
 
 SHADINGS = ("flat", "gouraud", "phong")
@@ -104,11 +105,13 @@ class RenderSettings:
 
 @dataclass(frozen=True, eq=False)
 class Object:
-    """One mesh of a scene, in world coordinates, with its own material (None: the scene's)."""
+    """One mesh of a scene, in world coordinates, with its own material (None: the
+    scene's) and optionally a diffuse texture, which needs the mesh's ``uvs``."""
 
     mesh: Mesh
     material: Material | None = None
     name: str = ""
+    texture: Texture | None = None
 
 
 class Bounds(NamedTuple):
@@ -157,6 +160,10 @@ class Scene:
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Object, got {type(obj).__name__}")
             if not isinstance(obj.mesh, Mesh):
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Mesh, got {type(obj.mesh).__name__}")
+            if obj.texture is not None and not isinstance(obj.texture, Texture):
+                raise SceneError(f"{self.source}: {where}: texture: expected a shadeview Texture")
+            if obj.texture is not None and obj.mesh.uvs is None:
+                raise SceneError(f"{self.source}: {where}: a texture needs texture coordinates, and the mesh has none")
             if obj.material is not None:
                 try:
                     obj = dataclasses.replace(obj, material=Material(

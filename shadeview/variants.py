@@ -40,6 +40,8 @@ class VariantKey:
     nonfinite_flag: bool = False  # alpha 2 marks pixels whose unclamped intensity is NaN or Inf (tests)
     two_sided: bool = False  # back faces lit with the normal negated; off for closed meshes, which show none
     offset: bool = False  # several objects: positions move from their mesh's centre to the scene's (u_offset)
+    vertex_color: bool = False  # the mesh has vertex colours: an a_color attribute
+    texture: bool = False  # the object has a diffuse texture: a_uv and a sampler
 
     @property
     def lit(self) -> bool:
@@ -64,7 +66,8 @@ class VariantKey:
             )
         if self.stage in ("flat", "gouraud", "phong"):
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
-                     NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided))
+                     NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
+                     HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture))
         return d
 
     @property
@@ -107,6 +110,8 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         nonfinite_flag=nonfinite_flag,
         two_sided=scene.render.two_sided and shows_back_faces(scene, obj.mesh),
         offset=offset,
+        vertex_color=obj.mesh.colors is not None,
+        texture=obj.texture is not None,
     )
 
 

@@ -83,10 +83,17 @@ def _unit(v):
 
 def illuminate(P, N, eye, material, lights):
     """The illumination formula at points P (.., 3) with unit normals N, in float64."""
+    D, S = illuminate_parts(P, N, eye, material, lights)
+    return D + S
+
+
+def illuminate_parts(P, N, eye, material, lights):
+    """The ambient + diffuse sum (which a surface colour multiplies) and the specular sum."""
     P = np.asarray(P, float)
     ka, kd, ks = (np.asarray(getattr(material, k), float) for k in ("ka", "kd", "ks"))
     n = float(material.shininess)
     I = np.zeros(P.shape)
+    S = np.zeros(P.shape)
     V = _unit(np.asarray(eye, float) - P)
     for light in lights:
         Ip = np.asarray(light.intensity, float)
@@ -121,17 +128,18 @@ def illuminate(P, N, eye, material, lights):
         R = 2 * ndotl[..., None] * N - L
         rv = np.maximum(np.sum(R * V, axis=-1), 0)
         spec = np.ones_like(rv) if n == 0 else rv**n
-        term = kd * Ip * np.maximum(ndotl, 0)[..., None] + ks * Ip * spec[..., None]
-        I = I + np.where(lit[..., None], f[..., None] * term, 0.0)
-    return I
+        I = I + np.where(lit[..., None], f[..., None] * kd * Ip * np.maximum(ndotl, 0)[..., None], 0.0)
+        S = S + np.where(lit[..., None], f[..., None] * ks * Ip * spec[..., None], 0.0)
+    return I, S
 
 
 def _parts(scene):
-    """(mesh, material) of each object, in order; a one-mesh scene is one part."""
+    """(mesh, material, texture) of each object, in order; a one-mesh scene is one part."""
     objects = getattr(scene, "objects", None) or ()
     if not objects:
-        return [(scene.mesh, scene.material)]
-    return [(o.mesh, o.material if o.material is not None else scene.material) for o in objects]
+        return [(scene.mesh, scene.material, None)]
+    return [(o.mesh, o.material if o.material is not None else scene.material, getattr(o, "texture", None))
+            for o in objects]
 
 
 def render_reference(scene, shading, width=None, height=None, clamp=True):
@@ -145,19 +153,20 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     width = width or scene.render.width
     height = height or scene.render.height
     eye, dirs, forward = camera_rays(scene.camera, width, height)
-    offsets = np.cumsum([0] + [len(m.positions) for m, _ in parts])
-    p = np.concatenate([m.positions for m, _ in parts])
-    faces = np.concatenate([m.faces + off for (m, _), off in zip(parts, offsets)])
-    normals = np.concatenate([m.vertex_normals for m, _ in parts])
-    owner = np.concatenate([np.full(len(m.faces), k) for k, (m, _) in enumerate(parts)])
+    offsets = np.cumsum([0] + [len(m.positions) for m, _, _ in parts])
+    p = np.concatenate([m.positions for m, _, _ in parts])
+    faces = np.concatenate([m.faces + off for (m, _, _), off in zip(parts, offsets)])
+    normals = np.concatenate([m.vertex_normals for m, _, _ in parts])
+    owner = np.concatenate([np.full(len(m.faces), k) for k, (m, _, _) in enumerate(parts)])
     face, bary, t = raycast(p, faces, eye, dirs)
     covered = face >= 0
     hit = np.maximum(face, 0)
     img = np.zeros(dirs.shape)
-    for k, (_, material) in enumerate(parts):
+    for k, (mesh, material, texture) in enumerate(parts):
         mine = covered & (owner[hit] == k)
         if mine.any() or k == 0:
-            shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading)
+            color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary)
+            shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading, color)
             img = np.where(mine[..., None], shaded, img)
     if clamp:
         img = np.clip(img, 0, 1)
@@ -167,30 +176,74 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     return img, covered, face, depth
 
 
-def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading):
-    """Every pixel shaded with one material (the caller keeps those of its object)."""
+def _surface_color(mesh, texture, tri, bary):
+    """C per pixel: vertex colours interpolated with the exact (perspective) weights,
+    times the texel sampled bilinearly at level 0 in linear light; None when neither."""
+    colors, uvs = getattr(mesh, "colors", None), getattr(mesh, "uvs", None)
+    if colors is None and texture is None:
+        return None
+    tri = np.clip(tri, 0, len(mesh.positions) - 1)  # pixels of other objects: any index, their result is dropped
+    C = np.ones(bary.shape)
+    if colors is not None:
+        C = C * np.einsum("hwk,hwkc->hwc", bary, colors[tri])
+    if texture is not None:
+        C = C * sample_bilinear(texture, np.einsum("hwk,hwkc->hwc", bary, uvs[tri]))
+    return C
+
+
+def sample_bilinear(texture, uv):
+    """GL's LINEAR filter on level 0 of an sRGB texture: decode, then weigh the four nearest texel centres.
+
+    Texture row 0 is the picture's top and v = 0 its bottom; texel (i, j) has its
+    centre at ((i + 0.5) / W, (j + 0.5) / H) counted from the bottom left.
+    """
+    img = np.asarray(texture.image, float) / 255.0
+    lin = np.where(img <= 0.04045, img / 12.92, ((img + 0.055) / 1.055) ** 2.4)[::-1]  # row 0 = bottom
+    h, w = lin.shape[:2]
+
+    def axis(coord, size, wrap):
+        x = coord * size - 0.5
+        i0 = np.floor(x).astype(int)
+        frac = x - i0
+        idx = np.stack([i0, i0 + 1])
+        idx = np.mod(idx, size) if wrap == "repeat" else np.clip(idx, 0, size - 1)
+        return idx, frac
+
+    (ix, fx), (iy, fy) = axis(uv[..., 0], w, texture.wrap_u), axis(uv[..., 1], h, texture.wrap_v)
+    fx, fy = fx[..., None], fy[..., None]
+    top = lin[iy[0], ix[0]] * (1 - fx) + lin[iy[0], ix[1]] * fx
+    bottom = lin[iy[1], ix[0]] * (1 - fx) + lin[iy[1], ix[1]] * fx
+    return top * (1 - fy) + bottom * fy
+
+
+def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading, color=None):
+    """Every pixel shaded with one material (the caller keeps those of its object):
+    I = C·D + S, with D the ambient + diffuse sum and S the specular sum."""
     lights = scene.lights
     hit = np.maximum(face, 0)
     tri = faces[hit]
     fn = _unit(np.cross(p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]))
     two_sided = getattr(scene.render, "two_sided", False)
-    back = two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0)  # the ray meets the facet from behind
+    back = (two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0))[..., None]  # the ray meets the facet from behind
     if shading == "flat":
         centroid = p[faces].mean(axis=1)
-        img = illuminate(centroid, fn, eye, mat, lights)[hit]
+        D, S = (x[hit] for x in illuminate_parts(centroid, fn, eye, mat, lights))
         if two_sided:
-            img = np.where(back[..., None], illuminate(centroid, -fn, eye, mat, lights)[hit], img)
+            Db, Sb = (x[hit] for x in illuminate_parts(centroid, -fn, eye, mat, lights))
+            D, S = np.where(back, Db, D), np.where(back, Sb, S)
     elif shading == "gouraud":
-        per_vertex = illuminate(p, vertex_normals, eye, mat, lights)
-        img = np.einsum("hwk,hwkc->hwc", bary, per_vertex[tri])
+        def at_pixels(normals):
+            d, s = illuminate_parts(p, normals, eye, mat, lights)
+            return (np.einsum("hwk,hwkc->hwc", bary, x[tri]) for x in (d, s))
+        D, S = at_pixels(vertex_normals)
         if two_sided:
-            behind = illuminate(p, -vertex_normals, eye, mat, lights)
-            img = np.where(back[..., None], np.einsum("hwk,hwkc->hwc", bary, behind[tri]), img)
+            Db, Sb = at_pixels(-vertex_normals)
+            D, S = np.where(back, Db, D), np.where(back, Sb, S)
     else:
         P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
         N = _unit(np.einsum("hwk,hwkc->hwc", bary, vertex_normals[tri]))
-        img = illuminate(P, np.where(back[..., None], -N, N), eye, mat, lights)
-    return img
+        D, S = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights)
+    return (D if color is None else color * D) + S
 
 
 def sphere_truth(scene, width=None, height=None, center=(0, 0, 0), radius=1.0):

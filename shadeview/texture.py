@@ -1,0 +1,58 @@
+"""A diffuse texture: the picture as a file holds it, and how it wraps. No GL.
+
+The image is 8-bit sRGB, row 0 at the top of the picture, as Pillow and every
+file format give it; the renderer uploads it as an sRGB texture, so the GPU
+decodes each texel to linear before it filters (GL's rule), mipmapped and
+filtered trilinearly (anisotropically where the GL has it). Texture
+coordinates follow OBJ's and GL's convention: v = 0 at the bottom.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import MeshError
+
+WRAPS = ("repeat", "clamp")
+
+
+@dataclass(frozen=True, eq=False)
+class Texture:
+    image: np.ndarray  # (H, W, 3) uint8, sRGB-encoded, row 0 at the top
+    wrap_u: str = "repeat"
+    wrap_v: str = "repeat"
+    source: str = "<texture>"
+
+    def __post_init__(self):
+        img = np.asarray(self.image)
+        if img.ndim == 3 and img.shape[2] == 4:
+            img = img[..., :3]  # alpha does not take part in the model
+        if img.ndim == 2:
+            img = np.repeat(img[..., None], 3, axis=2)
+        if img.ndim != 3 or img.shape[2] != 3 or img.shape[0] < 1 or img.shape[1] < 1:
+            raise MeshError(f"{self.source}: a texture must be an (H, W, 3) image, got {np.shape(self.image)}")
+        if img.dtype != np.uint8:
+            raise MeshError(f"{self.source}: a texture must hold 8-bit values, got {img.dtype}")
+        for name in ("wrap_u", "wrap_v"):
+            if getattr(self, name) not in WRAPS:
+                raise MeshError(f"{self.source}: {name} must be one of {', '.join(WRAPS)}, got {getattr(self, name)!r}")
+        object.__setattr__(self, "image", np.ascontiguousarray(img))
+
+    @classmethod
+    def open(cls, path, wrap_u: str = "repeat", wrap_v: str = "repeat") -> "Texture":
+        from PIL import Image, UnidentifiedImageError
+
+        try:
+            with Image.open(path) as im:
+                rgb = np.asarray(im.convert("RGB"))
+        except (OSError, UnidentifiedImageError) as exc:
+            raise MeshError(f"{path}: cannot read the texture ({exc})") from None
+        return cls(rgb, wrap_u, wrap_v, source=str(path))
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """The sRGB decoding (IEC 61966-2-1), float64."""
+    c = np.asarray(c, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
