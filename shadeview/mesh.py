@@ -207,8 +207,34 @@ class Mesh:
         return bool(not (first & 1).any() and (second == first + 1).all() and (first[1:] > second[:-1]).all())
 
 
+@dataclass(eq=False)
+class Part:
+    """One geometry of a mesh file, in world coordinates: its mesh, the material
+    keys the file sets (a dict of Material fields, or None), its diffuse texture."""
+
+    mesh: Mesh
+    material: dict | None = None
+    texture: object = None  # a shadeview.texture.Texture, or None
+    name: str = ""
+
+
 def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
-    """Read any mesh trimesh reads, flattening a multi-geometry scene into one mesh."""
+    """Read any mesh trimesh reads as one mesh, its geometries merged (``load_parts`` keeps them apart)."""
+    parts = load_parts(path, normals)
+    if len(parts) == 1:
+        return parts[0].mesh
+    meshes = [p.mesh for p in parts]
+    offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
+    colors = [m.colors for m in meshes]
+    return Mesh.from_arrays(np.concatenate([m.positions for m in meshes]),
+                            np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]),
+                            normals="file", file_normals=np.concatenate([m.vertex_normals for m in meshes]),
+                            source=os.fspath(path),
+                            colors=None if any(c is None for c in colors) else np.concatenate(colors))
+
+
+def load_parts(path: str | os.PathLike, normals: str = "angle") -> list[Part]:
+    """The geometries of a mesh file, each with its node's transform, its material, colours and texture."""
     src = os.fspath(path)
     if not os.path.exists(src):
         raise MeshError(f"{src}: no such file")
@@ -229,11 +255,27 @@ def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
 
     # Binary PLY and STL straight into numpy (a tenth of trimesh's time); anything else through trimesh.
     fast = read_fast(src)
-    positions, faces, stored = fast if fast is not None else _read_flattened(src)
-    return Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src, copy=False)
+    if fast is not None:
+        positions, faces, stored, colors = fast
+        mesh = Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src, copy=False,
+                                colors=colors)
+        return [Part(mesh)]
+    return [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv),
+                 material, texture, name)
+            for p, f, n, c, uv, material, texture, name in _read_parts(src)]
 
 
-def _read_flattened(src: str):
+def read_with_trimesh(src: str):
+    """(positions, faces, stored normals or None) of every geometry of ``src``, merged, read by trimesh:
+    the path every file takes that the fast readers decline (the benchmark and tests compare the two)."""
+    parts = _read_parts(src)
+    offsets = np.cumsum([0] + [len(p[0]) for p in parts])
+    normals = [p[2] for p in parts]
+    return (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] + o for p, o in zip(parts, offsets)]),
+            None if any(n is None for n in normals) else np.concatenate(normals))
+
+
+def _read_parts(src: str):
     import trimesh  # deferred: importing trimesh costs ~0.3 s and pure-math users may not need it
 
     # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
@@ -243,8 +285,8 @@ def _read_flattened(src: str):
     except Exception as exc:  # trimesh raises many types for a broken file
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise MeshError(f"{src}: cannot read the mesh ({reason[:200]})") from None
-    parts_p, parts_f, parts_n = [], [], []
-    offset = 0
+    linear_colors = src.lower().endswith((".glb", ".gltf"))  # glTF's COLOR_0 is linear; PLY/OFF/OBJ colours are sRGB
+    parts = []
     for node in scene.graph.nodes_geometry:
         transform, name = scene.graph[node]
         geom = scene.geometry.get(name)
@@ -254,23 +296,78 @@ def _read_flattened(src: str):
         v = np.asarray(geom.vertices, dtype=np.float64)
         if not np.isfinite(v).all():
             raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
-        parts_p.append(v @ t[:3, :3].T + t[:3, 3])
-        faces = np.asarray(geom.faces, dtype=np.int64) + offset
+        faces = np.asarray(geom.faces, dtype=np.int64)
         # A mirroring node turns the facets inside out unless the winding turns too.
-        parts_f.append(faces[:, [0, 2, 1]] if np.linalg.det(t[:3, :3]) < 0 else faces)
+        if np.linalg.det(t[:3, :3]) < 0:
+            faces = faces[:, [0, 2, 1]]
         # Reading the cache, not the property: the property would compute normals.
         stored = geom._cache.cache.get("vertex_normals")
-        if stored is not None and np.shape(stored) == v.shape:
-            parts_n.append(_transform_normals(np.asarray(stored, dtype=np.float64), t[:3, :3]))
-        else:
-            parts_n.append(None)
-        offset += len(v)
-    if not parts_f and src.lower().endswith(".ply"):
-        return _read_strips(src, scene)
-    if not parts_f:
+        stored = _transform_normals(np.asarray(stored, dtype=np.float64), t[:3, :3]) \
+            if stored is not None and np.shape(stored) == v.shape else None
+        colors, uvs, material, texture = _appearance(geom, len(v), linear_colors, src)
+        parts.append((v @ t[:3, :3].T + t[:3, 3], faces, stored, colors, uvs, material, texture, str(node)))
+    if not parts and src.lower().endswith(".ply"):
+        p, f, n = _read_strips(src, scene)
+        return [(p, f, n, None, None, None, None, "")]
+    if not parts:
         raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
-    stored_all = None if any(n is None for n in parts_n) else np.concatenate(parts_n)
-    return np.concatenate(parts_p), np.concatenate(parts_f), stored_all
+    return parts
+
+
+def _appearance(geom, n_vertices: int, linear_colors: bool, src: str):
+    """(vertex colours, uvs, material keys, texture) of a trimesh geometry, by README's mapping table."""
+    from .texture import Texture, srgb_to_linear
+
+    visual = geom.visual
+    colors = uvs = material = texture = None
+    if getattr(visual, "kind", None) == "vertex":
+        rgb = np.asarray(visual.vertex_colors, dtype=np.float64)[:, :3] / 255.0
+        if rgb.shape == (n_vertices, 3):
+            colors = rgb if linear_colors else srgb_to_linear(rgb)
+    mat = getattr(visual, "material", None)
+    if mat is not None and hasattr(visual, "uv"):
+        material, image = _material_keys(mat)
+        uv = getattr(visual, "uv", None)
+        if image is not None and uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
+            uvs = np.asarray(uv, dtype=np.float64)
+            try:
+                texture = Texture(np.asarray(image.convert("RGB")), source=f"{src} (texture)")
+            except (OSError, ValueError, MeshError):
+                texture = None  # an unreadable picture: the surface keeps its colour factor
+    return colors, uvs, material, texture
+
+
+def _material_keys(mat) -> tuple[dict, object]:
+    """The Material keys a file's material sets, and its diffuse picture (a PIL image or None).
+
+    OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks, Ns give ka, kd, ks, shininess.
+    glTF (PBRMaterial): the base colour b (factor, linear) and metalness m give
+    kd = ka = b·(1 − m) and ks = 0.04·(1 − m) + b·m (the reflectance at normal
+    incidence of metallic-roughness); the roughness r gives the shininess of the
+    Phong lobe matching Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴].
+    """
+    def rgb(values, scale=255.0):
+        return tuple(float(x) for x in np.clip(np.asarray(values, dtype=np.float64)[:3] / scale, 0.0, 1.0))
+
+    if hasattr(mat, "baseColorFactor") or hasattr(mat, "metallicFactor"):
+        base = np.asarray(rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
+        metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
+        rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
+        metal, rough = min(max(metal, 0.0), 1.0), min(max(rough, 0.0), 1.0)
+        alpha2 = max(rough**4, 1e-8)
+        keys = {"kd": tuple(base * (1 - metal)), "ka": tuple(base * (1 - metal)),
+                "ks": tuple(0.04 * (1 - metal) + base * metal),
+                "shininess": float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))}
+        return keys, getattr(mat, "baseColorTexture", None)
+    keys = {}
+    for key, attr in (("ka", "ambient"), ("kd", "diffuse"), ("ks", "specular")):
+        value = getattr(mat, attr, None)
+        if value is not None:
+            keys[key] = rgb(value)
+    gloss = getattr(mat, "glossiness", None)
+    if gloss is not None and np.isfinite(gloss):
+        keys["shininess"] = float(min(max(gloss, 0.0), 1e4))
+    return keys, getattr(mat, "image", None)
 
 
 def _read_strips(src: str, scene):

@@ -25,7 +25,8 @@ _STL_RECORD = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attr
 
 
 def read_fast(path: str):
-    """(positions float64 (V, 3), faces int64 (F, 3), stored vertex normals or None), or None."""
+    """(positions float64 (V, 3), faces int64 (F, 3), stored vertex normals or None,
+    linear vertex colours or None), or None."""
     suffix = os.path.splitext(path)[1].lower()
     if suffix not in (".ply", ".stl", ".obj"):
         return None
@@ -50,7 +51,7 @@ def _read_stl(data) -> tuple | None:
     # Three corners of their own per triangle, as trimesh reads them; the
     # normals weld coincident corners, so shared edges still shade smoothly.
     positions = records["corners"].reshape(-1, 3).astype(np.float64)
-    return positions, np.arange(3 * n, dtype=np.int64).reshape(-1, 3), None
+    return positions, np.arange(3 * n, dtype=np.int64).reshape(-1, 3), None, None
 
 
 def _parse_header(data):
@@ -111,8 +112,16 @@ def _read_ply(data) -> tuple | None:
     if vertices is None or faces is None or len(faces) == 0 or not {"x", "y", "z"} <= set(vertices.dtype.names):
         return None
     positions = _columns(vertices, ("x", "y", "z"))
-    normals = _columns(vertices, ("nx", "ny", "nz")) if {"nx", "ny", "nz"} <= set(vertices.dtype.names) else None
-    return positions, faces, normals
+    names = set(vertices.dtype.names)
+    normals = _columns(vertices, ("nx", "ny", "nz")) if {"nx", "ny", "nz"} <= names else None
+    colors = None
+    if {"red", "green", "blue"} <= names:
+        if vertices.dtype["red"].kind != "u" or vertices.dtype["red"].itemsize != 1:
+            return None  # float or 16-bit colours: trimesh reads those
+        from .texture import srgb_to_linear  # 8-bit PLY colours are sRGB, like the pictures they come from
+
+        colors = srgb_to_linear(_columns(vertices, ("red", "green", "blue")) / 255.0)
+    return positions, faces, normals, colors
 
 
 _V, _F, _HASH, _SPACE, _TAB, _LF, _CR = (ord(c) for c in "vf# \t\n\r")
@@ -152,7 +161,7 @@ def _read_obj(data: bytes) -> tuple | None:
     if not used.all():
         remap = np.cumsum(used) - 1
         vertices, faces = vertices[used], remap[faces]
-    return vertices, faces, None
+    return vertices, faces, None, None
 
 
 def _runs(data: bytes, starts, ends, selected, letter: bytes, dtype):

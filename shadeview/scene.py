@@ -20,7 +20,7 @@ import numpy as np
 from . import schema as S
 from .camera import frame_sphere
 from .errors import MeshError, SceneError
-from .mesh import NORMAL_MODES, Mesh, load_mesh
+from .mesh import NORMAL_MODES, Mesh, Part, load_parts
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .texture import Texture
 from .vectors import unit, usable
@@ -210,15 +210,22 @@ class Scene:
 
     @classmethod
     def from_mesh(cls, mesh: Mesh | str | os.PathLike, normals: str = "angle", **overrides) -> "Scene":
-        """The default scene: framing camera, default material, ambient + a point light by the eye."""
-        if not isinstance(mesh, Mesh):
-            mesh = load_mesh(mesh, normals=normals)
+        """The default scene: framing camera, default material, ambient + a point light by the eye.
+
+        A file of several geometries, or with its own materials, colours or
+        textures, gives one object per geometry with what the file says."""
+        if isinstance(mesh, Mesh):
+            objects = (Object(mesh),)
+        else:
+            objects = objects_from_parts(load_parts(mesh, normals=normals), {})
+        bounds = objects[0].mesh if len(objects) == 1 else merged_bounds([o.mesh for o in objects])
         render = overrides.pop("render", RenderSettings())
-        camera = overrides.pop("camera", None) or default_camera(mesh, render)
+        camera = overrides.pop("camera", None) or default_camera(bounds, render)
         lights = overrides.pop("lights", None)
         if lights is None:
-            lights = default_lights(mesh, camera)
-        return cls(mesh=mesh, camera=camera, lights=tuple(lights), render=render, source=mesh.source, **overrides)
+            lights = default_lights(bounds, camera)
+        return cls(objects=objects, camera=camera, lights=tuple(lights), render=render,
+                   source=objects[0].mesh.source, **overrides)
 
     def material_of(self, obj: Object) -> Material:
         return obj.material if obj.material is not None else self.material
@@ -247,6 +254,18 @@ class Scene:
 
 
 DEFAULT_VIEW = (0.35, 0.25, 1.0)  # a three-quarter view from +Z, slightly right and above
+
+
+def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = "") -> tuple[Object, ...]:
+    """Objects of a file's parts. Material, key by key: the scene's object ``table``,
+    else the file, else ``top`` (the keys the scene's [material] sets), else the defaults."""
+    out = []
+    for part in parts:
+        keys = {**top, **(part.material or {}), **(table or {})}
+        material = Material(**{**dataclasses.asdict(Material()), **keys}) if (part.material or table) else None
+        label = name if len(parts) == 1 else (f"{name}/{part.name}" if name else part.name)
+        out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture))
+    return tuple(out)
 
 
 def merged_bounds(meshes) -> Bounds:
@@ -352,10 +371,11 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
         raise S.Invalid("mesh", "missing required table (give path = ... or primitive = ..., or [[objects]])")
     table = lambda key: {} if top[key] is None else top[key]  # absent is empty; `material = 0` is an error
     material = Material(**S.check_table(table("material"), _MATERIAL, "material"))
+    top_keys = {k: getattr(material, k) for k in table("material")} if isinstance(table("material"), dict) else {}
     if top["mesh"] is not None:
-        objects = (Object(_build_mesh(top["mesh"], base_dir, source)),)
+        objects = objects_from_parts(_build_parts(top["mesh"], base_dir, source), top_keys)
     else:
-        objects = _build_objects(top["objects"], base_dir, source)
+        objects = _build_objects(top["objects"], base_dir, source, top_keys)
     bounds = objects[0].mesh if len(objects) == 1 else merged_bounds([o.mesh for o in objects])
     render = RenderSettings(**S.check_table(table("render"), _RENDER, "render"))
     camera = _build_camera(table("camera"), bounds, render)
@@ -368,7 +388,7 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
     return Scene(objects=objects, material=material, lights=lights, camera=camera, render=render, source=source)
 
 
-def _build_objects(items, base_dir: str, source: str) -> tuple[Object, ...]:
+def _build_objects(items, base_dir: str, source: str, top_keys: dict) -> tuple[Object, ...]:
     if not isinstance(items, list) or not items:
         raise S.Invalid("objects", "expected a non-empty array of tables ([[objects]])")
     out = []
@@ -377,39 +397,40 @@ def _build_objects(items, base_dir: str, source: str) -> tuple[Object, ...]:
         if not isinstance(item, dict):
             raise S.Invalid(path, "expected a table")
         t = S.check_table(item, _OBJECT, path)
-        mesh = _build_mesh(t["mesh"], base_dir, source, f"{path}.mesh")
-        material = None
+        parts = _build_parts(t["mesh"], base_dir, source, f"{path}.mesh")
+        keys = None
         if t["material"] is not None:
             if not isinstance(t["material"], dict):
                 raise S.Invalid(f"{path}.material", "expected a table")
-            material = Material(**S.check_table(t["material"], _MATERIAL, f"{path}.material"))
-        out.append(Object(mesh, material, t["name"]))
+            checked = Material(**S.check_table(t["material"], _MATERIAL, f"{path}.material"))
+            keys = {k: getattr(checked, k) for k in t["material"]}
+        out += objects_from_parts(parts, top_keys, keys, t["name"])
     return tuple(out)
 
 
-def _build_mesh(table, base_dir: str, source: str, where: str = "mesh") -> Mesh:
+def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list[Part]:
     if not isinstance(table, dict):
         raise S.Invalid(where, "expected a table")
     if ("path" in table) == ("primitive" in table):
         raise S.Invalid(where, "give exactly one of path = ... or primitive = ...")
     transform = S.matrix4(table["transform"], f"{where}.transform") if "transform" in table else None
     table = {k: v for k, v in table.items() if k != "transform"}
-    mesh = _load_mesh_table(table, base_dir, where)
+    parts = _load_mesh_table(table, base_dir, where)
     if transform is None:
-        return mesh
+        return parts
     try:
-        return mesh.transformed(transform)
+        return [dataclasses.replace(p, mesh=p.mesh.transformed(transform)) for p in parts]
     except MeshError as exc:
         raise S.Invalid(f"{where}.transform", str(exc).split(": ", 1)[-1]) from None
 
 
-def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> Mesh:
+def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Part]:
     if "path" in table:
         t = S.check_table(table, {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "angle")}, where)
         path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
         if t["normals"] == "exact":
             raise S.Invalid(f"{where}.normals", "'exact' is for primitives; a mesh file can use angle, area, uniform or file")
-        return load_mesh(path, normals=t["normals"])
+        return load_parts(path, normals=t["normals"])
     name = S.choice(*PARAMETERS)(table["primitive"], f"{where}.primitive")
     params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
     fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
@@ -418,7 +439,7 @@ def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> Mesh:
         raise S.Invalid(f"{where}.normals", "a primitive stores no file normals; use exact, angle, area or uniform")
     given = {k: v for k, v in t.items() if k in PARAMETERS[name] and v is not None}
     try:
-        return make_primitive(name, normals=t["normals"], **given)
+        return [Part(make_primitive(name, normals=t["normals"], **given))]
     except (SceneError, MeshError) as exc:
         raise S.Invalid(where, str(exc)) from None
 

@@ -116,9 +116,9 @@ def test_primitives_are_closed_with_exact_unit_normals():
 
 
 def _by_trimesh(path):
-    from shadeview.mesh import _read_flattened
+    from shadeview.mesh import read_with_trimesh
 
-    return _read_flattened(str(path))
+    return read_with_trimesh(str(path))
 
 
 @pytest.mark.parametrize("folder, name", [("meshes", n) for n in ("stanford-bunny.obj", "fandisk.obj", "teapot.obj",

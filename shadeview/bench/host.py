@@ -8,7 +8,7 @@ import tempfile
 
 
 from ..gpu_mesh import GpuMesh
-from ..mesh import _read_flattened
+from ..mesh import read_with_trimesh
 from ..normals import vertex_normals
 from ..primitives import icosphere
 from ..renderer import Renderer
@@ -45,9 +45,9 @@ def run(bunny: str | None, repeats: int = 3, levels=(7, 8), backend: str = "auto
     rows = []
     with Renderer(backend=backend) as r, tempfile.TemporaryDirectory(prefix="shadeview-bench-") as tmp:
         for name, path in cases(bunny, levels, tmp):
-            positions, faces, _ = _read_flattened(path)
+            positions, faces, _ = read_with_trimesh(path)
             row = {"mesh": name, "faces": len(faces), "scipy": has_scipy,
-                   "load_ms": _median_ms(lambda: _read_flattened(path), repeats),
+                   "load_ms": _median_ms(lambda: read_with_trimesh(path), repeats),
                    "normals_ms": _median_ms(lambda: vertex_normals(positions, faces), repeats)}
             if has_scipy or len(faces) < 30000:
                 row["trimesh_normals_ms"] = _median_ms(
