@@ -121,9 +121,20 @@ class Mesh:
             vn = unitize_file_normals(fn_arr, lambda: mesh_normals(p, f, "angle")[0])
         else:
             raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
-        return cls(p, f, vn, fn, ok, source=source, normals=normals,
+        mesh = cls(p, f, vn, fn, ok, source=source, normals=normals,
                    colors=_vertex_array(colors, (len(p), 3), "vertex colours", source, 0.0, 1.0),
                    uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source))
+        if mesh.signed_volume < 0 and mesh.is_closed:  # the volume first: it is the cheaper test
+            # An inside-out file: every facet faces in. Turned round, it shades lit
+            # from outside, and culling and two-sided lighting see it as closed.
+            stored = file_normals
+            if stored is not None and normals in ("file", "exact"):
+                agree = np.einsum("ij,ij->", vn[f[:, 0]], fn)
+                # Normals that face in with the old winding turn with it; outward ones stay.
+                stored = -np.asarray(stored, dtype=np.float64) if agree > 0 else stored
+            return cls.from_arrays(p, f[:, [0, 2, 1]], normals=normals, file_normals=stored, source=source,
+                                   copy=False, colors=mesh.colors, uvs=mesh.uvs)
+        return mesh
 
     def transformed(self, matrix) -> "Mesh":
         """The mesh under an affine 4×4 model matrix (column vectors), in float64.
@@ -156,8 +167,27 @@ class Mesh:
 
     @cached_property
     def bounds(self) -> np.ndarray:
-        """(2, 3) float64: min and max corner of the axis-aligned box."""
-        return np.stack([self.positions.min(axis=0), self.positions.max(axis=0)])
+        """(2, 3) float64: min and max corner of the axis-aligned box of the vertices the faces use."""
+        p = self.referenced_positions
+        return np.stack([p.min(axis=0), p.max(axis=0)])
+
+    @cached_property
+    def referenced_positions(self) -> np.ndarray:
+        """The vertices some face uses: a stray vertex far away must not set the framing."""
+        used = np.zeros(len(self.positions), dtype=bool)
+        used[self.faces.ravel()] = True
+        return self.positions if used.all() else self.positions[used]
+
+    @cached_property
+    def signed_volume(self) -> float:
+        """The volume the faces enclose, negative when they are wound inside out (meaningful when closed)."""
+        # float32 relative to the centre: half the memory traffic of the three
+        # gathers, which are the cost, and ample for the sign this is asked for.
+        p = (self.positions - self.center).astype(np.float32)
+        a, b, d = (p[self.faces[:, k]] for k in range(3))
+        cross = (b[:, 1] * d[:, 2] - b[:, 2] * d[:, 1], b[:, 2] * d[:, 0] - b[:, 0] * d[:, 2],
+                 b[:, 0] * d[:, 1] - b[:, 1] * d[:, 0])
+        return float(sum(np.dot(a[:, k].astype(np.float64), cross[k]) for k in range(3)) / 6.0)
 
     @cached_property
     def center(self) -> np.ndarray:
@@ -167,7 +197,7 @@ class Mesh:
     @cached_property
     def radius(self) -> float:
         """Radius of the bounding sphere centred on ``center`` (never zero)."""
-        r = float(np.max(np.linalg.norm(self.positions - self.center, axis=1)))
+        r = float(np.max(np.linalg.norm(self.referenced_positions - self.center, axis=1)))
         return r if r > 0 else 1.0
 
     @cached_property
