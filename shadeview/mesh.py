@@ -289,10 +289,19 @@ def load_parts(path: str | os.PathLike, normals: str = "angle") -> list[Part]:
         positions, faces, stored, colors = fast
         mesh = Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src, copy=False,
                                 colors=colors)
+        _refuse_empty([Part(mesh)], src)
         return [Part(mesh)]
-    return [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv),
-                 material, texture, name)
-            for p, f, n, c, uv, material, texture, name in _read_parts(src)]
+    parts = [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv),
+                  material, texture, name)
+             for p, f, n, c, uv, material, texture, name in _read_parts(src)]
+    _refuse_empty(parts, src)
+    return parts
+
+
+def _refuse_empty(parts: list[Part], src: str) -> None:
+    if not any(p.mesh.face_ok.any() for p in parts):
+        n = sum(p.mesh.n_faces for p in parts)
+        raise MeshError(f"{src}: all {n:,} faces have zero area, so there is nothing to show")
 
 
 def read_with_trimesh(src: str):
@@ -308,13 +317,18 @@ def read_with_trimesh(src: str):
 def _read_parts(src: str):
     import trimesh  # deferred: importing trimesh costs ~0.3 s and pure-math users may not need it
 
+    suffix = os.path.splitext(src)[1].lower()
+    if suffix in (".gltf", ".glb"):
+        from .gltf_check import check_gltf
+
+        check_gltf(src)  # what trimesh would misread or refuse in its own words
     # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
     logging.getLogger("trimesh").setLevel(logging.ERROR)
     try:
         scene = trimesh.load_scene(src, process=False)
-    except Exception as exc:  # trimesh raises many types for a broken file
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise MeshError(f"{src}: cannot read the mesh ({reason[:200]})") from None
+    except Exception:  # trimesh raises many types for a broken file, in words about its own code
+        raise MeshError(f"{src}: cannot read it as {suffix[1:].upper()}: the file is malformed, truncated "
+                        f"or uses a feature the loader does not support") from None
     linear_colors = src.lower().endswith((".glb", ".gltf"))  # glTF's COLOR_0 is linear; PLY/OFF/OBJ colours are sRGB
     parts = []
     for node in scene.graph.nodes_geometry:
