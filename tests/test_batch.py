@@ -179,7 +179,9 @@ def test_dask_gives_the_same_bytes_as_the_local_pool(tmp_path):
     local, dask = tmp_path / "local", tmp_path / "dask"
     for folder, args in ((local, ["--workers", "2"]), (dask, ["--executor", "dask", "--workers", "2"])):
         folder.mkdir()
-        r = run("batch", _manifest(folder), *args, cwd=folder, timeout=600)
+        # The LocalCluster's scratch space goes in the test's folder, not the system's temporary one.
+        r = run("batch", _manifest(folder), *args, cwd=folder, timeout=600,
+                env={"DASK_TEMPORARY_DIRECTORY": str(tmp_path / "scratch")})
         assert r.returncode == 0, r.stderr[-2000:]
     a, b = _files(local), _files(dask)
     names = [n for n in a if n != "index.jsonl"]
@@ -244,24 +246,26 @@ def test_dask_cluster_without_a_shared_filesystem_survives_lost_inputs_and_a_kil
     port = _port()
     address = f"tcp://127.0.0.1:{port}"
     procs, logs = [], contextlib.ExitStack()
+    scratch = {**os.environ, "DASK_TEMPORARY_DIRECTORY": str(tmp_path / "scratch")}  # not the system's /tmp
 
     def start(name, *args):
         home = tmp_path / name  # each process in a folder of its own, as on a host of its own
         home.mkdir()
         log = logs.enter_context(open(tmp_path / f"{name}.log", "w"))  # noqa: SIM115 - open while it runs
         procs.append(subprocess.Popen([sys.executable, "-m", "dask", *args], cwd=home, stdout=log,
-                                      stderr=subprocess.STDOUT, start_new_session=True))
+                                      stderr=subprocess.STDOUT, start_new_session=True, env=scratch))
         return procs[-1]
 
     try:
         start("scheduler", "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard")
-        workers = [start(f"worker{i}", "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard")
-                   for i in range(2)]
+        workers = [start(f"worker{i}", "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                         "--local-directory", str(tmp_path / f"scratch{i}")) for i in range(2)]
         _wait_for(lambda: all("Registered to" in (tmp_path / f"worker{i}.log").read_text() for i in range(2)),
                   "two dask workers")
         batch_log = logs.enter_context(open(tmp_path / "batch.log", "w"))  # noqa: SIM115 - open while it runs
         batch = subprocess.Popen([sys.executable, "-m", "shadeview", "batch", str(manifest), "--executor", "dask",
-                                  "--scheduler", address], cwd=tmp_path, stdout=batch_log, stderr=subprocess.STDOUT)
+                                  "--scheduler", address], cwd=tmp_path, stdout=batch_log, stderr=subprocess.STDOUT,
+                                 env=scratch)
         records = lambda: len(list((out / ".batch").glob("0*.json")))
         _wait_for(lambda: (out / ".batch").exists() and records() >= 1, "the first record")
         shutil.rmtree(inputs)  # manifest, scene and mesh: gone from every host
