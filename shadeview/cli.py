@@ -55,14 +55,20 @@ def build_parser() -> argparse.ArgumentParser:
                    ".png (APNG)")
     r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size (default: the scene's "
                    "render.width x height; 512x512 for a mesh file)")
-    r.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
+    r.add_argument("--normals", choices=[m for m in NORMAL_MODES if m != "exact"],
+                   help="vertex normals for a bare mesh file (default auto: the file's own, else angle with creases)")
+    r.add_argument("--crease", type=_crease, metavar="DEG",
+                   help="split vertices where faces bend by more than DEG degrees (default 60 up to 500,000 faces)")
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
     v.add_argument("input", help="a scene (.toml, .json) or a mesh file")
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                    "phong for a mesh file)")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
-    v.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
+    v.add_argument("--normals", choices=[m for m in NORMAL_MODES if m != "exact"],
+                   help="vertex normals for a bare mesh file (default auto: the file's own, else angle with creases)")
+    v.add_argument("--crease", type=_crease, metavar="DEG",
+                   help="split vertices where faces bend by more than DEG degrees (default 60 up to 500,000 faces)")
     sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
     sv.add_argument("input", help="a scene (.toml, .json) or a mesh file")
     sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
@@ -70,7 +76,10 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--size", type=_size, metavar="WxH", help="frame size (default 960x540)")
     sv.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                     "phong for a mesh file)")
-    sv.add_argument("--normals", choices=NORMAL_MODES[:4], help="vertex normals for a bare mesh file (default angle)")
+    sv.add_argument("--normals", choices=[m for m in NORMAL_MODES if m != "exact"],
+                   help="vertex normals for a bare mesh file (default auto: the file's own, else angle with creases)")
+    sv.add_argument("--crease", type=_crease, metavar="DEG",
+                   help="split vertices where faces bend by more than DEG degrees (default 60 up to 500,000 faces)")
     sv.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     b = sub.add_parser("bench", help="run time against error of the three models, skips, host costs")
     b.add_argument("--quick", action="store_true", help="fewer sizes, meshes and frames (under a minute)")
@@ -257,17 +266,29 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def _crease(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected degrees, got {text!r}") from None
+    if not 0.0 <= value <= 180.0:
+        raise argparse.ArgumentTypeError(f"must lie in [0, 180] degrees, got {text}")
+    return value
+
+
 def _load_input(args):
     from .scene import Scene
 
     suffix = os.path.splitext(args.input)[1].lower()
     if suffix in (".toml", ".json"):
-        if args.normals:
-            raise ShadeviewError("--normals applies to a bare mesh file; a scene sets mesh.normals")
+        if args.normals or getattr(args, "crease", None) is not None:
+            raise ShadeviewError("--normals and --crease apply to a bare mesh file; a scene sets mesh.normals "
+                                 "and mesh.crease")
         with LoadProgress(args.input):
             return Scene.load(args.input)
     with LoadProgress(args.input):
-        return Scene.from_mesh(args.input, normals=args.normals or "angle")
+        crease = getattr(args, "crease", None)
+        return Scene.from_mesh(args.input, normals=args.normals or "auto", crease="auto" if crease is None else crease)
 
 
 class LoadProgress:

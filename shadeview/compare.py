@@ -6,7 +6,7 @@ from __future__ import annotations
 from .scene import SHADINGS
 from .writers import to_uint8
 
-LABELS = {"flat": "flat (Lambert)", "gouraud": "Gouraud", "phong": "Phong"}
+LABELS = {"flat": "flat", "gouraud": "Gouraud", "phong": "Phong"}  # flat has highlights too: not "Lambert"
 
 
 def compare_strip(renderer, scene, gap: int = 4):

@@ -16,7 +16,7 @@ import numpy as np
 from .errors import MeshError
 from .normals import WEIGHTINGS, face_normals, mesh_normals, unitize_file_normals, weld
 
-NORMAL_MODES = WEIGHTINGS + ("file", "exact")
+NORMAL_MODES = ("auto",) + WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 # Limits that turn an out-of-memory kill into a clear error (README: "Limits").
 # A face costs about 105 bytes of peak host memory while it loads (benchmarks/large_scan.md) and 100 on the GPU.
@@ -84,6 +84,7 @@ class Mesh:
         copy: bool = True,
         colors=None,
         uvs=None,
+        crease: float | None = None,
     ) -> "Mesh":
         """Validate raw arrays and compute normals with the chosen mode.
 
@@ -108,8 +109,19 @@ class Mesh:
             raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
         if not np.isfinite(p).all():
             raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
+        if normals == "auto":  # the file's own normals when it has them, else corner angles with creases
+            normals = "file" if file_normals is not None else "angle"
         if normals in WEIGHTINGS:
             vn, fn, ok = mesh_normals(p, f, normals)
+            if crease is not None and crease < 180.0:
+                from .crease import crease_normals
+
+                split = crease_normals(p, f, fn, ok, normals, crease)
+                if split is not None:
+                    origin_of, f, vn = split  # which of the file's vertices each new one copies
+                    p = p[origin_of]
+                    colors = None if colors is None else np.asarray(colors)[origin_of]
+                    uvs = None if uvs is None else np.asarray(uvs)[origin_of]
         elif normals in ("file", "exact"):
             if file_normals is None:
                 what = "stores no vertex normals" if normals == "file" else "has no analytic normals (exact is for primitives)"
@@ -248,9 +260,26 @@ class Part:
     name: str = ""
 
 
-def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
-    """Read any mesh trimesh reads as one mesh, its geometries merged (``load_parts`` keeps them apart)."""
-    parts = load_parts(path, normals)
+# Files' edges that bend past this many degrees stay sharp (README, "Crease normals").
+DEFAULT_CREASE = 60.0
+# The crease pass sorts every edge: 1.7 s for 1.3M faces, on top of 0.5 s of
+# normals. Past this many faces the default is smooth; an explicit crease still applies.
+CREASE_MAX_FACES = 500_000
+
+
+def crease_for(n_faces: int, crease) -> float | None:
+    """The crease angle a load uses: ``"auto"`` is DEFAULT_CREASE below CREASE_MAX_FACES, else none."""
+    if crease == "auto":
+        return DEFAULT_CREASE if n_faces <= CREASE_MAX_FACES else None
+    return None if crease is None else float(crease)
+
+
+def load_mesh(path: str | os.PathLike, normals: str = "auto", crease="auto") -> Mesh:
+    """Read any mesh trimesh reads as one mesh, its geometries merged (``load_parts`` keeps them apart).
+
+    ``normals = "auto"``: the file's own normals when it has them, else corner-angle
+    normals split at ``crease`` degrees (``"auto"``: DEFAULT_CREASE; None: smooth)."""
+    parts = load_parts(path, normals, crease)
     if len(parts) == 1:
         return parts[0].mesh
     meshes = [p.mesh for p in parts]
@@ -263,7 +292,7 @@ def load_mesh(path: str | os.PathLike, normals: str = "angle") -> Mesh:
                             colors=None if any(c is None for c in colors) else np.concatenate(colors))
 
 
-def load_parts(path: str | os.PathLike, normals: str = "angle") -> list[Part]:
+def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") -> list[Part]:
     """The geometries of a mesh file, each with its node's transform, its material, colours and texture."""
     src = os.fspath(path)
     if not os.path.exists(src):
@@ -288,10 +317,11 @@ def load_parts(path: str | os.PathLike, normals: str = "angle") -> list[Part]:
     if fast is not None:
         positions, faces, stored, colors = fast
         mesh = Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src, copy=False,
-                                colors=colors)
+                                colors=colors, crease=crease_for(len(faces), crease))
         _refuse_empty([Part(mesh)], src)
         return [Part(mesh)]
-    parts = [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv),
+    parts = [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
+                                   crease=crease_for(len(f), crease)),
                   material, texture, name)
              for p, f, n, c, uv, material, texture, name in _read_parts(src)]
     _refuse_empty(parts, src)

@@ -209,7 +209,8 @@ class Scene:
             raise S.scene_error(source, exc) from None
 
     @classmethod
-    def from_mesh(cls, mesh: Mesh | str | os.PathLike, normals: str = "angle", **overrides) -> "Scene":
+    def from_mesh(cls, mesh: Mesh | str | os.PathLike, normals: str = "auto", crease="auto",
+                  **overrides) -> "Scene":
         """The default scene: framing camera, default material, ambient + a point light by the eye.
 
         A file of several geometries, or with its own materials, colours or
@@ -217,7 +218,7 @@ class Scene:
         if isinstance(mesh, Mesh):
             objects = (Object(mesh),)
         else:
-            objects = objects_from_parts(load_parts(mesh, normals=normals), {})
+            objects = objects_from_parts(load_parts(mesh, normals=normals, crease=crease), {})
         bounds = objects[0].mesh if len(objects) == 1 else merged_bounds([o.mesh for o in objects])
         render = overrides.pop("render", RenderSettings())
         camera = overrides.pop("camera", None) or default_camera(bounds, render)
@@ -426,16 +427,19 @@ def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list
 
 def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Part]:
     if "path" in table:
-        t = S.check_table(table, {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "angle")}, where)
+        fields = {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "auto"),
+                  "crease": (S.number(0.0, 180.0), "auto")}
+        t = S.check_table(table, fields, where)
         path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
         if t["normals"] == "exact":
-            raise S.Invalid(f"{where}.normals", "'exact' is for primitives; a mesh file can use angle, area, uniform or file")
-        return load_parts(path, normals=t["normals"])
+            raise S.Invalid(f"{where}.normals",
+                            "'exact' is for primitives; a mesh file can use auto, angle, area, uniform or file")
+        return load_parts(path, normals=t["normals"], crease=t["crease"])
     name = S.choice(*PARAMETERS)(table["primitive"], f"{where}.primitive")
     params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
     fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
     t = S.check_table(table, fields, where)
-    if t["normals"] == "file":
+    if t["normals"] in ("file", "auto"):
         raise S.Invalid(f"{where}.normals", "a primitive stores no file normals; use exact, angle, area or uniform")
     given = {k: v for k, v in t.items() if k in PARAMETERS[name] and v is not None}
     try:

@@ -43,7 +43,7 @@ def test_file_normals_are_read_from_the_file():
     path = shared_mesh("suzanne.obj")  # the only shared model that stores vn
     m = load_mesh(path, normals="file")
     np.testing.assert_allclose(np.linalg.norm(m.vertex_normals, axis=1), 1.0, atol=1e-9)
-    estimated = load_mesh(path, normals="angle").vertex_normals
+    estimated = load_mesh(path, normals="angle", crease=None).vertex_normals
     agree = np.sum(m.vertex_normals * estimated, axis=1)
     assert np.median(agree) > 0.9  # the same surface, but not the same numbers
     assert not np.allclose(m.vertex_normals, estimated)

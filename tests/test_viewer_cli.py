@@ -30,8 +30,8 @@ def test_a_bare_shadeview_prints_the_usage_and_every_subcommand():
 
 
 @pytest.mark.parametrize("command, defaults", [
-    ("render", ["512x512 for a mesh file", "phong for a mesh file", "default angle", "default auto"]),
-    ("view", ["default 960x720", "phong for a mesh file", "default angle"]),
+    ("render", ["512x512 for a mesh file", "phong for a mesh file", "default auto", "default 60"]),
+    ("view", ["default 960x720", "phong for a mesh file", "default auto"]),
     ("serve", ["default 127.0.0.1", "default 8765", "default 960x540", "phong for a mesh file", "default auto"]),
     ("bench", ["default bench-results", "default 30, quick 5", "512x512 and 1920x1080", "default auto"]),
     ("batch", ["default: the core count", "default local", "default auto"]),

@@ -1,0 +1,99 @@
+"""Crease normals: vertices split where the faces meeting at an edge bend by
+more than the crease angle, so a cube's corners and a CAD part's edges stay
+sharp while a scan's gentle curvature stays smooth. Pure numpy, no GL.
+
+Around each vertex (welded by position, so UV seams are not creases), the
+corners of faces that meet across an edge bent by at most the crease angle are
+joined; each group of joined corners becomes one vertex whose normal is the
+weighted sum of its faces' normals (the same weights as the smooth normals).
+A file's own split vertices (UV seams) stay split, with one normal per group.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .normals import weld
+
+
+def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.ndarray, face_ok: np.ndarray,
+                   weighting: str, crease_deg: float):
+    """(source vertex of each new vertex, new faces, new unit vertex normals), or None when no
+    edge bends past ``crease_deg`` (the smooth normals are then exactly right)."""
+    p = np.asarray(positions, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    n_faces = len(f)
+    index = weld(p)[1]
+    wf = index[f] if len(index) else f
+    n_w = np.int64(wf.max() + 1)
+    # One record per face edge: its welded ends, low id first, and the corners there.
+    a = np.concatenate([wf[:, 0], wf[:, 1], wf[:, 2]])
+    b = np.concatenate([wf[:, 1], wf[:, 2], wf[:, 0]])
+    corner = np.arange(3 * n_faces, dtype=np.int64).reshape(3, n_faces)  # corner k of face i is k * F + i
+    ca = np.concatenate([corner[0], corner[1], corner[2]])
+    cb = np.concatenate([corner[1], corner[2], corner[0]])
+    face_of = np.tile(np.arange(n_faces, dtype=np.int64), 3)
+    low_first = a <= b
+    c_low, c_high = np.where(low_first, ca, cb), np.where(low_first, cb, ca)
+    key = np.minimum(a, b) * n_w + np.maximum(a, b)
+    order = np.argsort(key, kind="stable")
+    key, face_of, c_low, c_high = key[order], face_of[order], c_low[order], c_high[order]
+    # Consecutive records of one edge: the faces that share it (a chain where more than two do).
+    same = (key[1:] == key[:-1]) & (a[order][1:] != b[order][1:])
+    i, j = np.flatnonzero(same), np.flatnonzero(same) + 1
+    fi, fj = face_of[i], face_of[j]
+    cos_between = np.einsum("ij,ij->i", face_normals[fi], face_normals[fj])
+    smooth = face_ok[fi] & face_ok[fj] & (cos_between >= math.cos(math.radians(crease_deg)))
+    if smooth.all() and face_ok.all():
+        return None
+    u = np.concatenate([c_low[i[smooth]], c_high[i[smooth]]])
+    v = np.concatenate([c_low[j[smooth]], c_high[j[smooth]]])
+    labels = _components(3 * n_faces, u, v)
+    weights = corner_weights(p, f, face_ok, weighting)  # (3, F)
+    fn3 = np.tile(face_normals, (3, 1))  # corner k * F + i belongs to face i
+    w = weights.reshape(-1)
+    acc = np.stack([np.bincount(labels, w * fn3[:, c], minlength=3 * n_faces) for c in range(3)], axis=1)
+    length = np.linalg.norm(acc, axis=1)
+    group_normal = np.where(length[:, None] > 0, acc / np.where(length > 0, length, 1.0)[:, None], fn3[labels])
+    # New vertices: one per (the file's vertex, group), so UV seams keep their coordinates.
+    source_of_corner = f.T.reshape(-1)
+    vertex_key = source_of_corner * np.int64(3 * n_faces) + labels
+    uniq, first, inverse = np.unique(vertex_key, return_index=True, return_inverse=True)
+    new_faces = inverse.reshape(3, n_faces).T
+    normals = group_normal[labels[first]]
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return source_of_corner[first], new_faces, normals
+
+
+def _components(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The smallest node of each node's connected component, for the undirected edges (u, v)."""
+    labels = np.arange(n, dtype=np.int64)
+    while len(u):
+        low = np.minimum(labels[u], labels[v])
+        if (labels[u] == low).all() and (labels[v] == low).all():
+            break
+        np.minimum.at(labels, u, low)
+        np.minimum.at(labels, v, low)
+        for _ in range(4):  # pointer jumping: labels point at labels until they settle
+            labels = labels[labels]
+    return labels
+
+
+def corner_weights(p: np.ndarray, f: np.ndarray, ok: np.ndarray, weighting: str) -> np.ndarray:
+    """(3, F) weight of each face at each of its corners, as the smooth normals weigh them."""
+    if weighting == "uniform":
+        return np.tile(ok.astype(np.float64), (3, 1))
+    v = [p[f[:, k]] for k in range(3)]
+    if weighting == "area":
+        area = np.linalg.norm(np.cross(v[1] - v[0], v[2] - v[0]), axis=1)
+        return np.tile(np.where(ok, area, 0.0), (3, 1))
+    out = np.zeros((3, len(f)))
+    for k in range(3):
+        e1, e2 = v[(k + 1) % 3] - v[k], v[(k + 2) % 3] - v[k]
+        n1, n2 = np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = np.einsum("ij,ij->i", e1, e2) / (n1 * n2)
+        out[k] = np.where(ok, np.arccos(np.clip(np.nan_to_num(cos), -1.0, 1.0)), 0.0)
+    return out
