@@ -246,7 +246,9 @@ def test_dask_cluster_without_a_shared_filesystem_survives_lost_inputs_and_a_kil
     port = _port()
     address = f"tcp://127.0.0.1:{port}"
     procs, logs = [], contextlib.ExitStack()
-    scratch = {**os.environ, "DASK_TEMPORARY_DIRECTORY": str(tmp_path / "scratch")}  # not the system's /tmp
+    # Scratch space in the test's folder, not the system's /tmp; the raster share is the batch's to choose.
+    scratch = {**{k: v for k, v in os.environ.items() if k != "LP_NUM_THREADS"},
+               "DASK_TEMPORARY_DIRECTORY": str(tmp_path / "scratch")}
 
     def start(name, *args):
         home = tmp_path / name  # each process in a folder of its own, as on a host of its own
@@ -274,6 +276,13 @@ def test_dask_cluster_without_a_shared_filesystem_survives_lost_inputs_and_a_kil
         killed_at = records()
         assert killed_at < 64 and batch.poll() is None, "the worker must die mid-run"
         assert batch.wait(timeout=300) == 0, (tmp_path / "batch.log").read_text()[-3000:]
+        from distributed import Client
+
+        from shadeview.batch.executors import host_cores
+
+        with Client(address, timeout=30) as client:  # the survivor got its share when two shared the host
+            shares = client.run(lambda: os.environ.get("LP_NUM_THREADS"))
+        assert list(shares.values()) == [str(max(1, host_cores() // 2))]
     finally:
         for p in procs:
             if p.poll() is None:
