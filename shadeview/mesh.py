@@ -280,16 +280,19 @@ def load_mesh(path: str | os.PathLike, normals: str = "auto", crease="auto") -> 
     ``normals = "auto"``: the file's own normals when it has them, else corner-angle
     normals split at ``crease`` degrees (``"auto"``: DEFAULT_CREASE; None: smooth)."""
     parts = load_parts(path, normals, crease)
-    if len(parts) == 1:
-        return parts[0].mesh
-    meshes = [p.mesh for p in parts]
+    return merge_meshes([p.mesh for p in parts], os.fspath(path))
+
+
+def merge_meshes(meshes, source: str) -> Mesh:
+    """One mesh of several, their normals kept (the viewer's overlays, a file's geometries as one)."""
+    if len(meshes) == 1:
+        return meshes[0]
     offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
     colors = [m.colors for m in meshes]
     return Mesh.from_arrays(np.concatenate([m.positions for m in meshes]),
                             np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]),
                             normals="file", file_normals=np.concatenate([m.vertex_normals for m in meshes]),
-                            source=os.fspath(path),
-                            colors=None if any(c is None for c in colors) else np.concatenate(colors))
+                            source=source, colors=None if any(c is None for c in colors) else np.concatenate(colors))
 
 
 def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") -> list[Part]:

@@ -178,7 +178,7 @@ class Renderer:
         x, y, w, h = viewport
         view = view_for(scene, w, h, ortho)
         with self.current():
-            gpu = self._gpu_mesh(scene.mesh)
+            gpu = self._gpu_mesh(scene.merged_mesh)  # the overlays see the objects as one surface
             framebuffer.use()
             self.ctx.viewport = viewport
             if wireframe:  # push the fill back so its edges never tie with the lines drawn on it

@@ -20,7 +20,7 @@ import numpy as np
 from . import schema as S
 from .camera import frame_sphere
 from .errors import MeshError, SceneError
-from .mesh import NORMAL_MODES, Mesh, Part, load_parts
+from .mesh import NORMAL_MODES, Mesh, Part, load_parts, merge_meshes
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .texture import Texture
 from .vectors import unit, usable
@@ -242,6 +242,12 @@ class Scene:
     @property
     def n_faces(self) -> int:
         return sum(o.mesh.n_faces for o in self.objects)
+
+    @cached_property
+    def merged_mesh(self) -> Mesh:
+        """Every object's mesh as one (the mesh itself for one object): for overlays, picking and
+        counts, which see the scene as one surface; drawing keeps the objects apart."""
+        return merge_meshes([o.mesh for o in self.objects], self.source)
 
     def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
         r = self.render

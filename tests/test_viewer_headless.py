@@ -580,3 +580,18 @@ def test_preset_view_keys_show_the_torus_edge_on_or_as_a_ring(make_viewer, key, 
     assert abs(w / h - ratio) < 0.04 * ratio, (w, h)
     hole = img[115:125, 115:125].max()
     assert bool(hole <= 3) is (ratio == 1.0)  # the hole shows only from above and below
+
+
+def test_a_scene_of_several_objects_in_the_viewer(make_viewer):
+    # Every key that looks at "the mesh" (title counts, box, normals, wireframe,
+    # framing, zoom toward the surface) sees the objects as one surface.
+    v = make_viewer(Scene.from_dict({"objects": [{"mesh": {"primitive": "icosphere"}},
+                                                 {"mesh": {"primitive": "torus", "transform": [[1, 0, 0, 2.5],
+                                                  [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}}]}))
+    shown = _shown(v)
+    assert np.abs(shown.astype(int) - _core(v).astype(int)).max() <= 1
+    for key in (glfw.KEY_W, glfw.KEY_N, glfw.KEY_X, glfw.KEY_HOME, glfw.KEY_C, glfw.KEY_R):
+        _press(v, key)
+        _shown(v)
+    assert len(v.state.base.objects) == 2
+    assert f"{v.state.base.n_faces:,} triangles" in v.state.status()

@@ -62,12 +62,14 @@ def job_key(manifest: Manifest, scene: Scene, job: Job) -> str:
     import json
     import os
 
-    mesh = scene.mesh
-    try:
-        st = os.stat(mesh.source)
-        source = [mesh.source, st.st_size, st.st_mtime_ns]
-    except OSError:  # a primitive
-        source = [mesh.source]
+    source = []
+    for mesh in (o.mesh for o in scene.objects):
+        try:
+            st = os.stat(mesh.source)
+            source += [mesh.source, st.st_size, st.st_mtime_ns]
+        except OSError:  # a primitive
+            source += [mesh.source]
+    mesh = scene.objects[0].mesh
     payload = {**metadata(manifest, scene, job), "material": dataclasses.asdict(scene.material),
                "render": dataclasses.asdict(scene.render), "mesh": source, "normals": mesh.normals,
                "format": manifest.format}

@@ -84,7 +84,7 @@ class Viewer:
             self._notice(f"cannot load: {exc}", ERROR_S)
             return
         self.state.replace_scene(scene)
-        m = scene.mesh
+        m = scene.merged_mesh
         more = f" (the first of the {len(paths)} files dropped)" if len(paths) > 1 else ""
         self.state.notify(f"loaded {os.path.basename(paths[0])}: {m.n_faces:,} triangles, "
                           f"{len(m.positions):,} vertices{more}")
@@ -184,7 +184,7 @@ class Viewer:
         return world_lines(self.state)
 
     def _normal_lines(self) -> tuple[float, int]:
-        mesh = self.state.base.mesh
+        mesh = self.state.base.merged_mesh
         if self._normals is None or self._normals[0] != id(mesh):
             self._normals = (id(mesh), *normal_lines(mesh))
         return self._normals[1], self._normals[2]
@@ -286,14 +286,14 @@ def scroll(state: ViewerState, notches: float, cursor, size: tuple[int, int]) ->
         u = (cursor[0] + 1.0) / 2.0 * 3.0
         i = min(max(int(u), 0), 2)
         toward, aspect = (2.0 * (u - i) - 1.0, cursor[1]), aspect / 3.0
-    mesh = state.base.mesh
+    mesh = state.base.merged_mesh
     state.camera.zoom(notches, toward=toward, aspect=aspect,
                       surface=lambda o, d: views.first_hit(mesh.positions, mesh.faces, o, d))
 
 
 def world_lines(state: ViewerState) -> tuple:
     """The bounding box and the light markers, as the renderer's world-space line overlays."""
-    mesh = state.base.mesh
+    mesh = state.base.merged_mesh
     lines = []
     if state.show_box:
         lines.append((views.box_segments(mesh.bounds), BOX_COLOR, False))

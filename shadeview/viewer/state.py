@@ -31,7 +31,7 @@ BACKGROUND_NAMES = ("the scene's background", "dark grey background", "white bac
 
 def is_default_scene(scene: Scene) -> bool:
     """A bare mesh file's scene: its lights are the default pair placed by its camera."""
-    return scene.lights == default_lights(scene.mesh, scene.camera)
+    return scene.lights == default_lights(scene.bounds, scene.camera)
 
 
 @dataclass
@@ -140,8 +140,8 @@ class ViewerState:
 
     def reset_camera(self):
         """The first frame exactly: the scene's camera, and its lights where they started."""
-        mesh = self.base.mesh
-        self.camera = OrbitCamera.from_camera(self.base.camera, mesh.center, mesh.radius)
+        center, radius = self.base.bounds
+        self.camera = OrbitCamera.from_camera(self.base.camera, center, radius)
         self.follow = False
         self._lights = self.base.lights
         if is_default_scene(self.base):
@@ -184,7 +184,7 @@ class ViewerState:
         self.notify(f"{name} view")
 
     def frame_all(self):
-        self.camera.frame(self.base.mesh.center, self.base.mesh.radius)
+        self.camera.frame(*self.base.bounds)
 
     def toggle_box(self):
         self.show_box = not self.show_box
@@ -304,7 +304,7 @@ class ViewerState:
 
     def status(self, frame_ms: float | None = None) -> str:
         lights = self.lights_label().split(" (")[0]
-        mesh = self.base.mesh
+        mesh = self.base.merged_mesh
         parts = ["compare" if self.compare else self.shading, lights, "ambient on" if self.ambient else "ambient off",
                  f"n={self.shininess:g}", f"{mesh.n_faces:,} triangles", f"{len(mesh.positions):,} vertices",
                  "headlight" if self.follow else "world lights"]

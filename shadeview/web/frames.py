@@ -54,7 +54,7 @@ def snapshot(state: ViewerState, width: int, height: int) -> Snapshot:
     shadings = SHADINGS if state.compare else (state.shading,)
     tiles = tuple((x, pw, state.scene(pw, height), s) for (x, pw), s in zip(panels(width, len(shadings)), shadings)
                   if pw >= 1)
-    normals = normal_lines(state.base.mesh) if state.normals else None
+    normals = normal_lines(state.base.merged_mesh) if state.normals else None
     # The gizmo needs room, as in the window; state.scene(width, height) is the scene it is drawn with.
     gizmo = None
     if state.show_axes and width > 2 * GIZMO and height > GIZMO:
