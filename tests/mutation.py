@@ -127,7 +127,7 @@ MUTANTS = (
     Mutant("node normals not inverse-transposed", "shadeview/mesh.py",
            (("return normals @ inv_t.T", "return normals @ linear.T"),), tests=("tests/test_gltf_nodes.py",)),
     Mutant("mirrored node keeps its winding", "shadeview/mesh.py",
-           (("parts_f.append(faces[:, [0, 2, 1]] if np.linalg.det(t[:3, :3]) < 0 else faces)", "parts_f.append(faces)"),),
+           (("        if np.linalg.det(t[:3, :3]) < 0:\n            faces = faces[:, [0, 2, 1]]\n", ""),),
            tests=("tests/test_gltf_nodes.py",)),
     Mutant("every readback kept forever (a leak)", "shadeview/renderer.py",
            (('        fbo.read_into(out, components=components, dtype="f4")\n        return out',
