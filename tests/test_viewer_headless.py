@@ -235,17 +235,20 @@ def test_resizing_follows_the_framebuffer(make_viewer):
 
 def test_dropping_files(make_viewer, tmp_path):
     v = make_viewer()
-    before = v.state.base.mesh.n_faces
+    before = v.state.base.n_faces
     bad = tmp_path / "broken.obj"
     bad.write_bytes(b"\x00\x01garbage")
     v.window._on_drop(v.window.handle, [str(bad)])
-    assert v.state.base.mesh.n_faces == before and "broken.obj" in v.state.message
+    assert v.state.base.n_faces == before and "broken.obj" in v.state.message
     shown = _shown(v)  # the message is drawn, nothing crashed
     assert shown.shape == (SIZE[1], SIZE[0], 3)
+    # Shift held: the dropped file replaces the scene.
+    v.window._on_key(v.window.handle, glfw.KEY_LEFT_SHIFT, 0, glfw.PRESS, 0)
     v.window._on_drop(v.window.handle, [str(ROOT / "meshes" / "torus-48x24.obj")])
-    assert v.state.base.mesh.n_faces == 2304
+    v.window._on_key(v.window.handle, glfw.KEY_LEFT_SHIFT, 0, glfw.RELEASE, 0)
+    assert v.state.base.n_faces == 2304
     n_vertices = len(v.state.base.mesh.positions)
-    assert v.state.message == f"loaded torus-48x24.obj: 2,304 triangles, {n_vertices:,} vertices"
+    assert v.state.message == f"loaded torus-48x24.obj: 1 object, 2,304 triangles, {n_vertices:,} vertices"
     v.step(0)
     title = v.window.title
     assert title.startswith("shadeview | torus-48x24.obj | phong |") and f"{n_vertices:,} vertices" in title
@@ -253,6 +256,21 @@ def test_dropping_files(make_viewer, tmp_path):
     _press(v, glfw.KEY_D)
     assert np.abs(_shown(v).astype(int) - _core(v).astype(int)).max() <= 1
 
+
+def test_dropping_several_files_adds_them_as_objects(make_viewer, tmp_path):
+    v = make_viewer()
+    before = v.state.base.n_faces
+    files = [str(ROOT / "meshes" / name) for name in ("torus-48x24.obj", "cube.obj")]
+    v.window._on_drop(v.window.handle, files)
+    assert len(v.state.base.objects) == 3
+    assert v.state.base.n_faces == before + 2304 + 12
+    assert v.state.message.startswith("added torus-48x24.obj, cube.obj: 3 objects")
+    v.step(0)
+    assert v.window.title.startswith("shadeview | 3 objects |")
+    _press(v, glfw.KEY_D)  # the message away: the window shows exactly the core renderer's picture
+    mask = _shown(v).max(axis=-1) > 8
+    assert mask.any() and not (mask[0].any() or mask[-1].any())  # framed anew: all three in the window
+    assert np.abs(_shown(v).astype(int) - _core(v).astype(int)).max() <= 1
 
 def test_shader_edits_reload_live_and_errors_keep_the_last_good_program(make_viewer, tmp_path, capsys):
     shaders = tmp_path / "shaders"

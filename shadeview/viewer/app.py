@@ -19,7 +19,7 @@ from ..writers import write_image
 from . import views
 from .bindings import help_rows
 from .overlay import Overlay, help_layout, wrap
-from .state import ERROR_S, ViewerState
+from .state import ERROR_S, MESSAGE_S, ViewerState, is_default_scene
 from .window import Window
 
 POLL_S = 0.5  # how often an idle viewer wakes to look for shader edits
@@ -77,17 +77,32 @@ class Viewer:
         self.fb_size = (width, height)
         self.dirty = True
 
-    def on_drop(self, paths: list[str]) -> None:
-        try:
-            scene = Scene.from_mesh(paths[0])
-        except ShadeviewError as exc:
-            self._notice(f"cannot load: {exc}", ERROR_S)
+    def on_drop(self, paths: list[str], replace: bool = False) -> None:
+        """Dropped files join the scene as objects; with Shift held they replace it."""
+        loaded, failed = [], []
+        for path in paths:
+            try:
+                loaded.append((path, Scene.from_mesh(path)))
+            except ShadeviewError as exc:
+                failed.append(str(exc))
+        if not loaded:
+            self._notice(f"cannot load: {failed[0]}", ERROR_S)
             return
+        objects = tuple(o for _, s in loaded for o in s.objects)
+        base = self.state.base
+        if replace and len(loaded) == 1:
+            scene = loaded[0][1]
+        else:
+            keep = () if replace else base.objects
+            scene = scene_of_objects(base, keep + objects, loaded[0][1].source if replace else base.source)
         self.state.replace_scene(scene)
         m = scene.merged_mesh
-        more = f" (the first of the {len(paths)} files dropped)" if len(paths) > 1 else ""
-        self.state.notify(f"loaded {os.path.basename(paths[0])}: {m.n_faces:,} triangles, "
-                          f"{len(m.positions):,} vertices{more}")
+        names = ", ".join(os.path.basename(p) for p, _ in loaded)
+        verb = "loaded" if replace or len(scene.objects) == len(objects) else "added"
+        extra = f"; {len(failed)} could not be read: {failed[0]}" if failed else ""
+        self.state.notify(f"{verb} {names}: {len(scene.objects)} object{'s' * (len(scene.objects) > 1)}, "
+                          f"{m.n_faces:,} triangles, {len(m.positions):,} vertices{extra}",
+                          ERROR_S if failed else MESSAGE_S)
         self.dirty = True
 
     def on_refresh(self) -> None:
@@ -176,7 +191,9 @@ class Viewer:
                 self.overlay.draw_text(text, 8, h - th - 8, (w, h), color=(255, 120, 110) if error else (255,) * 3)
             self.renderer.ctx.finish()
         self.frame_ms = (time.perf_counter() - t0) * 1e3
-        self.window.set_title(f"shadeview | {os.path.basename(st.base.source)} | {st.status(self.frame_ms)}")
+        n = len(st.base.objects)
+        shown = os.path.basename(st.base.source) if n == 1 else f"{n} objects"
+        self.window.set_title(f"shadeview | {shown} | {st.status(self.frame_ms)}")
         self.dirty = False
         self.draws += 1
 
@@ -289,6 +306,16 @@ def scroll(state: ViewerState, notches: float, cursor, size: tuple[int, int]) ->
     mesh = state.base.merged_mesh
     state.camera.zoom(notches, toward=toward, aspect=aspect,
                       surface=lambda o, d: views.first_hit(mesh.positions, mesh.faces, o, d))
+
+
+def scene_of_objects(base: Scene, objects: tuple, source: str) -> Scene:
+    """``base`` with these objects, framed anew; a bare file's headlight pair placed for the new framing."""
+    from ..scene import default_camera, default_lights, merged_bounds
+
+    bounds = merged_bounds([o.mesh for o in objects])
+    camera = default_camera(bounds, base.render, fov=base.camera.fov)
+    lights = default_lights(bounds, camera) if is_default_scene(base) else base.lights
+    return base.replace(objects=objects, camera=camera, lights=lights, source=source)
 
 
 def world_lines(state: ViewerState) -> tuple:

@@ -52,7 +52,7 @@ KEYMAP: dict[str, str] = {key: b.action for b in BINDINGS for key in b.keys}
 _SHOWN = {"TAB": "Tab", "ESCAPE": "Esc", "HOME": "Home"}
 
 MOUSE = (("left-drag", "orbit"), ("right- or shift-drag", "pan"), ("ctrl+left-drag", "move the selected lights"),
-         ("wheel", "zoom toward the cursor"), ("drop a file", "load it"))
+         ("wheel", "zoom toward the cursor"), ("drop files", "add them (Shift: replace)"))
 
 
 def key_label(binding: Binding) -> str:
@@ -68,7 +68,7 @@ def help_lines() -> list[str]:
     width = max(len(key_label(b)) for b in BINDINGS)
     lines = [f"{key_label(b):<{width}}  {b.help}" for b in BINDINGS]
     # (The browser's page builds its mouse help from MOUSE.)
-    return lines + ["", "left-drag: orbit   right- or shift-drag: pan   wheel: zoom   drop a file: load it"]
+    return lines + ["", "left-drag: orbit   right- or shift-drag: pan   wheel: zoom   drop files: add (Shift: replace)"]
 
 
 def markdown_table() -> str:

@@ -81,6 +81,8 @@ class Window:
         return 2.0 * x / max(w, 1) - 1.0, 1.0 - 2.0 * y / max(h, 1)
 
     def _on_key(self, _window, key, scancode, action, mods):
+        if key in (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT):
+            self._shift = action != glfw.RELEASE  # a drop carries no modifiers: remember Shift here
         if action in (glfw.PRESS, glfw.REPEAT):
             name = key_name(key, scancode)  # "=" counts as "+": they share a key on most layouts
             if name:
@@ -112,4 +114,6 @@ class Window:
         self.listener.on_resize(width, height)
 
     def _on_drop(self, _window, paths):
-        self.listener.on_drop(list(paths))
+        held = getattr(self, "_shift", False) or any(
+            glfw.get_key(self.handle, k) == glfw.PRESS for k in (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT))
+        self.listener.on_drop(list(paths), replace=held)
