@@ -85,7 +85,9 @@ def uvsphere(segments: int = 32, rings: int = 16, radius: float = 1.0):
     keep = ~((row == 0) & ~first) & ~((row == rings - 1) & first)
     n[0 : segments + 1] = [0.0, 1.0, 0.0]
     n[-(segments + 1) :] = [0.0, -1.0, 0.0]
-    return n * radius, faces[keep], n.copy()
+    # Longitude and latitude, v = 1 at the north pole; the seam's two columns keep u = 0 and 1.
+    uv = np.stack([ph / (2.0 * np.pi), 1.0 - th / np.pi], axis=-1).reshape(-1, 2)
+    return n * radius, faces[keep], n.copy(), uv
 
 
 def torus(segments: int = 48, rings: int = 24, major_radius: float = 1.0, minor_radius: float = 0.35):
@@ -100,7 +102,8 @@ def torus(segments: int = 48, rings: int = 24, major_radius: float = 1.0, minor_
         a[-1] = a[0]
         a[:, -1] = a[:, 0]
     faces = _grid_faces(segments, rings)
-    return p.reshape(-1, 3), faces, n.reshape(-1, 3)
+    uv = np.stack([uu / (2.0 * np.pi), ww / (2.0 * np.pi)], axis=-1).reshape(-1, 2)  # around the axis, the tube
+    return p.reshape(-1, 3), faces, n.reshape(-1, 3), uv
 
 
 def cube(size: float = 2.0):
@@ -119,7 +122,8 @@ def cube(size: float = 2.0):
             positions += corners
             normals += [normal] * 4
             faces += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
-    return np.array(positions), np.array(faces, dtype=np.int64), np.array(normals)
+    uv = np.tile([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], (6, 1))  # the whole picture on each side
+    return np.array(positions), np.array(faces, dtype=np.int64), np.array(normals), uv
 
 
 def plane(subdivisions: int = 1, size: float = 2.0):
@@ -129,7 +133,8 @@ def plane(subdivisions: int = 1, size: float = 2.0):
     yy, xx = np.meshgrid(s[::-1], s, indexing="ij")
     p = np.stack([xx, yy, np.zeros_like(xx)], axis=-1).reshape(-1, 3)
     faces = _grid_faces(k, k)
-    return p, faces, np.tile([0.0, 0.0, 1.0], (len(p), 1))
+    uv = (p[:, :2] + size / 2.0) / size
+    return p, faces, np.tile([0.0, 0.0, 1.0], (len(p), 1)), uv
 
 
 def face_count(name: str, args: dict) -> int:
@@ -167,6 +172,6 @@ def make_primitive(name: str, normals: str = "exact", **params) -> Mesh:
     from .mesh import check_face_count
 
     check_face_count(face_count(name, args), f"primitive {name!r}")  # before building it, not after
-    p, f, n = _GENERATORS[name](**{k: (int(v) if k in MIN_INT else float(v)) for k, v in args.items()})
+    p, f, n, *uv = _GENERATORS[name](**{k: (int(v) if k in MIN_INT else float(v)) for k, v in args.items()})
     source = f"{name}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")"
-    return Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=source)
+    return Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=source, uvs=uv[0] if uv else None)

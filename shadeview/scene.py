@@ -365,7 +365,8 @@ _RENDER = {
     "two_sided": (S.boolean, RenderSettings.two_sided),
 }
 _TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
-_OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, "")}
+_OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, ""),
+           "texture": (S.string, None), "texture_wrap": (S.choice("repeat", "clamp"), "repeat")}
 
 
 def _build(data, source: str, base_dir: str | None = None) -> Scene:
@@ -411,7 +412,17 @@ def _build_objects(items, base_dir: str, source: str, top_keys: dict) -> tuple[O
                 raise S.Invalid(f"{path}.material", "expected a table")
             checked = Material(**S.check_table(t["material"], _MATERIAL, f"{path}.material"))
             keys = {k: getattr(checked, k) for k in t["material"]}
-        out += objects_from_parts(parts, top_keys, keys, t["name"])
+        made = objects_from_parts(parts, top_keys, keys, t["name"])
+        if t["texture"] is not None:  # a picture the scene puts on the object: it wins over the file's
+            image = t["texture"] if os.path.isabs(t["texture"]) else os.path.join(base_dir, t["texture"])
+            try:
+                texture = Texture.open(image, t["texture_wrap"], t["texture_wrap"])
+            except MeshError as exc:
+                raise S.Invalid(f"{path}.texture", str(exc)) from None
+            if any(o.mesh.uvs is None for o in made):
+                raise S.Invalid(f"{path}.texture", "the mesh has no texture coordinates to put it on")
+            made = tuple(dataclasses.replace(o, texture=texture) for o in made)
+        out += made
     return tuple(out)
 
 

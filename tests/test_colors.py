@@ -109,3 +109,41 @@ def test_colour_multiplies_ambient_and_diffuse_only(renderer, shading):
     alone = renderer.render(specular, shading)
     assert frame.color.max() > 0.3  # the highlight
     np.testing.assert_allclose(frame.color, alone, atol=2e-6)
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_scene_puts_a_texture_on_a_primitive(tmp_path, renderer, shading):
+    from PIL import Image
+
+    Image.fromarray(pattern(4, 8)).save(tmp_path / "map.png")
+    (tmp_path / "s.toml").write_text('''
+[[objects]]
+mesh = { primitive = "plane", subdivisions = 4 }
+texture = "map.png"
+texture_wrap = "clamp"
+
+[camera]
+eye = [0.3, -0.4, 2.4]
+target = [0.05, 0, 0]
+[render]
+width = 96
+height = 96
+''')
+    scene = Scene.load(tmp_path / "s.toml").replace(lights=LIGHT_SETS["mixed"])
+    assert scene.objects[0].texture.wrap_u == "clamp"
+    # (A sphere would test less: near its poles and silhouette the texture is
+    # minified, where the GL rightly blends mip levels and a level-0 reference does not.)
+    compare_with_reference(renderer, scene, shading, p99=TEX_P99, rmse=TEX_RMSE, min_covered=3000)
+
+
+def test_scene_texture_errors(tmp_path):
+    from shadeview import SceneError
+
+    (tmp_path / "a.toml").write_text('[[objects]]\nmesh = { primitive = "icosphere" }\ntexture = "map.png"\n')
+    with pytest.raises(SceneError, match=r"objects\[0\]\.texture: .*map.png"):
+        Scene.load(tmp_path / "a.toml")  # no such picture
+    from PIL import Image
+
+    Image.fromarray(pattern()).save(tmp_path / "map.png")
+    with pytest.raises(SceneError, match=r"objects\[0\]\.texture: the mesh has no texture coordinates"):
+        Scene.load(tmp_path / "a.toml")
