@@ -6,7 +6,6 @@ Every front end (command line, viewer, benchmark, tests) draws through
 
 from __future__ import annotations
 
-import math
 import weakref
 from collections import OrderedDict
 from contextlib import contextmanager
@@ -15,7 +14,6 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from .camera import fit_near_far, frame_sphere, look_at, orthographic, perspective
 from .context import GLContext, create_context
 from .errors import ShadeviewError
 from .gpu_mesh import GpuMesh
@@ -24,6 +22,7 @@ from .programs import ProgramCache
 from .frustum import spheres_visible
 from .scene import SHADINGS, Object, Scene
 from .texture import Texture
+from .view import View, view_for  # noqa: F401  (view_for: re-exported where it always was)
 from .variants import key_for, light_uniforms
 
 MAX_CACHED_MESHES = 8
@@ -41,58 +40,6 @@ class Frame:
     normal: np.ndarray | None = None  # (H, W, 3) float32 unit world normal, 0 off the mesh
     nonfinite: np.ndarray | None = None  # (H, W) bool: the unclamped intensity was NaN or Inf there
     face: np.ndarray | None = None  # (H, W) int32 index into mesh.faces of the facet drawn, -1 off the mesh
-
-
-@dataclass(frozen=True)
-class View:
-    """Float64 matrices of one frame, with positions relative to ``origin``."""
-
-    origin: np.ndarray
-    view: np.ndarray  # world-relative -> eye
-    projection: np.ndarray
-    near: float
-    far: float
-
-    @property
-    def mvp(self) -> np.ndarray:
-        return self.projection @ self.view
-
-    @property
-    def world_view(self) -> np.ndarray:
-        """The world-to-eye matrix for absolute world coordinates."""
-        t = np.eye(4)
-        t[:3, 3] = -self.origin
-        return self.view @ t
-
-
-def view_for(scene: Scene, width: int, height: int, ortho: bool = False) -> View:
-    """The camera of ``scene`` as float64 matrices, near/far fitted when not given.
-
-    ``ortho`` projects orthographically; the view is as tall at the target as the
-    perspective one, so toggling keeps the object's size there.
-    """
-    cam = scene.camera
-    origin, radius = scene.bounds
-    eye = np.subtract(cam.eye, origin)
-    if cam.framing:  # the default camera: keep its direction, fit its distance to this frame's aspect
-        eye = frame_sphere(np.subtract(cam.target, origin), radius, cam.fov, width / height,
-                           eye - np.subtract(cam.target, origin))
-    view = look_at(eye, np.subtract(cam.target, origin), cam.up)
-    near, far = fit_near_far(view, np.zeros(3), radius)
-    if cam.near is not None and cam.far is None:
-        far = max(far, cam.near * 1.0001)
-    if cam.far is not None and cam.near is None:
-        near = min(near, cam.far * 0.5)
-    near = cam.near if cam.near is not None else near
-    far = cam.far if cam.far is not None else far
-    if ortho:
-        distance = float(np.linalg.norm(eye - np.subtract(cam.target, origin)))
-        depth = -view[2, 3]  # of the mesh centre, which is the origin of these coordinates
-        # No perspective divide, so nothing forces near > 0: an eye inside the mesh still sees all of it.
-        near, far = (depth - radius) * 1.01 - 1e-9, (depth + radius) * 1.01 + 1e-9
-        half = math.tan(math.radians(cam.fov) / 2.0) * distance
-        return View(origin, view, orthographic(half, width / height, near, far), near, far)
-    return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)
 
 
 class Renderer:

@@ -275,6 +275,25 @@ def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = 
     return tuple(out)
 
 
+class LightsByType(NamedTuple):
+    """A scene's lights sorted by type, in their order: the one place that does it (the variant
+    key, the uniforms, the viewer's selection and the command line all read this)."""
+
+    ambient: tuple
+    directional: tuple
+    point: tuple
+    spot: tuple
+
+    @property
+    def direct(self) -> tuple:
+        """The lights that have a direction at a point, in the order the shaders loop over them."""
+        return self.directional + self.point + self.spot
+
+
+def lights_by_type(lights) -> LightsByType:
+    return LightsByType(*(tuple(light for light in lights if light.type == kind) for kind in LIGHT_TYPES))
+
+
 def merged_bounds(meshes) -> Bounds:
     """A sphere around the meshes' bounding spheres, centred on their joint bounding box."""
     lo = np.min([m.bounds[0] for m in meshes], axis=0)

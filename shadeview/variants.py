@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import AmbientLight, DirectionalLight, Material, Object, PointLight, Scene, SpotLight
+from .scene import Material, Object, Scene, lights_by_type
 from .vectors import unit as _unit
 
 @dataclass(frozen=True)
@@ -88,14 +88,15 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several.
         offset = offset and stage in ("buffers", "face_id")
         return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset)
-    ambient = any(isinstance(l, AmbientLight) and any(l.intensity) for l in lights) and any(m.ka)
-    attenuated = [l for l in lights if isinstance(l, (PointLight, SpotLight))]
-    spots = [l for l in lights if isinstance(l, SpotLight)]
-    direct = sum(not isinstance(l, AmbientLight) for l in lights)
+    by = lights_by_type(lights)
+    ambient = any(any(l.intensity) for l in by.ambient) and any(m.ka)
+    attenuated = by.point + by.spot
+    spots = by.spot
+    direct = len(by.direct)
     return VariantKey(
         stage=stage,
-        num_dir=sum(isinstance(l, DirectionalLight) for l in lights),
-        num_point=sum(isinstance(l, PointLight) for l in lights),
+        num_dir=len(by.directional),
+        num_point=len(by.point),
         num_spot=len(spots),
         ambient=ambient,
         specular=bool(any(m.ks) and direct),
@@ -137,16 +138,14 @@ def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.nd
     if key.num_dir + key.num_point + key.num_spot:
         u["u_kd"] = np.array(m.kd)
     if key.ambient:
-        total = np.sum([l.intensity for l in scene.lights if isinstance(l, AmbientLight)], axis=0)
+        total = np.sum([l.intensity for l in lights_by_type(scene.lights).ambient], axis=0)
         u["u_ambient"] = np.array(m.ka) * total
     if key.specular:
         u["u_eye"] = eye - origin
         u["u_ks"] = np.array(m.ks)
         u["u_shininess"] = np.array(m.shininess)
     att = key.att_constant or key.att_linear or key.att_quadratic
-    dirs = [l for l in scene.lights if isinstance(l, DirectionalLight)]
-    points = [l for l in scene.lights if isinstance(l, PointLight)]
-    spots = [l for l in scene.lights if isinstance(l, SpotLight)]
+    _, dirs, points, spots = lights_by_type(scene.lights)
     if dirs:
         # The shader wants L, the way to the light: minus the travel direction.
         u["u_dir_L"] = np.array([-_unit(l.direction) for l in dirs])

@@ -120,7 +120,7 @@ MUTANTS = (
     Mutant("sRGB applied to clamp=False output", "shaders/output.glsl",
            (("    vec3 c = min(I, vec3(3.4e38));",
              "    vec3 c = min(I, vec3(3.4e38));\n#if SRGB_OUTPUT\n    c = srgb_encode(c);\n#endif"),)),
-    Mutant("a half-pixel shift of the projection", "shadeview/renderer.py",
+    Mutant("a half-pixel shift of the projection", "shadeview/view.py",
            (("    return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)",
              "    proj = perspective(cam.fov, width / height, near, far)\n    proj[0, 2] += 1.0 / width\n"
              "    proj[1, 2] += 1.0 / height\n    return View(origin, view, proj, near, far)"),)),

@@ -7,7 +7,7 @@ import itertools
 from dataclasses import dataclass
 
 from ..camera import opencv_extrinsics, opencv_intrinsics, orbit_eyes
-from ..renderer import view_for
+from ..view import view_for
 from ..scene import Camera, Scene
 from .manifest import Manifest
 

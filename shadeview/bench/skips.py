@@ -13,7 +13,8 @@ import moderngl
 import numpy as np
 
 from ..primitives import make_primitive
-from ..renderer import Renderer, view_for
+from ..renderer import Renderer
+from ..view import view_for
 from ..scene import AmbientLight, DirectionalLight, Material, PointLight, Scene, SpotLight
 from ..shaderlib import assemble, shader_dir
 from ..variants import key_for, light_uniforms

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyrr
 
-from ..scene import SHADINGS, AmbientLight, Scene, default_lights
+from ..scene import SHADINGS, Scene, default_lights
 from .bindings import KEYMAP
 from .orbit import OrbitCamera, arcball_rotation
 from .views import PRESETS
@@ -238,7 +238,7 @@ class ViewerState:
 
     def _selected(self) -> list[int]:
         """Indices into the scene's lights of the direct lights L has selected."""
-        direct = [i for i, l in enumerate(self._lights) if not isinstance(l, AmbientLight)]
+        direct = [i for i, l in enumerate(self._lights) if l.type != "ambient"]
         if self.light_index is None:
             return direct
         return direct[self.light_index:self.light_index + 1]
@@ -247,7 +247,7 @@ class ViewerState:
 
     @property
     def direct_lights(self):
-        return [l for l in self.base.lights if not isinstance(l, AmbientLight)]
+        return [l for l in self.base.lights if l.type != "ambient"]
 
     def world_lights(self) -> tuple:
         """Every light of the scene (none switched off), where it is now in the world."""
@@ -259,12 +259,12 @@ class ViewerState:
     def marked_lights(self) -> list[tuple[object, bool]]:
         """Each direct light in world coordinates, and whether L has selected it (for the markers)."""
         world, chosen = self.world_lights(), set(self._selected())
-        return [(l, i in chosen) for i, l in enumerate(world) if not isinstance(l, AmbientLight)]
+        return [(l, i in chosen) for i, l in enumerate(world) if l.type != "ambient"]
 
     def lights(self):
         world = self.world_lights()
-        ambient = [l for l in world if isinstance(l, AmbientLight)] if self.ambient else []
-        direct = [l for l in world if not isinstance(l, AmbientLight)]
+        ambient = [l for l in world if l.type == "ambient"] if self.ambient else []
+        direct = [l for l in world if l.type != "ambient"]
         if self.light_index is not None:
             direct = direct[self.light_index:self.light_index + 1]
         return tuple(ambient + direct)
