@@ -25,10 +25,14 @@ def _rotation(axis, angle):
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
-def _sphere_glb(path, transform, subdivisions=3):
-    """A unit icosphere with its exact normals stored, under one node ``transform``."""
+def _sphere_glb(path, transform, subdivisions=3, open_top=False):
+    """A unit icosphere with its exact normals stored, under one node ``transform``;
+    ``open_top`` cuts its cap away, so no inside-out repair of closed meshes can help."""
     src = make_primitive("icosphere", subdivisions=subdivisions)
-    geom = trimesh.Trimesh(src.positions, src.faces, vertex_normals=src.positions, process=False)
+    faces = src.faces
+    if open_top:
+        faces = faces[src.positions[faces].mean(axis=1)[:, 1] < 0.6]
+    geom = trimesh.Trimesh(src.positions, faces, vertex_normals=src.positions, process=False)
     scene = trimesh.Scene()
     scene.add_geometry(geom, node_name="sphere", transform=transform)
     path.write_bytes(scene.export(file_type="glb"))
@@ -53,6 +57,14 @@ def test_stored_normals_follow_a_non_uniform_node_scale(tmp_path, renderer):
     assert angle.max() < 1e-3, angle.max()
     for shading in ("gouraud", "phong"):
         compare_with_reference(renderer, _scene(mesh), shading, min_covered=2000)
+
+
+def test_a_mirroring_node_keeps_an_open_mesh_facing_out(tmp_path):
+    mirror = _affine(np.diag([1.0, 1.0, -1.0]) @ _rotation((1, 0, 0), 0.4))
+    bowl = load_mesh(_sphere_glb(tmp_path / "bowl.glb", mirror, open_top=True), normals="angle")
+    assert not bowl.is_closed
+    centroids = bowl.positions[bowl.faces].mean(axis=1)
+    assert (np.sum(bowl.face_normals * centroids, axis=1) > 0).all(), "facets face inwards"
 
 
 def test_a_mirroring_node_is_not_inside_out(tmp_path, renderer):

@@ -53,7 +53,7 @@ def test_unreferenced_vertices_do_not_set_the_framing(tmp_path, renderer):
     stray = np.vstack([box.vertices, [[1000.0, 0.0, 0.0]]])
     path = tmp_path / "box-and-stray.ply"
     trimesh.Trimesh(stray, box.faces, process=False).export(str(path))
-    m = load_mesh(path)
+    m = load_mesh(path, crease=None)  # (a crease split would rebuild the vertices and drop the stray one)
     assert len(m.positions) == 9
     np.testing.assert_allclose(m.center, 0.0, atol=1e-12)
     assert m.radius == pytest.approx(np.sqrt(3) / 2)

@@ -176,7 +176,7 @@ def test_fast_normals_match_the_plain_computation_on_real_files(folder, name):
     from shadeview.normals import weld
 
     path = shared_mesh(name, folder)
-    m = load_mesh(path)
+    m = load_mesh(path, crease=None)  # the file's own vertices: creases would split them first
     used = np.unique(m.faces)
     for weighting in ("angle", "area", "uniform"):
         fast = vertex_normals(m.positions, m.faces, weighting)[used]
