@@ -4,13 +4,7 @@
 // The texture is sRGB, so the GL decodes each texel to linear before it
 // filters. Reads HAS_VERTEX_COLOR and HAS_TEXTURE (default 0).
 // Provides: HAS_COLOR and vec3 surface_color().
-#ifndef HAS_VERTEX_COLOR
-#define HAS_VERTEX_COLOR 0
-#endif
-#ifndef HAS_TEXTURE
-#define HAS_TEXTURE 0
-#endif
-#define HAS_COLOR (HAS_VERTEX_COLOR || HAS_TEXTURE)
+#include "color_pars.glsl"
 
 #if HAS_VERTEX_COLOR
 in vec3 v_color;

@@ -2,12 +2,7 @@
 // Reads HAS_VERTEX_COLOR and HAS_TEXTURE (default 0): an object without
 // vertex colours or a texture gets no attribute and no varying for them.
 // Provides: void pass_color(), which each program's vertex main calls.
-#ifndef HAS_VERTEX_COLOR
-#define HAS_VERTEX_COLOR 0
-#endif
-#ifndef HAS_TEXTURE
-#define HAS_TEXTURE 0
-#endif
+#include "color_pars.glsl"
 
 #if HAS_VERTEX_COLOR
 in vec3 a_color;  // linear RGB

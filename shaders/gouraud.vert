@@ -11,7 +11,6 @@
 #ifndef TWO_SIDED
 #define TWO_SIDED 0
 #endif
-#define HAS_COLOR (HAS_VERTEX_COLOR || HAS_TEXTURE)
 
 in vec3 a_pos;
 in vec3 a_normal;

@@ -36,7 +36,6 @@ def _size(text: str) -> tuple[int, int]:
 
 def build_parser() -> argparse.ArgumentParser:
     from .context import BACKENDS
-    from .mesh import NORMAL_MODES
     from .scene import SHADINGS
 
     from . import __version__
@@ -55,20 +54,14 @@ def build_parser() -> argparse.ArgumentParser:
                    ".png (APNG)")
     r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size (default: the scene's "
                    "render.width x height; 512x512 for a mesh file)")
-    r.add_argument("--normals", choices=[m for m in NORMAL_MODES if m != "exact"],
-                   help="vertex normals for a bare mesh file (default auto: the file's own, else angle with creases)")
-    r.add_argument("--crease", type=_crease, metavar="DEG",
-                   help="split vertices where faces bend by more than DEG degrees (default 60 up to 500,000 faces)")
+    _add_normals_options(r)
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
     v.add_argument("input", help="a scene (.toml, .json) or a mesh file")
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                    "phong for a mesh file)")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
-    v.add_argument("--normals", choices=[m for m in NORMAL_MODES if m != "exact"],
-                   help="vertex normals for a bare mesh file (default auto: the file's own, else angle with creases)")
-    v.add_argument("--crease", type=_crease, metavar="DEG",
-                   help="split vertices where faces bend by more than DEG degrees (default 60 up to 500,000 faces)")
+    _add_normals_options(v)
     sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
     sv.add_argument("input", help="a scene (.toml, .json) or a mesh file")
     sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
@@ -76,10 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--size", type=_size, metavar="WxH", help="frame size (default 960x540)")
     sv.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                     "phong for a mesh file)")
-    sv.add_argument("--normals", choices=[m for m in NORMAL_MODES if m != "exact"],
-                   help="vertex normals for a bare mesh file (default auto: the file's own, else angle with creases)")
-    sv.add_argument("--crease", type=_crease, metavar="DEG",
-                   help="split vertices where faces bend by more than DEG degrees (default 60 up to 500,000 faces)")
+    _add_normals_options(sv)
     sv.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     b = sub.add_parser("bench", help="run time against error of the three models, skips, host costs")
     b.add_argument("--quick", action="store_true", help="fewer sizes, meshes and frames (under a minute)")
@@ -264,6 +254,18 @@ def cmd_bench(args) -> int:
     bench(args.output, quick=args.quick, sizes=args.size, frames=args.frames, backend=args.backend,
           bunny=args.bunny, command=command)
     return 0
+
+
+def _add_normals_options(parser) -> None:
+    """--normals and --crease, which every command that opens a bare mesh file takes."""
+    from .mesh import NORMAL_MODES
+
+    parser.add_argument("--normals", choices=[m for m in NORMAL_MODES if m != "exact"],
+                        help="vertex normals for a bare mesh file (default auto: the file's own, else angle "
+                        "with creases)")
+    parser.add_argument("--crease", type=_crease, metavar="DEG",
+                        help="split vertices where faces bend by more than DEG degrees (default 60 up to "
+                        "500,000 faces)")
 
 
 def _crease(text: str) -> float:

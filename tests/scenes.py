@@ -90,3 +90,18 @@ def _translation(t):
     m = np.eye(4)
     m[:3, 3] = t
     return m
+
+
+def affine(linear, translation=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """The 4x4 model matrix of a linear map and a translation."""
+    m = np.eye(4)
+    m[:3, :3] = linear
+    m[:3, 3] = translation
+    return m
+
+
+def rotation(axis, angle) -> np.ndarray:
+    """Rodrigues' rotation about ``axis`` by ``angle`` radians."""
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k

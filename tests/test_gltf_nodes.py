@@ -9,20 +9,11 @@ import trimesh
 
 from checks import compare_with_reference, render_checked
 from scenes import CAMERA, LIGHT_SETS, MATERIAL
+from scenes import affine as _affine
+from scenes import rotation as _rotation
 from shadeview import RenderSettings, Scene, load_mesh, make_primitive
 
 
-def _affine(linear, translation=(0.0, 0.0, 0.0)):
-    m = np.eye(4)
-    m[:3, :3] = linear
-    m[:3, 3] = translation
-    return m
-
-
-def _rotation(axis, angle):
-    axis = np.asarray(axis, float) / np.linalg.norm(axis)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
 def _sphere_glb(path, transform, subdivisions=3, open_top=False):

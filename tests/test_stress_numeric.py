@@ -14,6 +14,8 @@ from hypothesis import strategies as st
 from checks import compare_with_reference, render_checked
 from reference import render_reference
 from scenes import CAMERA, LIGHT_SETS, MATERIAL, sphere_scene
+from scenes import affine as _affine
+from scenes import rotation as _rotation
 from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Mesh, PointLight, RenderSettings, Scene,
                        SceneError, SpotLight, make_primitive)
 from shadeview.writers import to_uint8
@@ -252,17 +254,6 @@ def test_lights_superpose(renderer, shading):
 
 # --- model transforms ---------------------------------------------------------------------
 
-def _affine(linear, translation):
-    m = np.eye(4)
-    m[:3, :3] = linear
-    m[:3, 3] = translation
-    return m
-
-
-def _rotation(axis, angle):
-    axis = np.asarray(axis, float) / np.linalg.norm(axis)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
 @pytest.mark.parametrize("shading", SHADINGS)
