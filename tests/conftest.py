@@ -23,8 +23,12 @@ STRICT = os.environ.get("SHADEVIEW_TEST_STRICT") == "1"
 # The mutation check (tests/mutation.py) runs its quick passes on EGL alone.
 BACKENDS = os.environ.get("SHADEVIEW_TEST_BACKENDS", "egl,osmesa").split(",")
 
-# The suite's peak is about 330 MB (README, "Guarantees"); a test past this bound fails.
-MAX_TEST_RSS_MB = 600
+# What one test may add to the process's resident memory (its peak less the
+# resident memory it started with, after freed memory went back to the system):
+# a fresh process starts near 150 MB, so a test that passes this bound would
+# take a process past 600 MB on its own. The largest test adds about 300 MB
+# (README, "Tests"); the figures are printed at the end of every run.
+MAX_TEST_RSS_MB = 450
 
 # Hypothesis keeps no example database (the tests are derandomized) and its
 # other caches live in a temporary folder, not .hypothesis/ in the checkout.
@@ -77,21 +81,36 @@ def _rss_now_mb() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
+def _trim() -> None:
+    """Hand freed heap memory back to the system (glibc keeps it otherwise), so each
+    test starts from what the process really holds."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+
+
 @pytest.fixture(autouse=True)
 def _rss_bound(request):
+    _trim()
     measured = _reset_peak_rss()
     start = _rss_now_mb()
     yield
     if measured:
         peak = _peak_rss_mb()
         _PEAKS.append((peak, request.node.nodeid))
+        _GROWTH.append((peak - start, request.node.nodeid))
         if os.environ.get("SHADEVIEW_RSS_LOG"):
             with open(os.environ["SHADEVIEW_RSS_LOG"], "a") as fh:
                 fh.write(f"{start:.0f} {peak:.0f} {request.node.nodeid}\n")
-        assert peak <= MAX_TEST_RSS_MB, f"this test peaked at {peak:.0f} MB resident, over {MAX_TEST_RSS_MB} MB"
+        assert peak - start <= MAX_TEST_RSS_MB, (
+            f"this test took the process from {start:.0f} to {peak:.0f} MB resident, more than {MAX_TEST_RSS_MB} MB")
 
 
-_PEAKS: list[float] = []
+_PEAKS: list[tuple] = []
+_GROWTH: list[tuple] = []
 
 
 _renderers: dict[str, object] = {}
@@ -181,5 +200,6 @@ def pytest_terminal_summary(terminalreporter):
                                     red=True)
     if _PEAKS:
         peak, test = max(_PEAKS)
-        terminalreporter.write_line(f"peak resident memory of any test: {peak:.0f} MB, {test} "
-                                    f"(bound {MAX_TEST_RSS_MB} MB)")
+        growth, grower = max(_GROWTH)
+        terminalreporter.write_line(f"peak resident memory: {peak:.0f} MB, in {test}; the most one test added: "
+                                    f"{growth:.0f} MB, {grower} (bound {MAX_TEST_RSS_MB} MB)")
