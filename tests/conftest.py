@@ -26,7 +26,7 @@ BACKENDS = os.environ.get("SHADEVIEW_TEST_BACKENDS", "egl,osmesa").split(",")
 # What one test may add to the process's resident memory (its peak less the
 # resident memory it started with, after freed memory went back to the system):
 # a fresh process starts near 150 MB, so a test that passes this bound would
-# take a process past 600 MB on its own. The largest test adds about 300 MB
+# take a process past 600 MB on its own. The largest test adds 270 to 350 MB
 # (README, "Tests"); the figures are printed at the end of every run.
 MAX_TEST_RSS_MB = 450
 
