@@ -43,15 +43,12 @@ class GenericPhong:
         r, prog = self.r, self.program
         w, h = scene.render.width, scene.render.height
         view = view_for(scene, w, h)
+        gpu = r.gpu_mesh(scene.mesh)
+        fbo = r.offscreen(w, h)
         with r.current():
-            gpu = r._gpu_mesh(scene.mesh)
-            fbo = r._target("color", w, h)
-            fbo.use()
-            r.ctx.enable(moderngl.DEPTH_TEST)
-            r.ctx.clear(0, 0, 0, 0, depth=1.0)
             self._uniforms(scene, gpu.origin, view)
             gpu.vao(prog, ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
-            return r._read(fbo, w, h, 3)
+        return r.read_color(fbo, w, h)
 
     def _uniforms(self, scene, origin, view) -> None:
         prog, m, lights = self.program, scene.material, scene.lights
@@ -123,8 +120,8 @@ def _row(name, mesh, size, skip, noskip, max_diff):
 def _flat_normals(r: Renderer, mesh, size, frames):
     """Flat as shipped (positions only) against the same pass reading vertex normals too."""
     scene = scene_for(mesh, *size)
+    gpu = r.gpu_mesh(mesh)
     with r.current():
-        gpu = r._gpu_mesh(mesh)
         r.render(scene, "flat")
         key = key_for(scene, "flat")
         defines = key.defines()
@@ -136,7 +133,7 @@ def _flat_normals(r: Renderer, mesh, size, frames):
         text = text.replace(lit, lit[:-1] + " + u_zero * a_normal;")
         frag = assemble("flat.frag", defines).text
         prog = r.ctx.program(vertex_shader=text, fragment_shader=frag)
-        source, _ = gpu._flat
+        source = gpu.flat_source
         normals = r.ctx.buffer(mesh.vertex_normals[source].astype("f4").tobytes())
         vao = r.ctx.vertex_array(prog, [(gpu.buffer("flat_positions"), "3f", "a_pos"),
                                         (gpu.buffer("flat_centroids"), "3f", "a_centroid"),
@@ -147,15 +144,13 @@ def _flat_normals(r: Renderer, mesh, size, frames):
     w, h = size
 
     def with_normals():
+        fbo = r.offscreen(w, h)
         with r.current():
-            fbo = r._target("color", w, h)
-            fbo.use()
-            r.ctx.clear(0, 0, 0, 0, depth=1.0)
             values = {**lights, "u_mvp": view_for(scene, w, h).mvp.T, "u_zero": np.zeros(())}
             for name, value in values.items():
                 prog[name].write(np.ascontiguousarray(value, dtype="f4").tobytes())
             vao.render(moderngl.TRIANGLES)
-            return r._read(fbo, w, h, 3)
+        return r.read_color(fbo, w, h)
 
     diff = float(np.abs(with_normals() - r.render(scene, "flat")).max())
     t = interleaved({"skip": lambda: r.render(scene, "flat"), "noskip": with_normals}, frames)
@@ -169,8 +164,7 @@ def _reupload(r: Renderer, mesh, size, frames):
     scene = scene_for(mesh, *size)
 
     def fresh_upload():
-        with r.current():
-            r._meshes.pop(id(mesh)).release()
+        r.forget_mesh(mesh)
         return r.render(scene, "phong")
 
     r.render(scene, "phong")
