@@ -21,9 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from shadeview import AmbientLight, Camera, Material, Mesh, Object, PointLight, Renderer, RenderSettings, Scene
+from shadeview import AmbientLight, Camera, Material, Object, PointLight, Renderer, RenderSettings, Scene
 from shadeview import make_primitive
 from shadeview.bench.timing import interleaved
+from shadeview.mesh import merge_meshes
 from shadeview.scene import default_camera
 from shadeview.writers import atomic_write
 
@@ -41,14 +42,6 @@ def grid_objects(n_side: int = 10, spacing: float = 2.5) -> list[Object]:
     return out
 
 
-def merged(objects) -> Mesh:
-    offsets = np.cumsum([0] + [len(o.mesh.positions) for o in objects])
-    positions = np.concatenate([o.mesh.positions for o in objects])
-    faces = np.concatenate([o.mesh.faces + off for o, off in zip(objects, offsets)])
-    normals = np.concatenate([o.mesh.vertex_normals for o in objects])
-    return Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, source="merged")
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-o", "--out", default="benchmarks")
@@ -62,7 +55,8 @@ def main(argv=None) -> int:
     many = Scene(objects=tuple(objects), lights=lights, render=render)
     camera = default_camera(many.bounds, render)
     many = many.replace(camera=camera)
-    one = Scene(mesh=merged(objects), material=MATERIALS[0], lights=lights, camera=camera, render=render)
+    one = Scene(mesh=merge_meshes([o.mesh for o in objects], "merged"), material=MATERIALS[0], lights=lights,
+                camera=camera, render=render)
     # The same grid with the camera moved into it, looking along -z: most objects are behind it.
     inside = many.replace(camera=Camera(eye=(0.0, 0.0, -6.0), target=(0.0, 0.0, -30.0), fov=45.0))
     with Renderer(backend="egl") as r:

@@ -400,34 +400,32 @@ class Renderer:
         buf.release()
 
     def _draw_buffers(self, scene: Scene, shading: str, view: View, w: int, h: int) -> np.ndarray:
-        fbo = self._target("buffers", w, h)
-        fbo.use()
-        self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-        flat = shading == "flat"
-        prog = self.programs.get(key_for(scene, "buffers", face_normals=flat))
-        uniforms = {"u_mvp": view.mvp.T, "u_view_z": view.view[2]}
-        for _, _, gpu in self._visible(scene, view):
-            if prog.key.offset:
-                uniforms["u_offset"] = gpu.origin - view.origin
-            prog.set_uniforms(uniforms)
-            gpu.vao(prog.program, ("a_pos", "a_normal"), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
-        return self._read(fbo, w, h, 4)
+        self._draw_unlit(scene, shading, view, "buffers", w, h, {"u_view_z": view.view[2]}, ("a_pos", "a_normal"))
+        return self._read(self._targets[("buffers", w, h)], w, h, 4)
 
     def _draw_face_ids(self, scene: Scene, shading: str, view: View, w: int, h: int) -> np.ndarray:
-        fbo = self._target("face_id", w, h)
+        # The depth varying is dead here, and so is u_view_z. Both layouts list
+        # facet f as triangle f, so gl_PrimitiveID is the facet's index.
+        self._draw_unlit(scene, shading, view, "face_id", w, h, {}, ("a_pos",))
+        return self._read(self._targets[("face_id", w, h)], w, h, 1)[..., 0].astype(np.int32) - 1
+
+    def _draw_unlit(self, scene: Scene, shading: str, view: View, stage: str, w: int, h: int, uniforms: dict,
+                    attributes: tuple) -> None:
+        """Every visible object into this stage's own target, with what each object adds to ``uniforms``."""
+        fbo = self._target(stage, w, h)
         fbo.use()
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = shading == "flat"
-        prog = self.programs.get(key_for(scene, "face_id", face_normals=flat))
-        uniforms = {"u_mvp": view.mvp.T}  # the depth varying is dead here, and so is u_view_z
+        prog = self.programs.get(key_for(scene, stage, face_normals=flat))
+        uniforms = {"u_mvp": view.mvp.T, **uniforms}
         bases = np.concatenate([[0], np.cumsum([o.mesh.n_faces for o in scene.objects])])
         for index, _, gpu in self._visible(scene, view):
-            if prog.key.offset:  # facets numbered across the objects, in their order
-                uniforms.update(u_offset=gpu.origin - view.origin, u_face_base=np.array(float(bases[index])))
+            if prog.key.offset:
+                uniforms["u_offset"] = gpu.origin - view.origin
+                if stage == "face_id":  # facets numbered across the objects, in their order
+                    uniforms["u_face_base"] = np.array(float(bases[index]))
             prog.set_uniforms(uniforms)
-            # Both layouts list facet f as triangle f, so gl_PrimitiveID is the facet's index.
-            gpu.vao(prog.program, ("a_pos",), "flat" if flat else "smooth").render(moderngl.TRIANGLES)
-        return self._read(fbo, w, h, 1)[..., 0].astype(np.int32) - 1
+            gpu.vao(prog.program, attributes, "flat" if flat else "smooth").render(moderngl.TRIANGLES)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:
         out = np.empty((h, w, components), dtype="f4")

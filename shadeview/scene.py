@@ -219,7 +219,7 @@ class Scene:
             objects = (Object(mesh),)
         else:
             objects = objects_from_parts(load_parts(mesh, normals=normals, crease=crease), {})
-        bounds = objects[0].mesh if len(objects) == 1 else merged_bounds([o.mesh for o in objects])
+        bounds = bounds_of(objects)
         render = overrides.pop("render", RenderSettings())
         camera = overrides.pop("camera", None) or default_camera(bounds, render)
         lights = overrides.pop("lights", None)
@@ -234,10 +234,7 @@ class Scene:
     @cached_property
     def bounds(self) -> Bounds:
         """The bounding sphere of every object: the one mesh's own for a one-object scene."""
-        if len(self.objects) == 1:
-            m = self.objects[0].mesh
-            return Bounds(m.center, m.radius)
-        return merged_bounds([o.mesh for o in self.objects])
+        return bounds_of(self.objects)
 
     @property
     def n_faces(self) -> int:
@@ -292,6 +289,14 @@ class LightsByType(NamedTuple):
 
 def lights_by_type(lights) -> LightsByType:
     return LightsByType(*(tuple(light for light in lights if light.type == kind) for kind in LIGHT_TYPES))
+
+
+def bounds_of(objects) -> Bounds:
+    """The bounding sphere of the objects: the one mesh's own for a single object."""
+    if len(objects) == 1:
+        m = objects[0].mesh
+        return Bounds(m.center, m.radius)
+    return merged_bounds([o.mesh for o in objects])
 
 
 def merged_bounds(meshes) -> Bounds:
@@ -403,7 +408,7 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
         objects = objects_from_parts(_build_parts(top["mesh"], base_dir, source), top_keys)
     else:
         objects = _build_objects(top["objects"], base_dir, source, top_keys)
-    bounds = objects[0].mesh if len(objects) == 1 else merged_bounds([o.mesh for o in objects])
+    bounds = bounds_of(objects)
     render = RenderSettings(**S.check_table(table("render"), _RENDER, "render"))
     camera = _build_camera(table("camera"), bounds, render)
     if top["lights"] is None:

@@ -16,7 +16,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import ROOT
+from conftest import ROOT, require
+
+
+def _need_distributed():
+    """Skips where dask[distributed] is missing, fails under SHADEVIEW_TEST_STRICT (CI installs it)."""
+    import importlib.util
+
+    require(importlib.util.find_spec("distributed") is not None, "needs dask[distributed] (the test extra installs it)")
 
 MANIFEST = """
 scene = "{mesh}"
@@ -175,7 +182,7 @@ def test_a_crashed_worker_is_replaced(tmp_path):
 
 
 def test_dask_gives_the_same_bytes_as_the_local_pool(tmp_path):
-    pytest.importorskip("distributed", reason="needs dask[distributed] (the test extra installs it)")
+    _need_distributed()
     local, dask = tmp_path / "local", tmp_path / "dask"
     for folder, args in ((local, ["--workers", "2"]), (dask, ["--executor", "dask", "--workers", "2"])):
         folder.mkdir()
@@ -233,7 +240,7 @@ def _inputs(folder, out, views):
 
 
 def test_dask_cluster_without_a_shared_filesystem_survives_lost_inputs_and_a_killed_worker(tmp_path):
-    pytest.importorskip("distributed", reason="needs dask[distributed] (the test extra installs it)")
+    _need_distributed()
     views = 16  # 64 jobs: enough that the worker dies mid-run
     want_dir = tmp_path / "local-out"
     r = run("batch", _inputs(tmp_path / "local-in", want_dir, views), "--workers", "2", cwd=tmp_path)

@@ -310,9 +310,9 @@ def scroll(state: ViewerState, notches: float, cursor, size: tuple[int, int]) ->
 
 def scene_of_objects(base: Scene, objects: tuple, source: str) -> Scene:
     """``base`` with these objects, framed anew; a bare file's headlight pair placed for the new framing."""
-    from ..scene import default_camera, default_lights, merged_bounds
+    from ..scene import bounds_of, default_camera, default_lights
 
-    bounds = merged_bounds([o.mesh for o in objects])
+    bounds = bounds_of(objects)
     camera = default_camera(bounds, base.render, fov=base.camera.fov)
     lights = default_lights(bounds, camera) if is_default_scene(base) else base.lights
     return base.replace(objects=objects, camera=camera, lights=lights, source=source)
