@@ -37,7 +37,7 @@ def _read_strips(path: str) -> np.ndarray | None:
         return None
     header = data[:end].decode("ascii", "replace").splitlines()
     body = data[data.index(b"\n", end) + 1:]
-    fmt, elements = _parse_header(header)
+    fmt, elements = parse_header(header)
     names = [e[0] for e in elements]
     if "tristrips" not in names:
         return None
@@ -52,11 +52,13 @@ def _read_strips(path: str) -> np.ndarray | None:
     return None
 
 
-def _parse_header(lines):
+def parse_header(lines, strict: bool = False):
+    """(format, [(element, count, properties)]) of a PLY header's lines; ``strict``:
+    None for a line it does not know (the fast reader then leaves the file to trimesh)."""
     fmt, elements = None, []
     for line in lines:
         parts = line.split()
-        if not parts:
+        if not parts or parts[0] in ("comment", "obj_info", "ply"):
             continue
         if parts[0] == "format":
             fmt = parts[1]
@@ -67,6 +69,8 @@ def _parse_header(lines):
                 elements[-1][2].append(("list", parts[2], parts[3], parts[4]))
             else:
                 elements[-1][2].append((parts[2], parts[1]))
+        elif strict:
+            return None
     return fmt, elements
 
 

@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 
 from .normals import small_pages
-from .ply_strips import TYPES, StripError, read_list, strips_to_triangles
+from .ply_strips import TYPES, StripError, parse_header, read_list, strips_to_triangles
 
 _HEADER_MAX = 1 << 16  # a PLY header longer than this is not one we know
 _STL_HEADER = 84
@@ -59,20 +59,10 @@ def _parse_header(data):
     if not data[:4].startswith(b"ply") or end < 0:
         return None
     body = data.find(b"\n", end) + 1
-    fmt, elements = None, []
-    for line in bytes(data[:end]).decode("ascii").splitlines():
-        parts = line.split()
-        if not parts or parts[0] in ("comment", "obj_info", "ply"):
-            continue
-        if parts[0] == "format":
-            fmt = parts[1]
-        elif parts[0] == "element":
-            elements.append((parts[1], int(parts[2]), []))
-        elif parts[0] == "property" and elements:
-            props = elements[-1][2]
-            props.append(("list", parts[2], parts[3], parts[4]) if parts[1] == "list" else (parts[2], parts[1]))
-        else:
-            return None
+    header = parse_header(bytes(data[:end]).decode("ascii").splitlines(), strict=True)
+    if header is None:
+        return None
+    fmt, elements = header
     if fmt not in ("binary_little_endian", "binary_big_endian") or body <= 0:
         return None
     return ("<" if fmt == "binary_little_endian" else ">"), elements, body
