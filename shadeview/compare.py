@@ -4,8 +4,6 @@ from __future__ import annotations
 
 
 from .scene import SHADINGS
-from .writers import to_uint8
-
 LABELS = {"flat": "flat", "gouraud": "Gouraud", "phong": "Phong"}  # flat has highlights too: not "Lambert"
 
 
@@ -13,7 +11,7 @@ def compare_strip(renderer, scene, gap: int = 4):
     """A PIL image of the three shading models of ``scene``, labelled, left to right."""
     from PIL import Image, ImageDraw
 
-    panels = [to_uint8(renderer.render(scene, shading=s)) for s in SHADINGS]
+    panels = [renderer.render_image(scene, shading=s) for s in SHADINGS]
     h, w = panels[0].shape[:2]
     strip = Image.new("RGB", (3 * w + 2 * gap, h), (255, 255, 255))
     draw = ImageDraw.Draw(strip)

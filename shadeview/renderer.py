@@ -34,7 +34,7 @@ GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear befor
 class Frame:
     """What one render returns. Row 0 is the top of the picture."""
 
-    color: np.ndarray  # (H, W, 3) float32, C-contiguous, linear unless the scene asks for sRGB
+    color: np.ndarray  # (H, W, 3) float32 (uint8 from the 8-bit path), C-contiguous, linear unless the scene asks for sRGB
     mask: np.ndarray | None = None  # (H, W) bool: pixels the mesh covers
     depth: np.ndarray | None = None  # (H, W) float32 eye-space depth, 0 off the mesh
     normal: np.ndarray | None = None  # (H, W, 3) float32 unit world normal, 0 off the mesh
@@ -70,26 +70,38 @@ class Renderer:
         """The colour image as float32 (H, W, 3); linear and in [0, 1] unless clamp=False."""
         return self.render_frame(scene, shading, clamp=clamp).color
 
+    def render_image(self, scene: Scene, shading: str | None = None, *, cull: bool = False) -> np.ndarray:
+        """The picture as an 8-bit file holds it: uint8 (H, W, 3), sRGB-encoded if the scene asks.
+
+        Drawn into an 8-bit target and read back as bytes, which is faster than
+        the float path; it equals ``to_uint8(render(...))`` but where a value
+        lies exactly half-way between two steps (the GL may round either way).
+        """
+        return self.render_frame(scene, shading, cull=cull, uint8=True).color
+
     def render_frame(self, scene: Scene, shading: str | None = None, *, clamp: bool = True,
                      mask: bool = False, depth: bool = False, normal: bool = False, cull: bool = False,
-                     nonfinite: bool = False, face: bool = False) -> Frame:
+                     nonfinite: bool = False, face: bool = False, uint8: bool = False) -> Frame:
         """Colour plus, on request, the coverage mask, depth and normal buffers.
 
         ``cull`` drops back faces; only safe for closed meshes (``Mesh.is_closed``).
         ``nonfinite`` flags pixels whose intensity was NaN or Inf before the clamp
         hid it (a separate variant; the tests' finiteness check). ``face`` gives
-        the facet each pixel shows (at most 2^24 facets).
+        the facet each pixel shows (at most 2^24 facets). ``uint8`` draws the
+        colour into an 8-bit target and returns it as uint8 (see ``render_image``).
         """
         shading = self._check_shading(scene, shading)
+        if uint8 and (not clamp or nonfinite):
+            raise ShadeviewError("the 8-bit path holds clamped colour only: no clamp=False or nonfinite flag")
         w, h = self._frame_size(scene)
         view = view_for(scene, w, h)
         with self.current():
-            fbo = self._target("color", w, h)
+            fbo = self._target("color8" if uint8 else "color", w, h)
             fbo.use()
             self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
             if mask or nonfinite:  # one read of all four channels: alpha is the coverage (and the flag)
                 rgba = self._read(fbo, w, h, 4)
-                frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > 0.5)
+                frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > (127 if uint8 else 0.5))
                 if nonfinite:
                     frame.nonfinite = rgba[..., 3] > 1.5
             else:
@@ -165,17 +177,17 @@ class Renderer:
             if gpu is not None:
                 gpu.release()
 
-    def offscreen(self, w: int, h: int) -> moderngl.Framebuffer:
-        """The renderer's float colour target at this size, bound and cleared (depth test on) for a draw."""
+    def offscreen(self, w: int, h: int, uint8: bool = False) -> moderngl.Framebuffer:
+        """The renderer's colour target at this size (float, or 8-bit), bound and cleared (depth test on) for a draw."""
         with self.current():
-            fbo = self._target("color", w, h)
+            fbo = self._target("color8" if uint8 else "color", w, h)
             fbo.use()
             self.ctx.enable(moderngl.DEPTH_TEST)
             self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             return fbo
 
     def read_color(self, fbo: moderngl.Framebuffer, w: int, h: int) -> np.ndarray:
-        """(H, W, 3) float32 of what was drawn into ``offscreen``'s target, top row first."""
+        """(H, W, 3) of what was drawn into ``offscreen``'s target, top row first: float32, or uint8 from an 8-bit one."""
         with self.current():
             return self._read(fbo, w, h, 3)
 
@@ -320,9 +332,10 @@ class Renderer:
 
     def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
         # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.
+        # "color8" is RGBA8 for 8-bit outputs: a quarter of the bytes to write and read back.
         fbo = self._targets.get((kind, w, h))
         if fbo is None:
-            color = self.ctx.renderbuffer((w, h), 4, dtype="f4")
+            color = self.ctx.renderbuffer((w, h), 4, dtype="f1" if kind == "color8" else "f4")
             fbo = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h)))
             # Bind the new target before deleting the old: moderngl re-binds the
             # previous framebuffer after creating one, and a deleted name is an error.
@@ -428,8 +441,9 @@ class Renderer:
             gpu.vao(prog.program, attributes, "flat" if flat else "smooth").render(moderngl.TRIANGLES)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:
-        out = np.empty((h, w, components), dtype="f4")
-        fbo.read_into(out, components=components, dtype="f4")
+        dtype = "f1" if fbo.color_attachments[0].dtype == "f1" else "f4"
+        out = np.empty((h, w, components), dtype="u1" if dtype == "f1" else "f4")
+        fbo.read_into(out, components=components, dtype=dtype)
         return out
 
 

@@ -34,18 +34,24 @@ def check_output_path(path: str, suffixes=SUFFIXES, what: str = "") -> str:
 
 
 def to_uint8(rgb: np.ndarray) -> np.ndarray:
-    """Quantise [0, 1] floats to 8 bits by rounding; NaN becomes 0, never a wrapped value."""
+    """Quantise [0, 1] floats to 8 bits by rounding; NaN becomes 0, never a wrapped value.
+
+    Bytes (the renderer's 8-bit path) pass through as they are."""
+    if isinstance(rgb, np.ndarray) and rgb.dtype == np.uint8:
+        return rgb
     return (np.clip(np.nan_to_num(rgb, nan=0.0), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
 def write_image(path: str, rgb: np.ndarray) -> None:
-    """PNG (8-bit) or NPY (the float32 array as is), by the suffix of ``path``."""
+    """PNG (8-bit: floats are quantised, bytes written as they are) or NPY (the float32 array), by the suffix."""
     suffix = check_output_path(path)
     if suffix == ".png":
         from PIL import Image
 
         atomic_write(path, lambda fh: Image.fromarray(to_uint8(rgb)).save(fh, format="PNG"))
     else:
+        if np.asarray(rgb).dtype == np.uint8:  # a wrong path, not a file to write: NPY promises the exact floats
+            raise ShadeviewError(f"{path}: an NPY file holds float colour; render it with the float path")
         atomic_write(path, lambda fh: np.save(fh, np.asarray(rgb, dtype=np.float32)))
 
 

@@ -195,14 +195,13 @@ def _core(renderer, scene_path, header) -> np.ndarray:
     """The core renderer's picture of the camera and shading the frame's header reports."""
     from shadeview import Camera, Scene
     from shadeview.viewer.state import ViewerState
-    from shadeview.writers import to_uint8
 
     state = ViewerState.for_scene(Scene.load(scene_path))
     scene = state.scene(header["width"], header["height"])
     cam = header["camera"]
     scene = scene.replace(camera=Camera(eye=tuple(cam["eye"]), target=tuple(cam["target"]), up=tuple(cam["up"]),
                                         fov=cam["fov"], framing=cam["framing"]))
-    return to_uint8(renderer.render(scene, header["shading"]))
+    return renderer.render_image(scene, header["shading"])
 
 
 def _facet_jumps(img: np.ndarray, away: np.ndarray) -> float:

@@ -141,27 +141,25 @@ def _state():
 
 def test_a_plain_frame_is_exactly_the_core_renderers(composer, egl_renderer):
     from shadeview.web.frames import snapshot
-    from shadeview.writers import to_uint8
 
     state = _state()
     state.camera.orbit((0.0, 0.0), (0.4, 0.2))
     for key in ("F", "G", "P", "B"):
         state.press(key)
         image = composer.compose(snapshot(state, 200, 150))
-        core = to_uint8(egl_renderer.render_frame(state.scene(200, 150), state.shading, cull=state.cull).color)
+        core = egl_renderer.render_image(state.scene(200, 150), state.shading, cull=state.cull)
         np.testing.assert_array_equal(image, core)
 
 
 def test_compare_tiles_three_exact_panels_under_labels(composer, egl_renderer):
     from shadeview.viewer.app import panels
     from shadeview.web.frames import snapshot
-    from shadeview.writers import to_uint8
 
     state = _state()
     state.press("C")
     image = composer.compose(snapshot(state, 300, 100))
     for (x, pw), name in zip(panels(300, 3), ("flat", "gouraud", "phong")):
-        core = to_uint8(egl_renderer.render(state.scene(pw, 100), name))
+        core = egl_renderer.render_image(state.scene(pw, 100), name)
         panel = image[:, x:x + pw]
         first = 1 if x else 0  # the divider's column
         np.testing.assert_array_equal(panel[45:, first:], core[45:, first:])

@@ -1,7 +1,7 @@
 """One tab's picture: the ViewerState composed off-screen by the core Renderer, then encoded.
 
-The plain view and each compare panel are ``Renderer.render_frame`` quantised
-by ``to_uint8``, exactly what ``shadeview render`` writes, so a frame at rest
+The plain view and each compare panel are ``Renderer.render_image`` (the
+8-bit path), exactly what ``shadeview render`` writes, so a frame at rest
 is bit-identical to it. The overlays (wireframe, normals, bounding box, light
 markers, axes gizmo) and the orthographic projection exist only in
 ``Renderer.draw`` (the desktop viewer's path), so such frames are drawn that
@@ -75,12 +75,11 @@ class Composer:
             image = self._drawn(snap)
         elif len(snap.panels) == 1:  # the common case: the quantised frame is the picture, no copy
             _, _, scene, shading = snap.panels[0]
-            image = to_uint8(self.renderer.render_frame(scene, shading, cull=snap.cull).color)
+            image = self.renderer.render_image(scene, shading, cull=snap.cull)
         else:
             image = np.zeros((snap.height, snap.width, 3), np.uint8)
             for x, pw, scene, shading in snap.panels:
-                frame = self.renderer.render_frame(scene, shading, cull=snap.cull)
-                image[:, x:x + pw] = to_uint8(frame.color)
+                image[:, x:x + pw] = self.renderer.render_image(scene, shading, cull=snap.cull)
         if snap.gizmo is not None:
             for text, x, y, rgb in snap.gizmo[0][2]:
                 blend_text(image, [text], x, y, color=rgb, **GIZMO_TEXT)

@@ -1,0 +1,128 @@
+"""The 8-bit path (``Renderer.render_image``): what PNG, GIF and the web viewer get.
+
+It draws the same programs into an RGBA8 target, so its bytes must be the float
+path's colour rounded to 8 bits. The only freedom the GL has is how it rounds a
+value exactly half-way between two steps, so: at most one step apart, equal on
+at least 99.9 % of pixels, and every difference at such a tie. The float path
+itself is checked against the float64 reference elsewhere; this pins the bytes
+to it, on every shading model under every light type, both backends.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import shared_mesh
+from golden_cases import LIGHTINGS, ROOT, SHARED, scene_for
+from scenes import LIGHT_SETS, sphere_scene
+from shadeview import Object, RenderSettings, Scene
+from shadeview.errors import ShadeviewError
+from shadeview.writers import to_uint8
+from shadeview.texture import Texture
+from test_colors import SHEET_CAMERA, _scene, colored_sphere, pattern, textured_sheet
+
+SHADINGS = ("flat", "gouraud", "phong")
+MIN_EQUAL = 0.999  # the issue's bound on the share of equal pixels
+TIE = 1e-3  # how near a half step (in steps) a value must be for the GL to round it either way
+
+
+def check_bytes(renderer, scene, shading, cull=False):
+    """The 8-bit picture against the float picture rounded, with the rules above."""
+    image = renderer.render_image(scene, shading, cull=cull)
+    frame = renderer.render_frame(scene, shading, cull=cull, mask=True)
+    expected = to_uint8(frame.color)
+    assert image.dtype == np.uint8 and image.shape == expected.shape and image.flags.c_contiguous
+    diff = np.abs(image.astype(np.int16) - expected)
+    assert diff.max() <= 1, f"{shading}: the 8-bit path is {diff.max()} steps off the float path"
+    differs = diff.any(axis=-1)
+    assert 1.0 - differs.mean() >= MIN_EQUAL, f"{shading}: only {1 - differs.mean():.5f} of pixels equal"
+    steps = np.clip(frame.color, 0.0, 1.0)[diff > 0].astype(np.float64) * 255.0
+    off_tie = np.abs(steps - np.floor(steps) - 0.5)
+    assert (off_tie < TIE).all(), f"{shading}: a difference away from a half step ({off_tie.max():.4f})"
+    covered = frame.mask.mean()
+    assert 0.02 < covered < 0.98, "the scene must show both surface and background"
+    eight = renderer.render_frame(scene, shading, cull=cull, mask=True, uint8=True)
+    np.testing.assert_array_equal(eight.mask, frame.mask)
+    np.testing.assert_array_equal(eight.color, image)
+    return int(differs.sum())
+
+
+@pytest.mark.parametrize("lights", sorted(LIGHT_SETS))
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_every_model_under_every_light(renderer, shading, lights):
+    check_bytes(renderer, sphere_scene(lights, subdivisions=3, size=(160, 120)), shading)
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_srgb_and_background(renderer, shading):
+    scene = sphere_scene("several_each", subdivisions=3, size=(128, 96))
+    scene = scene.replace(render=RenderSettings(width=128, height=96, srgb=True, background=(0.2, 0.5, 0.9)))
+    check_bytes(renderer, scene, shading)
+    image = renderer.render_image(scene, shading)
+    assert tuple(image[0, 0]) == tuple(to_uint8(np.where(
+        np.array([0.2, 0.5, 0.9]) <= 0.0031308, np.array([0.2, 0.5, 0.9]) * 12.92,
+        1.055 * np.array([0.2, 0.5, 0.9]) ** (1 / 2.4) - 0.055)))
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_colours_textures_objects_and_back_faces(renderer, shading):
+    sheet = textured_sheet()
+    tex = Texture(pattern(), "repeat", "repeat")
+    scene = _scene([Object(colored_sphere()), Object(sheet, texture=tex)], "mixed", camera=SHEET_CAMERA,
+                   size=(128, 112))
+    check_bytes(renderer, scene, shading)
+    # The sheet seen from behind: two-sided lighting in the 8-bit path too, and culling honoured.
+    behind = scene.replace(camera=SHEET_CAMERA.__class__(eye=(0.2, 0.3, -2.6), target=(0, 0, 0), fov=50))
+    check_bytes(renderer, behind, shading)
+    culled = renderer.render_image(behind, shading, cull=True)
+    assert (renderer.render_image(behind, shading) != culled).any()
+
+
+@pytest.mark.parametrize("lighting", ("default",) + LIGHTINGS)
+def test_every_shared_model(egl_renderer, lighting):
+    """The real models, each model and light type, at the goldens' scenes (larger)."""
+    for name in SHARED:
+        shared_mesh(name)
+        scene = scene_for(name, lighting).with_overrides(width=192, height=160)
+        for shading in SHADINGS:
+            check_bytes(egl_renderer, scene, shading)
+
+
+def test_the_8_bit_path_refuses_what_it_cannot_hold(egl_renderer):
+    scene = sphere_scene()
+    with pytest.raises(ShadeviewError, match="8-bit path"):
+        egl_renderer.render_frame(scene, clamp=False, uint8=True)
+    with pytest.raises(ShadeviewError, match="8-bit path"):
+        egl_renderer.render_frame(scene, nonfinite=True, uint8=True)
+
+
+def test_float_and_8_bit_frames_interleave(egl_renderer):
+    """Both targets live side by side: a float frame after an 8-bit one is still float and exact."""
+    scene = sphere_scene("mixed", size=(64, 48))
+    a = egl_renderer.render(scene)
+    egl_renderer.render_image(scene)
+    b = egl_renderer.render(scene, clamp=False)
+    assert a.dtype == np.float32 and b.dtype == np.float32
+    np.testing.assert_array_equal(a, np.clip(b, 0, 1))
+
+
+def test_cli_png_comes_from_the_8_bit_path(tmp_path):
+    """The command's PNG is the 8-bit path's bytes; its NPY stays the float frame."""
+    from shadeview.renderer import Renderer
+
+    mesh = str(ROOT / "meshes" / "torus-48x24.obj")
+    png, npy = tmp_path / "a.png", tmp_path / "a.npy"
+    for out in (png, npy):
+        subprocess.run([sys.executable, "-m", "shadeview", "render", mesh, "-o", str(out), "--size",
+                        "96x80", "--backend", "egl"], check=True, capture_output=True)
+    floats = np.load(npy)
+    assert floats.dtype == np.float32
+    with Renderer(backend="egl") as r:
+        scene = Scene.load(mesh).with_overrides(width=96, height=80)
+        np.testing.assert_array_equal(np.asarray(Image.open(png)), r.render_image(scene))
+        np.testing.assert_array_equal(floats, r.render(scene))
