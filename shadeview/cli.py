@@ -141,7 +141,8 @@ def cmd_render(args) -> int:
 
             write_pil(args.output, compare_strip(renderer, scene))
         else:
-            write_image(args.output, renderer.render(scene))
+            # A PNG holds 8 bits a channel: the 8-bit target gives those bytes for less work than floats.
+            write_image(args.output, renderer.render_image(scene) if suffix == ".png" else renderer.render(scene))
     print(os.path.abspath(args.output))
     return 0
 
@@ -156,7 +157,7 @@ def cmd_turntable(args) -> int:
 
     from .progress import Progress
     from .renderer import Renderer
-    from .writers import atomic_write, check_output_path, to_uint8
+    from .writers import atomic_write, check_output_path
 
     suffix = check_output_path(args.output, tuple(TURNTABLE_SUFFIXES), "--turntable writes .gif, .webp or .png (APNG), not")
     if not 2 <= args.turntable <= 3600:
@@ -171,7 +172,7 @@ def cmd_turntable(args) -> int:
     with Renderer(backend=args.backend) as renderer:
         for i in range(args.turntable):
             spun = turntable_scene(scene, 2.0 * math.pi * i / args.turntable)
-            frames.append(Image.fromarray(to_uint8(renderer.render(spun))))
+            frames.append(Image.fromarray(renderer.render_image(spun)))
             progress.update()
     progress.close()
     fmt = TURNTABLE_SUFFIXES[suffix]

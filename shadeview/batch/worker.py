@@ -89,8 +89,9 @@ def render_files(manifest, base, job: Job, backend: str, timing: dict | None = N
     """The job's files, by name, encoded; ``timing`` receives render and encode seconds."""
     t0 = time.perf_counter()
     scene = job_scene(manifest, base, job)
+    # A PNG's colour comes from the 8-bit target; an NPY's stays float.
     frame = _renderer(backend).render_frame(scene, job.shading, depth="depth" in manifest.outputs,
-                                            normal="normal" in manifest.outputs)
+                                            normal="normal" in manifest.outputs, uint8=manifest.format == "png")
     t1 = time.perf_counter()
     files = {}
     for kind, name in job.files(manifest).items():
