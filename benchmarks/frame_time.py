@@ -254,8 +254,11 @@ class Bare:
             self._add(f"svglsl_{shading}", vs, fs, ("a_pos", "a_normal"), uniforms)
         self.mvps[f"svglsl_{shading}"] = view_for(scene, *self.size).mvp.T.astype("f4").tobytes()  # GLSL flips Y
 
-    def render(self, name: str, rgba8: bool = False, read: bool = True) -> np.ndarray | None:
-        """One frame of program ``name``; ``rgba8`` and ``read`` are diagnostics of the target and read-back."""
+    def render(self, name: str, rgba8: bool = False, read: bool = True, as_bytes: bool = False) -> np.ndarray | None:
+        """One frame of program ``name``; ``rgba8`` and ``read`` are diagnostics of the target and read-back.
+
+        ``as_bytes`` is the 8-bit program: the RGBA8 target read back as uint8 (H, W, 3)."""
+        rgba8 = rgba8 or as_bytes
         w, h = self.size
         fbo = self.fbo8 if rgba8 else self.fbo
         with self.ctx:
@@ -268,8 +271,8 @@ class Bare:
             if not read:
                 self.ctx.finish()
                 return None
-            out = np.empty((h, w, 3), dtype="f4")
-            fbo.read_into(out, components=3, dtype="f4")
+            out = np.empty((h, w, 3), dtype="u1" if as_bytes else "f4")
+            fbo.read_into(out, components=3, dtype="f1" if as_bytes else "f4")
         return out
 
     def release(self) -> None:
@@ -378,6 +381,9 @@ DESCRIPTIONS = {
     "svglsl_phong": "shadeview's own Phong GLSL drawn by the bare host loop (no Renderer)",
     "bare_phong_noread": "bare Phong, clear + draw + glFinish, no read-back",
     "bare_phong_rgba8": "bare Phong into an RGBA8 target, read back as float32 by the GL (not exact, no HDR)",
+    **{f"sv8_{sh}": f"shadeview {sh} through `Renderer.render_image`: the same program into an RGBA8 target, "
+                    "read back as uint8 (H, W, 3) bytes (PNG, GIF, web frames)" for sh in SHADINGS},
+    **{f"bare8_{n}": f"bare_{n} into an RGBA8 target, read back as uint8 (H, W, 3) bytes" for n in ("gouraud", "phong")},
 }
 
 
@@ -404,7 +410,7 @@ def orbit(scene: shadeview.Scene, degrees: float) -> shadeview.Scene:
     target, k = np.asarray(cam.target, float), np.asarray(cam.up, float) / np.linalg.norm(cam.up)
     v, a = np.asarray(cam.eye, float) - target, np.radians(degrees)
     eye = target + v * np.cos(a) + np.cross(k, v) * np.sin(a) + k * np.dot(k, v) * (1 - np.cos(a))
-    return dataclasses.replace(scene, camera=dataclasses.replace(cam, eye=tuple(eye)))
+    return scene.replace(camera=dataclasses.replace(cam, eye=tuple(eye)))
 
 
 def make_setup(scene: shadeview.Scene, args, sv, sv_1x1) -> Setup:
@@ -427,6 +433,10 @@ def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list
             lambda sh=sh, views=itertools.cycle(s.moving): s.sv.render(next(views), shading=sh))  # noqa: B008
     for name in BARE_PROGRAMS:
         add(f"bare_{name}", "bare", lambda name=name: s.bare.render(name))
+    for sh in SHADINGS:  # the 8-bit path: what a PNG, a GIF or a web frame gets
+        add(f"sv8_{sh}", "shadeview", lambda sh=sh: s.sv.render_image(s.scene, shading=sh))
+    for name in ("gouraud", "phong"):
+        add(f"bare8_{name}", "bare", lambda name=name: s.bare.render(name, as_bytes=True))
     out += [Variant(f"pyrender_{p}", "pyrender", w.frame_fn(key)) for p, w in workers.items()]
     for sh in SHADINGS:
         add(f"sv_{sh}_1x1", "diagnostic", lambda sh=sh: s.sv_1x1.render(s.scene_1x1, shading=sh))
@@ -465,10 +475,17 @@ def image_checks(s: Setup, workers: dict[str, PyrenderWorker], key: str) -> dict
              "sv_gouraud vs bare_gouraud": (sv["gouraud"], bare["gouraud"]),
              "sv_phong vs svglsl_phong": (sv["phong"], bare["svglsl_phong"]),
              "sv_gouraud vs svglsl_gouraud": (sv["gouraud"], bare["svglsl_gouraud"])}
+    # In steps of 1/255: the 8-bit frames against the float ones rounded, and against the bare 8-bit program.
+    eight = {sh: s.sv.render_image(s.scene, shading=sh).astype(np.int16) for sh in ("gouraud", "phong")}
+    steps = {f"sv8_{sh} vs sv_{sh} rounded": (eight[sh], (np.clip(sv[sh], 0, 1) * 255 + 0.5).astype(np.int16))
+             for sh in eight}
+    steps.update({f"sv8_{n} vs bare8_{n}": (eight[n], s.bare.render(n, as_bytes=True).astype(np.int16))
+                  for n in ("gouraud", "phong")})
     moving = [coverage(s.sv.render(view, shading="flat")) for view in s.moving]
     checks = {"coverage": coverage(sv["phong"]), "coverage_flat": coverage(sv["flat"]),
               "coverage_moving": [min(moving), max(moving)],
-              "max_abs_diff": {k: float(np.abs(a - b).max()) for k, (a, b) in pairs.items()}}
+              "max_abs_diff": {k: float(np.abs(a - b).max()) for k, (a, b) in pairs.items()},
+              "max_step_diff": {k: int(np.abs(a - b).max()) for k, (a, b) in steps.items()}}
     for gl_platform, worker in workers.items():
         checks[f"pyrender_{gl_platform}_coverage"] = worker.ask(cmd="check", mesh=key)["coverage"]
     return checks
@@ -545,6 +562,10 @@ RATIOS = [
     ("sv_flat", "sv_gouraud", 1.0, None),
     ("sv_flat_moving", "sv_gouraud_moving", 1.0, None),
     ("sv_phong", "pyrender_osmesa", 0.33, ("bunny",)),
+    ("sv8_phong", "bare8_phong", 1.1, None),
+    ("sv8_gouraud", "bare8_gouraud", 1.1, None),
+    ("sv8_phong", "pyrender_osmesa", 0.3, ("bunny",)),
+    ("sv8_phong", "sv_phong", None, None),
     ("sv_phong", "pyrender_egl", None, None),
     *((n, "bare_unlit", None, None) for n in ("sv_flat", "sv_gouraud", "sv_phong", "bare_gouraud", "bare_phong")),
 ]
@@ -786,8 +807,9 @@ def md_checks(report: dict) -> list[str]:
         diffs = ", ".join(f"{name} {d:.1e}" for name, d in c["max_abs_diff"].items())
         flat = f" (flat {c['coverage_flat']:.3f})" if "coverage_flat" in c else ""
         moving = ", moving views {:.3f}–{:.3f}".format(*c["coverage_moving"]) if "coverage_moving" in c else ""
+        steps = "".join(f"; {name}: at most {d} step{'s' * (d != 1)}" for name, d in c.get("max_step_diff", {}).items())
         lines.append(f"- **{k}** ({m['label']}): coverage shadeview {c['coverage']:.3f}{flat}{moving}{pyr}; "
-                     f"max |Δ|: {diffs}.")
+                     f"max |Δ|: {diffs}{steps}.")
     return lines + [""]
 
 
