@@ -1,16 +1,16 @@
-"""Scene description: objects (meshes with their materials), lights, camera and render settings.
+"""The scene's data model: objects (meshes with their materials), lights, camera and render settings.
 
-``Scene.load`` reads TOML or JSON (the same keys), validates every value with
-its key path in the error, and loads the meshes. ``Scene.from_mesh`` gives the
-documented default scene for a bare mesh. Pure Python and numpy; no GL.
+The frozen dataclasses, the rules every scene obeys however it is made (``Scene.__post_init__``,
+``check_camera``, ``light_from_table`` and the field tables they check against), ``Scene.replace``
+(the one way to copy a scene), and what a scene derives: lights by type, bounding spheres, the
+default camera and lights. Reading scene files (TOML/JSON) lives in ``scene_file``; ``Scene.load``
+and ``Scene.from_dict`` hand over to it. Pure Python and numpy; no GL.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
-import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import NamedTuple
@@ -19,9 +19,8 @@ import numpy as np
 
 from . import schema as S
 from .camera import frame_sphere
-from .errors import MeshError, SceneError
-from .mesh import NORMAL_MODES, Mesh, Part, load_parts, merge_meshes
-from .primitives import MIN_INT, PARAMETERS, make_primitive
+from .errors import SceneError
+from .mesh import Mesh, merge_meshes
 from .texture import Texture
 from .vectors import unit, usable
 
@@ -138,7 +137,9 @@ class Scene:
     objects: tuple[Object, ...] = ()
 
     def replace(self, **changes) -> "Scene":
-        """A copy with ``changes``; a new ``mesh`` replaces the single object's mesh, new ``objects`` the mesh."""
+        """A copy with ``changes``: the one way to copy a scene. A new ``mesh`` replaces the single
+        object's mesh (its material, name and texture kept), new ``objects`` the mesh. The copy is
+        made through ``__init__``, so it is checked like a new scene and derives its bounds afresh."""
         if "mesh" in changes and "objects" not in changes:
             if len(self.objects) > 1:
                 raise SceneError(f"{self.source}: the scene has {len(self.objects)} objects; replace objects, not mesh")
@@ -167,7 +168,7 @@ class Scene:
             if obj.material is not None:
                 try:
                     obj = dataclasses.replace(obj, material=Material(
-                        **S.check_table(dataclasses.asdict(obj.material), _MATERIAL, f"{where}.material")))
+                        **S.check_table(dataclasses.asdict(obj.material), MATERIAL_FIELDS, f"{where}.material")))
                 except S.Invalid as exc:
                     raise S.scene_error(self.source, exc) from None
             checked.append(obj)
@@ -176,10 +177,10 @@ class Scene:
         object.__setattr__(self, "objects", tuple(checked))
         object.__setattr__(self, "mesh", checked[0].mesh if len(checked) == 1 else None)
         try:
-            material = Material(**S.check_table(dataclasses.asdict(self.material), _MATERIAL, "material"))
-            render = RenderSettings(**S.check_table(dataclasses.asdict(self.render), _RENDER, "render"))
+            material = Material(**S.check_table(dataclasses.asdict(self.material), MATERIAL_FIELDS, "material"))
+            render = RenderSettings(**S.check_table(dataclasses.asdict(self.render), RENDER_FIELDS, "render"))
             cam = {k: v for k, v in dataclasses.asdict(self.camera).items() if v is not None and k != "framing"}
-            camera = Camera(**S.check_table(cam, _CAMERA, "camera"), framing=self.camera.framing)
+            camera = Camera(**S.check_table(cam, CAMERA_FIELDS, "camera"), framing=self.camera.framing)
             check_camera(camera)
         except S.Invalid as exc:
             raise S.scene_error(self.source, exc) from None
@@ -191,22 +192,16 @@ class Scene:
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Scene":
         """Read a ``.toml`` or ``.json`` scene file, or a bare mesh file."""
-        src = os.fspath(path)
-        suffix = os.path.splitext(src)[1].lower()
-        if suffix not in (".toml", ".json"):
-            return cls.from_mesh(src)
-        data = _read_document(src, suffix)
-        try:
-            return _build(data, src)
-        except S.Invalid as exc:
-            raise S.scene_error(src, exc) from None
+        from .scene_file import load_scene  # the file format builds on this module, not the other way round
+
+        return load_scene(path)
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "<dict>", base_dir: str = ".") -> "Scene":
-        try:
-            return _build(data, source, base_dir)
-        except S.Invalid as exc:
-            raise S.scene_error(source, exc) from None
+        """A scene from a scene file's tables, already parsed; mesh paths are relative to ``base_dir``."""
+        from .scene_file import scene_from_dict
+
+        return scene_from_dict(data, source, base_dir)
 
     @classmethod
     def from_mesh(cls, mesh: Mesh | str | os.PathLike, normals: str = "auto", crease="auto",
@@ -218,7 +213,9 @@ class Scene:
         if isinstance(mesh, Mesh):
             objects = (Object(mesh),)
         else:
-            objects = objects_from_parts(load_parts(mesh, normals=normals, crease=crease), {})
+            from .scene_file import mesh_file_objects
+
+            objects = mesh_file_objects(mesh, normals=normals, crease=crease)
         bounds = bounds_of(objects)
         render = overrides.pop("render", RenderSettings())
         camera = overrides.pop("camera", None) or default_camera(bounds, render)
@@ -247,29 +244,13 @@ class Scene:
         return merge_meshes([o.mesh for o in self.objects], self.source)
 
     def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
+        """The command line's overrides (None keeps the scene's): a ``replace`` of the render settings."""
         r = self.render
-        r = dataclasses.replace(
-            r,
-            shading=shading or r.shading,
-            width=width or r.width,
-            height=height or r.height,
-        )
-        return dataclasses.replace(self, render=r)
+        return self.replace(render=dataclasses.replace(
+            r, shading=shading or r.shading, width=width or r.width, height=height or r.height))
 
 
 DEFAULT_VIEW = (0.35, 0.25, 1.0)  # a three-quarter view from +Z, slightly right and above
-
-
-def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = "") -> tuple[Object, ...]:
-    """Objects of a file's parts. Material, key by key: the scene's object ``table``,
-    else the file, else ``top`` (the keys the scene's [material] sets), else the defaults."""
-    out = []
-    for part in parts:
-        keys = {**top, **(part.material or {}), **(table or {})}
-        material = Material(**{**dataclasses.asdict(Material()), **keys}) if (part.material or table) else None
-        label = name if len(parts) == 1 else (f"{name}/{part.name}" if name else part.name)
-        out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture))
-    return tuple(out)
 
 
 class LightsByType(NamedTuple):
@@ -321,32 +302,9 @@ def default_lights(mesh, camera: Camera) -> tuple[Light, ...]:
     return (AmbientLight(), PointLight(position=tuple(eye + offset)))
 
 
-# --- parsing -----------------------------------------------------------------
-
-def _read_document(src: str, suffix: str) -> dict:
-    try:
-        with open(src, "rb") as fh:
-            raw = fh.read()
-    except FileNotFoundError:
-        raise SceneError(f"{src}: no such file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{src}: is a directory, not a scene file") from None
-    except OSError as exc:
-        raise SceneError(f"{src}: cannot read ({exc.strerror})") from None
-    try:
-        text = raw.decode("utf-8")
-        return tomllib.loads(text) if suffix == ".toml" else json.loads(text)
-    except UnicodeDecodeError:
-        raise SceneError(f"{src}: not a text file (invalid UTF-8)") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{src}: TOML syntax error: {exc}") from None
-    except json.JSONDecodeError as exc:
-        raise SceneError(f"{src}: JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
-    except (ValueError, OverflowError) as exc:  # e.g. an integer past Python's 4300-digit limit
-        raise SceneError(f"{src}: cannot read ({str(exc).splitlines()[0][:120]})") from None
-
-
-_MATERIAL = {
+# --- the rules every scene obeys ------------------------------------------------
+# The fields every scene's values are checked against, built in Python or read from a file.
+MATERIAL_FIELDS = {
     "ka": (S.rgb(1.0), Material.ka),
     "kd": (S.rgb(1.0), Material.kd),
     "ks": (S.rgb(1.0), Material.ks),
@@ -372,7 +330,7 @@ _LIGHT_FIELDS = {
     },
 }
 _LIGHT_CLASSES = {"ambient": AmbientLight, "directional": DirectionalLight, "point": PointLight, "spot": SpotLight}
-_CAMERA = {
+CAMERA_FIELDS = {
     "eye": (S.vec3(), None),
     "target": (S.vec3(), None),
     "up": (S.vec3(nonzero=True), Camera.up),
@@ -380,7 +338,7 @@ _CAMERA = {
     "near": (S.number(0.0, lo_open=True), None),
     "far": (S.number(0.0, lo_open=True), None),
 }
-_RENDER = {
+RENDER_FIELDS = {
     "shading": (S.choice(*SHADINGS), RenderSettings.shading),
     "width": (S.integer(1, MAX_SIZE), RenderSettings.width),
     "height": (S.integer(1, MAX_SIZE), RenderSettings.height),
@@ -388,123 +346,6 @@ _RENDER = {
     "srgb": (S.boolean, RenderSettings.srgb),
     "two_sided": (S.boolean, RenderSettings.two_sided),
 }
-_TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
-_OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, ""),
-           "texture": (S.string, None), "texture_wrap": (S.choice("repeat", "clamp"), "repeat")}
-
-
-def _build(data, source: str, base_dir: str | None = None) -> Scene:
-    if base_dir is None:
-        base_dir = os.path.dirname(os.path.abspath(source))
-    top = S.check_table(data, {k: (lambda v, p: v, None) for k in _TOP}, "")
-    if top["mesh"] is not None and top["objects"] is not None:
-        raise S.Invalid("objects", "give [mesh] (one object) or [[objects]], not both")
-    if top["mesh"] is None and top["objects"] is None:
-        raise S.Invalid("mesh", "missing required table (give path = ... or primitive = ..., or [[objects]])")
-    table = lambda key: {} if top[key] is None else top[key]  # absent is empty; `material = 0` is an error
-    material = Material(**S.check_table(table("material"), _MATERIAL, "material"))
-    top_keys = {k: getattr(material, k) for k in table("material")} if isinstance(table("material"), dict) else {}
-    if top["mesh"] is not None:
-        objects = objects_from_parts(_build_parts(top["mesh"], base_dir, source), top_keys)
-    else:
-        objects = _build_objects(top["objects"], base_dir, source, top_keys)
-    bounds = bounds_of(objects)
-    render = RenderSettings(**S.check_table(table("render"), _RENDER, "render"))
-    camera = _build_camera(table("camera"), bounds, render)
-    if top["lights"] is None:
-        lights = default_lights(bounds, camera)
-    else:
-        if not isinstance(top["lights"], list):
-            raise S.Invalid("lights", "expected an array of tables ([[lights]])")
-        lights = tuple(_build_light(item, f"lights[{i}]") for i, item in enumerate(top["lights"]))
-    return Scene(objects=objects, material=material, lights=lights, camera=camera, render=render, source=source)
-
-
-def _build_objects(items, base_dir: str, source: str, top_keys: dict) -> tuple[Object, ...]:
-    if not isinstance(items, list) or not items:
-        raise S.Invalid("objects", "expected a non-empty array of tables ([[objects]])")
-    out = []
-    for i, item in enumerate(items):
-        path = f"objects[{i}]"
-        if not isinstance(item, dict):
-            raise S.Invalid(path, "expected a table")
-        t = S.check_table(item, _OBJECT, path)
-        parts = _build_parts(t["mesh"], base_dir, source, f"{path}.mesh")
-        keys = None
-        if t["material"] is not None:
-            if not isinstance(t["material"], dict):
-                raise S.Invalid(f"{path}.material", "expected a table")
-            checked = Material(**S.check_table(t["material"], _MATERIAL, f"{path}.material"))
-            keys = {k: getattr(checked, k) for k in t["material"]}
-        made = objects_from_parts(parts, top_keys, keys, t["name"])
-        if t["texture"] is not None:  # a picture the scene puts on the object: it wins over the file's
-            image = t["texture"] if os.path.isabs(t["texture"]) else os.path.join(base_dir, t["texture"])
-            try:
-                texture = Texture.open(image, t["texture_wrap"], t["texture_wrap"])
-            except MeshError as exc:
-                raise S.Invalid(f"{path}.texture", str(exc)) from None
-            if any(o.mesh.uvs is None for o in made):
-                raise S.Invalid(f"{path}.texture", "the mesh has no texture coordinates to put it on")
-            made = tuple(dataclasses.replace(o, texture=texture) for o in made)
-        out += made
-    return tuple(out)
-
-
-def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list[Part]:
-    if not isinstance(table, dict):
-        raise S.Invalid(where, "expected a table")
-    if ("path" in table) == ("primitive" in table):
-        raise S.Invalid(where, "give exactly one of path = ... or primitive = ...")
-    transform = S.matrix4(table["transform"], f"{where}.transform") if "transform" in table else None
-    table = {k: v for k, v in table.items() if k != "transform"}
-    parts = _load_mesh_table(table, base_dir, where)
-    if transform is None:
-        return parts
-    try:
-        return [dataclasses.replace(p, mesh=p.mesh.transformed(transform)) for p in parts]
-    except MeshError as exc:
-        raise S.Invalid(f"{where}.transform", str(exc).split(": ", 1)[-1]) from None
-
-
-def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Part]:
-    if "path" in table:
-        fields = {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "auto"),
-                  "crease": (S.number(0.0, 180.0), "auto")}
-        t = S.check_table(table, fields, where)
-        path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
-        if t["normals"] == "exact":
-            raise S.Invalid(f"{where}.normals",
-                            "'exact' is for primitives; a mesh file can use auto, angle, area, uniform or file")
-        return load_parts(path, normals=t["normals"], crease=t["crease"])
-    name = S.choice(*PARAMETERS)(table["primitive"], f"{where}.primitive")
-    params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
-    fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
-    t = S.check_table(table, fields, where)
-    if t["normals"] in ("file", "auto"):
-        raise S.Invalid(f"{where}.normals", "a primitive stores no file normals; use exact, angle, area or uniform")
-    given = {k: v for k, v in t.items() if k in PARAMETERS[name] and v is not None}
-    try:
-        return [Part(make_primitive(name, normals=t["normals"], **given))]
-    except (SceneError, MeshError) as exc:
-        raise S.Invalid(where, str(exc)) from None
-
-
-def _primitive_param(key: str) -> S.Field:
-    # The bounds live with the generators (primitives.MIN_INT); 4096 keeps a typo from asking for billions of faces.
-    if key in MIN_INT:
-        return S.integer(MIN_INT[key], 4096)
-    return S.number(0.0, lo_open=True)
-
-
-def _build_camera(table, mesh: Mesh, render: RenderSettings) -> Camera:
-    t = S.check_table(table, _CAMERA, "camera")
-    framed = default_camera(mesh, render, fov=t["fov"])
-    eye = t["eye"] if t["eye"] is not None else framed.eye
-    target = t["target"] if t["target"] is not None else (framed.target if t["eye"] is None else tuple(mesh.center))
-    camera = Camera(eye=tuple(eye), target=tuple(target), up=t["up"], fov=t["fov"], near=t["near"], far=t["far"],
-                    framing=t["eye"] is None)
-    check_camera(camera)
-    return camera
 
 
 def check_camera(camera: Camera) -> None:
@@ -519,7 +360,8 @@ def check_camera(camera: Camera) -> None:
         raise S.Invalid("camera.near", f"must be less than far ({camera.far:g})")
 
 
-def _build_light(item, path: str) -> Light:
+def light_from_table(item, path: str) -> Light:
+    """A light from its table of keys (``type`` and its fields), checked: the rule for files and Python alike."""
     if not isinstance(item, dict):
         raise S.Invalid(path, "expected a table")
     if "type" not in item:
@@ -547,7 +389,7 @@ def validate_lights(lights, source: str = "<scene>") -> tuple[Light, ...]:
             raise SceneError(f"{source}: lights[{i}]: expected a light object, got {type(light).__name__}")
         data = {k: v for k, v in dataclasses.asdict(light).items() if v is not None}
         try:
-            out.append(_build_light(data, f"lights[{i}]"))
+            out.append(light_from_table(data, f"lights[{i}]"))
         except S.Invalid as exc:
             raise S.scene_error(source, exc) from None
     return tuple(out)

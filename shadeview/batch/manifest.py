@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 from .. import schema as S
 from ..errors import SceneError
-from ..scene import SHADINGS, Scene, _build_light, _read_document
+from ..scene import SHADINGS, Scene, light_from_table
+from ..scene_file import read_document
 
 OUTPUTS = ("color", "depth", "normal")
 FORMATS = ("png", "npy")
@@ -55,7 +56,7 @@ def _light_sets(value, path):
     for i, lights in enumerate(value):
         if not isinstance(lights, list):
             raise S.Invalid(f"{path}[{i}]", "expected a list of light tables")
-        sets.append(tuple(_build_light(l, f"{path}[{i}][{j}]") for j, l in enumerate(lights)))
+        sets.append(tuple(light_from_table(l, f"{path}[{i}][{j}]") for j, l in enumerate(lights)))
     return tuple(sets)
 
 
@@ -74,7 +75,7 @@ def load_manifest(path: str) -> Manifest:
     suffix = os.path.splitext(src)[1].lower()
     if suffix not in (".toml", ".json"):
         raise SceneError(f"{src}: a manifest is a .toml or .json file")
-    data = _read_document(src, suffix)
+    data = read_document(src, suffix)
     try:
         top = S.check_table(data, _TOP, "")
         sweep = S.check_table(top["sweep"], _SWEEP, "sweep")

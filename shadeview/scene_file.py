@@ -1,0 +1,204 @@
+"""Reading scene files: TOML or JSON (the same keys) into a ``Scene``.
+
+The document read with errors that name the file, the top-level and object tables, mesh tables
+(a file path or a primitive, with a transform), the camera table with its fitted defaults, the
+lights array, and a mesh file's parts as objects. Every value is checked with its key path; the
+rules a scene obeys however it is made (the field tables, ``check_camera``, ``light_from_table``)
+live with the data model in ``scene``, which this module builds on. Pure Python and numpy; no GL.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import tomllib
+
+from . import schema as S
+from .errors import MeshError, SceneError
+from .mesh import NORMAL_MODES, Mesh, Part, load_parts
+from .primitives import MIN_INT, PARAMETERS, make_primitive
+from .scene import (CAMERA_FIELDS, MATERIAL_FIELDS, RENDER_FIELDS, Camera, Material, Object, RenderSettings, Scene,
+                    bounds_of, check_camera, default_camera, default_lights, light_from_table)
+from .texture import Texture
+
+
+def load_scene(path: str | os.PathLike) -> Scene:
+    """A ``.toml`` or ``.json`` scene file, or a bare mesh file's default scene (``Scene.load``)."""
+    src = os.fspath(path)
+    suffix = os.path.splitext(src)[1].lower()
+    if suffix not in (".toml", ".json"):
+        return Scene.from_mesh(src)
+    data = read_document(src, suffix)
+    try:
+        return _build(data, src)
+    except S.Invalid as exc:
+        raise S.scene_error(src, exc) from None
+
+
+def scene_from_dict(data: dict, source: str = "<dict>", base_dir: str = ".") -> Scene:
+    """A scene from a document's tables, already parsed (``Scene.from_dict``)."""
+    try:
+        return _build(data, source, base_dir)
+    except S.Invalid as exc:
+        raise S.scene_error(source, exc) from None
+
+
+def mesh_file_objects(path: str | os.PathLike, normals: str = "auto", crease="auto") -> tuple[Object, ...]:
+    """A mesh file's objects, one per part, with what the file says of each (``Scene.from_mesh``)."""
+    return objects_from_parts(load_parts(path, normals=normals, crease=crease), {})
+
+
+def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = "") -> tuple[Object, ...]:
+    """Objects of a file's parts. Material, key by key: the scene's object ``table``,
+    else the file, else ``top`` (the keys the scene's [material] sets), else the defaults."""
+    out = []
+    for part in parts:
+        keys = {**top, **(part.material or {}), **(table or {})}
+        material = Material(**{**dataclasses.asdict(Material()), **keys}) if (part.material or table) else None
+        label = name if len(parts) == 1 else (f"{name}/{part.name}" if name else part.name)
+        out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture))
+    return tuple(out)
+
+
+def read_document(src: str, suffix: str) -> dict:
+    """The parsed TOML or JSON document; a missing, unreadable or malformed file is a one-line SceneError."""
+    try:
+        with open(src, "rb") as fh:
+            raw = fh.read()
+    except FileNotFoundError:
+        raise SceneError(f"{src}: no such file") from None
+    except IsADirectoryError:
+        raise SceneError(f"{src}: is a directory, not a scene file") from None
+    except OSError as exc:
+        raise SceneError(f"{src}: cannot read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+        return tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except UnicodeDecodeError:
+        raise SceneError(f"{src}: not a text file (invalid UTF-8)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{src}: TOML syntax error: {exc}") from None
+    except json.JSONDecodeError as exc:
+        raise SceneError(f"{src}: JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except (ValueError, OverflowError) as exc:  # e.g. an integer past Python's 4300-digit limit
+        raise SceneError(f"{src}: cannot read ({str(exc).splitlines()[0][:120]})") from None
+
+
+_TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
+_OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, ""),
+           "texture": (S.string, None), "texture_wrap": (S.choice("repeat", "clamp"), "repeat")}
+
+
+def _build(data, source: str, base_dir: str | None = None) -> Scene:
+    if base_dir is None:
+        base_dir = os.path.dirname(os.path.abspath(source))
+    top = S.check_table(data, {k: (lambda v, p: v, None) for k in _TOP}, "")
+    if top["mesh"] is not None and top["objects"] is not None:
+        raise S.Invalid("objects", "give [mesh] (one object) or [[objects]], not both")
+    if top["mesh"] is None and top["objects"] is None:
+        raise S.Invalid("mesh", "missing required table (give path = ... or primitive = ..., or [[objects]])")
+    table = lambda key: {} if top[key] is None else top[key]  # absent is empty; `material = 0` is an error
+    material = Material(**S.check_table(table("material"), MATERIAL_FIELDS, "material"))
+    top_keys = {k: getattr(material, k) for k in table("material")} if isinstance(table("material"), dict) else {}
+    if top["mesh"] is not None:
+        objects = objects_from_parts(_build_parts(top["mesh"], base_dir, source), top_keys)
+    else:
+        objects = _build_objects(top["objects"], base_dir, source, top_keys)
+    bounds = bounds_of(objects)
+    render = RenderSettings(**S.check_table(table("render"), RENDER_FIELDS, "render"))
+    camera = _build_camera(table("camera"), bounds, render)
+    if top["lights"] is None:
+        lights = default_lights(bounds, camera)
+    else:
+        if not isinstance(top["lights"], list):
+            raise S.Invalid("lights", "expected an array of tables ([[lights]])")
+        lights = tuple(light_from_table(item, f"lights[{i}]") for i, item in enumerate(top["lights"]))
+    return Scene(objects=objects, material=material, lights=lights, camera=camera, render=render, source=source)
+
+
+def _build_objects(items, base_dir: str, source: str, top_keys: dict) -> tuple[Object, ...]:
+    if not isinstance(items, list) or not items:
+        raise S.Invalid("objects", "expected a non-empty array of tables ([[objects]])")
+    out = []
+    for i, item in enumerate(items):
+        path = f"objects[{i}]"
+        if not isinstance(item, dict):
+            raise S.Invalid(path, "expected a table")
+        t = S.check_table(item, _OBJECT, path)
+        parts = _build_parts(t["mesh"], base_dir, source, f"{path}.mesh")
+        keys = None
+        if t["material"] is not None:
+            if not isinstance(t["material"], dict):
+                raise S.Invalid(f"{path}.material", "expected a table")
+            checked = Material(**S.check_table(t["material"], MATERIAL_FIELDS, f"{path}.material"))
+            keys = {k: getattr(checked, k) for k in t["material"]}
+        made = objects_from_parts(parts, top_keys, keys, t["name"])
+        if t["texture"] is not None:  # a picture the scene puts on the object: it wins over the file's
+            image = t["texture"] if os.path.isabs(t["texture"]) else os.path.join(base_dir, t["texture"])
+            try:
+                texture = Texture.open(image, t["texture_wrap"], t["texture_wrap"])
+            except MeshError as exc:
+                raise S.Invalid(f"{path}.texture", str(exc)) from None
+            if any(o.mesh.uvs is None for o in made):
+                raise S.Invalid(f"{path}.texture", "the mesh has no texture coordinates to put it on")
+            made = tuple(dataclasses.replace(o, texture=texture) for o in made)
+        out += made
+    return tuple(out)
+
+
+def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list[Part]:
+    if not isinstance(table, dict):
+        raise S.Invalid(where, "expected a table")
+    if ("path" in table) == ("primitive" in table):
+        raise S.Invalid(where, "give exactly one of path = ... or primitive = ...")
+    transform = S.matrix4(table["transform"], f"{where}.transform") if "transform" in table else None
+    table = {k: v for k, v in table.items() if k != "transform"}
+    parts = _load_mesh_table(table, base_dir, where)
+    if transform is None:
+        return parts
+    try:
+        return [dataclasses.replace(p, mesh=p.mesh.transformed(transform)) for p in parts]
+    except MeshError as exc:
+        raise S.Invalid(f"{where}.transform", str(exc).split(": ", 1)[-1]) from None
+
+
+def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Part]:
+    if "path" in table:
+        fields = {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "auto"),
+                  "crease": (S.number(0.0, 180.0), "auto")}
+        t = S.check_table(table, fields, where)
+        path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
+        if t["normals"] == "exact":
+            raise S.Invalid(f"{where}.normals",
+                            "'exact' is for primitives; a mesh file can use auto, angle, area, uniform or file")
+        return load_parts(path, normals=t["normals"], crease=t["crease"])
+    name = S.choice(*PARAMETERS)(table["primitive"], f"{where}.primitive")
+    params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
+    fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
+    t = S.check_table(table, fields, where)
+    if t["normals"] in ("file", "auto"):
+        raise S.Invalid(f"{where}.normals", "a primitive stores no file normals; use exact, angle, area or uniform")
+    given = {k: v for k, v in t.items() if k in PARAMETERS[name] and v is not None}
+    try:
+        return [Part(make_primitive(name, normals=t["normals"], **given))]
+    except (SceneError, MeshError) as exc:
+        raise S.Invalid(where, str(exc)) from None
+
+
+def _primitive_param(key: str) -> S.Field:
+    # The bounds live with the generators (primitives.MIN_INT); 4096 keeps a typo from asking for billions of faces.
+    if key in MIN_INT:
+        return S.integer(MIN_INT[key], 4096)
+    return S.number(0.0, lo_open=True)
+
+
+def _build_camera(table, mesh: Mesh, render: RenderSettings) -> Camera:
+    t = S.check_table(table, CAMERA_FIELDS, "camera")
+    framed = default_camera(mesh, render, fov=t["fov"])
+    eye = t["eye"] if t["eye"] is not None else framed.eye
+    target = t["target"] if t["target"] is not None else (framed.target if t["eye"] is None else tuple(mesh.center))
+    camera = Camera(eye=tuple(eye), target=tuple(target), up=t["up"], fov=t["fov"], near=t["near"], far=t["far"],
+                    framing=t["eye"] is None)
+    check_camera(camera)
+    return camera
