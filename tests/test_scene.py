@@ -1,13 +1,16 @@
-"""Scene files: every key, defaults, and errors that name the file and key path."""
+"""Scene files: every key, defaults, and errors that name the file and key path; copies, all made by Scene.replace."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
 
-from shadeview import DirectionalLight, PointLight, Scene, SceneError, SpotLight, make_primitive
+from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Object, PointLight, RenderSettings, Scene,
+                       SceneError, SpotLight, make_primitive)
 
 FULL = """
 [mesh]
@@ -181,3 +184,94 @@ def test_a_huge_integer_is_a_clear_error(tmp_path):
     path = _write(tmp_path, '{"mesh": {"primitive": "cube"}, "material": {"shininess": ' + "9" * 5000 + "}}", "s.json")
     with pytest.raises(SceneError, match="s.json: cannot read"):
         Scene.load(path)
+
+
+# --- copies: Scene.replace is the one way ---------------------------------------
+
+BOX = {"objects": [{"mesh": {"primitive": "cube"}, "name": "box", "material": {"kd": [0.8, 0.1, 0.1]}}],
+       "lights": [{"type": "ambient", "intensity": 0.2}, {"type": "point", "position": [2, 2, 3], "intensity": 1}],
+       "render": {"width": 40, "height": 30}}
+
+
+@pytest.mark.parametrize("changes, where", [
+    (dict(render=RenderSettings(width=0)), "render.width"),
+    (dict(render=RenderSettings(shading="toon")), "render.shading"),
+    (dict(material=Material(kd=(2.0, 0.0, 0.0))), "material.kd[0]"),
+    (dict(camera=Camera(eye=(1.0, 2.0, 3.0), target=(1.0, 2.0, 3.0))), "camera.eye"),
+    (dict(lights=(AmbientLight(0.1), PointLight(attenuation=(0.0, 0.0, 0.0)))), "lights[1].attenuation"),
+    (dict(objects=(Object(make_primitive("cube"), Material(ks=(0.0, -1.0, 0.0))),)), "objects[0].material.ks[1]"),
+])
+def test_a_replaced_scene_is_checked_like_a_new_one(changes, where):
+    base = Scene.from_dict(BOX, source="box.toml")
+    with pytest.raises(SceneError, match=rf"^box\.toml: {re.escape(where)}: ") as replaced:
+        base.replace(**changes)
+    fields = {f.name: getattr(base, f.name) for f in dataclasses.fields(Scene) if f.name != "mesh"}
+    with pytest.raises(SceneError) as built:
+        Scene(**{**fields, **changes})
+    assert str(replaced.value) == str(built.value)
+
+
+def test_overrides_are_a_replace_and_checked_the_same():
+    base = Scene.from_dict(BOX, source="box.toml")
+    with pytest.raises(SceneError, match=r"^box\.toml: render\.shading: "):
+        base.with_overrides(shading="toon")
+    small = base.with_overrides(width=16)
+    assert small.render == dataclasses.replace(base.render, width=16) and base.render.width == 40
+    assert small.lights == base.lights and small.camera == base.camera and small.material == base.material
+    assert small.objects[0].mesh is base.objects[0].mesh and small.objects[0].name == "box"
+
+
+def test_a_replace_is_normalised_keeps_the_object_and_derives_its_bounds_afresh():
+    base = Scene.from_dict(BOX, source="box.toml")
+    assert np.allclose(base.bounds.center, 0.0)  # cached on the original
+    grey = base.replace(render=RenderSettings(background=0.5), lights=(PointLight((0, 0, 3), 2.0),))
+    assert grey.render.background == (0.5, 0.5, 0.5) and grey.lights[0].intensity == (2.0, 2.0, 2.0)
+    shift = np.eye(4)
+    shift[0, 3] = 5.0
+    moved = make_primitive("icosphere", subdivisions=1).transformed(shift)
+    swapped = base.replace(mesh=moved)
+    (obj,) = swapped.objects
+    assert obj.mesh is moved and swapped.mesh is moved and obj.name == "box" and obj.material == Material(kd=(0.8, 0.1, 0.1))
+    assert np.allclose(swapped.bounds.center, [5.0, 0.0, 0.0]) and np.allclose(base.bounds.center, 0.0)
+    assert base.mesh.n_faces == 12 and swapped.n_faces == moved.n_faces
+    two = swapped.replace(objects=swapped.objects + (Object(base.mesh),))
+    assert two.mesh is None and two.n_faces == moved.n_faces + 12 and two.bounds.radius > swapped.bounds.radius
+
+
+def test_a_replace_gives_the_scene_the_file_with_those_values_reads():
+    base = Scene.from_dict(BOX, source="box.toml")
+    other = {**BOX, "lights": [{"type": "directional", "direction": [0, -1, 0], "intensity": 0.5}],
+             "camera": {"eye": [0, 1, 6], "target": [0, 0, 0], "fov": 30},
+             "render": {"width": 64, "height": 48, "shading": "flat", "srgb": True}}
+    read = Scene.from_dict(other, source="box.toml")
+    copied = base.replace(lights=(DirectionalLight((0, -1, 0), 0.5),),
+                          camera=Camera(eye=(0, 1, 6), target=(0, 0, 0), fov=30),
+                          render=RenderSettings(width=64, height=48, shading="flat", srgb=True))
+    for name in ("material", "lights", "camera", "render", "source"):
+        assert getattr(copied, name) == getattr(read, name), name
+    assert [(o.name, o.material) for o in copied.objects] == [(o.name, o.material) for o in read.objects]
+
+
+def test_every_copy_of_a_scene_goes_through_replace(monkeypatch):
+    from shadeview.batch.jobs import Job, job_scene
+    from shadeview.batch.manifest import Manifest
+    from shadeview.viewer.state import ViewerState
+
+    calls = []
+    original = Scene.replace
+
+    def spy(self, **changes):
+        calls.append(sorted(changes))
+        return original(self, **changes)
+
+    monkeypatch.setattr(Scene, "replace", spy)
+    base = Scene.from_dict(BOX, source="box.toml")
+    base.with_overrides(width=16)
+    assert calls == [["render"]]
+    manifest = Manifest("m.toml", "box.toml", "out", ("color",), "png", ("flat",), 4, 10.0, ((AmbientLight(0.5),),))
+    job = job_scene(manifest, base, Job(0, "flat", 1, 0))
+    assert calls[1:] == [["camera"], ["lights"], ["render"]]
+    assert job.render.shading == "flat" and job.lights == (AmbientLight((0.5,) * 3),) and job.camera.eye != base.camera.eye
+    del calls[:]
+    ViewerState.for_scene(base).scene(64, 48)
+    assert calls == [["camera", "lights", "material", "render"]]

@@ -49,11 +49,11 @@ def job_scene(manifest: Manifest, base: Scene, job: Job) -> Scene:
     if job.orbit is not None:
         cam = base.camera
         eye = orbit_eyes(cam.eye, cam.target, cam.up, manifest.orbit_count, manifest.orbit_elevation)[job.orbit]
-        scene = dataclasses.replace(scene, camera=Camera(eye=tuple(eye), target=cam.target, up=cam.up, fov=cam.fov,
-                                                          near=cam.near, far=cam.far))
+        scene = scene.replace(camera=Camera(eye=tuple(eye), target=cam.target, up=cam.up, fov=cam.fov,
+                                            near=cam.near, far=cam.far))
     if job.lights is not None:
-        scene = dataclasses.replace(scene, lights=manifest.light_sets[job.lights])
-    return dataclasses.replace(scene, render=dataclasses.replace(scene.render, shading=job.shading))
+        scene = scene.replace(lights=manifest.light_sets[job.lights])
+    return scene.replace(render=dataclasses.replace(scene.render, shading=job.shading))
 
 
 def job_key(manifest: Manifest, scene: Scene, job: Job) -> str:

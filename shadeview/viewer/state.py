@@ -274,8 +274,8 @@ class ViewerState:
         background = BACKGROUNDS[self.background] or self.base.render.background
         render = dataclasses.replace(self.base.render, width=width, height=height, shading=self.shading,
                                      background=background)
-        return dataclasses.replace(self.base, material=material, lights=self.lights(),
-                                   camera=self.camera.to_camera(self.base.camera), render=render)
+        return self.base.replace(material=material, lights=self.lights(),
+                                 camera=self.camera.to_camera(self.base.camera), render=render)
 
     def replace_scene(self, scene: Scene) -> None:
         """A new mesh dropped on the window: keep the toggles, frame the new mesh."""
