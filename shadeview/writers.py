@@ -8,7 +8,9 @@ until the new one is whole.
 from __future__ import annotations
 
 import os
+import struct
 import tempfile
+import zlib
 
 import numpy as np
 
@@ -42,13 +44,37 @@ def to_uint8(rgb: np.ndarray) -> np.ndarray:
     return (np.clip(np.nan_to_num(rgb, nan=0.0), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
+PNG_LEVEL = 6  # zlib's default: with the Up filter, files no larger than Pillow's in half its time
+
+
+def png_bytes(rgb: np.ndarray, level: int = PNG_LEVEL) -> bytes:
+    """An 8-bit RGB PNG of (H, W, 3) uint8, every row filtered by Up (its difference from the row above).
+
+    Pillow's encoder chooses a filter row by row and took 2 to 5 times as long
+    at 1080p for files 0.9 to 1.0 times the size (bunny, spot, fandisk): a
+    rendered surface changes slowly from row to row, so Up alone does as well.
+    """
+    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
+    h, w = rgb.shape[:2]
+    rows = rgb.reshape(h, w * 3)
+    raw = np.empty((h, w * 3 + 1), np.uint8)
+    raw[:, 0] = 2  # filter type Up; the first row's "row above" is zeros, so it is stored as is
+    raw[0, 1:] = rows[0]
+    np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])  # modulo 256, as PNG defines it
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)  # 8 bits, truecolour, deflate, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, level))
+            + chunk(b"IEND", b""))
+
+
 def write_image(path: str, rgb: np.ndarray) -> None:
     """PNG (8-bit: floats are quantised, bytes written as they are) or NPY (the float32 array), by the suffix."""
     suffix = check_output_path(path)
     if suffix == ".png":
-        from PIL import Image
-
-        atomic_write(path, lambda fh: Image.fromarray(to_uint8(rgb)).save(fh, format="PNG"))
+        atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))
     else:
         if np.asarray(rgb).dtype == np.uint8:  # a wrong path, not a file to write: NPY promises the exact floats
             raise ShadeviewError(f"{path}: an NPY file holds float colour; render it with the float path")

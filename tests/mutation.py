@@ -155,8 +155,8 @@ MUTANTS = (
            (("self.render_frame(scene, shading, cull=cull, uint8=True)",
              "self.render_frame(scene, shading, cull=False, uint8=True)"),), tests=("tests/test_eight_bit.py",)),
     Mutant("PNG written in place, not atomically", "shadeview/writers.py",
-           (('atomic_write(path, lambda fh: Image.fromarray(to_uint8(rgb)).save(fh, format="PNG"))',
-             'Image.fromarray(to_uint8(rgb)).save(path, format="PNG")'),), tests=("tests/test_atomic_writes.py",)),
+           (('atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))',
+             'open(path, "wb").write(png_bytes(to_uint8(rgb)))'),), tests=("tests/test_atomic_writes.py",)),
 )
 
 

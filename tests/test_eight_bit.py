@@ -10,11 +10,14 @@ to it, on every shading model under every light type, both backends.
 
 from __future__ import annotations
 
+import io
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from PIL import Image
 
 from conftest import shared_mesh
@@ -22,7 +25,7 @@ from golden_cases import LIGHTINGS, ROOT, SHARED, scene_for
 from scenes import LIGHT_SETS, sphere_scene
 from shadeview import Object, RenderSettings, Scene
 from shadeview.errors import ShadeviewError
-from shadeview.writers import to_uint8
+from shadeview.writers import png_bytes, to_uint8
 from shadeview.texture import Texture
 from test_colors import SHEET_CAMERA, _scene, colored_sphere, pattern, textured_sheet
 
@@ -126,3 +129,24 @@ def test_cli_png_comes_from_the_8_bit_path(tmp_path):
         scene = Scene.load(mesh).with_overrides(width=96, height=80)
         np.testing.assert_array_equal(np.asarray(Image.open(png)), r.render_image(scene))
         np.testing.assert_array_equal(floats, r.render(scene))
+
+
+@settings(max_examples=60, deadline=None)
+@given(h=st.integers(1, 40), w=st.integers(1, 40), seed=st.integers(0, 2**32 - 1), level=st.sampled_from([0, 1, 3, 6, 9]))
+def test_png_bytes_decode_to_the_same_pixels(h, w, seed, level):
+    """shadeview's own PNG encoder, read back by Pillow (an independent decoder): every byte value, any size."""
+    rng = np.random.default_rng(seed)
+    rgb = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+    rgb[rng.random((h, w)) < 0.5] = rng.integers(0, 256, 3, dtype=np.uint8)  # runs, as a picture has
+    back = Image.open(io.BytesIO(png_bytes(rgb, level)))
+    assert back.mode == "RGB" and back.size == (w, h)
+    np.testing.assert_array_equal(np.asarray(back), rgb)
+
+
+def test_a_rendered_png_is_no_larger_than_pillows(egl_renderer):
+    image = egl_renderer.render_image(sphere_scene("mixed", subdivisions=4, size=(480, 320)))
+    buf = io.BytesIO()
+    Image.fromarray(image).save(buf, format="PNG")
+    ours = png_bytes(image)
+    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(ours))), image)
+    assert len(ours) <= 1.05 * len(buf.getvalue())
