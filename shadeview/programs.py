@@ -28,6 +28,7 @@ class Program:
     uniforms: frozenset[str]
     samplers: frozenset[str] = field(default_factory=frozenset)
     strict: bool = True
+    ints: frozenset[str] = field(default_factory=frozenset)  # int uniforms: written as int32, floats as float32
 
     def set_uniforms(self, values: dict[str, object]) -> None:
         """Write every non-sampler uniform; unknown or missing names are errors."""
@@ -40,13 +41,14 @@ class Program:
         if missing:
             raise ShaderError(f"{self.key.files[0]}: uniform {', '.join(sorted(missing))} left unset")
         for name, value in values.items():
-            self.program[name].write(np.ascontiguousarray(value, dtype=np.float32).tobytes())
+            self.write(name, value)
 
     def write(self, name: str, value) -> None:
         """Change one uniform between draws, after ``set_uniforms`` has set them all."""
         if name not in self.uniforms:
             raise ShaderError(f"{self.key.files[0]}: program has no uniform {name}")
-        self.program[name].write(np.ascontiguousarray(value, dtype=np.float32).tobytes())
+        dtype = np.int32 if name in self.ints else np.float32  # the host keeps float64 until here
+        self.program[name].write(np.ascontiguousarray(value, dtype=dtype).tobytes())
 
     def set_sampler(self, name: str, unit: int) -> None:
         if name not in self.samplers:
@@ -57,6 +59,9 @@ class Program:
         self.program.release()
 
 
+GL_INT_TYPES = frozenset({0x1404, 0x8B53, 0x8B54, 0x8B55, 0x1405, 0x8B56})  # int, ivec2-4, uint, bool
+
+
 # A compiled variant holds about 1.3 MB of llvmpipe's machine code: past this
 # many, the least recently used is released (a long batch over many lighting
 # set-ups, or the test suite, would otherwise grow without bound).
@@ -64,7 +69,7 @@ MAX_PROGRAMS = 64
 
 
 class ProgramCache:
-    """Maps a VariantKey to its compiled Program; compiles each key once while
+    """Maps a VariantKey (or a technique's own key, see techniques.py) to its compiled Program; compiles each key once while
     it stays among the ``max_programs`` most recently used."""
 
     def __init__(self, ctx: moderngl.Context, root=None, read=None, max_programs: int = MAX_PROGRAMS,
@@ -98,22 +103,26 @@ class ProgramCache:
         defines = key.defines()
         vert = assemble(vert_name, defines, root=self.root, read=self._read)
         frag = assemble(frag_name, defines, root=self.root, read=self._read)
+        edit = getattr(key, "edit", None)  # a technique's twin changing a line (see techniques.py)
+        texts = (edit("vert", vert.text), edit("frag", frag.text)) if edit else (vert.text, frag.text)
         try:
-            program = self.ctx.program(vertex_shader=vert.text, fragment_shader=frag.text)
+            program = self.ctx.program(vertex_shader=texts[0], fragment_shader=texts[1])
         except moderngl.Error as exc:
             log = str(exc)
             where = frag if "fragment_shader" in log else vert
             detail = where.describe_log(log).replace("\n", " ").strip()
             raise ShaderError(f"GLSL compile failed for {where.files[0]}: {' '.join(detail.split())}") from None
         self.compiles += 1
-        names, samplers = set(), set()
+        names, samplers, ints = set(), set(), set()
         for name in program:
             member = program[name]
             if isinstance(member, moderngl.Uniform):
                 names.add(name)
                 if member.gl_type == 0x8B5E:  # GL_SAMPLER_2D
                     samplers.add(name)
-        return Program(key, program, frozenset(names), frozenset(samplers), strict=self.strict)
+                elif member.gl_type in GL_INT_TYPES:
+                    ints.add(name)
+        return Program(key, program, frozenset(names), frozenset(samplers), strict=self.strict, ints=frozenset(ints))
 
     def reload(self) -> int:
         """Recompile every cached key from the current files, all or nothing.

@@ -20,10 +20,11 @@ from .gpu_mesh import GpuMesh
 from .mesh import Mesh
 from .programs import ProgramCache
 from .frustum import spheres_visible
-from .scene import SHADINGS, Object, Scene
+from . import techniques
+from .scene import Object, Scene
 from .texture import Texture
 from .view import View, view_for  # noqa: F401  (view_for: re-exported where it always was)
-from .variants import key_for, light_uniforms
+from .variants import key_for
 
 MAX_CACHED_MESHES = 8
 MAX_CACHED_TEXTURES = 64
@@ -249,8 +250,8 @@ class Renderer:
         if not isinstance(scene, Scene):
             raise ShadeviewError(f"expected a shadeview.Scene, got {type(scene).__name__}")
         shading = shading or scene.render.shading
-        if shading not in SHADINGS:
-            raise ShadeviewError(f"unknown shading {shading!r}; expected one of {', '.join(SHADINGS)}")
+        if techniques.get(shading) is None:
+            raise ShadeviewError(f"unknown shading {shading!r}; expected one of {', '.join(techniques.names())}")
         return shading
 
     def _frame_size(self, scene: Scene) -> tuple[int, int]:
@@ -348,31 +349,34 @@ class Renderer:
     def _draw_shaded(self, scene: Scene, shading: str, view: View, clamp: bool, flip_y: bool,
                      nonfinite: bool = False) -> None:
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
+        technique = techniques.get(shading)
         # Objects grouped by variant, material and texture: each group's uniforms
         # are set once, then each object adds only its offset from the scene's centre.
         groups: dict[tuple, list] = {}
         visible = self._visible(scene, view)
         self.objects_drawn = len(visible)  # for tests and benchmarks: what the frustum test left
         for _, obj, gpu in visible:
-            key = key_for(scene, shading, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)
+            key = technique.key(scene, obj, clamp=clamp, flip_y=flip_y, nonfinite=nonfinite)
             groups.setdefault((key, scene.material_of(obj), obj.texture), []).append(gpu)
-        attrs = ("a_pos", "a_centroid", "a_face_normal") if shading == "flat" else ("a_pos", "a_normal")
-        attrs += ("a_color", "a_uv")  # bound only where the variant reads them
-        layout = "flat" if shading == "flat" else "smooth"
         for (key, material, texture), gpus in groups.items():
             prog = self.programs.get(key)
-            shared = {"u_mvp": view.mvp.T, **light_uniforms(key, scene, view.origin, eye, material)}
+            shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
+            if not technique.strict:
+                shared = {k: v for k, v in shared.items() if k in prog.uniforms}
             if texture is not None:
                 self._gpu_texture(texture).use(0)
                 prog.set_sampler("u_texture", 0)
+            offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
             for i, gpu in enumerate(gpus):
-                if key.offset:
+                if offset:
                     shared["u_offset"] = gpu.origin - view.origin
+                elif np.any(gpu.origin != view.origin):
+                    raise ShadeviewError(f"technique {technique.name} draws a scene of one object only")
                 if i == 0:
                     prog.set_uniforms(shared)
-                elif key.offset:
+                elif offset:
                     prog.write("u_offset", shared["u_offset"])
-                gpu.vao(prog.program, attrs, layout).render(moderngl.TRIANGLES)
+                gpu.vao(prog.program, technique.attributes, technique.layout).render(moderngl.TRIANGLES)
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
         """Unlit line overlays on the shaded mesh: its edges, its vertex normals, or world segments."""
@@ -428,7 +432,7 @@ class Renderer:
         fbo = self._target(stage, w, h)
         fbo.use()
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-        flat = shading == "flat"
+        flat = techniques.get(shading).layout == "flat"  # facet normals in the buffers, as the picture shows
         prog = self.programs.get(key_for(scene, stage, face_normals=flat))
         uniforms = {"u_mvp": view.mvp.T, **uniforms}
         bases = np.concatenate([[0], np.cumsum([o.mesh.n_faces for o in scene.objects])])

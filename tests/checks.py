@@ -51,10 +51,12 @@ def render_checked(renderer, scene, shading=None, *, clamp=True, **buffers):
     return frame
 
 
-def compare_with_reference(renderer, scene, shading, *, clamp=True, p99=None, rmse=None, min_covered=1):
-    """Render ``scene`` and the reference; assert and return the figures (see the module docstring)."""
+def compare_with_reference(renderer, scene, shading, *, clamp=True, p99=None, rmse=None, min_covered=1, model=None):
+    """Render ``scene`` and the reference; assert and return the figures (see the module docstring).
+
+    ``model`` is the shading model the reference evaluates, when ``shading`` names a technique of its own."""
     frame = render_checked(renderer, scene, shading, clamp=clamp, face=True)
-    ref, covered, ref_face, _ = render_reference(scene, shading, clamp=clamp)
+    ref, covered, ref_face, _ = render_reference(scene, model or shading, clamp=clamp)
     assert covered.sum() >= min_covered, "the reference covers too few pixels: the case tests nothing"
     assert frame.mask.any(), "nothing was drawn"
     differ = float((frame.mask != covered).mean())

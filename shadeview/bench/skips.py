@@ -1,76 +1,104 @@
 """What each skip is worth, measured side by side against its "no skip" twin.
 
 The twins (a generic light loop, flat shading that reads vertex normals,
-re-uploading every buffer, drawing back faces) exist only here.
+re-uploading every buffer, drawing back faces) exist only here. The first two
+are techniques registered here (``shadeview.techniques``) and drawn through
+``Renderer.render`` like the shading models, by the names ``generic_phong``
+and ``flat_reading_normals``.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+from dataclasses import dataclass
 
-import moderngl
 import numpy as np
 
+from .. import techniques
 from ..primitives import make_primitive
 from ..renderer import Renderer
-from ..view import view_for
 from ..scene import AmbientLight, DirectionalLight, Material, PointLight, Scene, SpotLight
-from ..shaderlib import assemble, shader_dir
-from ..variants import key_for, light_uniforms
+from ..variants import VariantKey, key_for, light_uniforms
 from .accuracy import scene_for
 from .timing import interleaved
 from ..vectors import unit as _unit
 
 TYPES = {AmbientLight: 0, DirectionalLight: 1, PointLight: 2, SpotLight: 3}
+MAX_GENERIC_LIGHTS = 8  # generic.frag's MAX_LIGHTS
 
 
-def _read(name: str) -> str:
-    return (shader_dir() / name).read_text()
+@dataclass(frozen=True)
+class GenericKey:
+    """Phong through the run-time light loop of generic.frag: one program for every scene."""
+
+    flip_y: bool = True
+    lit = True
+    files = ("phong.vert", "generic.frag")
+
+    def defines(self) -> dict[str, int]:
+        return {"FLIP_Y": int(self.flip_y)}
 
 
-class GenericPhong:
-    """Phong through the run-time light loop of generic.frag, on the renderer's own buffers."""
+def _generic_uniforms(key, scene: Scene, origin, eye, material) -> dict[str, np.ndarray]:
+    m, lights = material, scene.lights
+    n = len(lights)
+    if n > MAX_GENERIC_LIGHTS:
+        raise ValueError(f"generic.frag holds {MAX_GENERIC_LIGHTS} lights, not {n}")
+    pad = lambda rows, k=3: np.vstack([np.asarray(rows, "f8").reshape(-1, k), np.zeros((MAX_GENERIC_LIGHTS - n, k))])
+    return {
+        "u_num_lights": np.array(n),
+        "u_type": np.array([TYPES[type(l)] for l in lights] + [0] * (MAX_GENERIC_LIGHTS - n)),
+        "u_pos": pad([np.subtract(getattr(l, "position", origin), origin) for l in lights]),
+        "u_dir": pad([_unit(getattr(l, "direction", (0, 0, 1))) for l in lights]),
+        "u_I": pad([l.intensity for l in lights]),
+        "u_att": pad([getattr(l, "attenuation", (1, 0, 0)) for l in lights]),
+        "u_cos_cutoff": pad([math.cos(math.radians(getattr(l, "cutoff", 180))) for l in lights], 1),
+        "u_cos_inner": pad([math.cos(math.radians(getattr(l, "inner_deg", 180))) for l in lights], 1),
+        "u_exponent": pad([getattr(l, "exponent", 0) for l in lights], 1),
+        "u_ka": np.array(m.ka), "u_kd": np.array(m.kd), "u_ks": np.array(m.ks),
+        "u_shininess": np.array(m.shininess), "u_eye": np.subtract(eye, origin),
+    }
 
-    def __init__(self, r: Renderer):
-        self.r = r
-        with r.current():
-            vert = assemble("phong.vert", {"FLIP_Y": 1}, read=_read).text
-            frag = assemble("generic.frag", read=_read).text
-            self.program = r.ctx.program(vertex_shader=vert, fragment_shader=frag)
 
-    def render(self, scene: Scene) -> np.ndarray:
-        r, prog = self.r, self.program
-        w, h = scene.render.width, scene.render.height
-        view = view_for(scene, w, h)
-        gpu = r.gpu_mesh(scene.mesh)
-        fbo = r.offscreen(w, h)
-        with r.current():
-            self._uniforms(scene, gpu.origin, view)
-            gpu.vao(prog, ("a_pos", "a_normal")).render(moderngl.TRIANGLES)
-        return r.read_color(fbo, w, h)
+GENERIC = techniques.register(techniques.Technique(
+    "generic_phong", lambda scene, obj, *, clamp=True, flip_y=True, nonfinite=False: GenericKey(flip_y),
+    ("a_pos", "a_normal"), "smooth", _generic_uniforms, strict=False))  # a light-free scene leaves some unused
 
-    def _uniforms(self, scene, origin, view) -> None:
-        prog, m, lights = self.program, scene.material, scene.lights
-        n = len(lights)
-        pad = lambda rows, k=3: np.vstack([np.asarray(rows, "f4").reshape(-1, k), np.zeros((8 - n, k), "f4")])
-        fields = {
-            "u_type": np.array([TYPES[type(l)] for l in lights] + [0] * (8 - n), "i4"),
-            "u_pos": pad([np.subtract(getattr(l, "position", origin), origin) for l in lights]),
-            "u_dir": pad([_unit(getattr(l, "direction", (0, 0, 1))) for l in lights]),
-            "u_I": pad([l.intensity for l in lights]),
-            "u_att": pad([getattr(l, "attenuation", (1, 0, 0)) for l in lights]),
-            "u_cos_cutoff": pad([math.cos(math.radians(getattr(l, "cutoff", 180))) for l in lights], 1),
-            "u_cos_inner": pad([math.cos(math.radians(getattr(l, "inner_deg", 180))) for l in lights], 1),
-            "u_exponent": pad([getattr(l, "exponent", 0) for l in lights], 1),
-            "u_ka": np.array(m.ka, "f4"), "u_kd": np.array(m.kd, "f4"), "u_ks": np.array(m.ks, "f4"),
-            "u_shininess": np.array(m.shininess, "f4"),
-            "u_eye": np.subtract(scene.camera.eye, origin).astype("f4"), "u_mvp": view.mvp.T.astype("f4"),
-        }
-        prog["u_num_lights"].value = n
-        for name, value in fields.items():
-            if name in prog:  # a light-free scene leaves some unused
-                prog[name].write(np.ascontiguousarray(value).tobytes())
+FLAT_LIT = "illuminate(scene_position(a_centroid), a_face_normal);"
+
+
+@dataclass(frozen=True)
+class FlatReadingNormals:
+    """Flat shading's program, made to read a vertex normal too (times a zero uniform): what the
+    flat layout's skip of the normal saves. Only the vertex shader's one line changes."""
+
+    base: VariantKey
+    lit = True
+
+    @property
+    def files(self) -> tuple[str, str]:
+        return self.base.files
+
+    def defines(self) -> dict[str, int]:
+        return self.base.defines()
+
+    def edit(self, which: str, text: str) -> str:
+        if which != "vert":
+            return text
+        if FLAT_LIT not in text:  # the twin must really read the normals, or it measures nothing
+            raise RuntimeError("bench: flat.vert no longer lights the facet as the twin expects")
+        text = text.replace("in vec3 a_face_normal;", "in vec3 a_face_normal;\nin vec3 a_normal;\nuniform float u_zero;")
+        return text.replace(FLAT_LIT, FLAT_LIT[:-1] + " + u_zero * a_normal;")
+
+
+FLAT_READING_NORMALS = techniques.register(techniques.Technique(
+    "flat_reading_normals",
+    lambda scene, obj, *, clamp=True, flip_y=True, nonfinite=False: FlatReadingNormals(
+        key_for(scene, "flat", clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)),
+    techniques.FLAT_ATTRIBUTES + ("a_normal",), "flat",
+    lambda key, scene, origin, eye, material: {**light_uniforms(key.base, scene, origin, eye, material),
+                                               "u_zero": np.zeros(())}))
 
 
 def light_scenes(mesh) -> dict[str, Scene]:
@@ -94,14 +122,13 @@ def run(size, frames: int, levels=(5, 7), backend: str = "auto", log=sys.stderr)
     w, h = size
     rows = []
     with Renderer(backend=backend) as r:
-        generic = GenericPhong(r)
         for level in levels:
             mesh = make_primitive("icosphere", subdivisions=level)
             for name, scene in light_scenes(mesh).items():
                 scene = scene.with_overrides(width=w, height=h)
-                spec, gen = r.render(scene, "phong"), generic.render(scene)
+                spec, gen = r.render(scene, "phong"), r.render(scene, GENERIC.name)
                 t = interleaved({"specialised": lambda: r.render(scene, "phong"),
-                                 "generic": lambda: generic.render(scene)}, frames)
+                                 "generic": lambda: r.render(scene, GENERIC.name)}, frames)
                 rows.append(_row(f"light loop: {name}", mesh, size, t["specialised"], t["generic"],
                                  float(np.abs(spec - gen).max())))
             rows.append(_flat_normals(r, mesh, size, frames))
@@ -118,45 +145,14 @@ def _row(name, mesh, size, skip, noskip, max_diff):
 
 
 def _flat_normals(r: Renderer, mesh, size, frames):
-    """Flat as shipped (positions only) against the same pass reading vertex normals too."""
+    """Flat as shipped (positions, centroid and facet normal) against the same pass reading a normal too.
+
+    In the flat layout the twin's a_normal is fed the facet normals: reading a
+    vec3 a vertex costs the same whichever vec3 it is."""
     scene = scene_for(mesh, *size)
-    gpu = r.gpu_mesh(mesh)
-    with r.current():
-        r.render(scene, "flat")
-        key = key_for(scene, "flat")
-        defines = key.defines()
-        text = assemble("flat.vert", defines).text
-        lit = "illuminate(scene_position(a_centroid), a_face_normal);"
-        if lit not in text:  # the twin must really read the normals, or it measures nothing
-            raise RuntimeError("bench: flat.vert no longer lights the facet as the twin expects")
-        text = text.replace("in vec3 a_face_normal;", "in vec3 a_face_normal;\nin vec3 a_normal;\nuniform float u_zero;")
-        text = text.replace(lit, lit[:-1] + " + u_zero * a_normal;")
-        frag = assemble("flat.frag", defines).text
-        prog = r.ctx.program(vertex_shader=text, fragment_shader=frag)
-        source = gpu.flat_source
-        normals = r.ctx.buffer(mesh.vertex_normals[source].astype("f4").tobytes())
-        vao = r.ctx.vertex_array(prog, [(gpu.buffer("flat_positions"), "3f", "a_pos"),
-                                        (gpu.buffer("flat_centroids"), "3f", "a_centroid"),
-                                        (gpu.buffer("flat_face_normals"), "3f", "a_face_normal"),
-                                        (normals, "3f", "a_normal")],
-                                 index_buffer=gpu.buffer("flat_indices"), index_element_size=4)
-    lights = light_uniforms(key, scene, gpu.origin, np.asarray(scene.camera.eye, dtype=np.float64))
-    w, h = size
-
-    def with_normals():
-        fbo = r.offscreen(w, h)
-        with r.current():
-            values = {**lights, "u_mvp": view_for(scene, w, h).mvp.T, "u_zero": np.zeros(())}
-            for name, value in values.items():
-                prog[name].write(np.ascontiguousarray(value, dtype="f4").tobytes())
-            vao.render(moderngl.TRIANGLES)
-        return r.read_color(fbo, w, h)
-
-    diff = float(np.abs(with_normals() - r.render(scene, "flat")).max())
-    t = interleaved({"skip": lambda: r.render(scene, "flat"), "noskip": with_normals}, frames)
-    with r.current():
-        for obj in (vao, normals, prog):
-            obj.release()
+    name = FLAT_READING_NORMALS.name
+    diff = float(np.abs(r.render(scene, name) - r.render(scene, "flat")).max())
+    t = interleaved({"skip": lambda: r.render(scene, "flat"), "noskip": lambda: r.render(scene, name)}, frames)
     return _row("flat without vertex normals", mesh, size, t["skip"], t["noskip"], diff)
 
 
