@@ -2,7 +2,11 @@
 // (perspective-correct), times the diffuse texel; C multiplies the ambient and
 // diffuse sums only, whatever the shading model, and is always per pixel.
 // The texture is sRGB, so the GL decodes each texel to linear before it
-// filters. Reads HAS_VERTEX_COLOR and HAS_TEXTURE (default 0).
+// filters. Reads HAS_VERTEX_COLOR and HAS_TEXTURE (default 0), and
+// TEXTURE_MIRROR_U / _V (default 0): moderngl sets only repeat or clamp, so a
+// mirrored repeat is folded here, onto a texture clamped to its edge, which is
+// GL's MIRRORED_REPEAT exactly, and sampled with the unfolded coordinate's
+// derivatives, so the fold picks no wrong mip level.
 // Provides: HAS_COLOR and vec3 surface_color().
 #include "color_pars.glsl"
 
@@ -13,13 +17,28 @@ in vec3 v_color;
 in vec2 v_uv;
 uniform sampler2D u_texture;
 #endif
+#ifndef TEXTURE_MIRROR_U
+#define TEXTURE_MIRROR_U 0
+#endif
+#ifndef TEXTURE_MIRROR_V
+#define TEXTURE_MIRROR_V 0
+#endif
 
 vec3 surface_color() {
     vec3 C = vec3(1.0);
 #if HAS_VERTEX_COLOR
     C *= v_color;
 #endif
-#if HAS_TEXTURE
+#if HAS_TEXTURE && (TEXTURE_MIRROR_U || TEXTURE_MIRROR_V)
+    vec2 uv = v_uv;
+#if TEXTURE_MIRROR_U
+    uv.x = 1.0 - abs(mod(uv.x, 2.0) - 1.0);
+#endif
+#if TEXTURE_MIRROR_V
+    uv.y = 1.0 - abs(mod(uv.y, 2.0) - 1.0);
+#endif
+    C *= textureGrad(u_texture, uv, dFdx(v_uv), dFdy(v_uv)).rgb;
+#elif HAS_TEXTURE
     C *= texture(u_texture, v_uv).rgb;
 #endif
     return C;

@@ -52,8 +52,8 @@ def gltf_document(path: str) -> dict:
     return doc
 
 
-def check_gltf(path: str) -> None:
-    """Refuse, in one line, what the loader cannot show right; return quietly otherwise."""
+def check_gltf(path: str) -> dict:
+    """Refuse, in one line, what the loader cannot show right; otherwise return the file's JSON."""
     doc = gltf_document(path)
     version = str((doc.get("asset") or {}).get("version", "")) if isinstance(doc.get("asset"), dict) else ""
     if not version.startswith("2"):
@@ -89,3 +89,4 @@ def check_gltf(path: str) -> None:
             target = os.path.join(folder, uri.replace("%20", " "))
             if not os.path.isfile(target):
                 raise MeshError(f"{path}: buffers[{b}] names {uri}, which is not beside the file")
+    return doc

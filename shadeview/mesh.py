@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from .errors import MeshError
-from .normals import WEIGHTINGS, face_normals, mesh_normals, unitize_file_normals, weld
+from .normals import WEIGHTINGS, face_pass, mesh_normals, signed_volume, surface, unitize_file_normals, weld
 
 NORMAL_MODES = ("auto",) + WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -111,13 +111,17 @@ class Mesh:
             raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
         if normals == "auto":  # the file's own normals when it has them, else corner angles with creases
             normals = "file" if file_normals is not None else "angle"
+        known = {}  # what the pass over the faces found, for the mesh's cached properties
         if normals in WEIGHTINGS:
-            vn, fn, ok = mesh_normals(p, f, normals)
+            s = surface(p, f, normals)
+            vn, fn, ok = s.vertex, s.face, s.ok
+            known = {"signed_volume": s.volume, "_welded": (s.welded_faces, len(p)), "_uses_every_vertex": s.all_used}
             if crease is not None and crease < 180.0:
                 from .crease import crease_normals
 
-                split = crease_normals(p, f, fn, ok, normals, crease)
+                split = crease_normals(p, f, fn, ok, normals, crease, welded_faces=s.welded_faces)
                 if split is not None:
+                    known = {"signed_volume": s.volume}  # the same faces, but new vertices
                     origin_of, f, vn = split  # which of the file's vertices each new one copies
                     p = p[origin_of]
                     colors = None if colors is None else np.asarray(colors)[origin_of]
@@ -129,13 +133,15 @@ class Mesh:
             fn_arr = np.asarray(file_normals, dtype=np.float64)
             if fn_arr.shape != p.shape:
                 raise MeshError(f"{source}: {len(fn_arr)} stored normals for {len(p)} vertices")
-            fn, ok = face_normals(p, f)
+            fn, ok, volume = face_pass(p, f)
+            known = {"signed_volume": volume}
             vn = unitize_file_normals(fn_arr, lambda: mesh_normals(p, f, "angle")[0])
         else:
             raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
         mesh = cls(p, f, vn, fn, ok, source=source, normals=normals,
                    colors=_vertex_array(colors, (len(p), 3), "vertex colours", source, 0.0, 1.0),
                    uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source))
+        mesh.__dict__.update(known)  # cached_property values, as if asked for already
         if mesh.signed_volume < 0 and mesh.is_closed:  # the volume first: it is the cheaper test
             # An inside-out file: every facet faces in. Turned round, it shades lit
             # from outside, and culling and two-sided lighting see it as closed.
@@ -181,25 +187,31 @@ class Mesh:
     def bounds(self) -> np.ndarray:
         """(2, 3) float64: min and max corner of the axis-aligned box of the vertices the faces use."""
         p = self.referenced_positions
-        return np.stack([p.min(axis=0), p.max(axis=0)])
+        # Column by column: numpy reduces an (N, 3) array down its rows several times slower.
+        return np.array([[p[:, c].min() for c in range(3)], [p[:, c].max() for c in range(3)]])
 
     @cached_property
     def referenced_positions(self) -> np.ndarray:
         """The vertices some face uses: a stray vertex far away must not set the framing."""
+        if self._uses_every_vertex:
+            return self.positions
         used = np.zeros(len(self.positions), dtype=bool)
         used[self.faces.ravel()] = True
-        return self.positions if used.all() else self.positions[used]
+        return self.positions[used]
+
+    @cached_property
+    def _uses_every_vertex(self) -> bool:
+        """Whether every vertex is some face's corner (the normals' pass may know already)."""
+        used = np.zeros(len(self.positions), dtype=bool)
+        used[self.faces.ravel()] = True
+        return bool(used.all())
 
     @cached_property
     def signed_volume(self) -> float:
-        """The volume the faces enclose, negative when they are wound inside out (meaningful when closed)."""
-        # float32 relative to the centre: half the memory traffic of the three
-        # gathers, which are the cost, and ample for the sign this is asked for.
-        p = (self.positions - self.center).astype(np.float32)
-        a, b, d = (p[self.faces[:, k]] for k in range(3))
-        cross = (b[:, 1] * d[:, 2] - b[:, 2] * d[:, 1], b[:, 2] * d[:, 0] - b[:, 0] * d[:, 2],
-                 b[:, 0] * d[:, 1] - b[:, 1] * d[:, 0])
-        return float(sum(np.dot(a[:, k].astype(np.float64), cross[k]) for k in range(3)) / 6.0)
+        """The volume the faces enclose, negative when they are wound inside out (meaningful when closed).
+
+        In float64 about a vertex of the mesh; ``from_arrays`` has it from its pass over the faces."""
+        return signed_volume(self.positions, self.faces)
 
     @cached_property
     def center(self) -> np.ndarray:
@@ -209,8 +221,20 @@ class Mesh:
     @cached_property
     def radius(self) -> float:
         """Radius of the bounding sphere centred on ``center`` (never zero)."""
-        r = float(np.max(np.linalg.norm(self.referenced_positions - self.center, axis=1)))
+        p, c = self.referenced_positions, self.center
+        d2 = (p[:, 0] - c[0]) ** 2
+        d2 += (p[:, 1] - c[1]) ** 2
+        d2 += (p[:, 2] - c[2]) ** 2
+        r = float(np.sqrt(d2.max()))
         return r if r > 0 else 1.0
+
+    @cached_property
+    def _welded(self) -> tuple[np.ndarray, int]:
+        """The faces over vertices welded by exact position (seams and split corners joined), and a
+        bound on those vertex ids; the faces themselves where no two vertices share a position.
+        Shared by ``is_closed``; ``from_arrays`` has it from the normals' weld."""
+        welded, index = weld(self.positions)
+        return (self.faces if len(welded) == len(index) else index[self.faces]), len(index)
 
     @cached_property
     def is_closed(self) -> bool:
@@ -219,34 +243,48 @@ class Mesh:
         That makes the surface closed and consistently wound, the only case where
         back-face culling cannot remove a visible face.
         """
-        # Weld by exact position first: seams and split corners (a UV sphere's
+        # Welded by position first: seams and split corners (a UV sphere's
         # meridian, a cube's 24 vertices) are not holes.
-        f = weld(self.positions)[1][self.faces]
-        n = np.int64(len(self.positions))
-        # One sort of one key per directed edge: the undirected edge, times two, plus
-        # its direction. Closed and consistently wound means the sorted keys pair up
-        # as (2e, 2e + 1), each edge once each way (np.unique and np.isin over 15.7M
-        # edges of a 5M-face scan took 50 s; this sort takes 0.5 s of the 0.7 to 1.5 here).
-        codes, loops = [], []
-        for k in range(3):
-            a, b = f[:, k], f[:, (k + 1) % 3]
-            code = (np.minimum(a, b) * n + np.maximum(a, b)) * 2 + (a > b)
-            same = a == b  # an edge of a degenerate face: its own reverse, so it must only be unique
-            if same.any():
-                loops.append(code[same])
-                code = code[~same]
-            codes.append(code)
-        if loops:
-            looped = np.sort(np.concatenate(loops))
-            if (looped[1:] == looped[:-1]).any():
-                return False
-        code = np.concatenate(codes)
-        del codes
-        code.sort()
-        if len(code) % 2:
+        return closed_and_consistent(*self._welded)
+
+
+def closed_and_consistent(faces: np.ndarray, n: int) -> bool:
+    """Whether every directed edge (a, b) of ``faces`` (vertex ids below ``n``) occurs once, and (b, a) once.
+
+    An edge running up (a < b) is keyed a·n + b, one running down b·n + a, so
+    each must have its partner under the same key in the other set: the two sets
+    hold the same keys, each key once. Their counts and sums settle most open
+    meshes before anything is sorted; then two sorts of half the edges each
+    (numpy's vectorised sort: 0.2 s for a 5M-face scan). A loop (a, a), the edge of
+    a degenerate face, is its own reverse, so it must only be unique.
+    """
+    f = np.asarray(faces)
+    n = np.int64(max(int(n), 1))
+    sides = []  # per corner k, the edge from corner k to the next: its ends, and which way it runs
+    for k in range(3):
+        a, b = f[:, k], f[:, (k + 1) % 3]
+        up, down = a < b, a > b
+        sides.append((a, b, up, down, int(np.count_nonzero(up)), int(np.count_nonzero(down))))
+    n_up, n_down = sum(s[4] for s in sides), sum(s[5] for s in sides)
+    if n_up != n_down:  # some edge has no reverse
+        return False
+    if n_up + n_down < 3 * len(f):
+        loops = np.sort(np.concatenate([a[~(up | down)] for a, _, up, down, _, _ in sides]))
+        if (loops[1:] == loops[:-1]).any():
             return False
-        first, second = code[0::2], code[1::2]
-        return bool(not (first & 1).any() and (second == first + 1).all() and (first[1:] > second[:-1]).all())
+    up_keys, down_keys = np.empty(n_up, np.int64), np.empty(n_down, np.int64)
+    i = j = 0
+    for a, b, up, down, count_up, count_down in sides:
+        for part, lo, hi, mask in ((up_keys[i:i + count_up], a, b, up), (down_keys[j:j + count_down], b, a, down)):
+            np.multiply(lo[mask], n, out=part)
+            part += hi[mask]
+        i, j = i + count_up, j + count_down
+    del sides
+    if up_keys.sum() != down_keys.sum():  # (integer sums wrap; equal sets still sum alike)
+        return False
+    up_keys.sort()
+    down_keys.sort()
+    return bool(np.array_equal(up_keys, down_keys) and not (up_keys[1:] == up_keys[:-1]).any())
 
 
 @dataclass(eq=False)
@@ -350,11 +388,15 @@ def read_with_trimesh(src: str):
 def _read_parts(src: str):
     import trimesh  # deferred: importing trimesh costs ~0.3 s and pure-math users may not need it
 
+    from .file_textures import hints_for
+
     suffix = os.path.splitext(src)[1].lower()
+    document = None
     if suffix in (".gltf", ".glb"):
         from .gltf_check import check_gltf
 
-        check_gltf(src)  # what trimesh would misread or refuse in its own words
+        document = check_gltf(src)  # what trimesh would misread or refuse in its own words
+    hints = hints_for(src, document)  # what trimesh drops: the textures' wrap modes, MTL map options
     # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
     logging.getLogger("trimesh").setLevel(logging.ERROR)
     try:
@@ -381,7 +423,7 @@ def _read_parts(src: str):
         stored = geom._cache.cache.get("vertex_normals")
         stored = _transform_normals(np.asarray(stored, dtype=np.float64), t[:3, :3]) \
             if stored is not None and np.shape(stored) == v.shape else None
-        colors, uvs, material, texture = _appearance(geom, len(v), linear_colors, src)
+        colors, uvs, material, texture = _appearance(geom, len(v), linear_colors, src, hints)
         parts.append((v @ t[:3, :3].T + t[:3, 3], faces, stored, colors, uvs, material, texture, str(node)))
     if not parts and src.lower().endswith(".ply"):
         p, f, n = _read_strips(src, scene)
@@ -391,10 +433,13 @@ def _read_parts(src: str):
     return parts
 
 
-def _appearance(geom, n_vertices: int, linear_colors: bool, src: str):
-    """(vertex colours, uvs, material keys, texture) of a trimesh geometry, by README's mapping table."""
+def _appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None):
+    """(vertex colours, uvs, material keys, texture) of a trimesh geometry, by README's mapping table;
+    ``hints`` (file_textures.Hints) say how the file's textures wrap and where an MTL moves them."""
+    from .file_textures import Hints
     from .texture import Texture, srgb_to_linear
 
+    hints = hints if hints is not None else Hints()
     visual = geom.visual
     colors = uvs = material = texture = None
     if getattr(visual, "kind", None) == "vertex":
@@ -404,14 +449,31 @@ def _appearance(geom, n_vertices: int, linear_colors: bool, src: str):
     mat = getattr(visual, "material", None)
     if mat is not None and hasattr(visual, "uv"):
         material, image = _material_keys(mat)
+        hint = hints.for_material(mat)
         uv = getattr(visual, "uv", None)
+        if image is None and hint.picture is not None:  # a map_Kd with options, whose name trimesh misread
+            image = _open_picture(hint.picture)
         if image is not None and uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
             uvs = np.asarray(uv, dtype=np.float64)
+            if hint.moves_uvs:
+                uvs = uvs * np.asarray(hint.scale) + np.asarray(hint.offset)
             try:
-                texture = Texture(np.asarray(image.convert("RGB")), source=f"{src} (texture)")
+                texture = Texture(np.asarray(image.convert("RGB")), *hint.wrap, source=f"{src} (texture)")
             except (OSError, ValueError, MeshError):
                 texture = None  # an unreadable picture: the surface keeps its colour factor
     return colors, uvs, material, texture
+
+
+def _open_picture(path: str):
+    """A PIL image of ``path``, or None where it is missing or unreadable (the colour factor then stays)."""
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as im:
+            im.load()
+            return im.copy()
+    except (OSError, UnidentifiedImageError, ValueError):
+        return None
 
 
 def _material_keys(mat) -> tuple[dict, object]:

@@ -315,7 +315,7 @@ class Renderer:
         # GL's rule leaves to the bilinear filter: 0.24 off the exact bilinear
         # value against 0.0012 without (tests/test_colors.py), so not there.
         tex.anisotropy = 1.0 if "llvmpipe" in self._gl.info.get("renderer", "") else self.ctx.max_anisotropy
-        tex.repeat_x = texture.wrap_u == "repeat"
+        tex.repeat_x = texture.wrap_u == "repeat"  # "mirror" is folded in the shader, onto a clamped texture
         tex.repeat_y = texture.wrap_v == "repeat"
         self._textures[id(texture)] = (weakref.ref(texture), tex)
         while len(self._textures) > MAX_CACHED_TEXTURES:

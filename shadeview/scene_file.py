@@ -20,7 +20,7 @@ from .mesh import NORMAL_MODES, Mesh, Part, load_parts
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .scene import (CAMERA_FIELDS, MATERIAL_FIELDS, RENDER_FIELDS, Camera, Material, Object, RenderSettings, Scene,
                     bounds_of, check_camera, default_camera, default_lights, light_from_table)
-from .texture import Texture
+from .texture import WRAPS, Texture
 
 
 def load_scene(path: str | os.PathLike) -> Scene:
@@ -87,7 +87,7 @@ def read_document(src: str, suffix: str) -> dict:
 
 _TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
 _OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, ""),
-           "texture": (S.string, None), "texture_wrap": (S.choice("repeat", "clamp"), "repeat")}
+           "texture": (S.string, None), "texture_wrap": (S.choice(*WRAPS), "repeat")}
 
 
 def _build(data, source: str, base_dir: str | None = None) -> Scene:

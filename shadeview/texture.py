@@ -15,7 +15,7 @@ import numpy as np
 
 from .errors import MeshError
 
-WRAPS = ("repeat", "clamp")
+WRAPS = ("repeat", "clamp", "mirror")  # GL's REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT
 
 
 @dataclass(frozen=True, eq=False)

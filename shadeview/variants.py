@@ -42,6 +42,8 @@ class VariantKey:
     offset: bool = False  # several objects: positions move from their mesh's centre to the scene's (u_offset)
     vertex_color: bool = False  # the mesh has vertex colours: an a_color attribute
     texture: bool = False  # the object has a diffuse texture: a_uv and a sampler
+    mirror_u: bool = False  # the texture wraps by mirrored repeat along u (folded in the shader)
+    mirror_v: bool = False
 
     @property
     def lit(self) -> bool:
@@ -68,6 +70,8 @@ class VariantKey:
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
                      NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
                      HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture))
+            if self.mirror_u or self.mirror_v:
+                d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
         return d
 
     @property
@@ -113,6 +117,8 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         offset=offset,
         vertex_color=obj.mesh.colors is not None,
         texture=obj.texture is not None,
+        mirror_u=obj.texture is not None and obj.texture.wrap_u == "mirror",
+        mirror_v=obj.texture is not None and obj.texture.wrap_v == "mirror",
     )
 
 

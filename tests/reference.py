@@ -206,7 +206,13 @@ def sample_bilinear(texture, uv):
         i0 = np.floor(x).astype(int)
         frac = x - i0
         idx = np.stack([i0, i0 + 1])
-        idx = np.mod(idx, size) if wrap == "repeat" else np.clip(idx, 0, size - 1)
+        if wrap == "repeat":
+            idx = np.mod(idx, size)
+        elif wrap == "mirror":  # GL's MIRRORED_REPEAT: every other copy of the picture reversed
+            idx = np.mod(idx, 2 * size)
+            idx = np.where(idx < size, idx, 2 * size - 1 - idx)
+        else:
+            idx = np.clip(idx, 0, size - 1)
         return idx, frac
 
     (ix, fx), (iy, fy) = axis(uv[..., 0], w, texture.wrap_u), axis(uv[..., 1], h, texture.wrap_v)
