@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 from .errors import ShaderError
@@ -24,7 +23,9 @@ _VERSION = re.compile(r"^\s*#\s*version\s+\d+")
 
 def shader_dir() -> Path:
     """Where the GLSL files are: the package mapping of the top-level shaders/ folder."""
-    return Path(str(resources.files("shadeview.shaders")))
+    from . import shaders  # a package of its own (pyproject's package-dir): no importlib.resources at start-up
+
+    return Path(shaders.__file__).resolve().parent
 
 
 @dataclass
