@@ -10,10 +10,11 @@ import argparse
 import math
 import os
 import sys
+import warnings
 
 import numpy as np
 
-from .errors import ShadeviewError
+from .errors import ShadeviewError, ShadeviewWarning
 
 EXIT_USAGE = 2
 
@@ -94,7 +95,18 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    if issubclass(category, ShadeviewWarning):  # one line in our words, not Python's file-and-line form
+        print(f"shadeview: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, filename, lineno, file, line)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: list[str] | None = None) -> int:
+    warnings.showwarning = _show_warning
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:  # a bare `shadeview`: what it can do, and where to read more

@@ -23,3 +23,14 @@ class BackendError(ShadeviewError):
 
 class ShaderError(ShadeviewError):
     """A GLSL file that cannot be assembled or compiled, or a misused uniform."""
+
+
+class ShadeviewWarning(UserWarning):
+    """Something a file asks for that is missing but not fatal (a picture, a material library):
+    the render goes on without it, and the command line prints the warning as one line."""
+
+
+def warn(message: str) -> None:
+    import warnings
+
+    warnings.warn(message, ShadeviewWarning, stacklevel=3)

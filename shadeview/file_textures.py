@@ -14,6 +14,9 @@ import mmap
 import os
 import re
 from dataclasses import dataclass
+from urllib.parse import unquote
+
+from .errors import warn
 
 GLTF_WRAPS = {10497: "repeat", 33071: "clamp", 33648: "mirror"}  # GL_REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT
 REPEAT = ("repeat", "repeat")
@@ -48,10 +51,23 @@ def hints_for(path: str, document: dict | None = None) -> Hints:
     """The texture hints of a glTF (its parsed JSON ``document``) or OBJ file; empty for any other."""
     suffix = os.path.splitext(path)[1].lower()
     if document is not None:
+        for name in missing_pictures(document, path):
+            warn(f"{path}: the picture {name} is missing; the base colour factor is used")
         return gltf_hints(document)
     if suffix == ".obj":
         return Hints(mtl_hints(path))
     return Hints()
+
+
+def missing_pictures(doc: dict, path: str) -> list[str]:
+    """The image files a glTF names (percent-decoded, beside it) that are not there."""
+    folder = os.path.dirname(os.path.abspath(path))
+    missing = []
+    for image in doc.get("images") or []:
+        uri = image.get("uri") if isinstance(image, dict) else None
+        if isinstance(uri, str) and not uri.startswith("data:") and not os.path.isfile(os.path.join(folder, unquote(uri))):
+            missing.append(unquote(uri))
+    return missing
 
 
 def gltf_hints(doc: dict) -> Hints:
@@ -100,6 +116,7 @@ def mtl_hints(obj_path: str) -> dict[str, TextureHint]:
             with open(path, "rb") as fh:
                 text = fh.read(16 << 20).decode("utf-8", errors="replace")
         except OSError:
+            warn(f"{obj_path}: its material library {lib} is missing or unreadable; the default material is used")
             continue
         name = None
         for line in text.splitlines():

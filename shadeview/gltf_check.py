@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import os
 import struct
+from urllib.parse import unquote
 
 from .errors import MeshError
 
@@ -86,7 +87,7 @@ def check_gltf(path: str) -> dict:
                 raise MeshError(f"{path}: buffers[{b}] has no uri and no binary chunk to stand for it")
             continue
         if isinstance(uri, str) and not uri.startswith("data:"):
-            target = os.path.join(folder, uri.replace("%20", " "))
+            target = os.path.join(folder, unquote(uri))  # a URI: a space is %20, and so on
             if not os.path.isfile(target):
                 raise MeshError(f"{path}: buffers[{b}] names {uri}, which is not beside the file")
     return doc

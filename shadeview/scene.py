@@ -281,12 +281,18 @@ def bounds_of(objects) -> Bounds:
 
 
 def merged_bounds(meshes) -> Bounds:
-    """A sphere around the meshes' bounding spheres, centred on their joint bounding box."""
-    lo = np.min([m.bounds[0] for m in meshes], axis=0)
-    hi = np.max([m.bounds[1] for m in meshes], axis=0)
-    center = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(m.center - center)) + m.radius for m in meshes)
-    return Bounds(center, radius)
+    """A sphere about the meshes' joint bounding box centre that holds every one of them.
+
+    Each mesh is held by two spheres about that centre, both without a pass over
+    its vertices: one reaching round its own bounding sphere, one reaching its
+    box's farthest corner; the smaller counts. The corner one is exact for the
+    six faces of a box stored as six parts, where the first is 1.4 times too big."""
+    boxes = np.array([m.bounds for m in meshes])  # (M, 2, 3)
+    center = (boxes[:, 0].min(axis=0) + boxes[:, 1].max(axis=0)) / 2
+    around = np.array([np.linalg.norm(m.center - center) + m.radius for m in meshes])
+    far = np.maximum(np.abs(boxes[:, 0] - center), np.abs(boxes[:, 1] - center))  # the farthest corner, per axis
+    corner = np.sqrt((far**2).sum(axis=1))
+    return Bounds(center, float(np.minimum(around, corner).max()))
 
 
 def default_camera(mesh, render: RenderSettings = RenderSettings(), fov: float = 45.0) -> Camera:
