@@ -19,14 +19,20 @@ from .normals import weld
 
 
 def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.ndarray, face_ok: np.ndarray,
-                   weighting: str, crease_deg: float):
+                   weighting: str, crease_deg: float, welded_faces: np.ndarray | None = None):
     """(source vertex of each new vertex, new faces, new unit vertex normals), or None when no
-    edge bends past ``crease_deg`` (the smooth normals are then exactly right)."""
+    edge bends past ``crease_deg`` (the smooth normals are then exactly right).
+
+    ``welded_faces``: the faces over the positions' weld where the caller has them already
+    (``normals.Surface.welded_faces``); by default the positions are welded here."""
     p = np.asarray(positions, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     n_faces = len(f)
-    index = weld(p)[1]
-    wf = index[f] if len(index) else f
+    if welded_faces is not None:
+        wf = np.asarray(welded_faces, dtype=np.int64)
+    else:
+        index = weld(p)[1]
+        wf = index[f] if len(index) else f
     n_w = np.int64(wf.max() + 1)
     # One record per face edge: its welded ends, low id first, and the corners there.
     a = np.concatenate([wf[:, 0], wf[:, 1], wf[:, 2]])

@@ -14,7 +14,8 @@ from functools import cached_property
 import numpy as np
 
 from .errors import MeshError
-from .normals import WEIGHTINGS, face_pass, mesh_normals, signed_volume, surface, unitize_file_normals, weld
+from .normals import (WEIGHTINGS, face_pass, mesh_normals, signed_volume, small_pages, surface, unitize_file_normals)
+from .normals import _weld
 
 NORMAL_MODES = ("auto",) + WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -22,6 +23,7 @@ SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 # A face costs about 105 bytes of peak host memory while it loads (benchmarks/large_scan.md) and 100 on the GPU.
 DEFAULT_MAX_FACES = 20_000_000
 DEFAULT_MAX_FILE_BYTES = 2 << 30
+_EDGE_BLOCK = 1 << 14  # faces a block of closed_and_consistent
 
 
 def limit(name: str, default: int) -> int:
@@ -105,7 +107,7 @@ class Mesh:
             raise MeshError(f"{source}: face indices must be integers, got {f.dtype}")
         check_face_count(len(f), source)
         f = f.astype(np.int64, copy=copy)
-        if f.min() < 0 or f.max() >= len(p):
+        if int(f.view(np.uint64).max()) >= len(p):  # one pass: a negative index reads as 2⁶³ or more
             raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
         if not np.isfinite(p).all():
             raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
@@ -233,8 +235,8 @@ class Mesh:
         """The faces over vertices welded by exact position (seams and split corners joined), and a
         bound on those vertex ids; the faces themselves where no two vertices share a position.
         Shared by ``is_closed``; ``from_arrays`` has it from the normals' weld."""
-        welded, index = weld(self.positions)
-        return (self.faces if len(welded) == len(index) else index[self.faces]), len(index)
+        index = _weld(self.positions)[1]
+        return (self.faces if index is None else index[self.faces]), len(self.positions)
 
     @cached_property
     def is_closed(self) -> bool:
@@ -251,40 +253,54 @@ class Mesh:
 def closed_and_consistent(faces: np.ndarray, n: int) -> bool:
     """Whether every directed edge (a, b) of ``faces`` (vertex ids below ``n``) occurs once, and (b, a) once.
 
-    An edge running up (a < b) is keyed a·n + b, one running down b·n + a, so
-    each must have its partner under the same key in the other set: the two sets
-    hold the same keys, each key once. Their counts and sums settle most open
-    meshes before anything is sorted; then two sorts of half the edges each
-    (numpy's vectorised sort: 0.2 s for a 5M-face scan). A loop (a, a), the edge of
-    a degenerate face, is its own reverse, so it must only be unique.
+    Each edge is keyed min·n + max (at least 1 unless a loop), negated when it
+    runs down (a > b), in blocks of faces whose temporaries stay in cache
+    (whole-mesh temporaries cost more in fresh pages than the arithmetic).
+    Closed and consistently wound means the negative keys are the positive ones
+    negated, each once: so the keys sum to zero, which settles most open meshes
+    before the one sort (numpy's vectorised sort: 0.25 s for the 15.7M edges of
+    a 5M-face scan). A loop (a, a), the edge of a degenerate face, is its own
+    reverse, so it must only be unique; it is set aside.
     """
     f = np.asarray(faces)
     n = np.int64(max(int(n), 1))
-    sides = []  # per corner k, the edge from corner k to the next: its ends, and which way it runs
-    for k in range(3):
-        a, b = f[:, k], f[:, (k + 1) % 3]
-        up, down = a < b, a > b
-        sides.append((a, b, up, down, int(np.count_nonzero(up)), int(np.count_nonzero(down))))
-    n_up, n_down = sum(s[4] for s in sides), sum(s[5] for s in sides)
-    if n_up != n_down:  # some edge has no reverse
-        return False
-    if n_up + n_down < 3 * len(f):
-        loops = np.sort(np.concatenate([a[~(up | down)] for a, _, up, down, _, _ in sides]))
-        if (loops[1:] == loops[:-1]).any():
+    total = 3 * len(f)
+    aside = np.iinfo(np.int64).max  # a loop's place: past every key (n² < 2⁶³)
+    with small_pages():
+        keys = np.empty(total, np.int64)
+        loops = []
+        for start in range(0, len(f), _EDGE_BLOCK):
+            a = np.asarray(f[start:start + _EDGE_BLOCK], dtype=np.int64)  # (m, 3): the faces' corners
+            b = np.empty_like(a)  # the next corners: the edges a -> b (slices copy faster than a[:, [1, 2, 0]])
+            b[:, :2] = a[:, 1:]
+            b[:, 2] = a[:, 0]
+            key = keys[3 * start:3 * start + a.size].reshape(a.shape)
+            np.minimum(a, b, out=key)
+            key *= n
+            key += np.maximum(a, b)
+            key *= 1 - 2 * (a > b)  # arithmetic: a masked np.negative runs slower
+            same = a == b
+            if same.any():
+                loops.append(a[same])
+                key[same] = aside
+        if loops:
+            looped = np.sort(np.concatenate(loops))
+            if (looped[1:] == looped[:-1]).any():
+                return False
+        edges = total - sum(len(x) for x in loops)
+        if edges % 2:
             return False
-    up_keys, down_keys = np.empty(n_up, np.int64), np.empty(n_down, np.int64)
-    i = j = 0
-    for a, b, up, down, count_up, count_down in sides:
-        for part, lo, hi, mask in ((up_keys[i:i + count_up], a, b, up), (down_keys[j:j + count_down], b, a, down)):
-            np.multiply(lo[mask], n, out=part)
-            part += hi[mask]
-        i, j = i + count_up, j + count_down
-    del sides
-    if up_keys.sum() != down_keys.sum():  # (integer sums wrap; equal sets still sum alike)
-        return False
-    up_keys.sort()
-    down_keys.sort()
-    return bool(np.array_equal(up_keys, down_keys) and not (up_keys[1:] == up_keys[:-1]).any())
+        with np.errstate(over="ignore"):
+            if loops:
+                keys[keys == aside] = 0
+            if keys.sum() != 0:  # (integer sums wrap; a key and its negation still cancel)
+                return False
+        keys.sort()
+        half = edges // 2
+        down, up = keys[:half], keys[total - half:]  # the loops' zeros lie between
+        if not (down[-1:] < 0).all() or not (up[:1] > 0).all():
+            return False
+        return bool(np.array_equal(-down[::-1], up) and not (up[1:] == up[:-1]).any())
 
 
 @dataclass(eq=False)

@@ -25,6 +25,7 @@ import contextlib
 import os
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -59,30 +60,73 @@ def _corner_angles(length: np.ndarray, dots: np.ndarray) -> np.ndarray:
     return angles
 
 
-def _face_block(cols, faces: np.ndarray):
-    """One block of faces: the cross product (3 arrays), its length, the corner
-    angles (3, n) and a validity mask, all on contiguous 1-D component arrays."""
-    v = []
-    for k in range(3):
-        corner = np.ascontiguousarray(faces[:, k])  # take with a contiguous index runs twice as fast
-        v.append([np.take(col, corner) for col in cols])  # v[corner][component]
+def _fast_arctan2() -> bool:
+    """Whether numpy's arctan2 is a vector loop here (SVML, on AVX-512 machines): then one
+    arctan2 beats ``_corner_angles``' several passes; elsewhere it is a scalar libm loop."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__
+    except ImportError:  # numpy < 2
+        try:
+            from numpy.core._multiarray_umath import __cpu_features__
+        except ImportError:
+            return False
+    return bool(__cpu_features__.get("AVX512_SKX"))
+
+
+_ARCTAN2 = _fast_arctan2()
+
+
+def _corners_and_cross(cols, corners: np.ndarray):
+    """The corners' positions v[corner][component] of a block, ``corners`` (3, n) contiguous,
+    and the edges e0 = v1 - v0, f2 = v2 - v0 with their cross product (3 arrays)."""
+    v = [[np.take(col, corners[k]) for col in cols] for k in range(3)]  # take with a contiguous index runs twice as fast
     e0 = [v[1][c] - v[0][c] for c in range(3)]
+    f2 = [v[2][c] - v[0][c] for c in range(3)]
+    # (v1 - v0) × (v2 - v0); np.cross is several times slower than this.
+    cross = (e0[1] * f2[2] - e0[2] * f2[1], e0[2] * f2[0] - e0[0] * f2[2], e0[0] * f2[1] - e0[1] * f2[0])
+    return v, e0, f2, cross
+
+
+def _face_block(cols, corners: np.ndarray, angles: bool = True):
+    """One block of faces: the first corners' positions (3 arrays), the cross product (3 arrays),
+    its length, the corner angles (3, n) (None unless ``angles``) and a validity mask.
+
+    With d_k the dot of the two edges leaving corner k (d0 = e0·f2, d1 = -e0·e1, d2 = e1·f2
+    for e1 = v2 - v1), each squared edge is the sum of two of them (|e0|² = d0 + d1,
+    |e1|² = d1 + d2, |f2|² = d2 + d0): the degenerate test reads the longest edge off the
+    dots that the angles need anyway.
+    """
+    v, e0, f2, cross = _corners_and_cross(cols, corners)
     e1 = [v[2][c] - v[1][c] for c in range(3)]
-    e2 = [v[0][c] - v[2][c] for c in range(3)]
-    # (v1 - v0) × (v2 - v0) = e2 × e0; np.cross is several times slower than this.
-    cross = (e2[1] * e0[2] - e2[2] * e0[1], e2[2] * e0[0] - e2[0] * e0[2], e2[0] * e0[1] - e2[1] * e0[0])
     length = np.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
-    sq = [e[0] ** 2 + e[1] ** 2 + e[2] ** 2 for e in (e0, e1, e2)]
-    ok = (length > _DEGENERATE_REL * np.maximum(np.maximum(sq[0], sq[1]), sq[2])) & np.isfinite(length)
-    # Corner angles from atan2 (exact for slivers, unlike arccos of the dot):
-    # |a × b| is twice the area at every corner, so the one cross product serves all three.
-    dots = np.stack([-(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) for a, b in ((e0, e2), (e1, e0), (e2, e1))])
-    return cross, length, _corner_angles(length, dots), ok
+    d = np.empty((3, len(length)))
+    for k, (a, b) in enumerate(((e0, f2), (e1, e0), (e1, f2))):
+        np.multiply(a[0], b[0], out=d[k])
+        d[k] += a[1] * b[1]
+        d[k] += a[2] * b[2]
+    np.negative(d[1], out=d[1])
+    longest = np.maximum(np.maximum(d[0] + d[1], d[1] + d[2]), d[2] + d[0])
+    ok = (length > _DEGENERATE_REL * longest) & np.isfinite(length)
+    angle = None
+    if angles:
+        # Corner angles from atan2 (exact for slivers, unlike arccos of the dot):
+        # |a × b| is twice the area at every corner, so the one cross product serves all three.
+        angle = np.arctan2(length, d) if _ARCTAN2 else _corner_angles(length, d)
+    return v[0], cross, length, angle, ok
+
+
+def _volume_part(v0, cross, origin) -> float:
+    """Σ (v0 - origin) · cross over a block: six times its faces' signed volume about ``origin``."""
+    # Not np.dot: BLAS may start threads of its own for it, which spin against the workers here.
+    t = (v0[0] - origin[0]) * cross[0]
+    t += (v0[1] - origin[1]) * cross[1]
+    t += (v0[2] - origin[2]) * cross[2]
+    return float(t.sum())
 
 
 def _threads(n_faces: int) -> int:
-    """Threads for a pass over ``n_faces``: numpy lets go of the GIL in its gathers,
-    arithmetic and bincounts, so blocks run in parallel on the cores this process may use."""
+    """Threads for a pass over ``n_faces``: numpy lets go of the GIL in its gathers and
+    arithmetic, so blocks run in parallel on the cores this process may use."""
     if n_faces < _PARALLEL_FACES:
         return 1
     try:
@@ -92,59 +136,119 @@ def _threads(n_faces: int) -> int:
     return max(1, min(cores, _MAX_THREADS))
 
 
-def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None = None, prepare=None, sink=None):
-    """Unit face normals (F, 3) and their mask, in blocks of faces on threads.
+def _blocks(n: int, block, sink) -> None:
+    """``block(i)`` for the blocks of ``n`` faces; ``sink`` gets what each returns that is
+    not None, on this thread, strictly in block order.
 
-    For a weighting, ``prepare(sl, ok, corner_w, vec)`` receives each block's
-    mask, per-corner weights (3, n) or None where every corner of a usable
-    face weighs 1, and per-face vectors (3, n), while they are fresh (no
-    (3, F) arrays are kept for the end), on the worker thread that computed
+    Threads only where nothing is summed into vertices: np.add.at holds the GIL, so
+    workers computing blocks while this thread adds wait on it at every numpy call,
+    and a 5M-face pass ran slower on two threads (0.9 to 1.0 s) than on one (0.85 s).
+    """
+    count = len(range(0, n, _BLOCK))
+    threads = 1 if sink is not None else _threads(n)
+    if threads == 1:
+        for i in range(count):
+            result = block(i)
+            if result is not None:
+                sink(result)
+        return
+    with ThreadPoolExecutor(threads) as pool:
+        # A window of blocks in flight: memory stays a few blocks deep
+        # while the workers stay ahead of the sink.
+        window = deque(pool.submit(block, i) for i in range(min(count, 2 * threads)))
+        for i in range(2 * threads, count):
+            result = window.popleft().result()
+            window.append(pool.submit(block, i))
+            if result is not None:
+                sink(result)
+        while window:
+            result = window.popleft().result()
+            if result is not None:
+                sink(result)
+
+
+def _columns(p: np.ndarray) -> list[np.ndarray]:
+    """The x, y and z of (N, 3) positions as contiguous float64 arrays: gathers from them run fast."""
+    return [np.ascontiguousarray(p[:, c], dtype=np.float64) for c in range(3)]
+
+
+def _origin(p: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The point the signed volume is summed about: the first face's first corner, on the mesh."""
+    return np.asarray(p[faces[0, 0]], dtype=np.float64) if len(faces) else np.zeros(3)
+
+
+def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None = None, prepare=None, sink=None, cols=None):
+    """Unit face normals (F, 3), their mask and six times the signed volume, in blocks of faces on threads.
+
+    For a weighting, ``prepare(corners, ok, corner_w, vec, length)`` receives each block's
+    corner indices (3, n), mask, per-corner weights (3, n) or None where every corner of
+    a usable face weighs 1, per-face vectors (3 of n) and cross products' lengths, while they
+    are fresh (no (3, F) arrays are kept for the end), on the worker thread that computed
     the block; ``sink`` receives what it returns, on this thread, strictly in
     block order, so what the sink sums is the same to the last bit however
     many threads ran. Everything is
     component-major, so each block writes contiguous rows; the face normals
-    returned are the transposed view.
+    returned are the transposed view. The volume is summed as ``signed_volume`` sums it.
+    ``cols``: ``_columns(p)`` where the caller has them.
     """
     n = len(faces)
-    cols = [np.ascontiguousarray(p[:, c], dtype=np.float64) for c in range(3)]
+    cols = _columns(p) if cols is None else cols
     fn = np.empty((3, n))
     ok = np.empty(n, dtype=bool)
+    origin = _origin(p, faces)
+    parts = [0.0] * len(range(0, n, _BLOCK))
 
-    def block(start: int):
-        sl = slice(start, min(start + _BLOCK, n))
-        cross, length, angles, good = _face_block(cols, faces[sl])
+    def block(i: int):
+        sl = slice(i * _BLOCK, min((i + 1) * _BLOCK, n))
+        corners = np.ascontiguousarray(faces[sl].T)
+        v0, cross, length, angles, good = _face_block(cols, corners, weighting == "angle")
         ok[sl] = good
-        inv = np.divide(1.0, length, out=np.zeros_like(length), where=good)
+        parts[i] = _volume_part(v0, cross, origin)
+        every = bool(good.all())
+        inv = np.divide(1.0, length) if every else np.divide(1.0, length, out=np.zeros_like(length), where=good)
         for c in range(3):
-            fn[c, sl] = np.where(good, cross[c] * inv, _FALLBACK[c])
+            np.multiply(cross[c], inv, out=fn[c, sl])
+        if not every:
+            bad = ~good
+            for c in range(3):
+                fn[c, sl][bad] = _FALLBACK[c]
         if sink is None:
             return None
-        corner_w = np.where(good, angles, 0.0) if weighting == "angle" else None  # degenerate faces add nothing
-        vec = [np.where(good, x, 0.0) for x in cross] if weighting == "area" else fn[:, sl]
-        return prepare(sl, good, corner_w, vec)
+        corner_w = vec = None
+        if weighting == "angle":
+            corner_w = angles if every else np.where(good, angles, 0.0)  # degenerate faces add nothing
+        if weighting == "area":
+            vec = cross if every else [np.where(good, x, 0.0) for x in cross]
+            length = length if every else np.where(good, length, 0.0)
+        else:
+            vec = fn[:, sl]
+        return prepare(corners, good, corner_w, vec, length)
 
-    starts = range(0, n, _BLOCK)
-    threads = _threads(n)
-    if threads == 1:
-        results = map(block, starts)
-        for result in results:
-            if result is not None:
-                sink(result)
-    else:
-        with ThreadPoolExecutor(threads) as pool:
-            # A window of blocks in flight: memory stays a few blocks deep
-            # while the workers stay ahead of the sink.
-            window = deque(pool.submit(block, s) for s in starts[: 2 * threads])
-            for s in starts[2 * threads:]:
-                result = window.popleft().result()
-                window.append(pool.submit(block, s))
-                if result is not None:
-                    sink(result)
-            while window:
-                result = window.popleft().result()
-                if result is not None:
-                    sink(result)
-    return fn.T, ok
+    _blocks(n, block, sink)
+    return fn.T, ok, float(sum(parts))
+
+
+def signed_volume(positions: np.ndarray, faces: np.ndarray) -> float:
+    """The volume the faces enclose, negative when they are wound inside out (meaningful when closed).
+
+    In float64 about a vertex of the mesh, block by block: the same to the last bit as the
+    normals' pass (``_faces_pass``) finds for the same positions and faces.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    n = len(f)
+    cols = _columns(p)
+    origin = _origin(p, f)
+    parts = [0.0] * len(range(0, n, _BLOCK))
+
+    def block(i: int):
+        corners = np.ascontiguousarray(f[i * _BLOCK:(i + 1) * _BLOCK].T)
+        v, _, _, cross = _corners_and_cross(cols, corners)
+        parts[i] = _volume_part(v[0], cross, origin)
+
+    with small_pages():
+        _blocks(n, block, None)
+    return float(sum(parts)) / 6.0
 
 
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -152,15 +256,51 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, 
 
     Degenerate faces get the fallback +Z normal and ``False`` in the mask.
     """
+    return face_pass(positions, faces)[:2]
+
+
+def face_pass(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """``face_normals`` and the signed volume, in one pass."""
     with small_pages():
-        return _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
+        fn, ok, six = _faces_pass(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
+    return fn, ok, six / 6.0
+
+
+_K1, _K2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
 
 
 def _mix(x: np.ndarray) -> np.ndarray:
     """splitmix64's finaliser: every input bit reaches every output bit."""
-    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    x = (x ^ (x >> np.uint64(30))) * _K1
+    x = (x ^ (x >> np.uint64(27))) * _K2
     return x ^ (x >> np.uint64(31))
+
+
+def _mix_in_place(x: np.ndarray, tmp: np.ndarray) -> None:
+    """``_mix`` without temporaries: ``x`` is overwritten, ``tmp`` is scratch of its size."""
+    for shift, k in ((30, _K1), (27, _K2), (31, None)):
+        np.right_shift(x, np.uint64(shift), out=tmp)
+        x ^= tmp
+        if k is not None:
+            x *= k
+
+
+def _position_hash(p: np.ndarray) -> np.ndarray:
+    """_mix(x ^ _mix(y ^ _mix(z))) of each position's bits, coordinate by coordinate."""
+    def bits(c):  # + 0.0 turns -0.0 into 0.0: the same point, the same bits
+        return (p[:, c] + 0.0).view(np.uint64)
+
+    # A finaliser per coordinate: xor-ing odd multiples instead maps (x, y, z) and
+    # (-x, y, -z) to one hash (a sign flip is the top bit), and symmetric meshes collide.
+    h = bits(2)
+    tmp = np.empty_like(h)
+    with np.errstate(over="ignore"):
+        _mix_in_place(h, tmp)
+        h ^= bits(1)
+        _mix_in_place(h, tmp)
+        h ^= bits(0)
+        _mix_in_place(h, tmp)
+    return h
 
 
 def _sharing(buckets: np.ndarray) -> np.ndarray:
@@ -169,25 +309,53 @@ def _sharing(buckets: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.bincount(b, minlength=int(b.max()) + 1)[b] > 1)
 
 
-def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unique positions and, per vertex, the index of its unique position.
+# A fixed direction with no rational relation between its components: equal
+# positions project to one number, distinct ones almost never do.
+_PROBE = (0.7548776662466927, 0.5698402909980532, 1.3247179572447460)
 
-    A 64-bit hash of each position is dropped into a table of about 3 buckets a
+
+def _all_distinct(cols: list[np.ndarray]) -> bool:
+    """True when no two rows of ``p`` are the same point, known for certain from one sort.
+
+    ``cols``: the points' x, y and z (``_columns``). Equal points (-0.0 and 0.0 alike)
+    give equal projections on _PROBE; so when the
+    sorted projections hold no two equal values (and no NaN, which equals nothing)
+    every point is distinct. False only says that the full weld must look.
+    """
+    with np.errstate(all="ignore"):  # an overflow to inf only makes projections agree
+        h = cols[0] * _PROBE[0]
+        h += cols[1] * _PROBE[1]
+        h += cols[2] * _PROBE[2]
+    h.sort()
+    return not np.isnan(h[-1]) and not (h[1:] == h[:-1]).any()
+
+
+def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unique positions and, per vertex, the index of its unique position."""
+    p, index = _weld(positions)
+    return p, (np.arange(len(p)) if index is None else index)
+
+
+def _weld(positions: np.ndarray, cols=None) -> tuple[np.ndarray, np.ndarray | None]:
+    """``weld``, with None for the index when every position is unique already.
+
+    One float a vertex (its projection on a fixed direction) is sorted: no two
+    equal, and every position is unique for certain (``_all_distinct``), the
+    common case of an indexed file, at 0.05 s for 2.6M vertices. Otherwise a
+    64-bit hash of each position is dropped into a table of about 3 buckets a
     vertex: a vertex alone in its bucket is unique for certain, and only the
     crowded rest (a few percent of an indexed scan after a second round,
-    every duplicate of an STL) is sorted by hash. An indexed mesh with no duplicates thus costs a bincount,
-    not a sort of every vertex. A hash collision (never seen, but possible) is
-    caught and settled by the exact row comparison.
+    every duplicate of an STL) is sorted by hash. A hash collision (never seen, but
+    possible) is caught and settled by the exact row comparison. ``cols``: ``_columns``
+    of the positions where the caller has them.
     """
     p = np.ascontiguousarray(positions, dtype=np.float64)
     n = len(p)
     if n == 0:
         return p, np.zeros(0, dtype=np.intp)
-    bits = (p + 0.0).view(np.uint64)  # + 0.0 turns -0.0 into 0.0: the same point, the same bits
-    with np.errstate(over="ignore"):
-        # A finaliser per coordinate: xor-ing odd multiples instead maps (x, y, z) and
-        # (-x, y, -z) to one hash (a sign flip is the top bit), and symmetric meshes collide.
-        h = _mix(bits[:, 0] ^ _mix(bits[:, 1] ^ _mix(bits[:, 2])))
+    if _all_distinct(_columns(p) if cols is None else cols):
+        return p, None
+    h = _position_hash(p)
     # Two rounds of buckets, the top bits then the low bits of the crowded: a
     # vertex alone in either is unique, which leaves a few percent to sort.
     crowded = _sharing(h >> np.uint64(64 - max(4, int(n).bit_length() + 1)))
@@ -204,7 +372,7 @@ def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rep[order] = order[starts][np.cumsum(starts) - 1]  # stable sort: each group's smallest index
     is_rep = rep == np.arange(n)
     if is_rep.all():
-        return p, rep
+        return p, None
     if not (p[rep] == p).all():
         rows = (p + 0.0).view(np.dtype((np.void, 24))).ravel()
         _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
@@ -242,48 +410,83 @@ def vertex_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "a
 
 def mesh_normals(positions: np.ndarray, faces: np.ndarray, weighting: str = "angle"):
     """Vertex normals (V, 3), face normals (F, 3) and the non-degenerate mask (F,), in one pass."""
+    s = surface(positions, faces, weighting)
+    return s.vertex, s.face, s.ok
+
+
+@dataclass(eq=False)
+class Surface:
+    """What one pass over a mesh's faces finds (``surface``)."""
+
+    vertex: np.ndarray  # (V, 3) unit vertex normals
+    face: np.ndarray  # (F, 3) unit face normals
+    ok: np.ndarray  # (F,) the non-degenerate faces
+    volume: float  # the signed volume, as ``signed_volume`` computes it
+    weld_index: np.ndarray | None  # each vertex's welded vertex (``weld``); None when no two positions agree
+    welded_faces: np.ndarray  # the faces over the welded vertices: the faces themselves when nothing welds
+    all_used: bool  # every position is a corner of some face (False: not known)
+
+
+def surface(positions: np.ndarray, faces: np.ndarray, weighting: str = "angle") -> Surface:
+    """Vertex and face normals, the signed volume and the weld, in one pass over the faces."""
     if weighting not in WEIGHTINGS:
         raise ValueError(f"unknown normal weighting {weighting!r}; expected one of {', '.join(WEIGHTINGS)}")
     faces = np.asarray(faces, dtype=np.int64)
+    p = np.asarray(positions, dtype=np.float64)
     with small_pages():
-        welded, index = weld(positions)
-        if len(welded) < len(index):
-            vn, fn, ok = _vertex_normals(welded, index[faces], weighting)
-            return vn[index], fn, ok
-        return _vertex_normals(np.asarray(positions, dtype=np.float64), faces, weighting)
+        cols = _columns(p)  # for the weld's test and the pass's gathers alike
+        welded, index = _weld(p, cols)
+        if index is not None:
+            wf = index[faces]
+            vn, fn, ok, six, used = _vertex_normals(welded, wf, weighting)
+            return Surface(vn[index], fn, ok, six / 6.0, index, wf, used)
+        vn, fn, ok, six, used = _vertex_normals(p, faces, weighting, cols)
+        return Surface(vn, fn, ok, six / 6.0, None, faces, used)
 
 
-def _corner_terms(weighting: str, ok: np.ndarray, corner_w, vec):
-    """What each corner of a chunk adds: per-component vectors (3 of n) for
-    corner k as ``terms(k)``, and the weights' lengths per corner (3 of n)."""
+def _corner_terms(weighting: str, ok: np.ndarray, corner_w, vec, length):
+    """What the corners of a block add: per component, one (3n,) array in the order of the
+    flattened (3, n) corners; and the sum of the weights' lengths over the block."""
+    n = len(ok)
     if weighting == "uniform":
         use = ok.astype(np.float64)  # degenerate faces add nothing
-        vec = [vec[c] * use for c in range(3)]
-        return (lambda k, c: vec[c]), [use] * 3
+        s = float(use.sum())
+        return [np.tile(vec[c] * use, 3) for c in range(3)], s + s + s
     if weighting == "area":
-        return (lambda k, c: vec[c]), [np.sqrt(vec[0] ** 2 + vec[1] ** 2 + vec[2] ** 2)] * 3
-    return (lambda k, c: corner_w[k] * vec[c]), corner_w
+        s = float(length.sum())
+        return [np.tile(vec[c], 3) for c in range(3)], s + s + s
+    return ([(corner_w * vec[c]).reshape(3 * n) for c in range(3)],
+            sum(float(corner_w[k].sum()) for k in range(3)))
 
 
-def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str):
+def _corner_magnitudes(weighting: str, ok: np.ndarray, corner_w, length) -> np.ndarray:
+    """The weights' lengths per corner, (3n,) in the order of the flattened (3, n) corners."""
+    if weighting == "uniform":
+        return np.tile(ok.astype(np.float64), 3)
+    if weighting == "area":
+        return np.tile(length, 3)
+    return corner_w.reshape(-1)
+
+
+def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str, cols=None):
+    """(V, 3) unit normals, face normals, mask, six times the signed volume, and whether every vertex is used."""
     n = len(p)
-    acc = np.zeros((3, n))
+    acc = np.zeros((n, 3))  # summed straight into the normals' rows, made unit in place
+    columns = [acc[:, c] for c in range(3)]
     bound = [0.0]
 
-    def prepare(sl, good, corner_w, vec):  # on a worker: everything but the additions
-        terms, magnitude = _corner_terms(weighting, good, corner_w, vec)
-        corners = [np.ascontiguousarray(faces[sl, k]) for k in range(3)]
-        return corners, [[terms(k, c) for c in range(3)] for k in range(3)], sum(float(m.sum()) for m in magnitude)
+    def prepare(corners, good, corner_w, vec, length):  # on a worker: everything but the additions
+        terms, magnitude = _corner_terms(weighting, good, corner_w, vec, length)
+        return corners.reshape(-1), terms, magnitude
 
     def accumulate(item):  # here, in block order
         corners, terms, magnitude = item
         bound[0] += magnitude
-        for k in range(3):
-            for c in range(3):
-                np.add.at(acc[c], corners[k], terms[k][c])
+        for c in range(3):
+            np.add.at(columns[c], corners, terms[c])
 
-    fn, ok = _faces_pass(p, faces, weighting, prepare, accumulate)
-    length = np.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
+    fn, ok, six = _faces_pass(p, faces, weighting, prepare, accumulate, cols)
+    length = np.sqrt(columns[0] ** 2 + columns[1] ** 2 + columns[2] ** 2)
     # The sum of the weights' lengths at a vertex tells a true cancellation (a
     # folded sheet) from a small but meaningful sum. The sum over the whole mesh
     # bounds every vertex's, so only vertices that fail against the bound need
@@ -295,7 +498,9 @@ def _vertex_normals(p: np.ndarray, faces: np.ndarray, weighting: str):
         total = _totals(p, faces[suspect[faces].any(axis=1)], weighting, n)
         with np.errstate(invalid="ignore"):
             usable |= np.isfinite(length) & (length > 1e-9 * total) & (length > 0)
-    return _unitize_with_fallback(acc, length, usable, faces, fn, ok), fn, ok
+    # A usable vertex has a face: when all are, every vertex is some face's corner.
+    every = bool(usable.all())
+    return _unitize_with_fallback(acc, length, usable, faces, fn, ok), fn, ok, six, every
 
 
 def _totals(p: np.ndarray, faces: np.ndarray, weighting: str, n: int) -> np.ndarray:
@@ -303,21 +508,21 @@ def _totals(p: np.ndarray, faces: np.ndarray, weighting: str, n: int) -> np.ndar
     total = np.zeros(n)
 
     def add(item):
-        sl, magnitude = item
-        for k in range(3):
-            np.add.at(total, faces[sl, k], magnitude[k])
+        corners, magnitude = item
+        np.add.at(total, corners, magnitude)
 
-    _faces_pass(p, faces, weighting, lambda sl, good, w, v: (sl, _corner_terms(weighting, good, w, v)[1]), add)
+    _faces_pass(p, faces, weighting,
+                lambda corners, good, w, v, length: (corners.reshape(-1), _corner_magnitudes(weighting, good, w, length)),
+                add)
     return total
 
 
 def _unitize_with_fallback(acc: np.ndarray, length: np.ndarray, usable: np.ndarray, faces: np.ndarray,
                            fn: np.ndarray, ok: np.ndarray) -> np.ndarray:
-    """(V, 3) unit normals from the sums ``acc`` (3, V); unusable ones fall back."""
-    out = np.empty((len(length), 3))
+    """(V, 3) unit normals from the sums ``acc`` (V, 3), in place; unusable ones fall back."""
+    out = acc
     with np.errstate(divide="ignore", invalid="ignore"):
-        for c in range(3):
-            out[:, c] = acc[c] / length
+        out /= length[:, None]
     missing = ~usable
     if missing.any():
         out[missing] = _FALLBACK

@@ -174,6 +174,14 @@ def _runs(data: bytes, starts, ends, selected, letter: bytes, dtype):
 
 
 def _columns(table: np.ndarray, names) -> np.ndarray:
+    fields = [table.dtype.fields[name] for name in names]
+    kind, start = fields[0][0], fields[0][1]
+    if all(t == kind and at == start + k * kind.itemsize for k, (t, at, *_) in enumerate(fields)):
+        # Side by side in each row (x y z, as nearly every file has them): one (N, 3) view, one cast.
+        first = table[names[0]]
+        side_by_side = np.lib.stride_tricks.as_strided(first, (len(table), 3), (first.strides[0], kind.itemsize),
+                                                       writeable=False)
+        return side_by_side.astype(np.float64)
     out = np.empty((len(table), 3), dtype=np.float64)
     for k, name in enumerate(names):
         out[:, k] = table[name]
