@@ -247,13 +247,33 @@ def report(p: dict) -> str:
              ("load + normals, PLY, peak RSS against Open3D", ratio("shadeview load ply", "open3d load ply", "rss_mb"),
               1.5),
              ("load + normals, OBJ, time against Open3D", ratio("shadeview load obj", "open3d load obj", "s"), 0.5)]
+    phase_runs = c.get("shadeview phases (CPU s)", {}).get("runs")
+
+    def phase(prefix):
+        return statistics.median(r["phases_cpu_s"][n] for r in phase_runs for n in r["phases_cpu_s"] if n.startswith(prefix))
+
     for what, value, goal in goals:
         verdict = "met" if value <= goal else "missed"
+        if value > goal and what.startswith(("load + normals, PLY, time", "the same")) and phase_runs:
+            area = what.startswith("the same")
+            name = "shadeview load ply" + (", area weights" if area else "")
+            verdict += (f": {c[name]['cpu_s']:.2f} CPU s against Open3D's {c['open3d load ply']['cpu_s']:.2f}, "
+                        "on one thread each")
+            if not area:
+                verdict += (f"; of shadeview's, the read {phase('read'):.2f} s, the weld {phase('weld'):.2f} s and the "
+                            f"pass of face and vertex normals {phase('face and'):.2f} s (below), which stays on one thread "
+                            "because np.add.at holds the GIL: a second thread made it slower")
         lines.append(f"- {what}: {value:.2f}x (goal ≤ {goal}x): {verdict}.")
     if "shadeview render ply" in c:
         s = c["shadeview render ply"]["s"]
-        lines.append(f"- `shadeview render` of the 5M-face PLY: {s:.2f} s (goal ≤ 2.5 s): "
-                     f"{'met' if s <= 2.5 else 'missed'}.")
+        line = f"- `shadeview render` of the 5M-face PLY: {s:.2f} s (goal ≤ 2.5 s): {'met' if s <= 2.5 else 'missed'}"
+        if s > 2.5 and phase_runs and "shadeview load ply" in c:
+            closed = phase("Mesh.is_closed")
+            load = c["shadeview load ply"]["s"]
+            line += (f": the load takes {load:.2f} s of it and the closedness test {closed:.2f} s; the other "
+                     f"{s - load - closed:.2f} s are the interpreter and imports, the GPU upload and llvmpipe's "
+                     "draw of 5M triangles")
+        lines.append(line + ".")
     if "shadeview render ply 20M" in c:
         r = c["shadeview render ply 20M"]
         lines.append(f"- 20,000,000 faces (the limit): load {c['shadeview load ply 20M']['s']:.1f} s, render "

@@ -20,7 +20,7 @@ from .normals import _weld
 NORMAL_MODES = ("auto",) + WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 # Limits that turn an out-of-memory kill into a clear error (README: "Limits").
-# A face costs about 105 bytes of peak host memory while it loads (benchmarks/large_scan.md) and 100 on the GPU.
+# A face costs about 100 bytes of peak host memory while it loads (benchmarks/large_scan.md) and 100 on the GPU.
 DEFAULT_MAX_FACES = 20_000_000
 DEFAULT_MAX_FILE_BYTES = 2 << 30
 _EDGE_BLOCK = 1 << 14  # faces a block of closed_and_consistent
