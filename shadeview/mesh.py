@@ -6,16 +6,15 @@ No GL import, so everything in this module is testable without a context.
 
 from __future__ import annotations
 
-import logging
 import os
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from .errors import MeshError
-from .normals import (WEIGHTINGS, face_pass, mesh_normals, signed_volume, small_pages, surface, unitize_file_normals)
-from .normals import _weld
+from .errors import MeshError, warn
+from .normals import (WEIGHTINGS, face_pass, mesh_normals, signed_volume, small_pages, surface, unitize_file_normals,
+                      weld_index)
 
 NORMAL_MODES = ("auto",) + WEIGHTINGS + ("file", "exact")
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -235,7 +234,7 @@ class Mesh:
         """The faces over vertices welded by exact position (seams and split corners joined), and a
         bound on those vertex ids; the faces themselves where no two vertices share a position.
         Shared by ``is_closed``; ``from_arrays`` has it from the normals' weld."""
-        index = _weld(self.positions)[1]
+        index = weld_index(self.positions)
         return (self.faces if index is None else index[self.faces]), len(self.positions)
 
     @cached_property
@@ -414,12 +413,26 @@ def _read_parts(src: str):
         document = check_gltf(src)  # what trimesh would misread or refuse in its own words
     hints = hints_for(src, document)  # what trimesh drops: the textures' wrap modes, MTL map options
     # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
+    import logging
+
     logging.getLogger("trimesh").setLevel(logging.ERROR)
+    copy = None
+    if suffix == ".obj":
+        from .polygons import triangulated_copy
+
+        copy = triangulated_copy(src)  # concave polygons ear-clipped: trimesh would fan them
     try:
-        scene = trimesh.load_scene(src, process=False)
+        if copy is None:
+            scene = trimesh.load_scene(src, process=False, resolver=_resolver(src))
+        else:
+            with open(copy, "rb") as fh:  # a file object: the copy's name must not become the objects' names
+                scene = trimesh.load_scene(fh, file_type="obj", process=False, resolver=_resolver(src))
     except Exception:  # trimesh raises many types for a broken file, in words about its own code
         raise MeshError(f"{src}: cannot read it as {suffix[1:].upper()}: the file is malformed, truncated "
                         f"or uses a feature the loader does not support") from None
+    finally:
+        if copy is not None:
+            os.unlink(copy)
     linear_colors = src.lower().endswith((".glb", ".gltf"))  # glTF's COLOR_0 is linear; PLY/OFF/OBJ colours are sRGB
     parts = []
     for node in scene.graph.nodes_geometry:
@@ -460,17 +473,24 @@ def _appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None
     colors = uvs = material = texture = None
     if getattr(visual, "kind", None) == "vertex":
         rgb = np.asarray(visual.vertex_colors, dtype=np.float64)[:, :3] / 255.0
-        if rgb.shape == (n_vertices, 3):
-            colors = rgb if linear_colors else srgb_to_linear(rgb)
+    else:  # glTF's COLOR_0 beside a material: trimesh keeps it among the vertex attributes
+        attributes = getattr(visual, "vertex_attributes", None)
+        rgb = _unit_colors(attributes.get("color")) if attributes is not None else None
+    if rgb is not None and rgb.shape == (n_vertices, 3) and np.isfinite(rgb).all():
+        colors = rgb if linear_colors else srgb_to_linear(rgb)
     mat = getattr(visual, "material", None)
-    if mat is not None and hasattr(visual, "uv"):
+    uv = getattr(visual, "uv", None)
+    if uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
+        uvs = np.asarray(uv, dtype=np.float64)  # kept for a texture the scene may put on the mesh
+    if mat is not None and hasattr(visual, "uv") and not _made_up(mat):
         material, image = _material_keys(mat)
         hint = hints.for_material(mat)
-        uv = getattr(visual, "uv", None)
         if image is None and hint.picture is not None:  # a map_Kd with options, whose name trimesh misread
             image = _open_picture(hint.picture)
-        if image is not None and uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
-            uvs = np.asarray(uv, dtype=np.float64)
+            if image is None:
+                warn(f"{src}: the material's picture {hint.picture} is missing or unreadable; "
+                     "its colour factor is used")
+        if image is not None and uvs is not None:
             if hint.moves_uvs:
                 uvs = uvs * np.asarray(hint.scale) + np.asarray(hint.offset)
             try:
@@ -478,6 +498,45 @@ def _appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None
             except (OSError, ValueError, MeshError):
                 texture = None  # an unreadable picture: the surface keeps its colour factor
     return colors, uvs, material, texture
+
+
+def _resolver(src: str):
+    """trimesh's file resolver, also trying the name percent-decoded: glTF URIs are URIs (a space is
+    %20, as exporters write it), and trimesh looks them up as written, losing the file's pictures."""
+    from urllib.parse import unquote
+
+    from trimesh.resolvers import FilePathResolver
+
+    class Decoding(FilePathResolver):
+        def get(self, name):
+            try:
+                return super().get(name)
+            except Exception:  # trimesh raises what the file system raises, and more
+                if unquote(name) == name:
+                    raise
+                return super().get(unquote(name))
+
+    return Decoding(src)
+
+
+def _unit_colors(values) -> np.ndarray | None:
+    """RGB in [0, 1] from a colour attribute stored as floats or as normalised 8- or 16-bit integers."""
+    if values is None:
+        return None
+    c = np.asarray(values)
+    if c.ndim != 2 or c.shape[1] < 3:
+        return None
+    scale = {np.dtype(np.uint8): 255.0, np.dtype(np.uint16): 65535.0}.get(c.dtype, 1.0)
+    return np.clip(c[:, :3].astype(np.float64) / scale, 0.0, 1.0)
+
+
+def _made_up(mat) -> bool:
+    """trimesh's stand-in for texture coordinates without a material: a grey SimpleMaterial with a
+    2x2 grey picture and none of a file's keys. It is not the file's, so it must not darken the mesh."""
+    image = getattr(mat, "image", None)
+    return (type(mat).__name__ == "SimpleMaterial" and vars(mat).get("_name") is None and not getattr(mat, "kwargs", None)
+            and "_glossiness" not in vars(mat) and image is not None and image.size == (2, 2)
+            and len(np.unique(np.asarray(image).reshape(4, -1), axis=0)) == 1)
 
 
 def _open_picture(path: str):
@@ -500,6 +559,9 @@ def _material_keys(mat) -> tuple[dict, object]:
     kd = ka = b·(1 − m) and ks = 0.04·(1 − m) + b·m (the reflectance at normal
     incidence of metallic-roughness); the roughness r gives the shininess of the
     Phong lobe matching Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴].
+    A metallicRoughnessTexture scales m and r by its mean blue and green (the
+    model has one ks and shininess a material, not one a texel): without it the
+    factors' default of 1 would make a textured file's metal black.
     """
     def rgb(values, scale=255.0):
         return tuple(float(x) for x in np.clip(np.asarray(values, dtype=np.float64)[:3] / scale, 0.0, 1.0))
@@ -508,6 +570,13 @@ def _material_keys(mat) -> tuple[dict, object]:
         base = np.asarray(rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
         metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
         rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
+        packed = getattr(mat, "metallicRoughnessTexture", None)
+        if packed is not None:
+            try:
+                texels = np.asarray(packed.convert("RGB"), dtype=np.float64) / 255.0  # linear, as glTF stores it
+                rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
+            except (OSError, ValueError):
+                pass  # an unreadable picture: the factors alone
         metal, rough = min(max(metal, 0.0), 1.0), min(max(rough, 0.0), 1.0)
         alpha2 = max(rough**4, 1e-8)
         keys = {"kd": tuple(base * (1 - metal)), "ka": tuple(base * (1 - metal)),
@@ -521,7 +590,8 @@ def _material_keys(mat) -> tuple[dict, object]:
             keys[key] = rgb(value)
     gloss = getattr(mat, "glossiness", None)
     if gloss is not None and np.isfinite(gloss):
-        keys["shininess"] = float(min(max(gloss, 0.0), 1e4))
+        # Ns below 1 (0 is common) would make (R·V)^n light every point alike: 1 is the broadest lobe.
+        keys["shininess"] = float(min(max(gloss, 1.0), 1e4))
     return keys, getattr(mat, "image", None)
 
 

@@ -336,6 +336,11 @@ def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p, (np.arange(len(p)) if index is None else index)
 
 
+def weld_index(positions: np.ndarray) -> np.ndarray | None:
+    """Per vertex, the index of its unique position; None when every position is unique already."""
+    return _weld(positions)[1]
+
+
 def _weld(positions: np.ndarray, cols=None) -> tuple[np.ndarray, np.ndarray | None]:
     """``weld``, with None for the index when every position is unique already.
 
