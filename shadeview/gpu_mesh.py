@@ -76,27 +76,28 @@ class GpuMesh:
     def buffer(self, name: str) -> moderngl.Buffer:
         buf = self._buffers.get(name)
         if buf is None:
-            buf = self._buffers[name] = self.ctx.buffer(self._host_data(name))
+            # The array itself, not a bytes copy of it: moderngl reads any C-contiguous buffer.
+            buf = self._buffers[name] = self.ctx.buffer(np.ascontiguousarray(self._host_data(name)))
             self.uploads += 1
         return buf
 
-    def _host_data(self, name: str) -> bytes:
+    def _host_data(self, name: str) -> np.ndarray:
         m = self.mesh
         if name == "positions":
-            return (m.positions - self.origin).astype("f4").tobytes()
+            return (m.positions - self.origin).astype("f4", copy=False)
         if name == "normals":
-            return m.vertex_normals.astype("f4").tobytes()
+            return m.vertex_normals.astype("f4", copy=False)
         if name == "indices":
-            return m.faces.astype("u4").tobytes()
+            return m.faces.astype("u4", copy=False)
         if name in ("colors", "uvs"):
-            return getattr(m, name).astype("f4").tobytes()
+            return getattr(m, name).astype("f4", copy=False)
         source, faces = self._flat
         if name in ("flat_colors", "flat_uvs"):  # the colour varies per pixel: every corner keeps its own
-            return getattr(m, name[5:])[source].astype("f4").tobytes()
+            return getattr(m, name[5:])[source].astype("f4", copy=False)
         if name == "flat_positions":
-            return (m.positions[source] - self.origin).astype("f4").tobytes()
+            return (m.positions[source] - self.origin).astype("f4", copy=False)
         if name == "flat_indices":
-            return faces.astype("u4").tobytes()
+            return faces.astype("u4", copy=False)
         if name in ("flat_centroids", "flat_face_normals"):
             # Vertex f carries facet f's values; the vertices past F provoke no facet.
             data = np.zeros((len(source), 3), "f4")
@@ -104,7 +105,7 @@ class GpuMesh:
                 data[: self.n_faces] = m.positions[m.faces].mean(axis=1) - self.origin
             else:
                 data[: self.n_faces] = m.face_normals
-            return data.tobytes()
+            return data
         raise KeyError(name)
 
     def vao(self, program: moderngl.Program, attributes: tuple[str, ...], layout: str = "smooth") -> moderngl.VertexArray:
@@ -132,7 +133,7 @@ class GpuMesh:
             if limit is not None and len(start) > limit:
                 keep = np.sort(np.random.default_rng(0).choice(len(start), limit, replace=False))
                 start, normals = start[keep], normals[keep]
-            segments = np.stack([start, start + normals * length], axis=1).astype("f4")
+            segments = np.stack([start, start + normals * length], axis=1).astype("f4", copy=False)
             name = f"normal_lines:{length!r}:{limit}"
             self._buffers[name] = self.ctx.buffer(segments.tobytes())
             self.uploads += 1
