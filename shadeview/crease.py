@@ -19,12 +19,16 @@ from .normals import weld
 
 
 def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.ndarray, face_ok: np.ndarray,
-                   weighting: str, crease_deg: float, welded_faces: np.ndarray | None = None):
+                   weighting: str, crease_deg: float, welded_faces: np.ndarray | None = None,
+                   smooth_normals: np.ndarray | None = None):
     """(source vertex of each new vertex, new faces, new unit vertex normals), or None when no
     edge bends past ``crease_deg`` (the smooth normals are then exactly right).
 
     ``welded_faces``: the faces over the positions' weld where the caller has them already
-    (``normals.Surface.welded_faces``); by default the positions are welded here."""
+    (``normals.Surface.welded_faces``); by default the positions are welded here.
+    ``smooth_normals``: the smooth vertex normals, where the caller has them. Then a vertex
+    whose corners all fall in one group keeps its smooth normal, and only the groups of the
+    others are weighed and summed (a scan has a few such vertices in a hundred thousand)."""
     p = np.asarray(positions, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     n_faces = len(f)
@@ -56,6 +60,9 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.nd
         return None
     u = np.concatenate([c_low[i[smooth]], c_high[i[smooth]]])
     v = np.concatenate([c_low[j[smooth]], c_high[j[smooth]]])
+    if smooth_normals is not None:
+        return _split_where_bent(p, f, wf, n_w, key, i, smooth, face_normals, face_ok, weighting, u, v,
+                                 np.asarray(smooth_normals, dtype=np.float64))
     labels = _components(3 * n_faces, u, v)
     weights = corner_weights(p, f, face_ok, weighting)  # (3, F)
     fn3 = np.tile(face_normals, (3, 1))  # corner k * F + i belongs to face i
@@ -67,9 +74,47 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.nd
     source_of_corner = f.T.reshape(-1)
     vertex_key = source_of_corner * np.int64(3 * n_faces) + labels
     uniq, first, inverse = np.unique(vertex_key, return_index=True, return_inverse=True)
-    new_faces = inverse.reshape(3, n_faces).T
+    new_faces = np.ascontiguousarray(inverse.reshape(3, n_faces).T)  # C order, as every Mesh holds its faces
     normals = group_normal[labels[first]]
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return source_of_corner[first], new_faces, normals
+
+
+def _split_where_bent(p, f, wf, n_w, key, i, smooth, face_normals, face_ok, weighting, u, v, smooth_normals):
+    """crease_normals' grouping, weighing only the vertices of more than one group (see its docstring)."""
+    n_faces = len(f)
+    n_corners = 3 * n_faces
+    labels = _components(n_corners, u, v)
+    corner_w = wf.T.reshape(-1)  # the welded vertex of corner k * F + i
+    low = np.full(int(n_w), n_corners, dtype=np.int64)
+    high = np.full(int(n_w), -1, dtype=np.int64)
+    np.minimum.at(low, corner_w, labels)
+    np.maximum.at(high, corner_w, labels)
+    hit = (low != high) | np.isin(np.arange(int(n_w)), wf[~face_ok])  # split, or next to a degenerate face
+    at_hit = hit[corner_w]
+    hit_corners = np.flatnonzero(at_hit)
+    labels[~at_hit] = n_corners + corner_w[~at_hit]  # one group a vertex: its smooth normal
+    # Group normals of the hit corners' groups, weighted as the smooth normals are.
+    faces_hit = np.flatnonzero(at_hit.reshape(3, n_faces).any(axis=0))
+    weights = np.zeros((3, n_faces))
+    weights[:, faces_hit] = corner_weights(p, f[faces_hit], face_ok[faces_hit], weighting)
+    face_of = np.tile(np.arange(n_faces), 3)[hit_corners]
+    w = weights.reshape(-1)[hit_corners]
+    acc = np.stack([np.bincount(labels[hit_corners], w * face_normals[face_of, c], minlength=n_corners)
+                    for c in range(3)], axis=1)
+    length = np.linalg.norm(acc, axis=1)
+    group_normal = np.where(length[:, None] > 0, acc / np.where(length > 0, length, 1.0)[:, None],
+                            np.tile(face_normals, (3, 1)))
+    # New vertices: one per (the file's vertex, group), so UV seams keep their coordinates.
+    source_of_corner = f.T.reshape(-1)
+    vertex_key = source_of_corner * np.int64(n_corners + n_w) + labels
+    _, first, inverse = np.unique(vertex_key, return_index=True, return_inverse=True)
+    new_faces = np.ascontiguousarray(inverse.reshape(3, n_faces).T)  # C order, as every Mesh holds its faces
+    first_label = labels[first]
+    grouped = first_label < n_corners
+    normals = smooth_normals[source_of_corner[first]].copy()
+    bent = group_normal[first_label[grouped]]
+    normals[grouped] = bent / np.linalg.norm(bent, axis=1, keepdims=True)
     return source_of_corner[first], new_faces, normals
 
 

@@ -120,7 +120,7 @@ class Mesh:
             if crease is not None and crease < 180.0:
                 from .crease import crease_normals
 
-                split = crease_normals(p, f, fn, ok, normals, crease, welded_faces=s.welded_faces)
+                split = crease_normals(p, f, fn, ok, normals, crease, welded_faces=s.welded_faces, smooth_normals=vn)
                 if split is not None:
                     known = {"signed_volume": s.volume}  # the same faces, but new vertices
                     origin_of, f, vn = split  # which of the file's vertices each new one copies

@@ -115,3 +115,27 @@ def test_a_split_mesh_keeps_its_source_and_attributes():
     for new, old in zip(m.positions, m.colors):
         k = int(np.flatnonzero((p == new).all(axis=1))[0])
         np.testing.assert_array_equal(old, colors[k])  # each copy keeps its vertex's colour
+
+
+def test_a_split_mesh_keeps_its_arrays_in_c_order():
+    """Buffers are made from the arrays themselves: a transposed (Fortran-order) face array is refused
+    by moderngl, and copied on every use elsewhere."""
+    cube = make_primitive("cube")
+    split = Mesh.from_arrays(cube.positions, cube.faces, normals="angle", crease=30.0)
+    assert len(split.positions) > len(np.unique(cube.positions, axis=0))  # it did split
+    for name in ("positions", "faces", "vertex_normals"):
+        assert getattr(split, name).flags.c_contiguous, name
+
+
+@pytest.mark.parametrize("name", ["fandisk.obj", "cow.obj", "stanford-bunny.obj"])
+def test_the_smooth_normal_shortcut_groups_exactly_as_the_full_grouping(name):
+    """Given the smooth normals, only vertices of several groups are summed again; the split must be
+    the same (cow.obj has a vertex where two fans only touch, which must still split)."""
+    from shadeview.crease import crease_normals
+
+    m = load_mesh(shared_mesh(name), normals="angle", crease=None)
+    args = (m.positions, m.faces, m.face_normals, m.face_ok, "angle", DEFAULT_CREASE)
+    full, short = crease_normals(*args), crease_normals(*args, smooth_normals=m.vertex_normals)
+    np.testing.assert_array_equal(full[0], short[0])
+    np.testing.assert_array_equal(full[1], short[1])
+    np.testing.assert_allclose(short[2], full[2], rtol=0, atol=1e-14)
