@@ -128,10 +128,16 @@ def load(key: str, bunny: Path) -> shadeview.Mesh:
 
 
 def make_scene(mesh: shadeview.Mesh, width: int, height: int) -> shadeview.Scene:
+    """The default scene with one-sided lighting, as the bare programs and pyrender draw: the bunny
+    is open, so by default shadeview also lights its back faces (the ``*_two_sided`` rows)."""
     scene = shadeview.Scene.from_mesh(mesh).with_overrides(width=width, height=height)
     kinds = sorted(type(light).__name__ for light in scene.lights)
     assert kinds == ["AmbientLight", "PointLight"], kinds  # what the bare programs implement
-    return scene
+    return scene.replace(render=dataclasses.replace(scene.render, two_sided=False))
+
+
+def two_sided(scene: shadeview.Scene) -> shadeview.Scene:
+    return scene.replace(render=dataclasses.replace(scene.render, two_sided=True))
 
 
 def timed(fn: Callable[[], object]) -> Callable[[], float]:
@@ -384,6 +390,8 @@ DESCRIPTIONS = {
     **{f"sv8_{sh}": f"shadeview {sh} through `Renderer.render_image`: the same program into an RGBA8 target, "
                     "read back as uint8 (H, W, 3) bytes (PNG, GIF, web frames)" for sh in SHADINGS},
     **{f"bare8_{n}": f"bare_{n} into an RGBA8 target, read back as uint8 (H, W, 3) bytes" for n in ("gouraud", "phong")},
+    **{f"sv8_{sh}_two_sided": f"sv8_{sh} with two-sided lighting, shadeview's default (compiled out for a closed "
+                              "mesh such as the icospheres; the open bunny pays for it)" for sh in ("gouraud", "phong")},
 }
 
 
@@ -446,6 +454,9 @@ def variants_for(s: Setup, key: str, workers: dict[str, PyrenderWorker]) -> list
         add(f"svglsl_{sh}", "diagnostic", lambda sh=sh: s.bare.render(f"svglsl_{sh}"))
     add("bare_phong_noread", "diagnostic", lambda: s.bare.render("phong", read=False))
     add("bare_phong_rgba8", "diagnostic", lambda: s.bare.render("phong", rgba8=True))
+    sided = two_sided(s.scene)
+    for sh in ("gouraud", "phong"):
+        add(f"sv8_{sh}_two_sided", "diagnostic", lambda sh=sh: s.sv.render_image(sided, shading=sh))
     return out
 
 
@@ -579,6 +590,8 @@ DIAGNOSTIC_RATIOS = [  # what the diagnostics separate
     ("sv_gouraud_moving", "sv_gouraud"),  # ... and the same for Gouraud, the control
     ("bare_phong_noread", "bare_phong"),  # the share of the RGBA32F -> float32 RGB read-back
     ("bare_phong_rgba8", "bare_phong"),  # an 8-bit target instead
+    ("sv8_gouraud_two_sided", "sv8_gouraud"),  # what lighting both sides costs (Gouraud: both, at the vertices)
+    ("sv8_phong_two_sided", "sv8_phong"),
 ]
 VERTEX_SPLIT = ("sv_flat", "sv_gouraud", "sv_phong", "bare_unlit", "bare_gouraud", "bare_phong")
 
@@ -688,7 +701,9 @@ def md_header(report: dict) -> list[str]:
         f"- **Method:** {w}x{h}; per variant {m['warmup']} warm-up frames, then the median of {m['frames']} frames; "
         "all variants of a mesh interleaved round-robin in one process (the round's first variant rotates). "
         "A frame is clear + draw + read-back into a float32 (H, W, 3) numpy array (a synchronous glReadPixels, so the "
-        "GL has finished). shadeview and bare: RGBA32F + 24-bit depth renderbuffers, no MSAA, no culling.",
+        "GL has finished). shadeview and bare: RGBA32F + 24-bit depth renderbuffers, no MSAA, no culling. The 8-bit "
+        "rows (`sv8_*`, `bare8_*`): RGBA8 + depth, read back as uint8 (H, W, 3) bytes. One-sided lighting, as the "
+        "bare programs and pyrender draw; the `*_two_sided` rows add shadeview's default for an open mesh.",
         f"- **Regenerate** (from the repository root): `{m['command']}`",
         f"- **pyrender's venv:** `{PYRENDER_SETUP}` (pyrender 0.1.45 pins PyOpenGL 3.1.0; 3.1.7 replaces it).", "",
     ]
