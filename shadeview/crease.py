@@ -48,7 +48,7 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.nd
     low_first = a <= b
     c_low, c_high = np.where(low_first, ca, cb), np.where(low_first, cb, ca)
     key = np.minimum(a, b) * n_w + np.maximum(a, b)
-    order = np.argsort(key, kind="stable")
+    order = _stable_order(key, int(n_w) * int(n_w))
     key, face_of, c_low, c_high = key[order], face_of[order], c_low[order], c_high[order]
     # Consecutive records of one edge: the faces that share it (a chain where more than two do).
     same = (key[1:] == key[:-1]) & (a[order][1:] != b[order][1:])
@@ -73,7 +73,7 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.nd
     # New vertices: one per (the file's vertex, group), so UV seams keep their coordinates.
     source_of_corner = f.T.reshape(-1)
     vertex_key = source_of_corner * np.int64(3 * n_faces) + labels
-    uniq, first, inverse = np.unique(vertex_key, return_index=True, return_inverse=True)
+    first, inverse = _first_and_inverse(vertex_key, int(f.max() + 1) * (3 * n_faces))
     new_faces = np.ascontiguousarray(inverse.reshape(3, n_faces).T)  # C order, as every Mesh holds its faces
     normals = group_normal[labels[first]]
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
@@ -108,7 +108,7 @@ def _split_where_bent(p, f, wf, n_w, key, i, smooth, face_normals, face_ok, weig
     # New vertices: one per (the file's vertex, group), so UV seams keep their coordinates.
     source_of_corner = f.T.reshape(-1)
     vertex_key = source_of_corner * np.int64(n_corners + n_w) + labels
-    _, first, inverse = np.unique(vertex_key, return_index=True, return_inverse=True)
+    first, inverse = _first_and_inverse(vertex_key, int(f.max() + 1) * int(n_corners + n_w))
     new_faces = np.ascontiguousarray(inverse.reshape(3, n_faces).T)  # C order, as every Mesh holds its faces
     first_label = labels[first]
     grouped = first_label < n_corners
@@ -116,6 +116,28 @@ def _split_where_bent(p, f, wf, n_w, key, i, smooth, face_normals, face_ok, weig
     bent = group_normal[first_label[grouped]]
     normals[grouped] = bent / np.linalg.norm(bent, axis=1, keepdims=True)
     return source_of_corner[first], new_faces, normals
+
+
+def _stable_order(key: np.ndarray, bound: int) -> np.ndarray:
+    """``np.argsort(key, kind="stable")`` for keys in [0, bound): one sort of key·n + index, whose
+    index breaks ties as a stable sort does. numpy sorts plain int64 with its vectorised sort,
+    seven times faster than a stable argsort (2.6 against 19 ms for the bunny's 208,353 edges)."""
+    n = len(key)
+    if bound * max(n, 1) >= 2**62:  # the combined key would overflow: the plain stable sort
+        return np.argsort(key, kind="stable")
+    combined = key * np.int64(n) + np.arange(n, dtype=np.int64)
+    combined.sort()
+    return combined % n
+
+
+def _first_and_inverse(key: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(key, return_index=True, return_inverse=True)[1:]``, through ``_stable_order``."""
+    order = _stable_order(key, bound)
+    ordered = key[order]
+    starts = np.concatenate([[True], ordered[1:] != ordered[:-1]])
+    inverse = np.empty(len(key), dtype=np.int64)
+    inverse[order] = np.cumsum(starts) - 1
+    return order[starts], inverse
 
 
 def _components(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:

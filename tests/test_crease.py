@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from checks import compare_with_reference, render_checked
 from conftest import ROOT, shared_mesh
@@ -139,3 +141,18 @@ def test_the_smooth_normal_shortcut_groups_exactly_as_the_full_grouping(name):
     np.testing.assert_array_equal(full[0], short[0])
     np.testing.assert_array_equal(full[1], short[1])
     np.testing.assert_allclose(short[2], full[2], rtol=0, atol=1e-14)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(0, 400), top=st.integers(1, 50), big=st.booleans(), seed=st.integers(0, 2**32 - 1))
+def test_the_fast_stable_order_is_a_stable_argsort(n, top, big, seed):
+    from shadeview.crease import _first_and_inverse, _stable_order
+
+    keys = np.random.default_rng(seed).integers(0, top, n)  # many ties
+    bound = 2**61 if big else top  # big: the combined key would overflow, so the plain stable sort
+    np.testing.assert_array_equal(_stable_order(keys, bound), np.argsort(keys, kind="stable"))
+    if n:
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+        got_first, got_inverse = _first_and_inverse(keys, bound)
+        np.testing.assert_array_equal(got_first, first)
+        np.testing.assert_array_equal(got_inverse, inverse.ravel())
