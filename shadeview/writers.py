@@ -44,15 +44,18 @@ def to_uint8(rgb: np.ndarray) -> np.ndarray:
     return (np.clip(np.nan_to_num(rgb, nan=0.0), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
-PNG_LEVEL = 6  # zlib's default: with the Up filter, files no larger than Pillow's in half its time
+# zlib's level 4: with the Up filter, 1080p renders of the bunny, spot and fandisk in 27, 23 and 18 ms
+# (level 6: 48, 34, 20 ms; Pillow: about 100 ms) for files 1.08, 1.07 and 1.19 times level 6's.
+PNG_LEVEL = 4
 
 
 def png_bytes(rgb: np.ndarray, level: int = PNG_LEVEL) -> bytes:
     """An 8-bit RGB PNG of (H, W, 3) uint8, every row filtered by Up (its difference from the row above).
 
     Pillow's encoder chooses a filter row by row and took 2 to 5 times as long
-    at 1080p for files 0.9 to 1.0 times the size (bunny, spot, fandisk): a
-    rendered surface changes slowly from row to row, so Up alone does as well.
+    at 1080p, at the same level, for files 0.9 to 1.0 times the size (bunny,
+    spot, fandisk): a rendered surface changes slowly from row to row, so Up
+    alone does as well.
     """
     rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
     h, w = rgb.shape[:2]

@@ -144,9 +144,17 @@ def test_png_bytes_decode_to_the_same_pixels(h, w, seed, level):
 
 
 def test_a_rendered_png_is_no_larger_than_pillows(egl_renderer):
+    """At the same zlib level the Up filter does as well as Pillow's choice per row; the default level
+    (4, for speed) stays within 15 % of Pillow's default (6)."""
     image = egl_renderer.render_image(sphere_scene("mixed", subdivisions=4, size=(480, 320)))
-    buf = io.BytesIO()
-    Image.fromarray(image).save(buf, format="PNG")
-    ours = png_bytes(image)
-    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(ours))), image)
-    assert len(ours) <= 1.05 * len(buf.getvalue())
+
+    def pillow(**options):
+        buf = io.BytesIO()
+        Image.fromarray(image).save(buf, format="PNG", **options)
+        return len(buf.getvalue())
+
+    for level in (4, 6):
+        ours = png_bytes(image, level)
+        np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(ours))), image)
+        assert len(ours) <= 1.05 * pillow(compress_level=level), level
+    assert len(png_bytes(image)) <= 1.15 * pillow()
