@@ -141,17 +141,29 @@ def _first_and_inverse(key: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndar
 
 
 def _components(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """The smallest node of each node's connected component, for the undirected edges (u, v)."""
+    """The smallest node of each node's connected component, for the undirected edges (u, v).
+
+    Union by roots: each round follows both ends of every edge to their roots, drops
+    the edges whose ends already share one, and hangs each larger root under the
+    smaller; a root is then its tree's smallest node. Dropping settled edges makes
+    the rounds shrink (bunny: 21 against 35 ms for propagating labels along all edges)."""
     labels = np.arange(n, dtype=np.int64)
+    u, v = np.asarray(u, dtype=np.int64), np.asarray(v, dtype=np.int64)
     while len(u):
-        low = np.minimum(labels[u], labels[v])
-        if (labels[u] == low).all() and (labels[v] == low).all():
-            break
-        np.minimum.at(labels, u, low)
-        np.minimum.at(labels, v, low)
-        for _ in range(4):  # pointer jumping: labels point at labels until they settle
-            labels = labels[labels]
-    return labels
+        ru, rv = labels[u], labels[v]
+        while True:  # a label is a root when it points at itself
+            up_u, up_v = labels[ru], labels[rv]
+            if (up_u == ru).all() and (up_v == rv).all():
+                break
+            ru, rv = up_u, up_v
+        apart = ru != rv
+        u, v, ru, rv = u[apart], v[apart], ru[apart], rv[apart]
+        np.minimum.at(labels, np.maximum(ru, rv), np.minimum(ru, rv))
+    while True:  # every node to its root
+        up = labels[labels]
+        if (up == labels).all():
+            return labels
+        labels = up
 
 
 def corner_weights(p: np.ndarray, f: np.ndarray, ok: np.ndarray, weighting: str) -> np.ndarray:

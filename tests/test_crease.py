@@ -156,3 +156,27 @@ def test_the_fast_stable_order_is_a_stable_argsort(n, top, big, seed):
         got_first, got_inverse = _first_and_inverse(keys, bound)
         np.testing.assert_array_equal(got_first, first)
         np.testing.assert_array_equal(got_inverse, inverse.ravel())
+
+
+@settings(max_examples=80, deadline=None)
+@given(n=st.integers(1, 200), m=st.integers(0, 300), seed=st.integers(0, 2**32 - 1))
+def test_components_label_each_node_with_its_components_smallest(n, m, seed):
+    from shadeview.crease import _components
+
+    rng = np.random.default_rng(seed)
+    u, v = rng.integers(0, n, m), rng.integers(0, n, m)
+    adjacent = [[] for _ in range(n)]  # a plain flood fill, one component at a time, from its smallest node
+    for a, b in zip(u, v):
+        adjacent[a].append(b)
+        adjacent[b].append(a)
+    seen = np.full(n, -1)
+    for start in range(n):
+        if seen[start] >= 0:
+            continue
+        stack, seen[start] = [start], start
+        while stack:
+            for b in adjacent[stack.pop()]:
+                if seen[b] < 0:
+                    seen[b] = start
+                    stack.append(b)
+    np.testing.assert_array_equal(_components(n, u, v), seen)
