@@ -3,7 +3,7 @@
 trimesh takes 1.5 s to read a 5M-face binary PLY that numpy maps in 0.1 s.
 These readers handle the common layouts only (a binary PLY of triangles or
 triangle strips whose elements before them have fixed-size rows; a binary
-STL; an OBJ of bare vertices and triangles) and return None
+STL; an OBJ of bare vertices and triangles; an ASCII OFF, in ``off_reader``) and return None
 for anything else, so the caller falls back to trimesh, which reads the rest
 and words the errors for broken files. No GL, no trimesh.
 """
@@ -28,13 +28,18 @@ def read_fast(path: str):
     """(positions float64 (V, 3), faces int64 (F, 3), stored vertex normals or None,
     linear vertex colours or None), or None."""
     suffix = os.path.splitext(path)[1].lower()
-    if suffix not in (".ply", ".stl", ".obj"):
+    if suffix not in (".ply", ".stl", ".obj", ".off"):
         return None
     try:
         with small_pages():
-            if suffix == ".obj":
+            if suffix in (".obj", ".off"):
                 with open(path, "rb") as fh:
-                    return _read_obj(fh.read())
+                    data = fh.read()
+                if suffix == ".off":  # here for its colours, which trimesh drops
+                    from .off_reader import read_off
+
+                    return read_off(data)
+                return _read_obj(data)
             with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
                 return _read_ply(data) if suffix == ".ply" else _read_stl(data)
     except (OSError, ValueError, KeyError, IndexError, BufferError, StripError):  # odd or broken: trimesh words it
