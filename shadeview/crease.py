@@ -60,38 +60,26 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.nd
         return None
     u = np.concatenate([c_low[i[smooth]], c_high[i[smooth]]])
     v = np.concatenate([c_low[j[smooth]], c_high[j[smooth]]])
-    if smooth_normals is not None:
-        return _split_where_bent(p, f, wf, n_w, key, i, smooth, face_normals, face_ok, weighting, u, v,
-                                 np.asarray(smooth_normals, dtype=np.float64))
-    labels = _components(3 * n_faces, u, v)
-    weights = corner_weights(p, f, face_ok, weighting)  # (3, F)
-    fn3 = np.tile(face_normals, (3, 1))  # corner k * F + i belongs to face i
-    w = weights.reshape(-1)
-    acc = np.stack([np.bincount(labels, w * fn3[:, c], minlength=3 * n_faces) for c in range(3)], axis=1)
-    length = np.linalg.norm(acc, axis=1)
-    group_normal = np.where(length[:, None] > 0, acc / np.where(length > 0, length, 1.0)[:, None], fn3[labels])
-    # New vertices: one per (the file's vertex, group), so UV seams keep their coordinates.
-    source_of_corner = f.T.reshape(-1)
-    vertex_key = source_of_corner * np.int64(3 * n_faces) + labels
-    first, inverse = _first_and_inverse(vertex_key, int(f.max() + 1) * (3 * n_faces))
-    new_faces = np.ascontiguousarray(inverse.reshape(3, n_faces).T)  # C order, as every Mesh holds its faces
-    normals = group_normal[labels[first]]
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return source_of_corner[first], new_faces, normals
+    return _group(p, f, wf, n_w, face_normals, face_ok, weighting, u, v,
+                  None if smooth_normals is None else np.asarray(smooth_normals, dtype=np.float64))
 
 
-def _split_where_bent(p, f, wf, n_w, key, i, smooth, face_normals, face_ok, weighting, u, v, smooth_normals):
-    """crease_normals' grouping, weighing only the vertices of more than one group (see its docstring)."""
+def _group(p, f, wf, n_w, face_normals, face_ok, weighting, u, v, smooth_normals):
+    """crease_normals' grouping and new vertices; with ``smooth_normals``, only the vertices of more
+    than one group (or next to a degenerate face) are weighed and summed again (see its docstring)."""
     n_faces = len(f)
     n_corners = 3 * n_faces
     labels = _components(n_corners, u, v)
     corner_w = wf.T.reshape(-1)  # the welded vertex of corner k * F + i
-    low = np.full(int(n_w), n_corners, dtype=np.int64)
-    high = np.full(int(n_w), -1, dtype=np.int64)
-    np.minimum.at(low, corner_w, labels)
-    np.maximum.at(high, corner_w, labels)
-    hit = (low != high) | np.isin(np.arange(int(n_w)), wf[~face_ok])  # split, or next to a degenerate face
-    at_hit = hit[corner_w]
+    if smooth_normals is None:
+        at_hit = np.ones(n_corners, dtype=bool)
+    else:
+        low = np.full(int(n_w), n_corners, dtype=np.int64)
+        high = np.full(int(n_w), -1, dtype=np.int64)
+        np.minimum.at(low, corner_w, labels)
+        np.maximum.at(high, corner_w, labels)
+        hit = (low != high) | np.isin(np.arange(int(n_w)), wf[~face_ok])  # split, or next to a degenerate face
+        at_hit = hit[corner_w]
     hit_corners = np.flatnonzero(at_hit)
     labels[~at_hit] = n_corners + corner_w[~at_hit]  # one group a vertex: its smooth normal
     # Group normals of the hit corners' groups, weighted as the smooth normals are.
@@ -112,7 +100,7 @@ def _split_where_bent(p, f, wf, n_w, key, i, smooth, face_normals, face_ok, weig
     new_faces = np.ascontiguousarray(inverse.reshape(3, n_faces).T)  # C order, as every Mesh holds its faces
     first_label = labels[first]
     grouped = first_label < n_corners
-    normals = smooth_normals[source_of_corner[first]].copy()
+    normals = np.empty((len(first), 3)) if smooth_normals is None else smooth_normals[source_of_corner[first]]
     bent = group_normal[first_label[grouped]]
     normals[grouped] = bent / np.linalg.norm(bent, axis=1, keepdims=True)
     return source_of_corner[first], new_faces, normals

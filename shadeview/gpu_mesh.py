@@ -68,11 +68,6 @@ class GpuMesh:
     def _flat(self) -> tuple[np.ndarray, np.ndarray]:
         return flat_layout(self.mesh.faces, len(self.mesh.positions))
 
-    @property
-    def flat_source(self) -> np.ndarray:
-        """Which original vertex each vertex of the flat layout copies (see ``flat_layout``)."""
-        return self._flat[0]
-
     def buffer(self, name: str) -> moderngl.Buffer:
         buf = self._buffers.get(name)
         if buf is None:

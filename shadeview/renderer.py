@@ -164,12 +164,7 @@ class Renderer:
             self._line_batch(prog, np.asarray(segments, dtype=np.float64))
             self.ctx.enable(moderngl.DEPTH_TEST)
 
-    # --- the seam for programs of one's own (the benchmark's twins) -----------
-
-    def gpu_mesh(self, mesh: Mesh) -> GpuMesh:
-        """The mesh's GPU buffers, uploaded once and cached like the renderer's own draws use them."""
-        with self.current():
-            return self._gpu_mesh(mesh)
+    # --- for the benchmark's re-upload twin ------------------------------------
 
     def forget_mesh(self, mesh: Mesh) -> None:
         """Release the mesh's GPU buffers now; the next draw uploads them again."""
@@ -177,20 +172,6 @@ class Renderer:
             gpu = self._meshes.pop(id(mesh), None)
             if gpu is not None:
                 gpu.release()
-
-    def offscreen(self, w: int, h: int, uint8: bool = False) -> moderngl.Framebuffer:
-        """The renderer's colour target at this size (float, or 8-bit), bound and cleared (depth test on) for a draw."""
-        with self.current():
-            fbo = self._target("color8" if uint8 else "color", w, h)
-            fbo.use()
-            self.ctx.enable(moderngl.DEPTH_TEST)
-            self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            return fbo
-
-    def read_color(self, fbo: moderngl.Framebuffer, w: int, h: int) -> np.ndarray:
-        """(H, W, 3) of what was drawn into ``offscreen``'s target, top row first: float32, or uint8 from an 8-bit one."""
-        with self.current():
-            return self._read(fbo, w, h, 3)
 
     def _forget_program(self, glo: int) -> None:
         for gpu in self._meshes.values():

@@ -122,7 +122,7 @@ def test_cli_png_comes_from_the_8_bit_path(tmp_path):
     png, npy = tmp_path / "a.png", tmp_path / "a.npy"
     for out in (png, npy):
         subprocess.run([sys.executable, "-m", "shadeview", "render", mesh, "-o", str(out), "--size",
-                        "96x80", "--backend", "egl"], check=True, capture_output=True)
+                        "96x80", "--backend", "egl"], check=True, capture_output=True, cwd=tmp_path)
     floats = np.load(npy)
     assert floats.dtype == np.float32
     with Renderer(backend="egl") as r:

@@ -81,6 +81,6 @@ def test_a_pentagon_is_ear_clipped_and_a_broken_off_is_refused(tmp_path):
     bad = tmp_path / "bad.off"
     bad.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n")  # a vertex and the face missing
     done = subprocess.run([sys.executable, "-m", "shadeview", "render", str(bad), "-o", str(tmp_path / "x.png")],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
     assert not (tmp_path / "x.png").exists()

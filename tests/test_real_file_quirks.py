@@ -186,7 +186,7 @@ def test_missing_pictures_and_libraries_warn_in_one_line(tmp_path):
     for path, words in ((gltf, "the picture not here.png is missing"), (obj, "gone.png is missing or unreadable")):
         out = tmp_path / f"{path.stem}.png"
         done = subprocess.run([sys.executable, "-m", "shadeview", "render", str(path), "-o", str(out), "--size", "64x64"],
-                              capture_output=True, text=True, timeout=120)
+                              capture_output=True, text=True, timeout=120, cwd=tmp_path)  # -m reads cwd first
         assert done.returncode == 0, done.stderr
         lines = [line for line in done.stderr.splitlines() if line.strip()]
         assert len(lines) == 1 and lines[0].startswith("shadeview: warning: ") and words in lines[0], done.stderr
