@@ -15,7 +15,7 @@ from PIL import Image
 def test_quick_bench_writes_every_output(tmp_path):
     out = tmp_path / "bench"
     r = subprocess.run([sys.executable, "-m", "shadeview", "bench", "--quick", "--size", "48x40", "--frames", "2",
-                        "-o", str(out)], capture_output=True, text=True, timeout=600)
+                        "-o", str(out)], capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "bench: wrote" in r.stderr  # progress goes to stderr
     data = json.loads((out / "bench.json").read_text())
@@ -48,5 +48,5 @@ def test_bench_rejects_bad_arguments(tmp_path):
     for args, message in ((["-o", str(blocker)], "is not a folder"), (["--frames", "0"], "--frames"),
                           (["--bunny", str(tmp_path / "nope.obj")], "no such file")):
         r = subprocess.run([sys.executable, "-m", "shadeview", "bench", "--quick", *args], capture_output=True,
-                           text=True, timeout=120)
+                           text=True, timeout=120, cwd=tmp_path)
         assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr, r.stderr

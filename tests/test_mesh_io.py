@@ -205,7 +205,7 @@ def test_a_slow_load_shows_progress_on_the_command_line(tmp_path):
     def render(**env):
         return subprocess.run([sys.executable, "-m", "shadeview", "render", str(shared_mesh("fandisk.obj")), "-o",
                                str(tmp_path / "out.png"), "--size", "8x8"], capture_output=True, text=True,
-                              env={**os.environ, **env}, timeout=120, check=False)
+                              env={**os.environ, **env}, timeout=120, check=False, cwd=tmp_path)
 
     r = render(SHADEVIEW_PROGRESS_AFTER="0")  # every load counts as slow
     assert r.returncode == 0, r.stderr

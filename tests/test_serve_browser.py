@@ -289,7 +289,7 @@ def test_dragging_orbits_with_moving_jpeg_frames_then_the_exact_frame(page, egl_
     out = tmp_path / "render.png"
     r = subprocess.run([sys.executable, "-m", "shadeview", "render", str(scene), "-o", str(out), "--size",
                         f"{SIZE[0]}x{SIZE[1]}", "--shading", header["shading"], "--backend", "egl"],
-                       capture_output=True, text=True, timeout=60, check=False)
+                       capture_output=True, text=True, timeout=60, check=False, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     np.testing.assert_array_equal(np.asarray(Image.open(out)), shown)
 
