@@ -7,7 +7,8 @@
 // mirrored repeat is folded here, onto a texture clamped to its edge, which is
 // GL's MIRRORED_REPEAT exactly, and sampled with the unfolded coordinate's
 // derivatives, so the fold picks no wrong mip level.
-// Provides: HAS_COLOR and vec3 surface_color().
+// Provides: HAS_COLOR, vec3 surface_color(), and vec3 colored(D, S), the colour
+// rule itself.
 #include "color_pars.glsl"
 
 #if HAS_VERTEX_COLOR
@@ -42,4 +43,10 @@ vec3 surface_color() {
     C *= texture(u_texture, v_uv).rgb;
 #endif
     return C;
+}
+
+// C multiplies the ambient and diffuse sum D, never the specular sum S: a
+// highlight keeps the light's colour, as the seed's model has it.
+vec3 colored(vec3 D, vec3 S) {
+    return surface_color() * D + S;
 }

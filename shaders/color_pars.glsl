@@ -6,4 +6,6 @@
 #ifndef HAS_TEXTURE
 #define HAS_TEXTURE 0
 #endif
+#ifndef HAS_COLOR  // included twice where lit_pars.glsl and color_frag.glsl meet
 #define HAS_COLOR (HAS_VERTEX_COLOR || HAS_TEXTURE)
+#endif

@@ -37,7 +37,7 @@ def _size(text: str) -> tuple[int, int]:
 
 def build_parser() -> argparse.ArgumentParser:
     from .context import BACKENDS
-    from .scene import SHADINGS
+    from .shading_models import NAMES as SHADINGS
 
     from . import __version__
 

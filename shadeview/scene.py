@@ -18,13 +18,14 @@ from typing import NamedTuple
 import numpy as np
 
 from . import schema as S
+from . import shading_models
 from .camera import frame_sphere
 from .errors import SceneError
 from .mesh import Mesh, merge_meshes
 from .texture import Texture
 from .vectors import unit, usable
 
-SHADINGS = ("flat", "gouraud", "phong")
+SHADINGS = shading_models.NAMES  # until the viewer and the page read the table themselves
 LIGHT_TYPES = ("ambient", "directional", "point", "spot")
 MAX_SIZE = 65536  # a sanity bound; the renderer checks the context's own, smaller limit
 
@@ -345,7 +346,7 @@ CAMERA_FIELDS = {
     "far": (S.number(0.0, lo_open=True), None),
 }
 RENDER_FIELDS = {
-    "shading": (S.choice(*SHADINGS), RenderSettings.shading),
+    "shading": (S.choice(*shading_models.NAMES), RenderSettings.shading),
     "width": (S.integer(1, MAX_SIZE), RenderSettings.width),
     "height": (S.integer(1, MAX_SIZE), RenderSettings.height),
     "background": (S.rgb(), RenderSettings.background),

@@ -6,9 +6,11 @@ vertex attributes that program may read with their layout (``gpu_mesh``'s
 vertex), and a uniform builder (the values of every uniform the program has).
 The renderer draws any registered technique by name, with the same grouping,
 culling, targets and read-back as the three shading models, which are simply
-the first three registered. A technique of one's own (the benchmark's "no
-skip" twins, an experiment) registers here and is drawn by
-``Renderer.render_frame(scene, name)``.
+the first three: one made from each row of ``shading_models``, always there.
+A technique of one's own (the benchmark's "no skip" twins, an experiment) is
+added by an explicit ``register`` call, drawn by
+``Renderer.render_frame(scene, name)`` and taken away by ``unregister``;
+nothing registers itself on import.
 
 A key is any hashable object with ``files`` (vertex and fragment shader
 names), ``defines()`` and ``lit``; an ``edit(which, text)`` method, where a key
@@ -23,10 +25,9 @@ from typing import Callable
 
 import numpy as np
 
+from . import shading_models
+from .shading_models import ShadingModel
 from .variants import key_for, light_uniforms
-
-SMOOTH_ATTRIBUTES = ("a_pos", "a_normal", "a_color", "a_uv")
-FLAT_ATTRIBUTES = ("a_pos", "a_centroid", "a_face_normal", "a_color", "a_uv")
 
 
 @dataclass(frozen=True)
@@ -42,21 +43,31 @@ class Technique:
     strict: bool = True  # False: values the compiled program does not have are dropped, not an error
 
 
-def _model_key(stage: str):
+def _model_technique(model: ShadingModel) -> Technique:
     def key(scene, obj, *, clamp: bool = True, flip_y: bool = True, nonfinite: bool = False):
-        return key_for(scene, stage, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)
-    return key
+        return key_for(scene, model.name, clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)
+    return Technique(model.name, key, model.attributes, model.layout, light_uniforms)
 
 
-_REGISTRY: dict[str, Technique] = {}
+_REGISTRY: dict[str, Technique] = {m.name: _model_technique(m) for m in shading_models.MODELS}
 
 
 def register(technique: Technique) -> Technique:
-    """Add (or replace) a technique under its name; returns it."""
+    """Add (or replace) a technique under its name; returns it. The shading models cannot be replaced."""
     if technique.layout not in ("smooth", "flat"):
         raise ValueError(f"technique {technique.name}: layout must be smooth or flat, not {technique.layout!r}")
+    if shading_models.model(technique.name) is not None:
+        raise ValueError(f"technique {technique.name}: the name of a shading model (shading_models.py)")
     _REGISTRY[technique.name] = technique
     return technique
+
+
+def unregister(name: str) -> None:
+    """Remove a technique that ``register`` added; removing one that is not there, or a shading model, is an error."""
+    if shading_models.model(name) is not None:
+        raise ValueError(f"technique {name}: a shading model cannot be unregistered")
+    if _REGISTRY.pop(name, None) is None:
+        raise KeyError(f"technique {name!r} is not registered")
 
 
 def get(name: str) -> Technique | None:
@@ -66,7 +77,3 @@ def get(name: str) -> Technique | None:
 def names() -> tuple[str, ...]:
     return tuple(_REGISTRY)
 
-
-register(Technique("flat", _model_key("flat"), FLAT_ATTRIBUTES, "flat", light_uniforms))
-register(Technique("gouraud", _model_key("gouraud"), SMOOTH_ATTRIBUTES, "smooth", light_uniforms))
-register(Technique("phong", _model_key("phong"), SMOOTH_ATTRIBUTES, "smooth", light_uniforms))

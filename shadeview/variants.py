@@ -14,14 +14,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import shading_models
 from .scene import Material, Object, Scene, lights_by_type
 from .vectors import unit as _unit
 
+# The unlit programs' entry files by stage (the lit ones are shading_models' rows): auxiliary
+# buffers, facet indices (the buffers' transform with only the index out), line overlays, the
+# viewer's text.
+UNLIT_PROGRAMS = {
+    "buffers": ("buffers.vert", "buffers.frag"),
+    "face_id": ("buffers.vert", "face_id.frag"),
+    "unlit": ("unlit.vert", "unlit.frag"),
+    "hud": ("hud.vert", "hud.frag"),
+}
+
 @dataclass(frozen=True)
 class VariantKey:
-    # Where the illumination is evaluated (flat, gouraud, phong), or an unlit
-    # stage: auxiliary buffers, facet indices, line overlays, the viewer's text
-    # (buffers, face_id, unlit, hud).
+    # A shading model's name (where the illumination is evaluated), or an unlit stage of UNLIT_PROGRAMS.
     stage: str
     num_dir: int = 0
     num_point: int = 0
@@ -47,7 +56,7 @@ class VariantKey:
 
     @property
     def lit(self) -> bool:
-        return self.stage in ("flat", "gouraud", "phong")
+        return self.stage in shading_models.NAMES
 
     def defines(self) -> dict[str, int]:
         d = {"FLIP_Y": int(self.flip_y), "OBJECT_OFFSET": int(self.offset)}
@@ -66,7 +75,6 @@ class VariantKey:
                 SPOT_SMOOTH=int(self.spot_smooth),
                 SPOT_EXPONENT=int(self.spot_exponent),
             )
-        if self.stage in ("flat", "gouraud", "phong"):
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
                      NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
                      HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture))
@@ -76,9 +84,8 @@ class VariantKey:
 
     @property
     def files(self) -> tuple[str, str]:
-        if self.stage == "face_id":  # the buffers' transform, with only the facet index out
-            return ("buffers.vert", "face_id.frag")
-        return (f"{self.stage}.vert", f"{self.stage}.frag")
+        model = shading_models.model(self.stage)
+        return model.files if model is not None else UNLIT_PROGRAMS[self.stage]
 
 
 def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True,
@@ -88,7 +95,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     offset = len(scene.objects) > 1
     lights = scene.lights
     m = scene.material_of(obj)
-    if stage not in ("flat", "gouraud", "phong"):
+    if shading_models.model(stage) is None:
         # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several.
         offset = offset and stage in ("buffers", "face_id")
         return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset)

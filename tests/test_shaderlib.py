@@ -71,4 +71,23 @@ def test_the_illumination_function_is_written_once():
     defining = [n for n, t in texts.items() if "vec3 illuminate(" in t]
     assert defining == ["illumination.glsl"]
     callers = sorted(n for n, t in texts.items() if "illuminate(" in t and n != "illumination.glsl")
-    assert callers == ["flat.vert", "gouraud.vert", "phong.frag"]
+    assert callers == ["lit_vert.glsl", "phong.frag"]  # lit_vert.glsl: flat and Gouraud, before rasterisation
+    assert all("light_vertex(" in texts[n] for n in ("flat.vert", "gouraud.vert"))
+
+
+def _code(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("//")]
+
+
+def test_flat_and_gouraud_differ_only_where_they_really_differ():
+    """The fragment programs differ in the interpolation qualifier alone; the vertex programs in it, the
+    point lit and the normal read; every default and varying block is in the shared includes."""
+    text = {name: (shader_dir() / name).read_text() for name in ("flat.vert", "gouraud.vert", "flat.frag", "gouraud.frag")}
+    flat, gouraud = _code(text["flat.frag"]), _code(text["gouraud.frag"])
+    assert [a for a, b in zip(flat, gouraud) if a != b] == ["#define LIT_INTERPOLATION flat"] and len(flat) == len(gouraud)
+    flat, gouraud = _code(text["flat.vert"]), _code(text["gouraud.vert"])
+    assert len(set(flat) ^ set(gouraud)) <= 7, set(flat) ^ set(gouraud)  # 2 defines, 2 calls, 3 attributes
+    for name, body in text.items():
+        assert "#ifndef TWO_SIDED" not in body and " v_intensity" not in body, name
+    owners = sorted(p.name for p in shader_dir().iterdir() if "#ifndef TWO_SIDED" in p.read_text())
+    assert owners == ["sides_pars.glsl"]

@@ -14,7 +14,7 @@ import pytest
 
 from checks import compare_with_reference
 from scenes import LIGHT_SETS, sphere_scene
-from shadeview import Object, Renderer, make_primitive, techniques
+from shadeview import Object, Renderer, make_primitive, shading_models, techniques
 from shadeview.bench import skips
 from shadeview.errors import ShaderError, ShadeviewError
 from shadeview.scene import Scene
@@ -22,10 +22,46 @@ from shadeview.variants import light_uniforms
 from shadeview.writers import to_uint8
 
 
+@pytest.fixture(autouse=True)
+def twins():
+    """The benchmark's twins, registered by an explicit call for each test and removed after it."""
+    with skips.twins_registered():
+        yield
+
+
 def test_the_shading_models_are_the_first_techniques():
     assert techniques.names()[:3] == ("flat", "gouraud", "phong")
     assert techniques.get("flat").layout == "flat" and techniques.get("phong").layout == "smooth"
-    assert {"generic_phong", "flat_reading_normals"} <= set(techniques.names())  # registered by the benchmark
+    assert {"generic_phong", "flat_reading_normals"} <= set(techniques.names())  # registered by the fixture
+
+
+def test_nothing_registers_on_import_and_unregister_takes_a_twin_away():
+    import subprocess
+    import sys
+
+    code = ("from shadeview import techniques; from shadeview.bench import skips; "
+            "assert techniques.names() == ('flat', 'gouraud', 'phong'), techniques.names()")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    techniques.unregister("generic_phong")
+    assert techniques.get("generic_phong") is None
+    with pytest.raises(KeyError, match="generic_phong"):
+        techniques.unregister("generic_phong")
+    techniques.register(skips.GENERIC)  # the fixture removes it again
+    with pytest.raises(ValueError, match="shading model"):
+        techniques.unregister("phong")
+    with pytest.raises(ValueError, match="shading model"):
+        techniques.register(techniques.get("flat"))
+
+
+def test_the_models_techniques_and_programs_come_from_the_table():
+    for m in shading_models.MODELS:
+        t = techniques.get(m.name)
+        assert (t.attributes, t.layout) == (m.attributes, m.layout)
+        key = t.key(sphere_scene(), sphere_scene().objects[0])
+        assert key.files == (m.vertex, m.fragment) and key.lit
+    assert shading_models.NAMES == ("flat", "gouraud", "phong")
+    assert tuple(shading_models.LABELS.values()) == ("flat", "Gouraud", "Phong")
 
 
 @pytest.mark.parametrize("lights", ["mixed", "several_each", "spot_smooth", "rim_back", "ambient"])
@@ -70,7 +106,7 @@ def test_a_technique_of_ones_own_gets_every_path(egl_renderer):
         assert diff.max() <= 1
         compare_with_reference(egl_renderer, reference_scene, "phong")
     finally:
-        techniques._REGISTRY.pop("test_double_kd")
+        techniques.unregister("test_double_kd")
 
 
 def test_a_strict_technique_names_a_uniform_its_program_lacks(egl_renderer):
@@ -82,7 +118,7 @@ def test_a_strict_technique_names_a_uniform_its_program_lacks(egl_renderer):
         with pytest.raises(ShaderError, match="u_not_there"):
             egl_renderer.render(sphere_scene(), "test_extra")
     finally:
-        techniques._REGISTRY.pop("test_extra")
+        techniques.unregister("test_extra")
 
 
 def test_a_technique_without_object_offsets_refuses_several_objects(egl_renderer):

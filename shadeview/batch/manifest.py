@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 from .. import schema as S
 from ..errors import SceneError
-from ..scene import SHADINGS, Scene, light_from_table
+from ..scene import Scene, light_from_table
+from ..shading_models import NAMES as SHADINGS
 from ..scene_file import read_document
 
 OUTPUTS = ("color", "depth", "normal")

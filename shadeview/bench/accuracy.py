@@ -11,7 +11,8 @@ import numpy as np
 
 from ..primitives import make_primitive
 from ..renderer import Renderer
-from ..scene import (SHADINGS, AmbientLight, Camera, DirectionalLight, Material, PointLight, RenderSettings, Scene,
+from ..shading_models import NAMES as SHADINGS
+from ..scene import (AmbientLight, Camera, DirectionalLight, Material, PointLight, RenderSettings, Scene,
                      SpotLight)
 from ..truth import error_stats, sphere_image
 from .timing import interleaved, once_ms

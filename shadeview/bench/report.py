@@ -11,7 +11,7 @@ import os
 import numpy as np
 
 from ..errors import ShadeviewError
-from ..scene import SHADINGS
+from ..shading_models import LABELS, MODELS, NAMES as SHADINGS
 from ..writers import atomic_write, to_uint8
 from .accuracy import highlight_crop, pareto
 
@@ -47,7 +47,7 @@ def chart(path: str, rows: list[dict]) -> None:
         raise ShadeviewError("the chart needs matplotlib: pip install 'shadeview[bench]'") from None
     sizes = sorted({(r["width"], r["height"]) for r in rows}, key=lambda s: s[0] * s[1])
     fig, axes = plt.subplots(1, len(sizes), figsize=(6.5 * len(sizes), 5.2), squeeze=False)
-    colours = {"flat": "tab:blue", "gouraud": "tab:orange", "phong": "tab:green"}
+    colours = {m.name: m.chart_color for m in MODELS}
     for ax, (w, h) in zip(axes[0], sizes):
         sized = [r for r in rows if (r["width"], r["height"]) == (w, h)]
         front = pareto(sized)
@@ -100,7 +100,7 @@ def strip(path: str, images: dict, kind: str, level: int, size: tuple[int, int],
     label_h, scale = 16, 2
     canvas = Image.new("RGB", (4 * c * scale, 2 * (c * scale + label_h)), (255, 255, 255))
     draw = ImageDraw.Draw(canvas)
-    names = ["flat", "Gouraud", "Phong", "exact sphere"]
+    names = [LABELS[s] for s in SHADINGS] + ["exact sphere"]
     for row, (imgs, captions) in enumerate(((tiles, names), (errors, [f"|{n} - truth| x{gain:g}" for n in names[:3]]))):
         for i, (img, caption) in enumerate(zip(imgs, captions)):
             x, y = i * c * scale, row * (c * scale + label_h)

@@ -2,20 +2,22 @@
 
 The twins (a generic light loop, flat shading that reads vertex normals,
 re-uploading every buffer, drawing back faces) exist only here. The first two
-are techniques registered here (``shadeview.techniques``) and drawn through
-``Renderer.render`` like the shading models, by the names ``generic_phong``
-and ``flat_reading_normals``.
+are techniques (``shadeview.techniques``), ``generic_phong`` and
+``flat_reading_normals``, drawn through ``Renderer.render`` like the shading
+models while ``twins_registered()`` holds them in the registry; importing this
+module registers nothing.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 
-from .. import techniques
+from .. import shading_models, techniques
 from ..primitives import make_primitive
 from ..renderer import Renderer
 from ..scene import AmbientLight, DirectionalLight, Material, PointLight, Scene, SpotLight
@@ -34,7 +36,7 @@ class GenericKey:
 
     flip_y: bool = True
     lit = True
-    files = ("phong.vert", "generic.frag")
+    files = (shading_models.model("phong").vertex, "generic.frag")
 
     def defines(self) -> dict[str, int]:
         return {"FLIP_Y": int(self.flip_y)}
@@ -61,11 +63,11 @@ def _generic_uniforms(key, scene: Scene, origin, eye, material) -> dict[str, np.
     }
 
 
-GENERIC = techniques.register(techniques.Technique(
+GENERIC = techniques.Technique(
     "generic_phong", lambda scene, obj, *, clamp=True, flip_y=True, nonfinite=False: GenericKey(flip_y),
-    ("a_pos", "a_normal"), "smooth", _generic_uniforms, strict=False))  # a light-free scene leaves some unused
+    ("a_pos", "a_normal"), "smooth", _generic_uniforms, strict=False)  # a light-free scene leaves some unused
 
-FLAT_LIT = "illuminate(scene_position(a_centroid), a_face_normal);"
+FLAT_LIT = "light_vertex(scene_position(a_centroid), a_face_normal);"
 
 
 @dataclass(frozen=True)
@@ -89,16 +91,30 @@ class FlatReadingNormals:
         if FLAT_LIT not in text:  # the twin must really read the normals, or it measures nothing
             raise RuntimeError("bench: flat.vert no longer lights the facet as the twin expects")
         text = text.replace("in vec3 a_face_normal;", "in vec3 a_face_normal;\nin vec3 a_normal;\nuniform float u_zero;")
-        return text.replace(FLAT_LIT, FLAT_LIT[:-1] + " + u_zero * a_normal;")
+        return text.replace(FLAT_LIT, FLAT_LIT[:-2] + " + u_zero * a_normal);")
 
 
-FLAT_READING_NORMALS = techniques.register(techniques.Technique(
+FLAT_READING_NORMALS = techniques.Technique(
     "flat_reading_normals",
     lambda scene, obj, *, clamp=True, flip_y=True, nonfinite=False: FlatReadingNormals(
         key_for(scene, "flat", clamp=clamp, flip_y=flip_y, nonfinite_flag=nonfinite, obj=obj)),
-    techniques.FLAT_ATTRIBUTES + ("a_normal",), "flat",
+    shading_models.FLAT_ATTRIBUTES + ("a_normal",), "flat",
     lambda key, scene, origin, eye, material: {**light_uniforms(key.base, scene, origin, eye, material),
-                                               "u_zero": np.zeros(())}))
+                                               "u_zero": np.zeros(())})
+
+TWINS = (GENERIC, FLAT_READING_NORMALS)
+
+
+@contextmanager
+def twins_registered():
+    """The twins in the technique registry for the length of the block, and gone after it."""
+    for twin in TWINS:
+        techniques.register(twin)
+    try:
+        yield TWINS
+    finally:
+        for twin in TWINS:
+            techniques.unregister(twin.name)
 
 
 def light_scenes(mesh) -> dict[str, Scene]:
@@ -121,7 +137,7 @@ def light_scenes(mesh) -> dict[str, Scene]:
 def run(size, frames: int, levels=(5, 7), backend: str = "auto", log=sys.stderr) -> list[dict]:
     w, h = size
     rows = []
-    with Renderer(backend=backend) as r:
+    with Renderer(backend=backend) as r, twins_registered():
         for level in levels:
             mesh = make_primitive("icosphere", subdivisions=level)
             for name, scene in light_scenes(mesh).items():

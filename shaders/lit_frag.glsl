@@ -1,0 +1,24 @@
+// The fragment stage of flat and Gouraud shading: the side the pixel shows
+// picks its sums, and the surface colour (per pixel, whatever the model)
+// multiplies the ambient+diffuse one.
+// Provides: vec3 lit_intensity(), unclamped; the entry program clamps it once.
+#define LIT_DIRECTION in
+#include "lit_pars.glsl"
+#include "color_frag.glsl"
+
+vec3 lit_intensity() {
+#if HAS_COLOR
+#if TWO_SIDED
+    vec3 D = gl_FrontFacing ? v_diffuse : v_diffuse_back;
+    vec3 S = gl_FrontFacing ? v_specular : v_specular_back;
+#else
+    vec3 D = v_diffuse;
+    vec3 S = v_specular;
+#endif
+    return colored(D, S);
+#elif TWO_SIDED
+    return gl_FrontFacing ? v_intensity : v_intensity_back;
+#else
+    return v_intensity;
+#endif
+}

@@ -1,0 +1,26 @@
+// The lit sums handed from a vertex to the fragments, for the models that
+// evaluate the illumination before rasterisation (flat and Gouraud), declared
+// once. Reads LIT_INTERPOLATION, the entry program's one real difference:
+// `flat` (the facet's provoking vertex carries its value unchanged) or
+// `smooth` (interpolated, perspective-correct); LIT_DIRECTION, `out` in the
+// vertex stage and `in` in the fragment stage (lit_vert.glsl, lit_frag.glsl);
+// HAS_COLOR and TWO_SIDED.
+// With a surface colour the ambient+diffuse sum D and the specular sum S travel
+// apart, so that C multiplies D alone; without one their sum travels, one
+// varying fewer (varyings, not arithmetic, are llvmpipe's cost).
+#include "sides_pars.glsl"
+#include "color_pars.glsl"
+
+#if HAS_COLOR
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_diffuse;
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular;
+#if TWO_SIDED
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_diffuse_back;
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular_back;
+#endif
+#else
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_intensity;
+#if TWO_SIDED
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_intensity_back;
+#endif
+#endif

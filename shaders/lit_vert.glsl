@@ -1,0 +1,26 @@
+// The vertex stage of flat and Gouraud shading: the illumination evaluated at
+// one point with one normal, handed on unclamped (only the pixel is clamped).
+// Two-sided, the point is also lit with the normal negated, for the back faces.
+// Provides: void light_vertex(vec3 P, vec3 N), P relative to the scene's centre.
+#include "illumination.glsl"
+#define LIT_DIRECTION out
+#include "lit_pars.glsl"
+
+void light_vertex(vec3 P, vec3 N) {
+#if HAS_COLOR
+    vec3 D, S;
+    illuminate_parts(P, N, D, S);
+    v_diffuse = D;
+    v_specular = S;
+#if TWO_SIDED
+    illuminate_parts(P, -N, D, S);
+    v_diffuse_back = D;
+    v_specular_back = S;
+#endif
+#else
+    v_intensity = illuminate(P, N);
+#if TWO_SIDED
+    v_intensity_back = illuminate(P, -N);
+#endif
+#endif
+}
