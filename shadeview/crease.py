@@ -48,7 +48,7 @@ def crease_normals(positions: np.ndarray, faces: np.ndarray, face_normals: np.nd
     low_first = a <= b
     c_low, c_high = np.where(low_first, ca, cb), np.where(low_first, cb, ca)
     key = np.minimum(a, b) * n_w + np.maximum(a, b)
-    order = _stable_order(key, int(n_w) * int(n_w))
+    order = stable_order(key, int(n_w) * int(n_w))
     key, face_of, c_low, c_high = key[order], face_of[order], c_low[order], c_high[order]
     # Consecutive records of one edge: the faces that share it (a chain where more than two do).
     same = (key[1:] == key[:-1]) & (a[order][1:] != b[order][1:])
@@ -69,7 +69,7 @@ def _group(p, f, wf, n_w, face_normals, face_ok, weighting, u, v, smooth_normals
     than one group (or next to a degenerate face) are weighed and summed again (see its docstring)."""
     n_faces = len(f)
     n_corners = 3 * n_faces
-    labels = _components(n_corners, u, v)
+    labels = components(n_corners, u, v)
     corner_w = wf.T.reshape(-1)  # the welded vertex of corner k * F + i
     if smooth_normals is None:
         at_hit = np.ones(n_corners, dtype=bool)
@@ -96,7 +96,7 @@ def _group(p, f, wf, n_w, face_normals, face_ok, weighting, u, v, smooth_normals
     # New vertices: one per (the file's vertex, group), so UV seams keep their coordinates.
     source_of_corner = f.T.reshape(-1)
     vertex_key = source_of_corner * np.int64(n_corners + n_w) + labels
-    first, inverse = _first_and_inverse(vertex_key, int(f.max() + 1) * int(n_corners + n_w))
+    first, inverse = first_and_inverse(vertex_key, int(f.max() + 1) * int(n_corners + n_w))
     new_faces = np.ascontiguousarray(inverse.reshape(3, n_faces).T)  # C order, as every Mesh holds its faces
     first_label = labels[first]
     grouped = first_label < n_corners
@@ -106,7 +106,7 @@ def _group(p, f, wf, n_w, face_normals, face_ok, weighting, u, v, smooth_normals
     return source_of_corner[first], new_faces, normals
 
 
-def _stable_order(key: np.ndarray, bound: int) -> np.ndarray:
+def stable_order(key: np.ndarray, bound: int) -> np.ndarray:
     """``np.argsort(key, kind="stable")`` for keys in [0, bound): one sort of key·n + index, whose
     index breaks ties as a stable sort does. numpy sorts plain int64 with its vectorised sort,
     seven times faster than a stable argsort (2.6 against 19 ms for the bunny's 208,353 edges)."""
@@ -118,9 +118,9 @@ def _stable_order(key: np.ndarray, bound: int) -> np.ndarray:
     return combined % n
 
 
-def _first_and_inverse(key: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
-    """``np.unique(key, return_index=True, return_inverse=True)[1:]``, through ``_stable_order``."""
-    order = _stable_order(key, bound)
+def first_and_inverse(key: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(key, return_index=True, return_inverse=True)[1:]``, through ``stable_order``."""
+    order = stable_order(key, bound)
     ordered = key[order]
     starts = np.concatenate([[True], ordered[1:] != ordered[:-1]])
     inverse = np.empty(len(key), dtype=np.int64)
@@ -128,7 +128,7 @@ def _first_and_inverse(key: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndar
     return order[starts], inverse
 
 
-def _components(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def components(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The smallest node of each node's connected component, for the undirected edges (u, v).
 
     Union by roots: each round follows both ends of every edge to their roots, drops

@@ -43,7 +43,7 @@ _PARALLEL_FACES = 1 << 17
 _MAX_THREADS = 8
 
 
-def _corner_angles(length: np.ndarray, dots: np.ndarray) -> np.ndarray:
+def corner_angles(length: np.ndarray, dots: np.ndarray) -> np.ndarray:
     """atan2(length, dots) for length ≥ 0, through arctan.
 
     numpy vectorises arctan but runs arctan2 as a scalar libm loop: 0.06 s
@@ -62,7 +62,7 @@ def _corner_angles(length: np.ndarray, dots: np.ndarray) -> np.ndarray:
 
 def _fast_arctan2() -> bool:
     """Whether numpy's arctan2 is a vector loop here (SVML, on AVX-512 machines): then one
-    arctan2 beats ``_corner_angles``' several passes; elsewhere it is a scalar libm loop."""
+    arctan2 beats ``corner_angles``' several passes; elsewhere it is a scalar libm loop."""
     try:
         from numpy._core._multiarray_umath import __cpu_features__
     except ImportError:  # numpy < 2
@@ -111,7 +111,7 @@ def _face_block(cols, corners: np.ndarray, angles: bool = True):
     if angles:
         # Corner angles from atan2 (exact for slivers, unlike arccos of the dot):
         # |a × b| is twice the area at every corner, so the one cross product serves all three.
-        angle = np.arctan2(length, d) if _ARCTAN2 else _corner_angles(length, d)
+        angle = np.arctan2(length, d) if _ARCTAN2 else corner_angles(length, d)
     return v[0], cross, length, angle, ok
 
 
@@ -167,7 +167,7 @@ def _blocks(n: int, block, sink) -> None:
                 sink(result)
 
 
-def _columns(p: np.ndarray) -> list[np.ndarray]:
+def columns(p: np.ndarray) -> list[np.ndarray]:
     """The x, y and z of (N, 3) positions as contiguous float64 arrays: gathers from them run fast."""
     return [np.ascontiguousarray(p[:, c], dtype=np.float64) for c in range(3)]
 
@@ -189,10 +189,10 @@ def _faces_pass(p: np.ndarray, faces: np.ndarray, weighting: str | None = None, 
     many threads ran. Everything is
     component-major, so each block writes contiguous rows; the face normals
     returned are the transposed view. The volume is summed as ``signed_volume`` sums it.
-    ``cols``: ``_columns(p)`` where the caller has them.
+    ``cols``: ``columns(p)`` where the caller has them.
     """
     n = len(faces)
-    cols = _columns(p) if cols is None else cols
+    cols = columns(p) if cols is None else cols
     fn = np.empty((3, n))
     ok = np.empty(n, dtype=bool)
     origin = _origin(p, faces)
@@ -237,7 +237,7 @@ def signed_volume(positions: np.ndarray, faces: np.ndarray) -> float:
     p = np.asarray(positions, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     n = len(f)
-    cols = _columns(p)
+    cols = columns(p)
     origin = _origin(p, f)
     parts = [0.0] * len(range(0, n, _BLOCK))
 
@@ -311,54 +311,54 @@ def _sharing(buckets: np.ndarray) -> np.ndarray:
 
 # A fixed direction with no rational relation between its components: equal
 # positions project to one number, distinct ones almost never do.
-_PROBE = (0.7548776662466927, 0.5698402909980532, 1.3247179572447460)
+PROBE = (0.7548776662466927, 0.5698402909980532, 1.3247179572447460)
 
 
-def _all_distinct(cols: list[np.ndarray]) -> bool:
+def all_distinct(cols: list[np.ndarray]) -> bool:
     """True when no two rows of ``p`` are the same point, known for certain from one sort.
 
-    ``cols``: the points' x, y and z (``_columns``). Equal points (-0.0 and 0.0 alike)
-    give equal projections on _PROBE; so when the
+    ``cols``: the points' x, y and z (``columns``). Equal points (-0.0 and 0.0 alike)
+    give equal projections on PROBE; so when the
     sorted projections hold no two equal values (and no NaN, which equals nothing)
     every point is distinct. False only says that the full weld must look.
     """
     with np.errstate(all="ignore"):  # an overflow to inf only makes projections agree
-        h = cols[0] * _PROBE[0]
-        h += cols[1] * _PROBE[1]
-        h += cols[2] * _PROBE[2]
+        h = cols[0] * PROBE[0]
+        h += cols[1] * PROBE[1]
+        h += cols[2] * PROBE[2]
     h.sort()
     return not np.isnan(h[-1]) and not (h[1:] == h[:-1]).any()
 
 
 def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique positions and, per vertex, the index of its unique position."""
-    p, index = _weld(positions)
+    p, index = weld_if_needed(positions)
     return p, (np.arange(len(p)) if index is None else index)
 
 
 def weld_index(positions: np.ndarray) -> np.ndarray | None:
     """Per vertex, the index of its unique position; None when every position is unique already."""
-    return _weld(positions)[1]
+    return weld_if_needed(positions)[1]
 
 
-def _weld(positions: np.ndarray, cols=None) -> tuple[np.ndarray, np.ndarray | None]:
+def weld_if_needed(positions: np.ndarray, cols=None) -> tuple[np.ndarray, np.ndarray | None]:
     """``weld``, with None for the index when every position is unique already.
 
     One float a vertex (its projection on a fixed direction) is sorted: no two
-    equal, and every position is unique for certain (``_all_distinct``), the
+    equal, and every position is unique for certain (``all_distinct``), the
     common case of an indexed file, at 0.05 s for 2.6M vertices. Otherwise a
     64-bit hash of each position is dropped into a table of about 3 buckets a
     vertex: a vertex alone in its bucket is unique for certain, and only the
     crowded rest (a few percent of an indexed scan after a second round,
     every duplicate of an STL) is sorted by hash. A hash collision (never seen, but
-    possible) is caught and settled by the exact row comparison. ``cols``: ``_columns``
+    possible) is caught and settled by the exact row comparison. ``cols``: ``columns``
     of the positions where the caller has them.
     """
     p = np.ascontiguousarray(positions, dtype=np.float64)
     n = len(p)
     if n == 0:
         return p, np.zeros(0, dtype=np.intp)
-    if _all_distinct(_columns(p) if cols is None else cols):
+    if all_distinct(columns(p) if cols is None else cols):
         return p, None
     h = _position_hash(p)
     # Two rounds of buckets, the top bits then the low bits of the crowded: a
@@ -439,8 +439,8 @@ def surface(positions: np.ndarray, faces: np.ndarray, weighting: str = "angle") 
     faces = np.asarray(faces, dtype=np.int64)
     p = np.asarray(positions, dtype=np.float64)
     with small_pages():
-        cols = _columns(p)  # for the weld's test and the pass's gathers alike
-        welded, index = _weld(p, cols)
+        cols = columns(p)  # for the weld's test and the pass's gathers alike
+        welded, index = weld_if_needed(p, cols)
         if index is not None:
             wf = index[faces]
             vn, fn, ok, six, used = _vertex_normals(welded, wf, weighting)

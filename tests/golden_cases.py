@@ -13,13 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
+from scenes import SHADINGS
 from shadeview import AmbientLight, DirectionalLight, Material, PointLight, Scene, SpotLight, load_mesh
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = Path(__file__).parent / "golden"
 SHARED_MESHES = ROOT.parent / "shared" / "meshes"
 SIZE = 96
-SHADINGS = ("flat", "gouraud", "phong")
 
 PROJECT = ["icosphere-3.obj", "uvsphere-32x16.obj", "torus-48x24.obj", "cube.obj"]
 SHARED = ["stanford-bunny.obj", "fandisk.obj", "spot.obj", "teapot.obj", "suzanne.obj", "cow.obj"]

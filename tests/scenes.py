@@ -8,8 +8,11 @@ import dataclasses
 
 import numpy as np
 
-from shadeview import (AmbientLight, Camera, DirectionalLight, Material, PointLight, RenderSettings, Scene,
+from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Mesh, PointLight, RenderSettings, Scene,
                        SpotLight, make_primitive)
+
+# Written out, not read from shadeview.shading_models: a model dropped from the table must fail the tests.
+SHADINGS = ("flat", "gouraud", "phong")
 
 MATERIAL = Material(ka=(0.2, 0.15, 0.1), kd=(0.7, 0.5, 0.3), ks=(0.5, 0.5, 0.6), shininess=24)
 CAMERA = Camera(eye=(0.6, 0.8, 3.4), target=(0, 0, 0), up=(0, 1, 0), fov=40)
@@ -105,3 +108,40 @@ def rotation(axis, angle) -> np.ndarray:
     axis = np.asarray(axis, float) / np.linalg.norm(axis)
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+# Coloured and textured objects (the colour rule's tests and the features built on it).
+
+def colored_sphere() -> Mesh:
+    """An icosphere whose vertex colours vary smoothly with position."""
+    s = make_primitive("icosphere", subdivisions=3, normals="exact")
+    colors = np.clip(0.5 + 0.5 * s.positions * [0.9, -0.7, 0.8], 0.0, 1.0)
+    return Mesh.from_arrays(s.positions, s.faces, normals="exact", file_normals=s.vertex_normals, colors=colors)
+
+
+def textured_sheet(uv_span=(0.0, 1.0), n=8) -> Mesh:
+    """A 2 x 2 sheet in z = 0, facing +z, with texture coordinates spanning ``uv_span``."""
+    t = np.linspace(-1.0, 1.0, n + 1)
+    x, y = np.meshgrid(t, t)
+    positions = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
+    lo, hi = uv_span
+    uvs = lo + (positions[:, :2] + 1.0) / 2.0 * (hi - lo)
+    i = np.arange(n)
+    a = (i[:, None] * (n + 1) + i[None, :]).ravel()
+    faces = np.concatenate([np.stack([a, a + 1, a + n + 2], 1), np.stack([a, a + n + 2, a + n + 1], 1)])
+    normals = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
+    return Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, uvs=uvs)
+
+
+def pattern(h=6, w=8, seed=3) -> np.ndarray:
+    """A small picture of random 8-bit texels: every texel differs from its neighbours."""
+    return np.random.default_rng(seed).integers(0, 256, (h, w, 3), dtype=np.uint8)
+
+
+def objects_scene(objects, lights="mixed", camera=CAMERA, size=(96, 96)):
+    """A scene of ``objects`` under MATERIAL and one of LIGHT_SETS, small enough for many cases."""
+    return Scene(objects=tuple(objects), material=MATERIAL, lights=LIGHT_SETS[lights], camera=camera,
+                 render=RenderSettings(width=size[0], height=size[1]))
+
+
+SHEET_CAMERA = Camera(eye=(0.3, -0.4, 2.4), target=(0.05, 0.0, 0.0), fov=50)

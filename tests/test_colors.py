@@ -9,50 +9,19 @@ import numpy as np
 import pytest
 
 from checks import compare_with_reference
-from scenes import CAMERA, LIGHT_SETS, MATERIAL
-from shadeview import Camera, Mesh, Object, RenderSettings, Scene, make_primitive
+from scenes import LIGHT_SETS, SHADINGS, SHEET_CAMERA, colored_sphere, objects_scene, pattern, textured_sheet
+from shadeview import Mesh, Object, Scene, make_primitive
 from shadeview.texture import Texture
 from shadeview.variants import key_for
 
-SHADINGS = ("flat", "gouraud", "phong")
 
 
-def colored_sphere() -> Mesh:
-    s = make_primitive("icosphere", subdivisions=3, normals="exact")
-    colors = np.clip(0.5 + 0.5 * s.positions * [0.9, -0.7, 0.8], 0.0, 1.0)
-    return Mesh.from_arrays(s.positions, s.faces, normals="exact", file_normals=s.vertex_normals, colors=colors)
-
-
-def textured_sheet(uv_span=(0.0, 1.0), n=8) -> Mesh:
-    """A 2 x 2 sheet in z = 0, facing +z, with texture coordinates spanning ``uv_span``."""
-    t = np.linspace(-1.0, 1.0, n + 1)
-    x, y = np.meshgrid(t, t)
-    positions = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
-    lo, hi = uv_span
-    uvs = lo + (positions[:, :2] + 1.0) / 2.0 * (hi - lo)
-    i = np.arange(n)
-    a = (i[:, None] * (n + 1) + i[None, :]).ravel()
-    faces = np.concatenate([np.stack([a, a + 1, a + n + 2], 1), np.stack([a, a + n + 2, a + n + 1], 1)])
-    normals = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
-    return Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, uvs=uvs)
-
-
-def pattern(h=6, w=8, seed=3) -> np.ndarray:
-    return np.random.default_rng(seed).integers(0, 256, (h, w, 3), dtype=np.uint8)
-
-
-def _scene(objects, lights="mixed", camera=CAMERA, size=(96, 96)):
-    return Scene(objects=tuple(objects), material=MATERIAL, lights=LIGHT_SETS[lights], camera=camera,
-                 render=RenderSettings(width=size[0], height=size[1]))
-
-
-SHEET_CAMERA = Camera(eye=(0.3, -0.4, 2.4), target=(0.05, 0.0, 0.0), fov=50)
 
 
 @pytest.mark.parametrize("lights", ["mixed", "several_each"])
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_vertex_colours(renderer, shading, lights):
-    scene = _scene([Object(colored_sphere())], lights)
+    scene = objects_scene([Object(colored_sphere())], lights)
     assert key_for(scene, shading).vertex_color and not key_for(scene, shading).texture
     stats, frame, ref = compare_with_reference(renderer, scene, shading, min_covered=3000)
     # The colour shows: the picture is far from grey.
@@ -70,7 +39,7 @@ TEX_RMSE = 0.15 / 255
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_a_magnified_texture(renderer, shading, wrap, span):
     texture = Texture(pattern(), wrap, wrap)
-    scene = _scene([Object(textured_sheet(span), texture=texture)], "point", camera=SHEET_CAMERA)
+    scene = objects_scene([Object(textured_sheet(span), texture=texture)], "point", camera=SHEET_CAMERA)
     key = key_for(scene, shading)
     assert key.texture and not key.vertex_color
     compare_with_reference(renderer, scene, shading, p99=TEX_P99, rmse=TEX_RMSE, min_covered=4000)
@@ -87,7 +56,7 @@ def test_colours_textures_and_plain_objects_together(renderer, shading):
     sheet = textured_sheet((0.0, 1.0)).transformed(_scaled_to(0.8, (-0.9, 0.0, -0.6)))
     ball = colored_sphere().transformed(_scaled_to(0.6, (0.8, 0.1, 0.0)))
     plain = make_primitive("torus").transformed(_scaled_to(0.5, (0.0, -0.9, 0.3)))
-    scene = _scene([Object(sheet, texture=Texture(pattern(4, 4), "clamp", "clamp")), Object(ball), Object(plain)],
+    scene = objects_scene([Object(sheet, texture=Texture(pattern(4, 4), "clamp", "clamp")), Object(ball), Object(plain)],
                    "several_each")
     keys = {key_for(scene, shading, obj=o) for o in scene.objects}
     assert len(keys) == 3  # three variants: textured, coloured, plain
@@ -103,7 +72,7 @@ def test_colour_multiplies_ambient_and_diffuse_only(renderer, shading):
     s = make_primitive("icosphere", subdivisions=3, normals="exact")
     black = Mesh.from_arrays(s.positions, s.faces, normals="exact", file_normals=s.vertex_normals,
                              colors=np.zeros_like(s.positions))
-    coloured = _scene([Object(black)], "mixed").replace(material=Material(ka=0.5, kd=0.9, ks=(0.6, 0.5, 0.4)))
+    coloured = objects_scene([Object(black)], "mixed").replace(material=Material(ka=0.5, kd=0.9, ks=(0.6, 0.5, 0.4)))
     stats, frame, ref = compare_with_reference(renderer, coloured, shading, min_covered=3000)
     specular = coloured.replace(objects=(Object(s),), material=Material(ka=0.0, kd=0.0, ks=(0.6, 0.5, 0.4)))
     alone = renderer.render(specular, shading)

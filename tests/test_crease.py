@@ -146,14 +146,14 @@ def test_the_smooth_normal_shortcut_groups_exactly_as_the_full_grouping(name):
 @settings(max_examples=60, deadline=None)
 @given(n=st.integers(0, 400), top=st.integers(1, 50), big=st.booleans(), seed=st.integers(0, 2**32 - 1))
 def test_the_fast_stable_order_is_a_stable_argsort(n, top, big, seed):
-    from shadeview.crease import _first_and_inverse, _stable_order
+    from shadeview.crease import first_and_inverse, stable_order
 
     keys = np.random.default_rng(seed).integers(0, top, n)  # many ties
     bound = 2**61 if big else top  # big: the combined key would overflow, so the plain stable sort
-    np.testing.assert_array_equal(_stable_order(keys, bound), np.argsort(keys, kind="stable"))
+    np.testing.assert_array_equal(stable_order(keys, bound), np.argsort(keys, kind="stable"))
     if n:
         _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-        got_first, got_inverse = _first_and_inverse(keys, bound)
+        got_first, got_inverse = first_and_inverse(keys, bound)
         np.testing.assert_array_equal(got_first, first)
         np.testing.assert_array_equal(got_inverse, inverse.ravel())
 
@@ -161,7 +161,7 @@ def test_the_fast_stable_order_is_a_stable_argsort(n, top, big, seed):
 @settings(max_examples=80, deadline=None)
 @given(n=st.integers(1, 200), m=st.integers(0, 300), seed=st.integers(0, 2**32 - 1))
 def test_components_label_each_node_with_its_components_smallest(n, m, seed):
-    from shadeview.crease import _components
+    from shadeview.crease import components
 
     rng = np.random.default_rng(seed)
     u, v = rng.integers(0, n, m), rng.integers(0, n, m)
@@ -179,4 +179,4 @@ def test_components_label_each_node_with_its_components_smallest(n, m, seed):
                 if seen[b] < 0:
                     seen[b] = start
                     stack.append(b)
-    np.testing.assert_array_equal(_components(n, u, v), seen)
+    np.testing.assert_array_equal(components(n, u, v), seen)

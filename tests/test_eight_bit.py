@@ -22,14 +22,12 @@ from PIL import Image
 
 from conftest import shared_mesh
 from golden_cases import LIGHTINGS, ROOT, SHARED, scene_for
-from scenes import LIGHT_SETS, sphere_scene
+from scenes import LIGHT_SETS, SHADINGS, SHEET_CAMERA, colored_sphere, objects_scene, pattern, sphere_scene, textured_sheet
 from shadeview import Object, RenderSettings, Scene
 from shadeview.errors import ShadeviewError
 from shadeview.writers import png_bytes, to_uint8
 from shadeview.texture import Texture
-from test_colors import SHEET_CAMERA, _scene, colored_sphere, pattern, textured_sheet
 
-SHADINGS = ("flat", "gouraud", "phong")
 MIN_EQUAL = 0.999  # the bound on the share of equal pixels
 TIE = 1e-3  # how near a half step (in steps) a value must be for the GL to round it either way
 
@@ -76,7 +74,7 @@ def test_srgb_and_background(renderer, shading):
 def test_colours_textures_objects_and_back_faces(renderer, shading):
     sheet = textured_sheet()
     tex = Texture(pattern(), "repeat", "repeat")
-    scene = _scene([Object(colored_sphere()), Object(sheet, texture=tex)], "mixed", camera=SHEET_CAMERA,
+    scene = objects_scene([Object(colored_sphere()), Object(sheet, texture=tex)], "mixed", camera=SHEET_CAMERA,
                    size=(128, 112))
     check_bytes(renderer, scene, shading)
     # The sheet seen from behind: two-sided lighting in the 8-bit path too, and culling honoured.

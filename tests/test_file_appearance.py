@@ -11,11 +11,10 @@ import trimesh
 from PIL import Image
 
 from checks import compare_with_reference
-from scenes import LIGHT_SETS
+from scenes import LIGHT_SETS, SHADINGS
 from shadeview import Camera, RenderSettings, Scene
 from shadeview.texture import srgb_to_linear
 
-SHADINGS = ("flat", "gouraud", "phong")
 TEX_P99, TEX_RMSE = 0.6 / 255, 0.15 / 255  # as tests/test_colors.py: texel weights in reduced precision
 PICTURE = np.random.default_rng(7).integers(0, 256, (6, 6, 3), dtype=np.uint8)
 

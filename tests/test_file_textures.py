@@ -14,14 +14,12 @@ import trimesh
 from PIL import Image
 
 from checks import compare_with_reference
-from scenes import LIGHT_SETS
+from scenes import LIGHT_SETS, SHADINGS, SHEET_CAMERA, objects_scene, pattern, textured_sheet
 from shadeview import Object, RenderSettings, Scene
 from shadeview.file_textures import TextureHint, gltf_hints, parse_map
 from shadeview.mesh import load_parts
 from shadeview.texture import Texture
-from test_colors import SHEET_CAMERA, _scene, pattern, textured_sheet
 
-SHADINGS = ("flat", "gouraud", "phong")
 TEX_P99, TEX_RMSE = 0.6 / 255, 0.15 / 255  # as tests/test_colors.py
 PICTURE = np.random.default_rng(11).integers(0, 256, (6, 8, 3), dtype=np.uint8)
 
@@ -30,14 +28,14 @@ PICTURE = np.random.default_rng(11).integers(0, 256, (6, 8, 3), dtype=np.uint8)
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_mirrored_repeat_against_the_reference(renderer, shading, wrap_u, wrap_v):
     """Folded in the shader onto a clamped texture: GL's MIRRORED_REPEAT, seen over three copies."""
-    scene = _scene([Object(textured_sheet((-1.1, 1.9)), texture=Texture(pattern(), wrap_u, wrap_v))], "point",
+    scene = objects_scene([Object(textured_sheet((-1.1, 1.9)), texture=Texture(pattern(), wrap_u, wrap_v))], "point",
                    camera=SHEET_CAMERA)
     compare_with_reference(renderer, scene, shading, p99=TEX_P99, rmse=TEX_RMSE, min_covered=4000)
 
 
 def test_mirror_differs_from_repeat_and_clamp(egl_renderer):
     sheet = textured_sheet((-1.1, 1.9))
-    pictures = {w: egl_renderer.render(_scene([Object(sheet, texture=Texture(pattern(), w, w))], "point",
+    pictures = {w: egl_renderer.render(objects_scene([Object(sheet, texture=Texture(pattern(), w, w))], "point",
                                               camera=SHEET_CAMERA)) for w in ("repeat", "clamp", "mirror")}
     assert np.abs(pictures["mirror"] - pictures["repeat"]).max() > 0.1
     assert np.abs(pictures["mirror"] - pictures["clamp"]).max() > 0.1

@@ -11,10 +11,9 @@ import pytest
 
 from checks import render_checked
 from conftest import ROOT
-from scenes import sphere_scene
+from scenes import SHADINGS, sphere_scene
 from shadeview import AmbientLight, PointLight, Renderer
 
-SHADINGS = ("flat", "gouraud", "phong")
 
 
 def _planted(tmp_path, old, new):

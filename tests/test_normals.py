@@ -192,12 +192,12 @@ def test_fast_normals_match_the_plain_computation_on_real_files(folder, name):
 
 
 def test_corner_angles_without_arctan2_agree_to_a_few_ulp():
-    from shadeview.normals import _corner_angles
+    from shadeview.normals import corner_angles
 
     rng = np.random.default_rng(7)
     y = np.concatenate([rng.random(10_000), [0.0, 0.0, 1e-300, 1e-12, 1.0, 5e-324]])
     x = np.concatenate([rng.normal(size=10_000) * 10.0 ** rng.integers(-8, 8, 10_000), [1.0, -1.0, -1.0, 1.0, 0.0, 1e-300]])
-    got = _corner_angles(y, x[None, :])[0]
+    got = corner_angles(y, x[None, :])[0]
     want = np.arctan2(y, x)
     np.testing.assert_allclose(got, want, rtol=4 * np.finfo(float).eps, atol=0)
 

@@ -149,11 +149,11 @@ def test_weld_fast_path_and_the_full_weld_agree_with_np_unique():
     welded, index = N.weld(p)
     assert welded is not None and len(welded) == 5000
     np.testing.assert_array_equal(index, np.arange(5000))
-    assert N._weld(p)[1] is None
+    assert N.weld_if_needed(p)[1] is None
     # Two distinct points with one projection on the probe direction: the full weld must keep both.
-    a, b = N._PROBE[0], N._PROBE[1]
+    a, b = N.PROBE[0], N.PROBE[1]
     q = np.vstack([p, [[b, 0.0, 0.0], [0.0, a, 0.0]]])
-    assert not N._all_distinct(N._columns(q))
+    assert not N.all_distinct(N.columns(q))
     welded, index = N.weld(q)
     assert len(welded) == len(q)
     # Duplicates, -0.0 against 0.0, a NaN row twice (weld is public; meshes refuse NaN).

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from shadeview import Camera, RenderSettings, Renderer, Scene
 from shadeview.mesh import load_parts
 from shadeview.polygons import ear_clip
-from test_real_file_quirks import LIGHT_SETS
+from scenes import LIGHT_SETS
 
 
 def _area2(xy):

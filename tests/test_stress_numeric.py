@@ -13,14 +13,13 @@ from hypothesis import strategies as st
 
 from checks import compare_with_reference, render_checked
 from reference import render_reference
-from scenes import CAMERA, LIGHT_SETS, MATERIAL, sphere_scene
+from scenes import CAMERA, LIGHT_SETS, MATERIAL, SHADINGS, sphere_scene
 from scenes import affine as _affine
 from scenes import rotation as _rotation
 from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Mesh, PointLight, RenderSettings, Scene,
                        SceneError, SpotLight, make_primitive)
 from shadeview.writers import to_uint8
 
-SHADINGS = ("flat", "gouraud", "phong")
 
 
 def _check_against_reference(renderer, scene, shading, clamp=True, **bounds):

@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 
 from checks import compare_with_reference
-from scenes import CAMERA, LIGHT_SETS, MATERIAL
+from scenes import CAMERA, LIGHT_SETS, MATERIAL, SHADINGS
 from shadeview import (AmbientLight, Camera, DirectionalLight, Mesh, PointLight, RenderSettings, Scene,
                        make_primitive)
 from shadeview.variants import key_for
 
-SHADINGS = ("flat", "gouraud", "phong")
 
 
 def _bowl() -> Mesh:
