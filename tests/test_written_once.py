@@ -32,6 +32,8 @@ def test_the_formula_lives_only_in_illumination_glsl():
 
 
 def test_every_lit_program_includes_it():
-    for name in ("flat.vert", "gouraud.vert", "phong.frag", "generic.frag"):
-        assert '#include "illumination.glsl"' in (ROOT / "shaders" / name).read_text(), name
+    from shadeview.shaderlib import assemble
+
+    for name in ("flat.vert", "gouraud.vert", "phong.frag", "generic.frag"):  # directly or through lit_vert.glsl
+        assert "illumination.glsl" in assemble(name, root=ROOT / "shaders").files, name
     assert not list((ROOT / "shadeview").rglob("*.frag")), "GLSL belongs in shaders/"
