@@ -1,9 +1,13 @@
-"""shadeview: flat, Gouraud and Phong shading of triangle meshes, exact and headless."""
+"""shadeview: flat, Gouraud and Phong shading of triangle meshes, exact and headless.
+
+``import shadeview`` needs no GL: ``Renderer`` and ``Frame`` are loaded on first
+use (PEP 562), so a process that only loads meshes, reads scenes or plans a
+batch never imports moderngl or glfw.
+"""
 
 from .errors import BackendError, MeshError, SceneError, ShaderError, ShadeviewError
 from .mesh import Mesh, load_mesh
 from .primitives import make_primitive
-from .renderer import Frame, Renderer
 from .scene import (AmbientLight, Camera, DirectionalLight, Material, Object, PointLight, RenderSettings, Scene,
                     SpotLight)
 
@@ -14,3 +18,20 @@ __all__ = [
     "PointLight", "RenderSettings", "Renderer", "Scene", "SceneError", "ShaderError", "ShadeviewError",
     "SpotLight", "load_mesh", "make_primitive",
 ]
+
+_NEEDS_GL = {"Frame": "renderer", "Renderer": "renderer"}  # name: the module that holds it
+
+
+def __getattr__(name: str):
+    module = _NEEDS_GL.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from importlib import import_module
+
+    value = getattr(import_module(f".{module}", __name__), name)
+    globals()[name] = value  # loaded once: later lookups never come back here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -9,16 +9,21 @@ Backends, tried in this order by ``auto``:
   built in). Needs Debian's libosmesa6.
 
 ``SHADEVIEW_BACKEND`` picks one when the caller says ``auto``.
+
+moderngl and glfw are imported where a context is made, not at import: the
+command line reads ``BACKENDS`` for its ``--help`` without loading GL.
 """
 
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-
-import moderngl
+from typing import TYPE_CHECKING
 
 from .errors import BackendError
+
+if TYPE_CHECKING:
+    import moderngl
 
 BACKENDS = ("auto", "egl", "osmesa")
 _current: "GLContext | None" = None  # the context this process bound last
@@ -109,6 +114,8 @@ def create_context(backend: str = "auto", *, libegl: str | None = None, quiet: b
 
 
 def _egl(libegl: str | None) -> GLContext:
+    import moderngl
+
     settings = {"backend": "egl"}
     if libegl or os.environ.get("SHADEVIEW_LIBEGL"):
         settings["libegl"] = libegl or os.environ["SHADEVIEW_LIBEGL"]
@@ -147,6 +154,7 @@ def _osmesa() -> GLContext:
 def window_context(width: int, height: int, title: str, *, headless: bool, visible: bool = False) -> GLContext:
     """A GLFW window and its moderngl context: the viewer's, or OSMesa's carrier window."""
     import glfw
+    import moderngl
 
     window = open_glfw_window(width, height, title, headless=headless, visible=visible)
     _leave(None)
