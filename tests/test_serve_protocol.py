@@ -152,7 +152,7 @@ def test_a_plain_frame_is_exactly_the_core_renderers(composer, egl_renderer):
 
 
 def test_compare_tiles_three_exact_panels_under_labels(composer, egl_renderer):
-    from shadeview.viewer.app import panels
+    from shadeview.viewer.drawing import panels
     from shadeview.web.frames import snapshot
 
     state = _state()

@@ -180,7 +180,7 @@ def test_compare_mode_shows_three_labelled_models_with_one_camera(make_viewer):
     v = make_viewer(size=(300, 100))
     _press(v, glfw.KEY_C)
     shown = _shown(v)
-    from shadeview.viewer.app import panels
+    from shadeview.viewer.drawing import panels
 
     for i, ((x, pw), name) in enumerate(zip(panels(300, 3), ("flat", "gouraud", "phong"))):
         scene = v.state.scene(pw, 100)
@@ -375,7 +375,7 @@ def test_ctrl_drag_moves_the_highlight_in_all_three_models_and_in_compare(make_v
     # Compare mode: each panel's highlight moves with the same drag.
     _press(v, glfw.KEY_R)
     _press(v, glfw.KEY_C)
-    from shadeview.viewer.app import panels
+    from shadeview.viewer.drawing import panels
 
     before = _shown(v)
     _drag(v, (100, 100), (130, 100), mods=glfw.MOD_CONTROL)
@@ -493,7 +493,7 @@ def test_the_start_up_hint_shows_then_goes_with_one_redraw_and_the_viewer_stays_
 
 
 def test_the_axes_gizmo_sits_in_a_corner_and_z_hides_it(make_viewer):
-    from shadeview.viewer.app import AXIS_COLORS, GIZMO
+    from shadeview.viewer.drawing import AXIS_COLORS, GIZMO
 
     v = make_viewer(plain=False, size=(240, 180))
     _press(v, glfw.KEY_D)
@@ -512,7 +512,7 @@ def test_the_axes_gizmo_sits_in_a_corner_and_z_hides_it(make_viewer):
 
 def test_the_bounding_box_and_the_background_keys(make_viewer):
     from shadeview.renderer import wire_color
-    from shadeview.viewer.app import BOX_COLOR
+    from shadeview.viewer.drawing import BOX_COLOR
 
     v = make_viewer(size=(200, 200))
     _press(v, glfw.KEY_X)
@@ -539,7 +539,7 @@ def test_the_bounding_box_and_the_background_keys(make_viewer):
 def test_light_markers_show_where_the_light_is_and_t_prints_the_lights(make_viewer):
     import tomllib
 
-    from shadeview.viewer.app import MARKER_COLORS
+    from shadeview.viewer.drawing import MARKER_COLORS
 
     v = make_viewer(_sphere_scene(light=(0.45, 0.35, 2.0), ks=0.0), size=(200, 200))  # in view, no white highlight
     _press(v, glfw.KEY_M)

@@ -6,7 +6,7 @@ is bit-identical to it. The overlays (wireframe, normals, bounding box, light
 markers, axes gizmo) and the orthographic projection exist only in
 ``Renderer.draw`` (the desktop viewer's path), so such frames are drawn that
 way into an 8-bit off-screen framebuffer, as into the desktop viewer's
-window, from the same descriptions the window uses (``viewer.app``).
+window, from the same descriptions the window uses (``viewer.drawing``).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import moderngl
 import numpy as np
 
 from ..scene import SHADINGS, Scene
-from ..viewer.app import DIVIDER, GIZMO, LABELS, gizmo_parts, normal_lines, panels, world_lines
+from ..viewer.drawing import DIVIDER, GIZMO, LABELS, gizmo_parts, normal_lines, panels, world_lines
 from ..viewer.overlay import text_image
 from ..viewer.state import ViewerState
 from ..writers import to_uint8

@@ -15,7 +15,7 @@ import os
 import time
 
 from ..errors import ShadeviewError
-from ..viewer.app import scroll
+from ..viewer.drawing import scroll
 from ..viewer.state import ViewerState
 from .frames import Snapshot, snapshot
 from .protocol import Ack, Drag, Key, Message, Zoom
