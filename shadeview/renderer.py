@@ -29,6 +29,7 @@ from .variants import key_for
 MAX_CACHED_MESHES = 8
 MAX_CACHED_TEXTURES = 64
 GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear before filtering
+EIGHT_BIT_TARGETS = ("color8", "offscreen")  # the targets drawn in RGBA8; the others are RGBA32F
 
 
 @dataclass
@@ -163,6 +164,27 @@ class Renderer:
             self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
             self._line_batch(prog, np.asarray(segments, dtype=np.float64))
             self.ctx.enable(moderngl.DEPTH_TEST)
+
+    # --- a target of its own for draw() (the browser's frames with overlays) ---
+
+    def offscreen(self, w: int, h: int) -> moderngl.Framebuffer:
+        """An RGBA8 target with a depth buffer for ``draw``, made and kept as the renderer's own targets
+        are: one size at a time (asking for another releases it), apart from ``render``'s, and freed by
+        ``release_offscreen`` or ``close``."""
+        with self.current():
+            return self._target("offscreen", w, h)
+
+    def release_offscreen(self) -> None:
+        """Free the ``offscreen`` target now, if there is one; the next call makes a new one."""
+        keys = [k for k in self._targets if k[0] == "offscreen"]
+        if not keys:
+            return
+        with self.current():
+            # Unbind it first: the next new target re-binds whatever was bound,
+            # and a deleted framebuffer name there is GL_INVALID_OPERATION.
+            self.ctx.detect_framebuffer(0).use()
+            for key in keys:
+                _release_fbo(self._targets.pop(key))
 
     # --- for the benchmark's re-upload twin ------------------------------------
 
@@ -314,10 +336,10 @@ class Renderer:
 
     def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
         # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.
-        # "color8" is RGBA8 for 8-bit outputs: a quarter of the bytes to write and read back.
+        # "color8" and "offscreen" are RGBA8 for 8-bit outputs: a quarter of the bytes to write and read back.
         fbo = self._targets.get((kind, w, h))
         if fbo is None:
-            color = self.ctx.renderbuffer((w, h), 4, dtype="f1" if kind == "color8" else "f4")
+            color = self.ctx.renderbuffer((w, h), 4, dtype="f1" if kind in EIGHT_BIT_TARGETS else "f4")
             fbo = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h)))
             # Bind the new target before deleting the old: moderngl re-binds the
             # previous framebuffer after creating one, and a deleted name is an error.

@@ -5,8 +5,9 @@ The plain view and each compare panel are ``Renderer.render_image`` (the
 is bit-identical to it. The overlays (wireframe, normals, bounding box, light
 markers, axes gizmo) and the orthographic projection exist only in
 ``Renderer.draw`` (the desktop viewer's path), so such frames are drawn that
-way into an 8-bit off-screen framebuffer, as into the desktop viewer's
-window, from the same descriptions the window uses (``viewer.drawing``).
+way into the renderer's 8-bit off-screen target (``Renderer.offscreen``), as
+into the desktop viewer's window, from the same descriptions the window uses
+(``viewer.drawing``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ from __future__ import annotations
 import io
 from dataclasses import dataclass
 
-import moderngl
 import numpy as np
 
 from ..scene import SHADINGS, Scene
@@ -68,7 +68,6 @@ class Composer:
 
     def __init__(self, renderer):
         self.renderer = renderer
-        self._fbo: moderngl.Framebuffer | None = None
 
     def compose(self, snap: Snapshot) -> np.ndarray:
         if not snap.exact:
@@ -93,8 +92,8 @@ class Composer:
     def _drawn(self, snap: Snapshot) -> np.ndarray:
         w, h = snap.width, snap.height
         length, count = snap.normals or (0.0, None)
-        with self.renderer.current() as ctx:
-            fbo = self._target(ctx, w, h)
+        with self.renderer.current():
+            fbo = self.renderer.offscreen(w, h)
             for x, pw, scene, shading in snap.panels:
                 self.renderer.draw(scene, shading, fbo, (x, 0, pw, h), cull=snap.cull, wireframe=snap.wireframe,
                                    normals=length, max_normals=count, ortho=snap.ortho, lines=snap.lines)
@@ -105,25 +104,9 @@ class Composer:
             data = fbo.read(viewport=(0, 0, w, h), components=3, alignment=1)
         return np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
 
-    def _target(self, ctx: moderngl.Context, w: int, h: int) -> moderngl.Framebuffer:
-        if self._fbo is not None and self._fbo.size == (w, h):
-            return self._fbo
-        fbo = ctx.framebuffer([ctx.renderbuffer((w, h), 4)], ctx.depth_renderbuffer((w, h)))
-        fbo.use()  # moderngl re-binds the previous framebuffer after making one; never leave a deleted one bound
-        self.release()
-        self._fbo = fbo
-        return fbo
-
     def release(self) -> None:
-        if self._fbo is not None:
-            with self.renderer.current() as ctx:
-                # Unbind it first: the renderer's next new target re-binds whatever was bound, and a
-                # deleted framebuffer name there is GL_INVALID_OPERATION.
-                ctx.detect_framebuffer(0).use()
-                for att in (*self._fbo.color_attachments, self._fbo.depth_attachment):
-                    att.release()
-                self._fbo.release()
-            self._fbo = None
+        """Free the off-screen target of drawn frames (the renderer's own, kept between frames)."""
+        self.renderer.release_offscreen()
 
 
 def blend_text(image: np.ndarray, lines: list[str], x: int, y: int, **style) -> None:
