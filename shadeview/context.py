@@ -37,7 +37,7 @@ class GLContext:
 
     ctx: moderngl.Context
     backend: str
-    _window: object = field(default=None, repr=False)
+    window: object = field(default=None, repr=False)  # the GLFW window that carries the context, else None
 
     @property
     def info(self) -> dict[str, str]:
@@ -68,11 +68,11 @@ class GLContext:
         if self.ctx is not None:
             self.ctx.release()
             self.ctx = None
-        if self._window is not None:
+        if self.window is not None:
             import glfw
 
-            glfw.destroy_window(self._window)
-            self._window = None
+            glfw.destroy_window(self.window)
+            self.window = None
 
 
 def _leave(new: "GLContext | None") -> None:

@@ -35,7 +35,7 @@ def key_name(key: int, scancode: int) -> str | None:
 class Window:
     def __init__(self, width: int, height: int, title: str, listener, *, headless: bool = False):
         self.gl: GLContext = window_context(width, height, title, headless=headless, visible=not headless)
-        self.handle = self.gl._window
+        self.handle = self.gl.window
         self.listener = listener
         self._drag: tuple[str, tuple[float, float]] | None = None
         self._cursor = (0.0, 0.0)  # the last position GLFW reported, in normalised units
