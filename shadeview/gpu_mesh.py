@@ -55,6 +55,11 @@ class GpuMesh:
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
         self.uploads = 0  # for tests: buffers sent to the GPU
 
+    @property
+    def uploaded(self) -> tuple[str, ...]:
+        """The names of the buffers on the GPU so far: each is uploaded when a program first reads it."""
+        return tuple(self._buffers)
+
     def alive_for(self, mesh: Mesh) -> bool:
         return self._mesh() is mesh
 

@@ -139,7 +139,7 @@ class Renderer:
         x, y, w, h = viewport
         view = view_for(scene, w, h, ortho)
         with self.current():
-            gpu = self._gpu_mesh(scene.merged_mesh)  # the overlays see the objects as one surface
+            gpu = self.gpu_mesh(scene.merged_mesh)  # the overlays see the objects as one surface
             framebuffer.use()
             self.ctx.viewport = viewport
             if wireframe:  # push the fill back so its edges never tie with the lines drawn on it
@@ -287,8 +287,10 @@ class Renderer:
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
         self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
 
-    def _gpu_mesh(self, mesh: Mesh, keep: int = MAX_CACHED_MESHES) -> GpuMesh:
-        """The mesh's GPU buffers, cached; ``keep`` meshes stay (a scene's every object, at least)."""
+    def gpu_mesh(self, mesh: Mesh, keep: int = MAX_CACHED_MESHES) -> GpuMesh:
+        """The mesh's GPU buffers, cached; ``keep`` meshes stay (a scene's every object, at least).
+
+        Public so that a caller can see what was uploaded (``GpuMesh.uploads``, ``uploaded``)."""
         gpu = self._meshes.get(id(mesh))
         if gpu is not None and gpu.alive_for(mesh):
             self._meshes.move_to_end(id(mesh))
@@ -329,10 +331,10 @@ class Renderer:
         """(index, object, GPU mesh) of each object whose bounding sphere the view can see."""
         objects = scene.objects
         if len(objects) == 1:  # nothing to gain: the one object is what the camera frames
-            return [(0, objects[0], self._gpu_mesh(objects[0].mesh))]
+            return [(0, objects[0], self.gpu_mesh(objects[0].mesh))]
         centers = np.array([o.mesh.center for o in objects]) - view.origin
         seen = spheres_visible(view.mvp, centers, [o.mesh.radius for o in objects])
-        return [(i, o, self._gpu_mesh(o.mesh, len(objects))) for i, o in enumerate(objects) if seen[i]]
+        return [(i, o, self.gpu_mesh(o.mesh, len(objects))) for i, o in enumerate(objects) if seen[i]]
 
     def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
         # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.

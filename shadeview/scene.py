@@ -25,7 +25,6 @@ from .mesh import Mesh, merge_meshes
 from .texture import Texture
 from .vectors import unit, usable
 
-SHADINGS = shading_models.NAMES  # until the viewer and the page read the table themselves
 LIGHT_TYPES = ("ambient", "directional", "point", "spot")
 MAX_SIZE = 65536  # a sanity bound; the renderer checks the context's own, smaller limit
 

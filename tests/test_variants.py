@@ -64,7 +64,7 @@ def test_re_rendering_uploads_nothing(egl_renderer):
     scene = sphere_scene("mixed")
     egl_renderer.render(scene, "phong")
     egl_renderer.render(scene, "flat")
-    gpu = egl_renderer._gpu_mesh(scene.mesh)
+    gpu = egl_renderer.gpu_mesh(scene.mesh)
     uploads = gpu.uploads
     for _ in range(3):
         for shading in ("flat", "gouraud", "phong"):
@@ -75,8 +75,8 @@ def test_re_rendering_uploads_nothing(egl_renderer):
 def test_flat_uploads_no_vertex_normals(egl_renderer):
     scene = sphere_scene("point", subdivisions=1)
     egl_renderer.render(scene, "flat")
-    gpu = egl_renderer._gpu_mesh(scene.mesh)
-    assert "normals" not in gpu._buffers and "flat_positions" in gpu._buffers
+    gpu = egl_renderer.gpu_mesh(scene.mesh)
+    assert "normals" not in gpu.uploaded and "flat_positions" in gpu.uploaded
 
 
 def test_flat_layout_gives_each_facet_its_own_last_vertex():

@@ -49,7 +49,7 @@ def _sphere_scene(subdivisions=2, light=(0.7, 1.9, 4.0), ks=0.8):
 
 
 def _press(v, key):
-    v.window._on_key(v.window.handle, key, 0, glfw.PRESS, 0)
+    v.window.on_glfw_key(v.window.handle, key, 0, glfw.PRESS, 0)
 
 
 def _shown(v):
@@ -78,11 +78,11 @@ def test_drag_scroll_and_tab_change_the_view_like_the_state_says(make_viewer):
     v = make_viewer()
     first = _shown(v)
     w = v.window
-    w._on_cursor(w.handle, 80, 60)
-    w._on_mouse_button(w.handle, glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
-    w._on_cursor(w.handle, 120, 50)
-    w._on_mouse_button(w.handle, glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
-    w._on_scroll(w.handle, 0, 2)
+    w.on_glfw_cursor(w.handle, 80, 60)
+    w.on_glfw_mouse_button(w.handle, glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    w.on_glfw_cursor(w.handle, 120, 50)
+    w.on_glfw_mouse_button(w.handle, glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    w.on_glfw_scroll(w.handle, 0, 2)
     _press(v, glfw.KEY_TAB)
     shown = _shown(v)
     assert v.state.shading == "flat"
@@ -90,10 +90,10 @@ def test_drag_scroll_and_tab_change_the_view_like_the_state_says(make_viewer):
     assert np.abs(shown.astype(int) - _core(v).astype(int)).max() <= 1
     # Right-drag pans: the sphere's centre of mass moves with the cursor.
     before = _centroid(shown)
-    w._on_cursor(w.handle, 80, 60)
-    w._on_mouse_button(w.handle, glfw.MOUSE_BUTTON_RIGHT, glfw.PRESS, 0)
-    w._on_cursor(w.handle, 100, 60)
-    w._on_mouse_button(w.handle, glfw.MOUSE_BUTTON_RIGHT, glfw.RELEASE, 0)
+    w.on_glfw_cursor(w.handle, 80, 60)
+    w.on_glfw_mouse_button(w.handle, glfw.MOUSE_BUTTON_RIGHT, glfw.PRESS, 0)
+    w.on_glfw_cursor(w.handle, 100, 60)
+    w.on_glfw_mouse_button(w.handle, glfw.MOUSE_BUTTON_RIGHT, glfw.RELEASE, 0)
     after = _centroid(_shown(v))
     assert after[1] - before[1] > 10
 
@@ -227,7 +227,7 @@ def test_idle_draws_nothing(make_viewer):
 def test_resizing_follows_the_framebuffer(make_viewer):
     v = make_viewer()
     glfw.set_window_size(v.window.handle, 100, 70)
-    v.window._on_framebuffer_size(v.window.handle, *glfw.get_framebuffer_size(v.window.handle))
+    v.window.on_glfw_framebuffer_size(v.window.handle, *glfw.get_framebuffer_size(v.window.handle))
     shown = _shown(v)
     assert shown.shape == (70, 100, 3)
     assert np.abs(shown.astype(int) - _core(v).astype(int)).max() <= 1
@@ -238,14 +238,14 @@ def test_dropping_files(make_viewer, tmp_path):
     before = v.state.base.n_faces
     bad = tmp_path / "broken.obj"
     bad.write_bytes(b"\x00\x01garbage")
-    v.window._on_drop(v.window.handle, [str(bad)])
+    v.window.on_glfw_drop(v.window.handle, [str(bad)])
     assert v.state.base.n_faces == before and "broken.obj" in v.state.message
     shown = _shown(v)  # the message is drawn, nothing crashed
     assert shown.shape == (SIZE[1], SIZE[0], 3)
     # Shift held: the dropped file replaces the scene.
-    v.window._on_key(v.window.handle, glfw.KEY_LEFT_SHIFT, 0, glfw.PRESS, 0)
-    v.window._on_drop(v.window.handle, [str(ROOT / "meshes" / "torus-48x24.obj")])
-    v.window._on_key(v.window.handle, glfw.KEY_LEFT_SHIFT, 0, glfw.RELEASE, 0)
+    v.window.on_glfw_key(v.window.handle, glfw.KEY_LEFT_SHIFT, 0, glfw.PRESS, 0)
+    v.window.on_glfw_drop(v.window.handle, [str(ROOT / "meshes" / "torus-48x24.obj")])
+    v.window.on_glfw_key(v.window.handle, glfw.KEY_LEFT_SHIFT, 0, glfw.RELEASE, 0)
     assert v.state.base.n_faces == 2304
     n_vertices = len(v.state.base.mesh.positions)
     assert v.state.message == f"loaded torus-48x24.obj: 1 object, 2,304 triangles, {n_vertices:,} vertices"
@@ -261,7 +261,7 @@ def test_dropping_several_files_adds_them_as_objects(make_viewer, tmp_path):
     v = make_viewer()
     before = v.state.base.n_faces
     files = [str(ROOT / "meshes" / name) for name in ("torus-48x24.obj", "cube.obj")]
-    v.window._on_drop(v.window.handle, files)
+    v.window.on_glfw_drop(v.window.handle, files)
     assert len(v.state.base.objects) == 3
     assert v.state.base.n_faces == before + 2304 + 12
     assert v.state.message.startswith("added torus-48x24.obj, cube.obj: 3 objects")
@@ -313,11 +313,11 @@ def _replace_once(text: str, old: str, new: str) -> str:
 
 def _drag(v, start, end, button=glfw.MOUSE_BUTTON_LEFT, mods=0, steps=8):
     w = v.window
-    w._on_cursor(w.handle, *start)
-    w._on_mouse_button(w.handle, button, glfw.PRESS, mods)
+    w.on_glfw_cursor(w.handle, *start)
+    w.on_glfw_mouse_button(w.handle, button, glfw.PRESS, mods)
     for t in np.linspace(0, 1, steps + 1)[1:]:
-        w._on_cursor(w.handle, start[0] + t * (end[0] - start[0]), start[1] + t * (end[1] - start[1]))
-    w._on_mouse_button(w.handle, button, glfw.RELEASE, 0)
+        w.on_glfw_cursor(w.handle, start[0] + t * (end[0] - start[0]), start[1] + t * (end[1] - start[1]))
+    w.on_glfw_mouse_button(w.handle, button, glfw.RELEASE, 0)
 
 
 def _covered_mean(img):
@@ -410,7 +410,7 @@ def test_wire_pixels_are_solid_along_a_cubes_edges_at_several_zooms(make_viewer)
     corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
     # The cube's edges on a face the eye sees; the diagonals too, for a triangle mesh's wireframe shows them.
     for notches in (0, 1, 2):  # the distance goes 6.1, 5.2, 3.7: the cube from a third to all of the frame
-        v.window._on_scroll(v.window.handle, 0, notches)
+        v.window.on_glfw_scroll(v.window.handle, 0, notches)
         img = _shown(v).astype(float)
         is_wire = (np.abs(img - wire) <= 3).all(axis=-1)
         checked = 0
@@ -564,7 +564,7 @@ def test_normals_are_thinned_and_scaled_on_a_dense_mesh(make_viewer):
     plain = _shown(v)
     _press(v, glfw.KEY_N)
     drawn = _shown(v)
-    length, count = v._normal_lines()
+    length, count = v.normal_lines_shown()
     assert count == MAX_NORMALS and length < 0.05
     green = (np.abs(drawn.astype(int) - plain).max(axis=-1) > 30)
     assert 0.01 < green.mean() < 0.25  # visible, and not a hairball over the whole sphere
@@ -573,9 +573,9 @@ def test_normals_are_thinned_and_scaled_on_a_dense_mesh(make_viewer):
 def test_the_wheel_zooms_toward_the_cursor(make_viewer):
     v = make_viewer(size=(200, 200))
     w = v.window
-    w._on_cursor(w.handle, 170, 100)  # right of the centre
+    w.on_glfw_cursor(w.handle, 170, 100)  # right of the centre
     target = v.state.camera.target.copy()
-    w._on_scroll(w.handle, 0, 3)
+    w.on_glfw_scroll(w.handle, 0, 3)
     moved = v.state.camera.target - target
     right = v.state.camera.axis([1, 0, 0])
     assert np.dot(moved, right) > 0.1 and abs(np.dot(moved, v.state.camera.axis([0, 1, 0]))) < 1e-9

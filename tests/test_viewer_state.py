@@ -429,11 +429,11 @@ def test_help_columns_line_up_and_the_help_fits_a_small_window():
 
 
 def test_messages_wrap_to_the_window():
-    from shadeview.viewer.overlay import _text_width, wrap
+    from shadeview.viewer.overlay import text_width, wrap
 
     text = "cannot load: /a/very/long/folder/name/" + "x" * 200 + ".obj: not a mesh " + "word " * 60
     lines = wrap(text, 300)
-    assert all(_text_width(line, 14) <= 300 for line in lines)
+    assert all(text_width(line, 14) <= 300 for line in lines)
     assert "".join(lines).replace(" ", "") == text.replace(" ", "")
 
 

@@ -13,17 +13,17 @@ import numpy as np
 
 from ..errors import ShadeviewError
 from ..renderer import Renderer
-from ..scene import SHADINGS, Scene
+from ..scene import Scene
+from ..shading_models import LABELS, NAMES as SHADINGS
 from ..shaderlib import shader_dir
 from ..writers import write_image
 from .bindings import help_rows
-from .drawing import DIVIDER, GIZMO, LABELS, gizmo_parts, normal_lines, panels, scroll, world_lines
+from .drawing import DIVIDER, GIZMO, gizmo_parts, normal_lines, panels, scroll, world_lines
 from .overlay import Overlay, help_layout, wrap
 from .state import ERROR_S, MESSAGE_S, ViewerState, is_default_scene
 from .window import Window
 
 POLL_S = 0.5  # how often an idle viewer wakes to look for shader edits
-NORMAL_LENGTH = 0.08  # vertex-normal lines, in bounding radii (the longest they get)
 HINT_S = 5.0  # the start-up hint's time on screen
 
 
@@ -151,7 +151,7 @@ class Viewer:
         screen = self.renderer.ctx.screen
         shadings = SHADINGS if st.compare else (st.shading,)
         lines = self._world_lines()
-        length, count = self._normal_lines() if st.normals else (0.0, None)
+        length, count = self.normal_lines_shown() if st.normals else (0.0, None)
         for i, (x, pw) in enumerate(panels(w, len(shadings))):
             if pw < 1:  # a window narrower than three pixels in compare mode
                 continue
@@ -194,7 +194,8 @@ class Viewer:
     def _world_lines(self) -> tuple:
         return world_lines(self.state)
 
-    def _normal_lines(self) -> tuple[float, int]:
+    def normal_lines_shown(self) -> tuple[float, int]:
+        """The vertex-normal overlay's line length and count for the mesh shown, computed once per mesh."""
         mesh = self.state.base.merged_mesh
         if self._normals is None or self._normals[0] != id(mesh):
             self._normals = (id(mesh), *normal_lines(mesh))

@@ -1,5 +1,5 @@
 """What a viewer frame holds besides the shaded mesh, as data with no GL: the panels of compare mode,
-the bounding box and light markers, the vertex-normal lines, the axes gizmo, the labels and colours,
+the bounding box and light markers, the vertex-normal lines, the axes gizmo, the colours,
 and the wheel's zoom (toward the point under the cursor, in its own panel).
 
 The desktop window (``viewer.app``) and the browser's off-screen frames (``web.frames``, ``web.session``)
@@ -11,7 +11,6 @@ from __future__ import annotations
 from . import views
 from .state import ViewerState
 
-LABELS = {"flat": "flat", "gouraud": "Gouraud", "phong": "Phong"}
 GIZMO = 84  # the axes gizmo's square, in pixels
 AXIS_COLORS = ((1.0, 0.35, 0.3), (0.35, 0.9, 0.35), (0.4, 0.6, 1.0))
 BOX_COLOR = (0.45, 0.75, 1.0)

@@ -37,10 +37,10 @@ def text_image(lines: list, *, size: int = 14, color=(255, 255, 255), box=(0, 0,
     ncols = max(len(r) for r in rows)
     # Only rows of several cells set the columns; a plain line runs across them.
     table = [r for r in rows if len(r) > 1] or rows
-    widths = [max((_text_width(r[c], size) for r in table if len(r) > c), default=0) for c in range(ncols)]
+    widths = [max((text_width(r[c], size) for r in table if len(r) > c), default=0) for c in range(ncols)]
     line_h = _line_height(size)
     lefts = [PADDING + sum(widths[:c]) + COLUMN_GAP * c for c in range(ncols)]
-    width = max([lefts[-1] + widths[-1]] + [PADDING + _text_width(r[0], size) for r in rows if len(r) == 1])
+    width = max([lefts[-1] + widths[-1]] + [PADDING + text_width(r[0], size) for r in rows if len(r) == 1])
     image = Image.new("RGBA", (width + PADDING, line_h * len(rows) + 2 * PADDING), box)
     draw = ImageDraw.Draw(image)
     for i, row in enumerate(rows):
@@ -50,7 +50,8 @@ def text_image(lines: list, *, size: int = 14, color=(255, 255, 255), box=(0, 0,
 
 
 @lru_cache(maxsize=4096)
-def _text_width(text: str, size: int) -> int:
+def text_width(text: str, size: int) -> int:
+    """The width in pixels of ``text`` in the HUD's font at ``size``: what wrapping and the columns measure."""
     from PIL import Image, ImageDraw
 
     return int(ImageDraw.Draw(Image.new("RGBA", (1, 1))).textbbox((0, 0), text or " ", font=_font(size))[2])
@@ -70,15 +71,15 @@ def wrap(text: str, max_width: int, size: int = 14) -> list[str]:
     for paragraph in text.split("\n"):
         line = ""
         for word in paragraph.split():
-            while _text_width(word, size) > limit and len(word) > 1:  # a path longer than the window
-                cut = max(1, int(len(word) * limit / _text_width(word, size)))
+            while text_width(word, size) > limit and len(word) > 1:  # a path longer than the window
+                cut = max(1, int(len(word) * limit / text_width(word, size)))
                 if line:
                     lines.append(line)
                     line = ""
                 lines.append(word[:cut])
                 word = word[cut:]
             candidate = f"{line} {word}" if line else word
-            if _text_width(candidate, size) <= limit:
+            if text_width(candidate, size) <= limit:
                 line = candidate
             else:
                 lines.append(line)
@@ -111,8 +112,8 @@ def help_layout(rows: list[tuple[str, str]], width: int, height: int) -> tuple[i
 
 
 def _block_width(rows: tuple, size: int) -> int:
-    keys = max(_text_width(k, size) for k, _ in rows)
-    return 2 * PADDING + keys + COLUMN_GAP + max(_text_width(v, size) for _, v in rows)
+    keys = max(text_width(k, size) for k, _ in rows)
+    return 2 * PADDING + keys + COLUMN_GAP + max(text_width(v, size) for _, v in rows)
 
 
 class Overlay:

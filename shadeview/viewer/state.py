@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyrr
 
-from ..scene import SHADINGS, Scene, default_lights
+from ..scene import Scene, default_lights
+from ..shading_models import NAMES as SHADINGS
 from .bindings import KEYMAP
 from .orbit import OrbitCamera, arcball_rotation
 from .views import PRESETS

@@ -41,12 +41,12 @@ class Window:
         self._cursor = (0.0, 0.0)  # the last position GLFW reported, in normalised units
         self.title = title
         h = self.handle
-        glfw.set_key_callback(h, self._on_key)
-        glfw.set_mouse_button_callback(h, self._on_mouse_button)
-        glfw.set_cursor_pos_callback(h, self._on_cursor)
-        glfw.set_scroll_callback(h, self._on_scroll)
-        glfw.set_framebuffer_size_callback(h, self._on_framebuffer_size)
-        glfw.set_drop_callback(h, self._on_drop)
+        glfw.set_key_callback(h, self.on_glfw_key)
+        glfw.set_mouse_button_callback(h, self.on_glfw_mouse_button)
+        glfw.set_cursor_pos_callback(h, self.on_glfw_cursor)
+        glfw.set_scroll_callback(h, self.on_glfw_scroll)
+        glfw.set_framebuffer_size_callback(h, self.on_glfw_framebuffer_size)
+        glfw.set_drop_callback(h, self.on_glfw_drop)
         glfw.set_window_refresh_callback(h, lambda _w: listener.on_refresh())
 
     # --- what the viewer asks of a window --------------------------------------
@@ -74,13 +74,13 @@ class Window:
             self.gl.release()
             self.handle = None
 
-    # --- native callbacks --------------------------------------------------------
+    # --- GLFW's callbacks: public, so that a test can feed them the events GLFW would -------------
 
     def _normalised(self, x: float, y: float) -> tuple[float, float]:
         w, h = glfw.get_window_size(self.handle)  # cursor positions are in window, not framebuffer, units
         return 2.0 * x / max(w, 1) - 1.0, 1.0 - 2.0 * y / max(h, 1)
 
-    def _on_key(self, _window, key, scancode, action, mods):
+    def on_glfw_key(self, _window, key, scancode, action, mods):
         if key in (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT):
             self._shift = action != glfw.RELEASE  # a drop carries no modifiers: remember Shift here
         if action in (glfw.PRESS, glfw.REPEAT):
@@ -88,7 +88,7 @@ class Window:
             if name:
                 self.listener.on_key(name)
 
-    def _on_mouse_button(self, _window, button, action, mods):
+    def on_glfw_mouse_button(self, _window, button, action, mods):
         if action == glfw.PRESS:
             kind = "pan" if button == glfw.MOUSE_BUTTON_RIGHT or mods & glfw.MOD_SHIFT else "orbit"
             if kind == "orbit" and mods & glfw.MOD_CONTROL:
@@ -98,7 +98,7 @@ class Window:
         elif action == glfw.RELEASE:
             self._drag = None
 
-    def _on_cursor(self, _window, x, y):
+    def on_glfw_cursor(self, _window, x, y):
         p1 = self._cursor = self._normalised(x, y)
         if self._drag is None:
             return
@@ -107,13 +107,13 @@ class Window:
             self.listener.on_drag(kind, p0, p1)
             self._drag = (kind, p1)
 
-    def _on_scroll(self, _window, _dx, dy):
+    def on_glfw_scroll(self, _window, _dx, dy):
         self.listener.on_scroll(dy, self._cursor)
 
-    def _on_framebuffer_size(self, _window, width, height):
+    def on_glfw_framebuffer_size(self, _window, width, height):
         self.listener.on_resize(width, height)
 
-    def _on_drop(self, _window, paths):
+    def on_glfw_drop(self, _window, paths):
         held = getattr(self, "_shift", False) or any(
             glfw.get_key(self.handle, k) == glfw.PRESS for k in (glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT))
         self.listener.on_drop(list(paths), replace=held)

@@ -17,8 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..scene import SHADINGS, Scene
-from ..viewer.drawing import DIVIDER, GIZMO, LABELS, gizmo_parts, normal_lines, panels, world_lines
+from ..scene import Scene
+from ..shading_models import LABELS, NAMES as SHADINGS
+from ..viewer.drawing import DIVIDER, GIZMO, gizmo_parts, normal_lines, panels, world_lines
 from ..viewer.overlay import text_image
 from ..viewer.state import ViewerState
 from ..writers import to_uint8
