@@ -48,7 +48,7 @@ SV_PHASES = """
 import json, resource, sys, time
 from shadeview import normals as N
 from shadeview.mesh import Mesh
-from shadeview.readers import read_fast
+from shadeview.loaders import read_fast
 out, t, c = {}, time.perf_counter(), time.process_time()
 def phase(name):
     global t, c

@@ -1,7 +1,8 @@
 """shadeview: flat, Gouraud and Phong shading of triangle meshes, exact and headless."""
 
 from .errors import BackendError, MeshError, SceneError, ShaderError, ShadeviewError
-from .mesh import Mesh, load_mesh
+from .loaders import load_mesh
+from .mesh import Mesh
 from .primitives import make_primitive
 from .renderer import Frame, Renderer
 from .scene import (AmbientLight, Camera, DirectionalLight, Material, Object, PointLight, RenderSettings, Scene,

@@ -16,7 +16,8 @@ import tomllib
 
 from . import schema as S
 from .errors import MeshError, SceneError
-from .mesh import NORMAL_MODES, Mesh, Part, load_parts
+from .loaders import load_parts
+from .mesh import NORMAL_MODES, Mesh, Part
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .scene import (CAMERA_FIELDS, MATERIAL_FIELDS, RENDER_FIELDS, Camera, Material, Object, RenderSettings, Scene,
                     bounds_of, check_camera, default_camera, default_lights, light_from_table)

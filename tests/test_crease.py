@@ -12,7 +12,7 @@ from checks import compare_with_reference, render_checked
 from conftest import ROOT, shared_mesh
 from scenes import CAMERA, LIGHT_SETS, MATERIAL
 from shadeview import Mesh, RenderSettings, Scene, SceneError, load_mesh, make_primitive
-from shadeview.mesh import CREASE_MAX_FACES, DEFAULT_CREASE, crease_for
+from shadeview.loaders import CREASE_MAX_FACES, DEFAULT_CREASE, crease_for
 
 
 def _welded_cube() -> Mesh:

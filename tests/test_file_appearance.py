@@ -90,11 +90,11 @@ def test_a_textured_gltf_with_its_base_colour(tmp_path, renderer, shading):
 
 
 def test_the_metallic_roughness_mapping():
-    from shadeview.mesh import _material_keys
+    from shadeview.loaders.materials import material_keys
 
     pbr = trimesh.visual.material.PBRMaterial(baseColorFactor=[1.0, 0.5, 0.25, 1.0], metallicFactor=1.0,
                                               roughnessFactor=1.0)
-    keys, image = _material_keys(pbr)
+    keys, image = material_keys(pbr)
     assert image is None
     np.testing.assert_allclose(keys["kd"], 0.0)  # a metal has no diffuse term
     np.testing.assert_allclose(keys["ks"], np.round(np.array([1.0, 0.5, 0.25]) * 255) / 255)

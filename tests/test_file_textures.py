@@ -16,8 +16,10 @@ from PIL import Image
 from checks import compare_with_reference
 from scenes import LIGHT_SETS
 from shadeview import Object, RenderSettings, Scene
-from shadeview.file_textures import TextureHint, gltf_hints, parse_map
-from shadeview.mesh import load_parts
+from shadeview.loaders import load_parts
+from shadeview.loaders.gltf import gltf_hints
+from shadeview.loaders.materials import TextureHint
+from shadeview.loaders.mtl import parse_map
 from shadeview.texture import Texture
 from test_colors import SHEET_CAMERA, _scene, pattern, textured_sheet
 

@@ -116,7 +116,7 @@ def test_primitives_are_closed_with_exact_unit_normals():
 
 
 def _by_trimesh(path):
-    from shadeview.mesh import read_with_trimesh
+    from shadeview.loaders.trimesh_scene import read_with_trimesh
 
     return read_with_trimesh(str(path))
 
@@ -126,7 +126,7 @@ def _by_trimesh(path):
 def test_fast_readers_give_trimesh_arrays_on_real_files(folder, name):
     from conftest import shared_mesh
 
-    from shadeview.readers import read_fast
+    from shadeview.loaders import read_fast
 
     path = shared_mesh(name, folder)
     fast = read_fast(str(path))
@@ -141,7 +141,7 @@ def test_fast_readers_give_trimesh_arrays_on_real_files(folder, name):
 
 @pytest.mark.parametrize("layout", ["ply-little", "ply-big", "ply-normals", "stl"])
 def test_fast_readers_give_trimesh_arrays_on_binary_exports(tmp_path, layout):
-    from shadeview.readers import read_fast
+    from shadeview.loaders import read_fast
 
     src = load_mesh(shared_mesh("fandisk.obj"))
     tm = trimesh.Trimesh(src.positions, src.faces, vertex_normals=src.vertex_normals, process=False)
@@ -181,7 +181,7 @@ def test_fast_readers_give_trimesh_arrays_on_binary_exports(tmp_path, layout):
     ("colours.obj", "v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nf 1 2 3\n"),
 ])
 def test_obj_features_the_fast_reader_leaves_to_trimesh(tmp_path, name, body):
-    from shadeview.readers import read_fast
+    from shadeview.loaders import read_fast
 
     path = _write(tmp_path, name, body)
     assert read_fast(str(path)) is None

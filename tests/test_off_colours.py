@@ -14,7 +14,7 @@ import trimesh
 from checks import compare_with_reference
 from scenes import LIGHT_SETS
 from shadeview import Camera, RenderSettings, Scene
-from shadeview.mesh import load_parts
+from shadeview.loaders import load_parts
 from shadeview.texture import srgb_to_linear
 
 BALL = trimesh.creation.icosphere(subdivisions=2)

@@ -15,7 +15,7 @@ from shadeview import Mesh, make_primitive
 from shadeview import normals as N
 from shadeview.crease import crease_normals
 from shadeview.mesh import closed_and_consistent
-from shadeview.readers import _columns
+from shadeview.loaders.ply import columns
 
 
 def _closed_by_counting(f: np.ndarray) -> bool:
@@ -231,4 +231,4 @@ def test_ply_columns_side_by_side_or_not():
             for k, n in enumerate(names):
                 t[n] = np.arange(7) + 10 * k
             want = np.stack([t["x"], t["y"], t["z"]], axis=1).astype(np.float64)
-            np.testing.assert_array_equal(_columns(t, ("x", "y", "z")), want)
+            np.testing.assert_array_equal(columns(t, ("x", "y", "z")), want)

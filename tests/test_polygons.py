@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from shadeview import Camera, RenderSettings, Renderer, Scene
-from shadeview.mesh import load_parts
-from shadeview.polygons import ear_clip
+from shadeview.loaders import load_parts
+from shadeview.loaders.polygons import ear_clip
 from test_real_file_quirks import LIGHT_SETS
 
 

@@ -28,7 +28,7 @@ from checks import compare_with_reference
 from scenes import LIGHT_SETS
 from shadeview import Camera, Material, RenderSettings, Scene
 from shadeview.errors import ShadeviewWarning
-from shadeview.mesh import load_parts
+from shadeview.loaders import load_parts
 
 CUBE = trimesh.creation.box()
 

@@ -8,7 +8,7 @@ import tempfile
 
 
 from ..gpu_mesh import GpuMesh
-from ..mesh import read_with_trimesh
+from ..loaders.trimesh_scene import read_with_trimesh
 from ..normals import vertex_normals
 from ..primitives import icosphere
 from ..renderer import Renderer

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..texture import srgb_to_linear
 from .polygons import ear_clip
-from .texture import srgb_to_linear
 
 _HEADERS = {"OFF": (False, False), "COFF": (True, False), "NOFF": (False, True), "CNOFF": (True, True),
             "NCOFF": (True, True)}  # header: (vertex colours, vertex normals)

@@ -1,0 +1,153 @@
+"""What a file's materials and vertex attributes become: colours, texture coordinates, Material keys, a texture.
+
+README's mapping table, in code: OBJ/MTL and glTF materials as trimesh reads
+them into the classic model's ka, kd, ks and shininess; vertex colours decoded
+to linear; the diffuse picture with the wrap modes and the MTL offset and scale
+trimesh drops (the format modules read those into ``TextureHint``). No GL.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from ..errors import MeshError, warn
+from ..texture import Texture, srgb_to_linear
+
+REPEAT = ("repeat", "repeat")
+
+
+@dataclass(frozen=True)
+class TextureHint:
+    """What a file says of one material's diffuse texture, beyond the picture trimesh gives."""
+
+    wrap: tuple[str, str] = REPEAT  # (u, v)
+    offset: tuple[float, float] = (0.0, 0.0)  # MTL -o: uv' = uv * scale + offset
+    scale: tuple[float, float] = (1.0, 1.0)
+    picture: str | None = None  # MTL: the picture's path, for when trimesh could not open it
+
+    @property
+    def moves_uvs(self) -> bool:
+        return self.offset != (0.0, 0.0) or self.scale != (1.0, 1.0)
+
+
+class Hints:
+    """The hints of one file, looked up by a trimesh material (by its name, which both formats keep)."""
+
+    def __init__(self, by_name: dict[str, TextureHint] | None = None, shared: TextureHint | None = None):
+        self.by_name = by_name or {}
+        self.shared = shared or TextureHint()
+
+    def for_material(self, material) -> TextureHint:
+        return self.by_name.get(getattr(material, "name", None), self.shared)
+
+
+def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None):
+    """(vertex colours, uvs, material keys, texture) of a trimesh geometry, by README's mapping table;
+    ``hints`` say how the file's textures wrap and where an MTL moves them."""
+    hints = hints if hints is not None else Hints()
+    visual = geom.visual
+    colors = uvs = material = texture = None
+    if getattr(visual, "kind", None) == "vertex":
+        rgb = np.asarray(visual.vertex_colors, dtype=np.float64)[:, :3] / 255.0
+    else:  # glTF's COLOR_0 beside a material: trimesh keeps it among the vertex attributes
+        attributes = getattr(visual, "vertex_attributes", None)
+        rgb = _unit_colors(attributes.get("color")) if attributes is not None else None
+    if rgb is not None and rgb.shape == (n_vertices, 3) and np.isfinite(rgb).all():
+        colors = rgb if linear_colors else srgb_to_linear(rgb)
+    mat = getattr(visual, "material", None)
+    uv = getattr(visual, "uv", None)
+    if uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
+        uvs = np.asarray(uv, dtype=np.float64)  # kept for a texture the scene may put on the mesh
+    if mat is not None and hasattr(visual, "uv") and not _made_up(mat):
+        material, image = material_keys(mat)
+        hint = hints.for_material(mat)
+        if image is None and hint.picture is not None:  # a map_Kd with options, whose name trimesh misread
+            image = _open_picture(hint.picture)
+            if image is None:
+                warn(f"{src}: the material's picture {hint.picture} is missing or unreadable; "
+                     "its colour factor is used")
+        if image is not None and uvs is not None:
+            if hint.moves_uvs:
+                uvs = uvs * np.asarray(hint.scale) + np.asarray(hint.offset)
+            try:
+                texture = Texture(np.asarray(image.convert("RGB")), *hint.wrap, source=f"{src} (texture)")
+            except (OSError, ValueError, MeshError):
+                texture = None  # an unreadable picture: the surface keeps its colour factor
+    return colors, uvs, material, texture
+
+
+def _unit_colors(values) -> np.ndarray | None:
+    """RGB in [0, 1] from a colour attribute stored as floats or as normalised 8- or 16-bit integers."""
+    if values is None:
+        return None
+    c = np.asarray(values)
+    if c.ndim != 2 or c.shape[1] < 3:
+        return None
+    scale = {np.dtype(np.uint8): 255.0, np.dtype(np.uint16): 65535.0}.get(c.dtype, 1.0)
+    return np.clip(c[:, :3].astype(np.float64) / scale, 0.0, 1.0)
+
+
+def _made_up(mat) -> bool:
+    """trimesh's stand-in for texture coordinates without a material: a grey SimpleMaterial with a
+    2x2 grey picture and none of a file's keys. It is not the file's, so it must not darken the mesh."""
+    image = getattr(mat, "image", None)
+    return (type(mat).__name__ == "SimpleMaterial" and vars(mat).get("_name") is None and not getattr(mat, "kwargs", None)
+            and "_glossiness" not in vars(mat) and image is not None and image.size == (2, 2)
+            and len(np.unique(np.asarray(image).reshape(4, -1), axis=0)) == 1)
+
+
+def _open_picture(path: str):
+    """A PIL image of ``path``, or None where it is missing or unreadable (the colour factor then stays)."""
+    try:
+        with Image.open(path) as im:
+            im.load()
+            return im.copy()
+    except (OSError, UnidentifiedImageError, ValueError):
+        return None
+
+
+def material_keys(mat) -> tuple[dict, object]:
+    """The Material keys a file's material sets, and its diffuse picture (a PIL image or None).
+
+    OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks, Ns give ka, kd, ks, shininess.
+    glTF (PBRMaterial): the base colour b (factor, linear) and metalness m give
+    kd = ka = b·(1 − m) and ks = 0.04·(1 − m) + b·m (the reflectance at normal
+    incidence of metallic-roughness); the roughness r gives the shininess of the
+    Phong lobe matching Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴].
+    A metallicRoughnessTexture scales m and r by its mean blue and green (the
+    model has one ks and shininess a material, not one a texel): without it the
+    factors' default of 1 would make a textured file's metal black.
+    """
+    def rgb(values, scale=255.0):
+        return tuple(float(x) for x in np.clip(np.asarray(values, dtype=np.float64)[:3] / scale, 0.0, 1.0))
+
+    if hasattr(mat, "baseColorFactor") or hasattr(mat, "metallicFactor"):
+        base = np.asarray(rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
+        metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
+        rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
+        packed = getattr(mat, "metallicRoughnessTexture", None)
+        if packed is not None:
+            try:
+                texels = np.asarray(packed.convert("RGB"), dtype=np.float64) / 255.0  # linear, as glTF stores it
+                rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
+            except (OSError, ValueError):
+                pass  # an unreadable picture: the factors alone
+        metal, rough = min(max(metal, 0.0), 1.0), min(max(rough, 0.0), 1.0)
+        alpha2 = max(rough**4, 1e-8)
+        keys = {"kd": tuple(base * (1 - metal)), "ka": tuple(base * (1 - metal)),
+                "ks": tuple(0.04 * (1 - metal) + base * metal),
+                "shininess": float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))}
+        return keys, getattr(mat, "baseColorTexture", None)
+    keys = {}
+    for key, attr in (("ka", "ambient"), ("kd", "diffuse"), ("ks", "specular")):
+        value = getattr(mat, attr, None)
+        if value is not None:
+            keys[key] = rgb(value)
+    gloss = getattr(mat, "glossiness", None)
+    if gloss is not None and np.isfinite(gloss):
+        # Ns below 1 (0 is common) would make (R·V)^n light every point alike: 1 is the broadest lobe.
+        keys["shininess"] = float(min(max(gloss, 1.0), 1e4))
+    return keys, getattr(mat, "image", None)

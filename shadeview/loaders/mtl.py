@@ -1,0 +1,96 @@
+"""MTL's ``map_Kd`` options, which trimesh drops: how an OBJ's diffuse pictures wrap and where they sit. No GL, no trimesh.
+
+trimesh reads the pictures but not ``-clamp on``, the ``-o`` offset or the
+``-s`` scale; it also takes a ``map_Kd`` line's options for part of the
+picture's file name and so loses the picture. The MTL files an OBJ names are
+read here, each ``map_Kd`` parsed as the MTL format defines it.
+"""
+
+from __future__ import annotations
+
+import mmap
+import os
+import re
+
+from ..errors import warn
+from .materials import REPEAT, TextureHint
+
+_MTLLIB = re.compile(rb"^[ \t]*mtllib[ \t]+([^\r\n]+)", re.MULTILINE)
+# MTL texture options and how many values each takes (o, s, t take one to three numbers).
+_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1, "-imfchan": 1, "-mm": 2,
+            "-texres": 1, "-type": 1, "-o": 3, "-s": 3, "-t": 3}
+
+
+def mtl_hints(obj_path: str) -> dict[str, TextureHint]:
+    """The map_Kd hints of every material in the MTL files an OBJ names (missing files give none)."""
+    folder = os.path.dirname(os.path.abspath(obj_path))
+    out: dict[str, TextureHint] = {}
+    for lib in _mtllibs(obj_path):
+        path = os.path.join(folder, lib)
+        try:
+            with open(path, "rb") as fh:
+                text = fh.read(16 << 20).decode("utf-8", errors="replace")
+        except OSError:
+            warn(f"{obj_path}: its material library {lib} is missing or unreadable; the default material is used")
+            continue
+        name = None
+        for line in text.splitlines():
+            words = line.strip().split()
+            if not words:
+                continue
+            key = words[0].lower()
+            if key == "newmtl":
+                name = " ".join(words[1:])
+            elif key == "map_kd" and name is not None:
+                hint = parse_map(words[1:], os.path.dirname(path))
+                if hint is not None:
+                    out[name] = hint
+    return out
+
+
+def _mtllibs(obj_path: str) -> list[str]:
+    """The files named by the OBJ's mtllib lines, found without reading the whole file into memory."""
+    try:
+        with open(obj_path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
+            if data.find(b"mtllib") < 0:
+                return []
+            names = []
+            for m in _MTLLIB.finditer(data):
+                names.append(m.group(1).decode("utf-8", errors="replace").strip())
+            return names
+    except (OSError, ValueError):  # ValueError: an empty file cannot be mapped
+        return []
+
+
+def parse_map(args: list[str], folder: str) -> TextureHint | None:
+    """A map_Kd statement's options and picture (the words after ``map_Kd``), as the MTL format defines them."""
+    clamp, offset, scale = False, [0.0, 0.0], [1.0, 1.0]
+    i = 0
+    while i < len(args) and args[i].lower() in _OPTIONS:
+        option, most = args[i].lower(), _OPTIONS[args[i].lower()]
+        values = []
+        i += 1
+        while i < len(args) and len(values) < most and (option not in ("-o", "-s", "-t") or _is_number(args[i])):
+            values.append(args[i])
+            i += 1
+            if option not in ("-o", "-s", "-t", "-mm"):
+                break
+        if option == "-clamp":
+            clamp = bool(values) and values[0].lower() == "on"
+        elif option in ("-o", "-s") and values:
+            target = offset if option == "-o" else scale
+            nums = [float(v) for v in values[:2]]
+            target[: len(nums)] = nums  # one value sets u only, as the format says
+    picture = " ".join(args[i:]).strip()
+    if not picture:
+        return None
+    wrap = ("clamp", "clamp") if clamp else REPEAT
+    return TextureHint(wrap, (offset[0], offset[1]), (scale[0], scale[1]), os.path.join(folder, picture.replace("\\", "/")))
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -1,0 +1,109 @@
+"""The files the fast readers decline, read through trimesh: each geometry of the scene with its node's
+transform, colours, texture coordinates, material and texture. No GL.
+
+trimesh is imported at the top here, and this module only where a file needs
+it (``load_parts``): importing trimesh costs about 0.3 s, which a binary PLY,
+an STL or a plain OBJ never pays.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from urllib.parse import unquote
+
+import numpy as np
+import trimesh
+from trimesh.resolvers import FilePathResolver
+
+from ..errors import MeshError, warn
+from .gltf import check_gltf, gltf_hints, missing_pictures, node_to_world
+from .materials import Hints, appearance
+from .mtl import mtl_hints
+from .obj import triangulated_copy
+from .ply import strip_geometry
+
+
+def read_parts(src: str):
+    """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name) of every
+    geometry of ``src`` that has faces, in world coordinates."""
+    suffix = os.path.splitext(src)[1].lower()
+    document = None
+    if suffix in (".gltf", ".glb"):
+        document = check_gltf(src)  # what trimesh would misread or refuse in its own words
+    hints = _hints_for(src, document)  # what trimesh drops: the textures' wrap modes, MTL map options
+    # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
+    logging.getLogger("trimesh").setLevel(logging.ERROR)
+    copy = None
+    if suffix == ".obj":
+        copy = triangulated_copy(src)  # concave polygons ear-clipped: trimesh would fan them
+    try:
+        if copy is None:
+            scene = trimesh.load_scene(src, process=False, resolver=_DecodingResolver(src))
+        else:
+            with open(copy, "rb") as fh:  # a file object: the copy's name must not become the objects' names
+                scene = trimesh.load_scene(fh, file_type="obj", process=False, resolver=_DecodingResolver(src))
+    except Exception:  # trimesh raises many types for a broken file, in words about its own code
+        raise MeshError(f"{src}: cannot read it as {suffix[1:].upper()}: the file is malformed, truncated "
+                        f"or uses a feature the loader does not support") from None
+    finally:
+        if copy is not None:
+            os.unlink(copy)
+    linear_colors = src.lower().endswith((".glb", ".gltf"))  # glTF's COLOR_0 is linear; PLY/OFF/OBJ colours are sRGB
+    parts = []
+    for node in scene.graph.nodes_geometry:
+        transform, name = scene.graph[node]
+        geom = scene.geometry.get(name)
+        if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
+            continue
+        v = np.asarray(geom.vertices, dtype=np.float64)
+        if not np.isfinite(v).all():
+            raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
+        faces = np.asarray(geom.faces, dtype=np.int64)
+        # Reading the cache, not the property: the property would compute normals.
+        stored = geom._cache.cache.get("vertex_normals")
+        stored = np.asarray(stored, dtype=np.float64) if stored is not None and np.shape(stored) == v.shape else None
+        positions, faces, stored = node_to_world(v, faces, stored, transform)
+        colors, uvs, material, texture = appearance(geom, len(v), linear_colors, src, hints)
+        parts.append((positions, faces, stored, colors, uvs, material, texture, str(node)))
+    if not parts and src.lower().endswith(".ply"):
+        p, f, n = strip_geometry(src, scene)
+        return [(p, f, n, None, None, None, None, "")]
+    if not parts:
+        raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
+    return parts
+
+
+def read_with_trimesh(src: str):
+    """(positions, faces, stored normals or None) of every geometry of ``src``, merged, read by trimesh:
+    the path every file takes that the fast readers decline (the benchmark and tests compare the two)."""
+    parts = read_parts(src)
+    offsets = np.cumsum([0] + [len(p[0]) for p in parts])
+    normals = [p[2] for p in parts]
+    return (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] + o for p, o in zip(parts, offsets)]),
+            None if any(n is None for n in normals) else np.concatenate(normals))
+
+
+def _hints_for(path: str, document: dict | None = None) -> Hints:
+    """The texture hints of a glTF (its parsed JSON ``document``) or OBJ file; empty for any other."""
+    suffix = os.path.splitext(path)[1].lower()
+    if document is not None:
+        for name in missing_pictures(document, path):
+            warn(f"{path}: the picture {name} is missing; the base colour factor is used")
+        return gltf_hints(document)
+    if suffix == ".obj":
+        return Hints(mtl_hints(path))
+    return Hints()
+
+
+class _DecodingResolver(FilePathResolver):
+    """trimesh's file resolver, also trying the name percent-decoded: glTF URIs are URIs (a space is
+    %20, as exporters write it), and trimesh looks them up as written, losing the file's pictures."""
+
+    def get(self, name):
+        try:
+            return super().get(name)
+        except Exception:  # trimesh raises what the file system raises, and more
+            if unquote(name) == name:
+                raise
+            return super().get(unquote(name))
