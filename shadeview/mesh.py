@@ -23,6 +23,7 @@ NORMAL_MODES = ("auto",) + WEIGHTINGS + ("file", "exact")
 # A face costs about 100 bytes of peak host memory while it loads (benchmarks/large_scan.md) and 100 on the GPU.
 DEFAULT_MAX_FACES = 20_000_000
 _EDGE_BLOCK = 1 << 14  # faces a block of closed_and_consistent
+_ASIDE = np.iinfo(np.int64).max  # a loop's key in closed_and_consistent: past every key (n² < 2⁶³)
 
 
 def limit(name: str, default: int) -> int:
@@ -53,7 +54,43 @@ def _vertex_array(values, shape, what: str, source: str, lo=None, hi=None) -> np
     return a
 
 
+def _checked_arrays(positions, faces, source: str, copy: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Positions as float64 (N, 3) and faces as int64 (F, 3), refused in one line where they cannot be a mesh."""
+    p = np.array(positions, dtype=np.float64, copy=True if copy else None)
+    f = np.asarray(faces)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise MeshError(f"{source}: positions must have shape (N, 3), got {p.shape}")
+    if f.size == 0:
+        raise MeshError(f"{source}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise MeshError(f"{source}: faces must have shape (F, 3), got {f.shape}")
+    if not np.issubdtype(f.dtype, np.integer):
+        raise MeshError(f"{source}: face indices must be integers, got {f.dtype}")
+    check_face_count(len(f), source)
+    f = f.astype(np.int64, copy=copy)
+    if int(f.view(np.uint64).max()) >= len(p):  # one pass: a negative index reads as 2⁶³ or more
+        raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
+    if not np.isfinite(p).all():
+        raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
+    return p, f
+
+
+def _given_normals(p: np.ndarray, f: np.ndarray, normals: str, file_normals, source: str):
+    """(vertex normals, face normals, face_ok, what the pass found) for the modes ``file`` and ``exact``:
+    the normals given, made unit, beside the faces' own."""
+    if file_normals is None:
+        what = "stores no vertex normals" if normals == "file" else "has no analytic normals (exact is for primitives)"
+        raise MeshError(f"{source}: normals = {normals!r} but the mesh {what}")
+    given = np.asarray(file_normals, dtype=np.float64)
+    if given.shape != p.shape:
+        raise MeshError(f"{source}: {len(given)} stored normals for {len(p)} vertices")
+    fn, ok, volume = face_pass(p, f)
+    vn = unitize_file_normals(given, lambda: mesh_normals(p, f, "angle")[0])
+    return vn, fn, ok, {"signed_volume": volume}
+
+
 def check_face_count(n: int, source: str) -> None:
+    """Refuse more triangles than SHADEVIEW_MAX_FACES (DEFAULT_MAX_FACES) allows, before they are built."""
     cap = limit("SHADEVIEW_MAX_FACES", DEFAULT_MAX_FACES)
     if n > cap:
         raise MeshError(f"{source}: {n:,} triangles exceed the limit of {cap:,} (SHADEVIEW_MAX_FACES)")
@@ -94,25 +131,10 @@ class Mesh:
         that are already float64 and int64 instead of copying them: for a loader
         handing over arrays nobody else holds (a 5M-face scan's are 190 MB).
         """
-        p = np.array(positions, dtype=np.float64, copy=True if copy else None)
-        f = np.asarray(faces)
-        if p.ndim != 2 or p.shape[1] != 3:
-            raise MeshError(f"{source}: positions must have shape (N, 3), got {p.shape}")
-        if f.size == 0:
-            raise MeshError(f"{source}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
-        if f.ndim != 2 or f.shape[1] != 3:
-            raise MeshError(f"{source}: faces must have shape (F, 3), got {f.shape}")
-        if not np.issubdtype(f.dtype, np.integer):
-            raise MeshError(f"{source}: face indices must be integers, got {f.dtype}")
-        check_face_count(len(f), source)
-        f = f.astype(np.int64, copy=copy)
-        if int(f.view(np.uint64).max()) >= len(p):  # one pass: a negative index reads as 2⁶³ or more
-            raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
-        if not np.isfinite(p).all():
-            raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
+        p, f = _checked_arrays(positions, faces, source, copy)
         if normals == "auto":  # the file's own normals when it has them, else corner angles with creases
             normals = "file" if file_normals is not None else "angle"
-        known = {}  # what the pass over the faces found, for the mesh's cached properties
+        # known: what the pass over the faces found, for the mesh's cached properties.
         if normals in WEIGHTINGS:
             s = surface(p, f, normals)
             vn, fn, ok = s.vertex, s.face, s.ok
@@ -126,15 +148,7 @@ class Mesh:
                     colors = None if colors is None else np.asarray(colors)[origin_of]
                     uvs = None if uvs is None else np.asarray(uvs)[origin_of]
         elif normals in ("file", "exact"):
-            if file_normals is None:
-                what = "stores no vertex normals" if normals == "file" else "has no analytic normals (exact is for primitives)"
-                raise MeshError(f"{source}: normals = {normals!r} but the mesh {what}")
-            fn_arr = np.asarray(file_normals, dtype=np.float64)
-            if fn_arr.shape != p.shape:
-                raise MeshError(f"{source}: {len(fn_arr)} stored normals for {len(p)} vertices")
-            fn, ok, volume = face_pass(p, f)
-            known = {"signed_volume": volume}
-            vn = unitize_file_normals(fn_arr, lambda: mesh_normals(p, f, "angle")[0])
+            vn, fn, ok, known = _given_normals(p, f, normals, file_normals, source)
         else:
             raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
         mesh = cls(p, f, vn, fn, ok, source=source, normals=normals,
@@ -142,16 +156,20 @@ class Mesh:
                    uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source))
         mesh.__dict__.update(known)  # cached_property values, as if asked for already
         if mesh.signed_volume < 0 and mesh.is_closed:  # the volume first: it is the cheaper test
-            # An inside-out file: every facet faces in. Turned round, it shades lit
-            # from outside, and culling and two-sided lighting see it as closed.
-            stored = file_normals
-            if stored is not None and normals in ("file", "exact"):
-                agree = np.einsum("ij,ij->", vn[f[:, 0]], fn)
-                # Normals that face in with the old winding turn with it; outward ones stay.
-                stored = -np.asarray(stored, dtype=np.float64) if agree > 0 else stored
-            return cls.from_arrays(p, f[:, [0, 2, 1]], normals=normals, file_normals=stored, source=source,
-                                   copy=False, colors=mesh.colors, uvs=mesh.uvs)
+            return mesh._turned_round(file_normals)
         return mesh
+
+    def _turned_round(self, file_normals) -> "Mesh":
+        """The mesh with every face's winding reversed, for an inside-out file: every facet faces in.
+        Turned round, it shades lit from outside, and culling and two-sided lighting see it as closed."""
+        stored = file_normals
+        if stored is not None and self.normals in ("file", "exact"):
+            agree = np.einsum("ij,ij->", self.vertex_normals[self.faces[:, 0]], self.face_normals)
+            # Normals that face in with the old winding turn with it; outward ones stay.
+            stored = -np.asarray(stored, dtype=np.float64) if agree > 0 else stored
+        return type(self).from_arrays(self.positions, self.faces[:, [0, 2, 1]], normals=self.normals,
+                                      file_normals=stored, source=self.source, copy=False, colors=self.colors,
+                                      uvs=self.uvs)
 
     def transformed(self, matrix) -> "Mesh":
         """The mesh under an affine 4×4 model matrix (column vectors), in float64.
@@ -260,44 +278,52 @@ def closed_and_consistent(faces: np.ndarray, n: int) -> bool:
     reverse, so it must only be unique; it is set aside.
     """
     f = np.asarray(faces)
-    n = np.int64(max(int(n), 1))
-    total = 3 * len(f)
-    aside = np.iinfo(np.int64).max  # a loop's place: past every key (n² < 2⁶³)
     with small_pages():
-        keys = np.empty(total, np.int64)
-        loops = []
-        for start in range(0, len(f), _EDGE_BLOCK):
-            a = np.asarray(f[start:start + _EDGE_BLOCK], dtype=np.int64)  # (m, 3): the faces' corners
-            b = np.empty_like(a)  # the next corners: the edges a -> b (slices copy faster than a[:, [1, 2, 0]])
-            b[:, :2] = a[:, 1:]
-            b[:, 2] = a[:, 0]
-            key = keys[3 * start:3 * start + a.size].reshape(a.shape)
-            np.minimum(a, b, out=key)
-            key *= n
-            key += np.maximum(a, b)
-            key *= 1 - 2 * (a > b)  # arithmetic: a masked np.negative runs slower
-            same = a == b
-            if same.any():
-                loops.append(a[same])
-                key[same] = aside
+        keys, loops = _edge_keys(f, np.int64(max(int(n), 1)))
         if loops:
             looped = np.sort(np.concatenate(loops))
             if (looped[1:] == looped[:-1]).any():
                 return False
-        edges = total - sum(len(x) for x in loops)
+        edges = len(keys) - sum(len(x) for x in loops)
         if edges % 2:
             return False
         with np.errstate(over="ignore"):
             if loops:
-                keys[keys == aside] = 0
+                keys[keys == _ASIDE] = 0
             if keys.sum() != 0:  # (integer sums wrap; a key and its negation still cancel)
                 return False
-        keys.sort()
-        half = edges // 2
-        down, up = keys[:half], keys[total - half:]  # the loops' zeros lie between
-        if not (down[-1:] < 0).all() or not (up[:1] > 0).all():
-            return False
-        return bool(np.array_equal(-down[::-1], up) and not (up[1:] == up[:-1]).any())
+        return _keys_pair_up(keys, edges // 2)
+
+
+def _edge_keys(f: np.ndarray, n: np.int64) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Every edge's signed key (closed_and_consistent), a loop's set to _ASIDE, and the loops' vertex ids."""
+    keys = np.empty(3 * len(f), np.int64)
+    loops = []
+    for start in range(0, len(f), _EDGE_BLOCK):
+        a = np.asarray(f[start:start + _EDGE_BLOCK], dtype=np.int64)  # (m, 3): the faces' corners
+        b = np.empty_like(a)  # the next corners: the edges a -> b (slices copy faster than a[:, [1, 2, 0]])
+        b[:, :2] = a[:, 1:]
+        b[:, 2] = a[:, 0]
+        key = keys[3 * start:3 * start + a.size].reshape(a.shape)
+        np.minimum(a, b, out=key)
+        key *= n
+        key += np.maximum(a, b)
+        key *= 1 - 2 * (a > b)  # arithmetic: a masked np.negative runs slower
+        same = a == b
+        if same.any():
+            loops.append(a[same])
+            key[same] = _ASIDE
+    return keys, loops
+
+
+def _keys_pair_up(keys: np.ndarray, half: int) -> bool:
+    """Whether, sorted, the ``half`` negative keys are the ``half`` positive ones negated, none twice
+    (the loops' zeros lie between)."""
+    keys.sort()
+    down, up = keys[:half], keys[len(keys) - half:]
+    if not (down[-1:] < 0).all() or not (up[:1] > 0).all():
+        return False
+    return bool(np.array_equal(-down[::-1], up) and not (up[1:] == up[:-1]).any())
 
 
 @dataclass(eq=False)
