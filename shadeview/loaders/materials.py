@@ -110,44 +110,55 @@ def _open_picture(path: str):
 
 
 def material_keys(mat) -> tuple[dict, object]:
-    """The Material keys a file's material sets, and its diffuse picture (a PIL image or None).
+    """The Material keys a file's material sets, and its diffuse picture (a PIL image or None):
+    a glTF PBRMaterial's by ``_pbr_keys``, an OBJ/MTL SimpleMaterial's by ``_mtl_keys``."""
+    if hasattr(mat, "baseColorFactor") or hasattr(mat, "metallicFactor"):
+        return _pbr_keys(mat), getattr(mat, "baseColorTexture", None)
+    return _mtl_keys(mat), getattr(mat, "image", None)
 
-    OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks, Ns give ka, kd, ks, shininess.
-    glTF (PBRMaterial): the base colour b (factor, linear) and metalness m give
-    kd = ka = b·(1 − m) and ks = 0.04·(1 − m) + b·m (the reflectance at normal
-    incidence of metallic-roughness); the roughness r gives the shininess of the
-    Phong lobe matching Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴].
+
+def _pbr_keys(mat) -> dict:
+    """glTF's metallic-roughness in the classic model's keys.
+
+    The base colour b (factor, linear) and metalness m give kd = ka = b·(1 − m)
+    and ks = 0.04·(1 − m) + b·m (the reflectance at normal incidence of
+    metallic-roughness); the roughness r gives the shininess of the Phong lobe
+    matching Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴].
     A metallicRoughnessTexture scales m and r by its mean blue and green (the
     model has one ks and shininess a material, not one a texel): without it the
     factors' default of 1 would make a textured file's metal black.
     """
-    def rgb(values, scale=255.0):
-        return tuple(float(x) for x in np.clip(np.asarray(values, dtype=np.float64)[:3] / scale, 0.0, 1.0))
+    base = np.asarray(_rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
+    metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
+    rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
+    packed = getattr(mat, "metallicRoughnessTexture", None)
+    if packed is not None:
+        try:
+            texels = np.asarray(packed.convert("RGB"), dtype=np.float64) / 255.0  # linear, as glTF stores it
+            rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
+        except (OSError, ValueError):
+            pass  # an unreadable picture: the factors alone
+    metal, rough = min(max(metal, 0.0), 1.0), min(max(rough, 0.0), 1.0)
+    alpha2 = max(rough**4, 1e-8)
+    return {"kd": tuple(base * (1 - metal)), "ka": tuple(base * (1 - metal)),
+            "ks": tuple(0.04 * (1 - metal) + base * metal),
+            "shininess": float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))}
 
-    if hasattr(mat, "baseColorFactor") or hasattr(mat, "metallicFactor"):
-        base = np.asarray(rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
-        metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
-        rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
-        packed = getattr(mat, "metallicRoughnessTexture", None)
-        if packed is not None:
-            try:
-                texels = np.asarray(packed.convert("RGB"), dtype=np.float64) / 255.0  # linear, as glTF stores it
-                rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
-            except (OSError, ValueError):
-                pass  # an unreadable picture: the factors alone
-        metal, rough = min(max(metal, 0.0), 1.0), min(max(rough, 0.0), 1.0)
-        alpha2 = max(rough**4, 1e-8)
-        keys = {"kd": tuple(base * (1 - metal)), "ka": tuple(base * (1 - metal)),
-                "ks": tuple(0.04 * (1 - metal) + base * metal),
-                "shininess": float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))}
-        return keys, getattr(mat, "baseColorTexture", None)
+
+def _mtl_keys(mat) -> dict:
+    """OBJ/MTL's keys as they are: Ka, Kd, Ks, Ns give ka, kd, ks, shininess (those the file sets)."""
     keys = {}
     for key, attr in (("ka", "ambient"), ("kd", "diffuse"), ("ks", "specular")):
         value = getattr(mat, attr, None)
         if value is not None:
-            keys[key] = rgb(value)
+            keys[key] = _rgb(value)
     gloss = getattr(mat, "glossiness", None)
     if gloss is not None and np.isfinite(gloss):
         # Ns below 1 (0 is common) would make (R·V)^n light every point alike: 1 is the broadest lobe.
         keys["shininess"] = float(min(max(gloss, 1.0), 1e4))
-    return keys, getattr(mat, "image", None)
+    return keys
+
+
+def _rgb(values, scale=255.0) -> tuple[float, ...]:
+    """The first three of ``values`` divided by ``scale`` and clipped to [0, 1], as floats."""
+    return tuple(float(x) for x in np.clip(np.asarray(values, dtype=np.float64)[:3] / scale, 0.0, 1.0))

@@ -34,6 +34,23 @@ def read_parts(src: str):
     hints = _hints_for(src, document)  # what trimesh drops: the textures' wrap modes, MTL map options
     # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
     logging.getLogger("trimesh").setLevel(logging.ERROR)
+    scene = _load_scene(src, suffix)
+    linear_colors = src.lower().endswith((".glb", ".gltf"))  # glTF's COLOR_0 is linear; PLY/OFF/OBJ colours are sRGB
+    parts = []
+    for node in scene.graph.nodes_geometry:
+        part = _node_part(scene, node, src, linear_colors, hints)
+        if part is not None:
+            parts.append(part)
+    if not parts and src.lower().endswith(".ply"):
+        p, f, n = strip_geometry(src, scene)
+        return [(p, f, n, None, None, None, None, "")]
+    if not parts:
+        raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
+    return parts
+
+
+def _load_scene(src: str, suffix: str):
+    """trimesh's scene of ``src``, an OBJ's polygons ear-clipped first; a broken file's error in our words."""
     copy = None
     if suffix == ".obj":
         copy = triangulated_copy(src)  # concave polygons ear-clipped: trimesh would fan them
@@ -49,29 +66,25 @@ def read_parts(src: str):
     finally:
         if copy is not None:
             os.unlink(copy)
-    linear_colors = src.lower().endswith((".glb", ".gltf"))  # glTF's COLOR_0 is linear; PLY/OFF/OBJ colours are sRGB
-    parts = []
-    for node in scene.graph.nodes_geometry:
-        transform, name = scene.graph[node]
-        geom = scene.geometry.get(name)
-        if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
-            continue
-        v = np.asarray(geom.vertices, dtype=np.float64)
-        if not np.isfinite(v).all():
-            raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
-        faces = np.asarray(geom.faces, dtype=np.int64)
-        # Reading the cache, not the property: the property would compute normals.
-        stored = geom._cache.cache.get("vertex_normals")
-        stored = np.asarray(stored, dtype=np.float64) if stored is not None and np.shape(stored) == v.shape else None
-        positions, faces, stored = node_to_world(v, faces, stored, transform)
-        colors, uvs, material, texture = appearance(geom, len(v), linear_colors, src, hints)
-        parts.append((positions, faces, stored, colors, uvs, material, texture, str(node)))
-    if not parts and src.lower().endswith(".ply"):
-        p, f, n = strip_geometry(src, scene)
-        return [(p, f, n, None, None, None, None, "")]
-    if not parts:
-        raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
-    return parts
+    return scene
+
+
+def _node_part(scene, node, src: str, linear_colors: bool, hints: Hints):
+    """One node's part (as ``read_parts`` lists them), or None where its geometry has no faces."""
+    transform, name = scene.graph[node]
+    geom = scene.geometry.get(name)
+    if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
+        return None
+    v = np.asarray(geom.vertices, dtype=np.float64)
+    if not np.isfinite(v).all():
+        raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
+    faces = np.asarray(geom.faces, dtype=np.int64)
+    # Reading the cache, not the property: the property would compute normals.
+    stored = geom._cache.cache.get("vertex_normals")
+    stored = np.asarray(stored, dtype=np.float64) if stored is not None and np.shape(stored) == v.shape else None
+    positions, faces, stored = node_to_world(v, faces, stored, transform)
+    colors, uvs, material, texture = appearance(geom, len(v), linear_colors, src, hints)
+    return positions, faces, stored, colors, uvs, material, texture, str(node)
 
 
 def read_with_trimesh(src: str):
