@@ -2,8 +2,9 @@
 transform, colours, texture coordinates, material and texture. No GL.
 
 trimesh is imported at the top here, and this module only where a file needs
-it (``load_parts``): importing trimesh costs about 0.3 s, which a binary PLY,
-an STL or a plain OBJ never pays.
+it (``load_parts``): importing trimesh costs about 0.3 s, which a file the
+format modules read themselves (binary PLY and STL, plain OBJ, ASCII OFF)
+never pays.
 """
 
 from __future__ import annotations
