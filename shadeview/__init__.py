@@ -6,7 +6,8 @@ batch never imports moderngl or glfw.
 """
 
 from .errors import BackendError, MeshError, SceneError, ShaderError, ShadeviewError
-from .mesh import Mesh, load_mesh
+from .loaders import load_mesh
+from .mesh import Mesh
 from .primitives import make_primitive
 from .scene import (AmbientLight, Camera, DirectionalLight, Material, Object, PointLight, RenderSettings, Scene,
                     SpotLight)
