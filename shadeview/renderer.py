@@ -20,7 +20,7 @@ from .gpu_mesh import GpuMesh
 from .mesh import Mesh
 from .programs import ProgramCache
 from .frustum import spheres_visible
-from . import techniques
+from . import srgb, techniques
 from .scene import Object, Scene
 from .texture import Texture
 from .view import View, view_for  # noqa: F401  (view_for: re-exported where it always was)
@@ -283,7 +283,7 @@ class Renderer:
         if clamp:  # the background obeys the same single clamp as the shaded pixels
             bg = np.clip(bg, 0.0, 1.0)
             if scene.render.srgb:
-                bg = _srgb(bg)
+                bg = srgb.encode(bg)
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
         self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
 
@@ -470,6 +470,3 @@ def _release_fbo(fbo: moderngl.Framebuffer) -> None:
         att.release()
     fbo.release()
 
-
-def _srgb(c: np.ndarray) -> np.ndarray:
-    return np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)

@@ -50,9 +50,3 @@ class Texture:
         except (OSError, UnidentifiedImageError) as exc:
             raise MeshError(f"{path}: cannot read the texture ({exc})") from None
         return cls(rgb, wrap_u, wrap_v, source=str(path))
-
-
-def srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    """The sRGB decoding (IEC 61966-2-1), float64."""
-    c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)

@@ -13,7 +13,7 @@ from PIL import Image
 from checks import compare_with_reference
 from scenes import LIGHT_SETS, SHADINGS
 from shadeview import Camera, RenderSettings, Scene
-from shadeview.texture import srgb_to_linear
+from shadeview import srgb
 
 TEX_P99, TEX_RMSE = 0.6 / 255, 0.15 / 255  # as tests/test_colors.py: texel weights in reduced precision
 PICTURE = np.random.default_rng(7).integers(0, 256, (6, 6, 3), dtype=np.uint8)
@@ -109,7 +109,7 @@ def test_ply_vertex_colours(tmp_path, renderer, shading, encoding):
     path = tmp_path / "colours.ply"
     path.write_bytes(trimesh.exchange.ply.export_ply(ball, encoding=encoding.split("_")[0]))
     scene = _load(path)
-    np.testing.assert_allclose(scene.mesh.colors, srgb_to_linear(rgb / 255.0), atol=1e-12)  # PLY colours are sRGB
+    np.testing.assert_allclose(scene.mesh.colors, srgb.decode(rgb / 255.0), atol=1e-12)  # PLY colours are sRGB
     compare_with_reference(renderer, scene, shading, min_covered=1500)
 
 

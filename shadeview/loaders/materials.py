@@ -14,7 +14,8 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from ..errors import MeshError, warn
-from ..texture import Texture, srgb_to_linear
+from .. import srgb
+from ..texture import Texture
 
 REPEAT = ("repeat", "repeat")
 
@@ -56,7 +57,7 @@ def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None)
         attributes = getattr(visual, "vertex_attributes", None)
         rgb = _unit_colors(attributes.get("color")) if attributes is not None else None
     if rgb is not None and rgb.shape == (n_vertices, 3) and np.isfinite(rgb).all():
-        colors = rgb if linear_colors else srgb_to_linear(rgb)
+        colors = rgb if linear_colors else srgb.decode(rgb)
     mat = getattr(visual, "material", None)
     uv = getattr(visual, "uv", None)
     if uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
