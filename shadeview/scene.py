@@ -37,6 +37,14 @@ class Material:
     kd: RGB = (0.6, 0.6, 0.6)
     ks: RGB = (0.3, 0.3, 0.3)
     shininess: float = 32.0
+    # Emission E, added to the lit sum before the one clamp: I = E + C·(ambient + diffuse) + specular.
+    # Neither the surface colour nor any light scales it (MTL Ke, glTF emissiveFactor × strength).
+    ke: RGB = (0.0, 0.0, 0.0)
+    # Unlit (glTF KHR_materials_unlit): I = E + C·kd, no light, ambient or specular term at all.
+    unlit: bool = False
+    # False: back faces are culled (glTF doubleSided = false); True: lit from both sides; None: the
+    # scene's render.two_sided.
+    double_sided: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -315,6 +323,9 @@ MATERIAL_FIELDS = {
     "kd": (S.rgb(1.0), Material.kd),
     "ks": (S.rgb(1.0), Material.ks),
     "shininess": (S.number(0.0), Material.shininess),
+    "ke": (S.rgb(), Material.ke),
+    "unlit": (S.boolean, Material.unlit),
+    "double_sided": (S.optional(S.boolean), Material.double_sided),
 }
 _ATTENUATION = S.vec3()
 _LIGHT_FIELDS = {

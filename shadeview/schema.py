@@ -77,6 +77,15 @@ def boolean(value, path):
     return value
 
 
+def optional(field: Field) -> Field:
+    """``field``, or None: a value left to someone else (a material's sides to the scene's render settings)."""
+
+    def check(value, path):
+        return None if value is None else field(value, path)
+
+    return check
+
+
 def string(value, path):
     if not isinstance(value, str) or not value:
         raise Invalid(path, f"expected a non-empty string, got {_describe(value)}")
