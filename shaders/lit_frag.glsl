@@ -1,10 +1,11 @@
 // The fragment stage of flat and Gouraud shading: the side the pixel shows
 // picks its sums, and the surface colour (per pixel, whatever the model)
-// multiplies the ambient+diffuse one.
+// multiplies the ambient+diffuse one; the emission adds to both.
 // Provides: vec3 lit_intensity(), unclamped; the entry program clamps it once.
 #define LIT_DIRECTION in
 #include "lit_pars.glsl"
 #include "color_frag.glsl"
+#include "emission_pars.glsl"
 
 vec3 lit_intensity() {
 #if HAS_COLOR
@@ -15,10 +16,10 @@ vec3 lit_intensity() {
     vec3 D = v_diffuse;
     vec3 S = v_specular;
 #endif
-    return colored(D, S);
+    return emitted() + colored(D, S);
 #elif TWO_SIDED
-    return gl_FrontFacing ? v_intensity : v_intensity_back;
+    return emitted() + (gl_FrontFacing ? v_intensity : v_intensity_back);
 #else
-    return v_intensity;
+    return emitted() + v_intensity;
 #endif
 }

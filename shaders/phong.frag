@@ -6,6 +6,7 @@
 #include "color_frag.glsl"
 #include "normals.glsl"
 #include "sides_pars.glsl"
+#include "emission_pars.glsl"
 
 in vec3 v_pos;
 in vec3 v_normal;
@@ -18,8 +19,8 @@ void main() {
 #if HAS_COLOR
     vec3 D, S;
     illuminate_parts(v_pos, N, D, S);
-    f_color = encode_output(colored(D, S));
+    f_color = encode_output(emitted() + colored(D, S));
 #else
-    f_color = encode_output(illuminate(v_pos, N));
+    f_color = encode_output(emitted() + illuminate(v_pos, N));
 #endif
 }

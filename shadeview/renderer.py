@@ -24,7 +24,7 @@ from . import srgb, techniques
 from .scene import Object, Scene
 from .texture import Texture
 from .view import View, view_for  # noqa: F401  (view_for: re-exported where it always was)
-from .variants import key_for
+from .variants import culls_back_faces, key_for
 
 MAX_CACHED_MESHES = 8
 MAX_CACHED_TEXTURES = 64
@@ -65,6 +65,7 @@ class Renderer:
         self._textures: OrderedDict[int, tuple] = OrderedDict()
         self.max_size = self._gl.max_size
         self.objects_drawn = 0
+        self._cull_all = False  # the frame's own culling, which a single-sided material adds to per object
 
     # --- public API ----------------------------------------------------------
 
@@ -274,11 +275,9 @@ class Renderer:
         ctx.provoking_vertex = moderngl.LAST_VERTEX_CONVENTION  # flat shading's facet owns its last vertex
         # The Y flip mirrors the winding: culling and gl_FrontFacing (two-sided lighting) both need this.
         ctx.front_face = "cw" if flip_y else "ccw"
-        if cull:
-            ctx.enable(moderngl.CULL_FACE)
-            ctx.cull_face = "back"
-        else:
-            ctx.disable(moderngl.CULL_FACE)
+        ctx.cull_face = "back"
+        self._cull_all = cull
+        self._cull(cull)
         bg = np.asarray(scene.render.background, dtype=np.float64)
         if clamp:  # the background obeys the same single clamp as the shaded pixels
             bg = np.clip(bg, 0.0, 1.0)
@@ -286,6 +285,13 @@ class Renderer:
                 bg = srgb.encode(bg)
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
         self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
+
+    def _cull(self, on: bool) -> None:
+        """Back faces culled or drawn: for the whole frame (``cull``), or for a single-sided material's objects."""
+        if on:
+            self.ctx.enable(moderngl.CULL_FACE)
+        else:
+            self.ctx.disable(moderngl.CULL_FACE)
 
     def gpu_mesh(self, mesh: Mesh, keep: int = MAX_CACHED_MESHES) -> GpuMesh:
         """The mesh's GPU buffers, cached; ``keep`` meshes stay (a scene's every object, at least).
@@ -372,6 +378,7 @@ class Renderer:
                 self._gpu_texture(texture).use(0)
                 prog.set_sampler("u_texture", 0)
             offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
+            self._cull(self._cull_all or culls_back_faces(material))
             for i, gpu in enumerate(gpus):
                 if offset:
                     shared["u_offset"] = gpu.origin - view.origin
@@ -382,6 +389,7 @@ class Renderer:
                 elif offset:
                     prog.write("u_offset", shared["u_offset"])
                 gpu.vao(prog.program, technique.attributes, technique.layout).render(moderngl.TRIANGLES)
+        self._cull(self._cull_all)  # the buffers' passes and the overlays draw as the frame does
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
         """Unlit line overlays on the shaded mesh: its edges, its vertex normals, or world segments."""
@@ -441,13 +449,15 @@ class Renderer:
         prog = self.programs.get(key_for(scene, stage, face_normals=flat))
         uniforms = {"u_mvp": view.mvp.T, **uniforms}
         bases = np.concatenate([[0], np.cumsum([o.mesh.n_faces for o in scene.objects])])
-        for index, _, gpu in self._visible(scene, view):
+        for index, obj, gpu in self._visible(scene, view):
+            self._cull(self._cull_all or culls_back_faces(scene.material_of(obj)))  # as the picture drew it
             if prog.key.offset:
                 uniforms["u_offset"] = gpu.origin - view.origin
                 if stage == "face_id":  # facets numbered across the objects, in their order
                     uniforms["u_face_base"] = np.array(float(bases[index]))
             prog.set_uniforms(uniforms)
             gpu.vao(prog.program, attributes, "flat" if flat else "smooth").render(moderngl.TRIANGLES)
+        self._cull(self._cull_all)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:
         dtype = "f1" if fbo.color_attachments[0].dtype == "f1" else "f4"

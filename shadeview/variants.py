@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import shading_models
-from .scene import Material, Object, Scene, lights_by_type
+from .scene import LightsByType, Material, Object, Scene, lights_by_type
 from .vectors import unit as _unit
 
 # The unlit programs' entry files by stage (the lit ones are shading_models' rows): auxiliary
@@ -53,6 +53,7 @@ class VariantKey:
     texture: bool = False  # the object has a diffuse texture: a_uv and a sampler
     mirror_u: bool = False  # the texture wraps by mirrored repeat along u (folded in the shader)
     mirror_v: bool = False
+    emission: bool = False  # the material emits: E is added to the lit sum (u_emission)
 
     @property
     def lit(self) -> bool:
@@ -77,7 +78,8 @@ class VariantKey:
             )
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
                      NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
-                     HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture))
+                     HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture),
+                     HAS_EMISSION=int(self.emission))
             if self.mirror_u or self.mirror_v:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
         return d
@@ -100,7 +102,12 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         offset = offset and stage in ("buffers", "face_id")
         return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset)
     by = lights_by_type(lights)
-    ambient = any(any(l.intensity) for l in by.ambient) and any(m.ka)
+    if m.unlit:
+        # I = E + C·kd: the ambient term's program with kd for ka·ΣIa, and no light at all.
+        by = LightsByType((), (), (), ())
+        ambient = any(m.kd)
+    else:
+        ambient = any(any(l.intensity) for l in by.ambient) and any(m.ka)
     attenuated = by.point + by.spot
     spots = by.spot
     direct = len(by.direct)
@@ -120,13 +127,25 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         srgb=scene.render.srgb,
         flip_y=flip_y,
         nonfinite_flag=nonfinite_flag,
-        two_sided=scene.render.two_sided and shows_back_faces(scene, obj.mesh),
+        two_sided=lit_from_behind(scene, m) and shows_back_faces(scene, obj.mesh),
         offset=offset,
         vertex_color=obj.mesh.colors is not None,
         texture=obj.texture is not None,
         mirror_u=obj.texture is not None and obj.texture.wrap_u == "mirror",
         mirror_v=obj.texture is not None and obj.texture.wrap_v == "mirror",
+        emission=any(m.ke),
     )
+
+
+def lit_from_behind(scene: Scene, material: Material) -> bool:
+    """Whether a back face of the material is lit (with its normal negated) rather than culled or left dark:
+    the material's own ``double_sided`` where it says, else the scene's ``render.two_sided``."""
+    return scene.render.two_sided if material.double_sided is None else material.double_sided
+
+
+def culls_back_faces(material: Material) -> bool:
+    """A single-sided material (glTF ``doubleSided: false``): its back faces are not drawn at all."""
+    return material.double_sided is False
 
 
 def shows_back_faces(scene: Scene, mesh) -> bool:
@@ -148,6 +167,12 @@ def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.nd
         return {}
     m = material if material is not None else scene.material
     u: dict[str, np.ndarray] = {}
+    if key.emission:
+        u["u_emission"] = np.array(m.ke)
+    if m.unlit:
+        if key.ambient:
+            u["u_ambient"] = np.array(m.kd)
+        return u
     if key.num_dir + key.num_point + key.num_spot:
         u["u_kd"] = np.array(m.kd)
     if key.ambient:

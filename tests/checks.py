@@ -40,6 +40,12 @@ COVERAGE_TOL = 0.005
 FACET_TOL = 0.003
 
 
+# Textured cases: the GL weighs texels in reduced precision, the reference in float64: measured
+# worst over the textured cases on EGL and OSMesa, p99 0.30/255 and RMSE 0.077/255.
+TEX_P99 = 0.6 / 255
+TEX_RMSE = 0.15 / 255
+
+
 def render_checked(renderer, scene, shading=None, *, clamp=True, **buffers):
     """``render_frame`` with the non-finite flag on, failing on any NaN or Inf before the clamp."""
     frame = renderer.render_frame(scene, shading, clamp=clamp, mask=True, nonfinite=True, **buffers)

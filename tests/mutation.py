@@ -31,6 +31,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
+MATERIAL_TERMS = "tests/test_material_terms.py"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 
 
@@ -107,13 +108,13 @@ MUTANTS = (
     Mutant("a frustum plane read with the wrong sign", "shadeview/frustum.py",
            (("m[3] + m[0], m[3] - m[0]", "m[3] + m[0], m[3] + m[0]"),), tests=("tests/test_objects.py",)),
     Mutant("the surface colour multiplies the specular sum too (Phong)", "shaders/phong.frag",
-           (("f_color = encode_output(colored(D, S));", "f_color = encode_output(surface_color() * (D + S));"),),
+           (("encode_output(emitted() + colored(D, S));", "encode_output(emitted() + surface_color() * (D + S));"),),
            tests=("tests/test_colors.py",)),
     Mutant("the surface colour taken once per facet in flat shading", "shaders/flat.vert",
            (("    pass_color();\n", "    pass_color();\n#if HAS_VERTEX_COLOR\n    v_color = vec3(1.0);\n#endif\n"),),
            tests=("tests/test_colors.py",)),
     Mutant("flat's and Gouraud's colour applied to the summed intensity", "shaders/lit_frag.glsl",
-           (("    return colored(D, S);", "    return surface_color() * (D + S);"),),
+           (("    return emitted() + colored(D, S);", "    return emitted() + surface_color() * (D + S);"),),
            tests=("tests/test_colors.py",)),
     Mutant("textures not decoded from sRGB", "shadeview/renderer.py",
            (("internal_format=GL_SRGB8)", "internal_format=None)"),), tests=("tests/test_colors.py",)),
@@ -191,6 +192,20 @@ MUTANTS = (
     Mutant("OFF colours dropped, as trimesh drops them", "shadeview/loaders/__init__.py",
            (("                    return off.read_off(data)", "                    return None"),),
            tests=("tests/test_off_colours.py",)),
+    Mutant("emission dropped", "shaders/emission_pars.glsl",
+           (("    return u_emission;", "    return u_emission * min(u_emission.x, 0.0);"),), tests=(MATERIAL_TERMS,)),
+    Mutant("emission scaled by the surface colour (Phong)", "shaders/phong.frag",
+           (("encode_output(emitted() + colored(D, S));", "encode_output(colored(D + emitted(), S));"),),
+           tests=("tests/test_material_terms.py",)),
+    Mutant("an unlit material lit", "shadeview/variants.py",
+           (("    if m.unlit:\n        # I = E", "    if False:\n        # I = E"),
+            ("    if m.unlit:\n        if key.ambient:", "    if False:\n        if key.ambient:")),
+           tests=("tests/test_material_terms.py",)),
+    Mutant("a single-sided material's back faces drawn", "shadeview/variants.py",
+           (("    return material.double_sided is False", "    return False"),), tests=("tests/test_material_terms.py",)),
+    Mutant("the buffers not culled with their single-sided object", "shadeview/renderer.py",
+           (("self._cull(self._cull_all or culls_back_faces(scene.material_of(obj)))  # as the picture drew it",
+             "pass"),), tests=(MATERIAL_TERMS,)),
     Mutant("PNG written in place, not atomically", "shadeview/writers.py",
            (('atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))',
              'open(path, "wb").write(png_bytes(to_uint8(rgb)))'),), tests=("tests/test_atomic_writes.py",)),

@@ -8,12 +8,17 @@ formula in float64 (README, "The illumination model"):
 
     I = ka·ΣIa + Σ f_att·f_spot·(kd·Ip·max(N·L,0) + ks·Ip·max(R·V,0)^n),  R = 2(N·L)N − L
 
-with the specular term 0 where N·L <= 0, and a single clamp at the end.
+with the specular term 0 where N·L <= 0, and a single clamp at the end. A
+material's emission E adds to that sum, untouched by the surface colour; an
+unlit material is E + C·kd alone.
 
 Two-sided lighting (``render.two_sided``): where the ray meets a facet from
 behind (its winding's normal points away from the eye), the shading normal is
 negated: the facet's normal for flat, the vertex normals for Gouraud (both
-sides lit at the vertices), the interpolated normal for Phong.
+sides lit at the vertices), the interpolated normal for Phong. A material's
+``double_sided`` overrides the scene's choice for its object, and False there
+means single-sided: a ray passes through the object's back faces, as if they
+were not there.
 """
 
 from __future__ import annotations
@@ -38,8 +43,11 @@ def camera_rays(camera, width, height):
     return eye, d / np.linalg.norm(d, axis=-1, keepdims=True), f
 
 
-def raycast(positions, faces, eye, dirs, budget=400_000):
+def raycast(positions, faces, eye, dirs, budget=400_000, one_sided=None):
     """Nearest hit per ray: face index (-1 for none), barycentrics (.., 3), distance t.
+
+    ``one_sided`` (bool per face): those faces are hit only from the front (their winding
+    counter-clockwise as the ray sees them), like faces a GL culls.
 
     Rays go in chunks of ``budget // faces`` so the (rays, faces, 3) temporaries
     stay near 10 MB each, whatever the mesh: the suite's memory bound.
@@ -64,6 +72,8 @@ def raycast(positions, faces, eye, dirs, budget=400_000):
             vv = np.einsum("rk,fk->rf", d, q) * inv
             tt = np.einsum("fk,fk->f", e2, q)[None] * inv
         ok = (np.abs(det) > 1e-300) & (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > 0)
+        if one_sided is not None:  # det = -(n·d) for the winding's normal n: > 0 where the ray sees the front
+            ok &= ~one_sided[None] | (det > 0)
         tt = np.where(ok, tt, np.inf)
         idx = np.argmin(tt, axis=1)
         rows = np.arange(len(d))
@@ -91,6 +101,8 @@ def illuminate_parts(P, N, eye, material, lights):
     """The ambient + diffuse sum (which a surface colour multiplies) and the specular sum."""
     P = np.asarray(P, float)
     ka, kd, ks = (np.asarray(getattr(material, k), float) for k in ("ka", "kd", "ks"))
+    if getattr(material, "unlit", False):
+        return np.broadcast_to(kd, P.shape).copy(), np.zeros(P.shape)
     n = float(material.shininess)
     I = np.zeros(P.shape)
     S = np.zeros(P.shape)
@@ -158,7 +170,8 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     faces = np.concatenate([m.faces + off for (m, _, _), off in zip(parts, offsets)])
     normals = np.concatenate([m.vertex_normals for m, _, _ in parts])
     owner = np.concatenate([np.full(len(m.faces), k) for k, (m, _, _) in enumerate(parts)])
-    face, bary, t = raycast(p, faces, eye, dirs)
+    single = np.array([getattr(mat, "double_sided", None) is False for _, mat, _ in parts])
+    face, bary, t = raycast(p, faces, eye, dirs, one_sided=single[owner] if single.any() else None)
     covered = face >= 0
     hit = np.maximum(face, 0)
     img = np.zeros(dirs.shape)
@@ -230,6 +243,8 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     tri = faces[hit]
     fn = _unit(np.cross(p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]))
     two_sided = getattr(scene.render, "two_sided", False)
+    if getattr(mat, "double_sided", None) is not None:
+        two_sided = mat.double_sided
     back = (two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0))[..., None]  # the ray meets the facet from behind
     if shading == "flat":
         centroid = p[faces].mean(axis=1)
@@ -249,7 +264,7 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
         P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
         N = _unit(np.einsum("hwk,hwkc->hwc", bary, vertex_normals[tri]))
         D, S = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights)
-    return (D if color is None else color * D) + S
+    return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + (D if color is None else color * D) + S
 
 
 def sphere_truth(scene, width=None, height=None, center=(0, 0, 0), radius=1.0):

@@ -145,3 +145,14 @@ def objects_scene(objects, lights="mixed", camera=CAMERA, size=(96, 96)):
 
 
 SHEET_CAMERA = Camera(eye=(0.3, -0.4, 2.4), target=(0.05, 0.0, 0.0), fov=50)
+
+
+def open_bowl() -> Mesh:
+    """An icosphere with its top cut away: from above and to the side, its inside shows."""
+    sphere = make_primitive("icosphere", subdivisions=3, normals="exact")
+    centroids = sphere.positions[sphere.faces].mean(axis=1)
+    faces = sphere.faces[centroids[:, 1] < 0.45]
+    return Mesh.from_arrays(sphere.positions, faces, normals="exact", file_normals=sphere.vertex_normals)
+
+
+BOWL_CAMERA = Camera(eye=(0.9, 2.6, 2.2), target=(0.0, -0.1, 0.0), fov=45)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from checks import compare_with_reference
+from checks import TEX_P99, TEX_RMSE, compare_with_reference
 from scenes import LIGHT_SETS, SHADINGS, SHEET_CAMERA, colored_sphere, objects_scene, pattern, textured_sheet
 from shadeview import Mesh, Object, Scene, make_primitive
 from shadeview.texture import Texture
@@ -29,10 +29,6 @@ def test_vertex_colours(renderer, shading, lights):
     assert spread.mean() > 0.05
 
 
-# The GL weighs texels in reduced precision, the reference in float64: measured
-# worst over these cases on EGL and OSMesa, p99 0.30/255 and RMSE 0.077/255.
-TEX_P99 = 0.6 / 255
-TEX_RMSE = 0.15 / 255
 
 
 @pytest.mark.parametrize("wrap, span", [("repeat", (-0.6, 1.7)), ("clamp", (-0.3, 1.2)), ("repeat", (0.0, 1.0))])

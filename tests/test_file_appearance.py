@@ -10,12 +10,11 @@ import pytest
 import trimesh
 from PIL import Image
 
-from checks import compare_with_reference
+from checks import TEX_P99, TEX_RMSE, compare_with_reference
 from scenes import LIGHT_SETS, SHADINGS
 from shadeview import Camera, RenderSettings, Scene
 from shadeview import srgb
 
-TEX_P99, TEX_RMSE = 0.6 / 255, 0.15 / 255  # as tests/test_colors.py: texel weights in reduced precision
 PICTURE = np.random.default_rng(7).integers(0, 256, (6, 6, 3), dtype=np.uint8)
 
 

@@ -13,7 +13,7 @@ import pytest
 import trimesh
 from PIL import Image
 
-from checks import compare_with_reference
+from checks import TEX_P99, TEX_RMSE, compare_with_reference
 from scenes import LIGHT_SETS, SHADINGS, SHEET_CAMERA, objects_scene, pattern, textured_sheet
 from shadeview import Object, RenderSettings, Scene
 from shadeview.loaders import load_parts
@@ -22,7 +22,6 @@ from shadeview.loaders.materials import TextureHint
 from shadeview.loaders.mtl import parse_map
 from shadeview.texture import Texture
 
-TEX_P99, TEX_RMSE = 0.6 / 255, 0.15 / 255  # as tests/test_colors.py
 PICTURE = np.random.default_rng(11).integers(0, 256, (6, 8, 3), dtype=np.uint8)
 
 

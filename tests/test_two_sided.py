@@ -10,19 +10,11 @@ import numpy as np
 import pytest
 
 from checks import compare_with_reference
-from scenes import CAMERA, LIGHT_SETS, MATERIAL, SHADINGS
-from shadeview import (AmbientLight, Camera, DirectionalLight, Mesh, PointLight, RenderSettings, Scene,
+from scenes import BOWL_CAMERA, CAMERA, LIGHT_SETS, MATERIAL, SHADINGS, open_bowl
+from shadeview import (AmbientLight, Camera, DirectionalLight, PointLight, RenderSettings, Scene,
                        make_primitive)
 from shadeview.variants import key_for
 
-
-
-def _bowl() -> Mesh:
-    """An icosphere with its top cut away: from above and to the side, its inside shows."""
-    sphere = make_primitive("icosphere", subdivisions=3, normals="exact")
-    centroids = sphere.positions[sphere.faces].mean(axis=1)
-    faces = sphere.faces[centroids[:, 1] < 0.45]
-    return Mesh.from_arrays(sphere.positions, faces, normals="exact", file_normals=sphere.vertex_normals)
 
 
 def _scene(mesh, lights, two_sided=True, camera=CAMERA):
@@ -30,13 +22,10 @@ def _scene(mesh, lights, two_sided=True, camera=CAMERA):
                  render=RenderSettings(width=96, height=96, two_sided=two_sided))
 
 
-BOWL_CAMERA = Camera(eye=(0.9, 2.6, 2.2), target=(0.0, -0.1, 0.0), fov=45)
-
-
 @pytest.mark.parametrize("lights", ["mixed", "several_each", "directional"])
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_the_inside_of_an_open_bowl_is_lit_like_the_reference(renderer, shading, lights):
-    scene = _scene(_bowl(), LIGHT_SETS[lights], camera=BOWL_CAMERA)
+    scene = _scene(open_bowl(), LIGHT_SETS[lights], camera=BOWL_CAMERA)
     assert key_for(scene, shading).two_sided
     stats, frame, ref = compare_with_reference(renderer, scene, shading, min_covered=2500)
     # The inside really is on screen, and lit beyond its ambient term.
@@ -65,7 +54,7 @@ def test_closed_meshes_compile_it_out_unless_the_eye_is_inside():
     near_cut = outside.replace(camera=dataclasses.replace(CAMERA, near=3.0))
     assert key_for(near_cut, "phong").two_sided
     off = outside.replace(render=RenderSettings(two_sided=False))
-    assert not key_for(off.replace(mesh=_bowl()), "gouraud").two_sided
+    assert not key_for(off.replace(mesh=open_bowl()), "gouraud").two_sided
 
 
 def test_a_closed_sphere_seen_from_inside_is_lit_on_its_inner_side(renderer):
