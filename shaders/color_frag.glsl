@@ -14,8 +14,10 @@
 #if HAS_VERTEX_COLOR
 in vec3 v_color;
 #endif
-#if HAS_TEXTURE
+#if HAS_UV
 in vec2 v_uv;
+#endif
+#if HAS_TEXTURE
 uniform sampler2D u_texture;
 #endif
 #ifndef TEXTURE_MIRROR_U

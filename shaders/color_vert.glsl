@@ -8,7 +8,7 @@
 in vec3 a_color;  // linear RGB
 out vec3 v_color;
 #endif
-#if HAS_TEXTURE
+#if HAS_UV
 in vec2 a_uv;
 out vec2 v_uv;
 #endif
@@ -17,7 +17,7 @@ void pass_color() {
 #if HAS_VERTEX_COLOR
     v_color = a_color;
 #endif
-#if HAS_TEXTURE
+#if HAS_UV
     v_uv = a_uv;
 #endif
 }

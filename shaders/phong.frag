@@ -4,7 +4,7 @@
 #include "illumination.glsl"
 #include "output.glsl"
 #include "color_frag.glsl"
-#include "normals.glsl"
+#include "normal_map_frag.glsl"
 #include "sides_pars.glsl"
 #include "emission_pars.glsl"
 
@@ -12,7 +12,7 @@ in vec3 v_pos;
 in vec3 v_normal;
 
 void main() {
-    vec3 N = unit_normal(v_normal);
+    vec3 N = mapped_normal(unit_normal(v_normal));
 #if TWO_SIDED
     if (!gl_FrontFacing) N = -N;
 #endif

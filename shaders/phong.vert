@@ -8,10 +8,17 @@ in vec3 a_pos;
 in vec3 a_normal;
 out vec3 v_pos;
 out vec3 v_normal;
+#if HAS_NORMAL_MAP
+in vec4 a_tangent;  // xyz along increasing u, w the handedness (normal_map_frag.glsl)
+out vec4 v_tangent;
+#endif
 
 void main() {
     gl_Position = project(a_pos);
     v_pos = scene_position(a_pos);
     v_normal = a_normal;
+#if HAS_NORMAL_MAP
+    v_tangent = a_tangent;
+#endif
     pass_color();
 }

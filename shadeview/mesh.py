@@ -15,6 +15,7 @@ import numpy as np
 
 from .crease import crease_normals
 from .errors import MeshError
+from .tangents import vertex_tangents
 from .normals import (WEIGHTINGS, face_pass, mesh_normals, signed_volume, small_pages, surface, unitize_file_normals,
                       weld_index)
 
@@ -252,6 +253,13 @@ class Mesh:
         Shared by ``is_closed``; ``from_arrays`` has it from the normals' weld."""
         index = weld_index(self.positions)
         return (self.faces if index is None else index[self.faces]), len(self.positions)
+
+    @cached_property
+    def tangents(self) -> np.ndarray:
+        """(V, 4) float64 tangent frames for a normal map (``tangents.vertex_tangents``); needs ``uvs``."""
+        if self.uvs is None:
+            raise MeshError(f"{self.source}: a normal map needs texture coordinates, and the mesh has none")
+        return vertex_tangents(self.positions, self.faces, self.vertex_normals, self.uvs)
 
     @cached_property
     def is_closed(self) -> bool:

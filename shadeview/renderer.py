@@ -62,7 +62,7 @@ class Renderer:
         self.programs = ProgramCache(self.ctx, root=shader_root, on_evict=self._forget_program)
         self._meshes: OrderedDict[int, GpuMesh] = OrderedDict()
         self._targets: dict[tuple, moderngl.Framebuffer] = {}
-        self._textures: OrderedDict[int, tuple] = OrderedDict()
+        self._textures: OrderedDict[tuple, tuple] = OrderedDict()  # (id, sRGB or linear) -> (weakref, texture)
         self.max_size = self._gl.max_size
         self.objects_drawn = 0
         self._cull_all = False  # the frame's own culling, which a single-sided material adds to per object
@@ -308,18 +308,24 @@ class Renderer:
             self._meshes.popitem(last=False)[1].release()
         return gpu
 
-    def _gpu_texture(self, texture: Texture) -> moderngl.Texture:
-        """The texture on the GPU, uploaded once: sRGB, mipmapped, trilinear, anisotropic where the GL does it right."""
-        entry = self._textures.get(id(texture))
+    def _gpu_texture(self, texture: Texture, srgb: bool = True) -> moderngl.Texture:
+        """The texture on the GPU, uploaded once: mipmapped, trilinear, anisotropic where the GL does it right;
+        sRGB for colours, linear (``srgb=False``) for data such as a normal map's vectors."""
+        entry = self._textures.get((id(texture), srgb))
         if entry is not None and entry[0]() is texture:
-            self._textures.move_to_end(id(texture))
+            self._textures.move_to_end((id(texture), srgb))
             return entry[1]
         if entry is not None:  # the id was reused by a new texture
             entry[1].release()
         img = texture.image[::-1]  # GL's row 0 is the bottom: v = 0 at the picture's bottom
         h, w = img.shape[:2]
-        tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(img).tobytes(), alignment=1,
-                               internal_format=GL_SRGB8)
+        if srgb:
+            tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(img).tobytes(), alignment=1,
+                                   internal_format=GL_SRGB8)
+        else:
+            # Data, not colour: half floats, because the GL filters 8-bit texels into 8-bit results,
+            # and a normal's 1/255 steps, through a sharp highlight, cost several /255 (llvmpipe).
+            tex = self.ctx.texture((w, h), 3, (img / 255.0).astype("f2").tobytes(), dtype="f2")
         tex.build_mipmaps()
         tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         # llvmpipe's anisotropic filter also blurs a magnified texture, which the
@@ -328,7 +334,7 @@ class Renderer:
         tex.anisotropy = 1.0 if "llvmpipe" in self._gl.info.get("renderer", "") else self.ctx.max_anisotropy
         tex.repeat_x = texture.wrap_u == "repeat"  # "mirror" is folded in the shader, onto a clamped texture
         tex.repeat_y = texture.wrap_v == "repeat"
-        self._textures[id(texture)] = (weakref.ref(texture), tex)
+        self._textures[(id(texture), srgb)] = (weakref.ref(texture), tex)
         while len(self._textures) > MAX_CACHED_TEXTURES:
             self._textures.popitem(last=False)[1][1].release()
         return tex
@@ -368,8 +374,9 @@ class Renderer:
         self.objects_drawn = len(visible)  # for tests and benchmarks: what the frustum test left
         for _, obj, gpu in visible:
             key = technique.key(scene, obj, clamp=clamp, flip_y=flip_y, nonfinite=nonfinite)
-            groups.setdefault((key, scene.material_of(obj), obj.texture), []).append(gpu)
-        for (key, material, texture), gpus in groups.items():
+            bump = (obj.normal_map, obj.normal_scale) if key.lit and key.normal_map else (None, 1.0)
+            groups.setdefault((key, scene.material_of(obj), obj.texture, bump), []).append(gpu)
+        for (key, material, texture, (normal_map, normal_scale)), gpus in groups.items():
             prog = self.programs.get(key)
             shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
             if not technique.strict:
@@ -377,6 +384,10 @@ class Renderer:
             if texture is not None:
                 self._gpu_texture(texture).use(0)
                 prog.set_sampler("u_texture", 0)
+            if normal_map is not None:
+                self._gpu_texture(normal_map, srgb=False).use(1)
+                prog.set_sampler("u_normal_map", 1)
+                shared["u_normal_scale"] = np.array(float(normal_scale))
             offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
             self._cull(self._cull_all or culls_back_faces(material))
             for i, gpu in enumerate(gpus):

@@ -10,6 +10,7 @@ and ``Scene.from_dict`` hand over to it. Pure Python and numpy; no GL.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -119,6 +120,10 @@ class Object:
     material: Material | None = None
     name: str = ""
     texture: Texture | None = None
+    # A tangent-space normal map (linear RGB, n = 2·texel − 1, glTF's convention), read by Phong
+    # shading alone, and its scale (glTF normalTexture.scale: the x and y of n are multiplied by it).
+    normal_map: Texture | None = None
+    normal_scale: float = 1.0
 
 
 class Bounds(NamedTuple):
@@ -169,10 +174,14 @@ class Scene:
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Object, got {type(obj).__name__}")
             if not isinstance(obj.mesh, Mesh):
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Mesh, got {type(obj.mesh).__name__}")
-            if obj.texture is not None and not isinstance(obj.texture, Texture):
-                raise SceneError(f"{self.source}: {where}: texture: expected a shadeview Texture")
-            if obj.texture is not None and obj.mesh.uvs is None:
-                raise SceneError(f"{self.source}: {where}: a texture needs texture coordinates, and the mesh has none")
+            for name in ("texture", "normal_map"):
+                if getattr(obj, name) is not None and not isinstance(getattr(obj, name), Texture):
+                    raise SceneError(f"{self.source}: {where}: {name}: expected a shadeview Texture")
+                if getattr(obj, name) is not None and obj.mesh.uvs is None:
+                    raise SceneError(f"{self.source}: {where}: a {name.replace('_', ' ')} needs texture coordinates, "
+                                     "and the mesh has none")
+            if not (isinstance(obj.normal_scale, (int, float)) and math.isfinite(obj.normal_scale)):
+                raise SceneError(f"{self.source}: {where}: normal_scale: expected a finite number")
             if obj.material is not None:
                 try:
                     obj = dataclasses.replace(obj, material=Material(

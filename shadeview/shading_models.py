@@ -27,6 +27,8 @@ class ShadingModel:
     layout: str  # gpu_mesh's vertex layout: "flat" or "smooth"
     attributes: tuple[str, ...]  # what the programs may read; uploaded and bound only where they do
     chart_color: str  # the benchmark chart's matplotlib colour
+    # Whether the model can show a normal map: only one evaluated per pixel sees detail smaller than a facet.
+    normal_map: bool = False
 
     @property
     def files(self) -> tuple[str, str]:
@@ -43,7 +45,8 @@ MODELS = (
     ShadingModel("gouraud", "Gouraud", "at each vertex, the intensities interpolated",
                  "gouraud.vert", "gouraud.frag", "smooth", SMOOTH_ATTRIBUTES, "tab:orange"),
     ShadingModel("phong", "Phong", "at each pixel, with the interpolated normal renormalised",
-                 "phong.vert", "phong.frag", "smooth", SMOOTH_ATTRIBUTES, "tab:green"),
+                 "phong.vert", "phong.frag", "smooth", SMOOTH_ATTRIBUTES + ("a_tangent",), "tab:green",
+                 normal_map=True),
 )
 
 NAMES = tuple(m.name for m in MODELS)

@@ -32,6 +32,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 MATERIAL_TERMS = "tests/test_material_terms.py"
+NORMAL_MAPS = "tests/test_normal_maps.py"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 
 
@@ -206,6 +207,12 @@ MUTANTS = (
     Mutant("the buffers not culled with their single-sided object", "shadeview/renderer.py",
            (("self._cull(self._cull_all or culls_back_faces(scene.material_of(obj)))  # as the picture drew it",
              "pass"),), tests=(MATERIAL_TERMS,)),
+    Mutant("a normal map's handedness ignored", "shaders/normal_map_frag.glsl",
+           (("vec3 B = cross(N, T) * (v_tangent.w < 0.0 ? -1.0 : 1.0);", "vec3 B = cross(N, T);"),), tests=(NORMAL_MAPS,)),
+    Mutant("a normal map's scale ignored", "shaders/normal_map_frag.glsl",
+           (("    n.xy *= u_normal_scale;", "    n.xy *= max(u_normal_scale, 1.0);"),), tests=(NORMAL_MAPS,)),
+    Mutant("a normal map filtered in 8 bits", "shadeview/renderer.py",
+           (("(img / 255.0).astype(\"f2\").tobytes(), dtype=\"f2\")", "img.tobytes())"),), tests=(NORMAL_MAPS,)),
     Mutant("PNG written in place, not atomically", "shadeview/writers.py",
            (('atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))',
              'open(path, "wb").write(png_bytes(to_uint8(rgb)))'),), tests=("tests/test_atomic_writes.py",)),

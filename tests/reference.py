@@ -175,11 +175,14 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     covered = face >= 0
     hit = np.maximum(face, 0)
     img = np.zeros(dirs.shape)
+    bumps = _normal_maps(scene)
+    uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.positions), 2)) for m, _, _ in parts])
     for k, (mesh, material, texture) in enumerate(parts):
         mine = covered & (owner[hit] == k)
         if mine.any() or k == 0:
             color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary)
-            shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading, color)
+            bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k], uvs)
+            shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading, color, bump)
             img = np.where(mine[..., None], shaded, img)
     if clamp:
         img = np.clip(img, 0, 1)
@@ -187,6 +190,37 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     img = np.where(covered[..., None], img, bg)
     depth = np.where(covered, t * np.sum(dirs * forward, axis=-1), 0.0)
     return img, covered, face, depth
+
+
+def _normal_maps(scene):
+    """(normal map, scale) of each part, (None, 1) where it has none."""
+    objects = getattr(scene, "objects", None) or ()
+    if not objects:
+        return [(None, 1.0)]
+    return [(getattr(o, "normal_map", None), getattr(o, "normal_scale", 1.0)) for o in objects]
+
+
+def bent_normals(N, p, uvs, faces, tri_index, bary, normal_map, scale):
+    """Phong's normal bent by a tangent-space normal map at each pixel (.., 3).
+
+    The frame: T and B are the hit facet's dP/du and dP/dv (exact for its affine
+    parametrisation), T made orthogonal to N, B = ±(N × T) on B's side; the map
+    read bilinearly at level 0 with no colour decoding, n = 2·texel − 1, n.xy × scale.
+    """
+    f = faces[tri_index]
+    e1, e2 = p[f[..., 1]] - p[f[..., 0]], p[f[..., 2]] - p[f[..., 0]]
+    d1, d2 = uvs[f[..., 1]] - uvs[f[..., 0]], uvs[f[..., 2]] - uvs[f[..., 0]]
+    det = d1[..., 0] * d2[..., 1] - d2[..., 0] * d1[..., 1]
+    r = np.divide(1.0, det, out=np.zeros_like(det), where=np.abs(det) > 1e-300)[..., None]
+    dpdu = (e1 * d2[..., 1:2] - e2 * d1[..., 1:2]) * r
+    dpdv = (e2 * d1[..., 0:1] - e1 * d2[..., 0:1]) * r
+    T = _unit(dpdu - N * np.sum(N * dpdu, axis=-1, keepdims=True))
+    side = np.where(np.sum(np.cross(N, T) * dpdv, axis=-1, keepdims=True) < 0, -1.0, 1.0)
+    B = side * np.cross(N, T)
+    uv = np.einsum("hwk,hwkc->hwc", bary, uvs[f])
+    n = sample_bilinear(normal_map, uv, decode=False) * 2.0 - 1.0
+    n[..., :2] *= scale
+    return _unit(T * n[..., :1] + B * n[..., 1:2] + N * n[..., 2:3])
 
 
 def _surface_color(mesh, texture, tri, bary):
@@ -204,14 +238,18 @@ def _surface_color(mesh, texture, tri, bary):
     return C
 
 
-def sample_bilinear(texture, uv):
+def sample_bilinear(texture, uv, decode=True):
     """GL's LINEAR filter on level 0 of an sRGB texture: decode, then weigh the four nearest texel centres.
 
     Texture row 0 is the picture's top and v = 0 its bottom; texel (i, j) has its
     centre at ((i + 0.5) / W, (j + 0.5) / H) counted from the bottom left.
     """
     img = np.asarray(texture.image, float) / 255.0
-    lin = np.where(img <= 0.04045, img / 12.92, ((img + 0.055) / 1.055) ** 2.4)[::-1]  # row 0 = bottom
+    if not decode:  # data textures (normal maps) are uploaded as half floats: the GL filters those
+        img = img.astype(np.float16).astype(float)
+    if decode:
+        img = np.where(img <= 0.04045, img / 12.92, ((img + 0.055) / 1.055) ** 2.4)
+    lin = img[::-1]  # row 0 = bottom
     h, w = lin.shape[:2]
 
     def axis(coord, size, wrap):
@@ -235,7 +273,7 @@ def sample_bilinear(texture, uv):
     return top * (1 - fy) + bottom * fy
 
 
-def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading, color=None):
+def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading, color=None, bump=None):
     """Every pixel shaded with one material (the caller keeps those of its object):
     I = C·D + S, with D the ambient + diffuse sum and S the specular sum."""
     lights = scene.lights
@@ -263,6 +301,9 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     else:
         P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
         N = _unit(np.einsum("hwk,hwkc->hwc", bary, vertex_normals[tri]))
+        if bump is not None:
+            normal_map, scale, uvs = bump
+            N = bent_normals(N, p, uvs, faces, hit, bary, normal_map, scale)
         D, S = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights)
     return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + (D if color is None else color * D) + S
 
