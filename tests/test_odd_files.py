@@ -38,10 +38,7 @@ REFUSED = {
     "draco": (lambda d: d.update(extensionsRequired=["KHR_draco_mesh_compression"]),
               "needs KHR_draco_mesh_compression (Draco-compressed geometry)"),
     "meshopt": (lambda d: d.update(extensionsRequired=["EXT_meshopt_compression"]), "needs EXT_meshopt_compression"),
-    "quantized": (lambda d: d.update(extensionsRequired=["KHR_mesh_quantization"]), "needs KHR_mesh_quantization"),
     "unused-meshes": (lambda d: [n.pop("mesh", None) for n in d["nodes"]], "no node uses the file's meshes"),
-    "strips": (lambda d: d["meshes"][0]["primitives"][0].update(mode=5), "draws triangle strips"),
-    "fans": (lambda d: d["meshes"][0]["primitives"][0].update(mode=6), "draws triangle fans"),
     "lines": (lambda d: d["meshes"][0]["primitives"][0].update(mode=1), "draws lines"),
 }
 
@@ -57,6 +54,20 @@ def test_gltf_files_the_loader_cannot_show_are_refused_in_its_words(tmp_path, ca
     assert r.returncode == 2 and words in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.parametrize("mode, faces", [(5, 34), (6, 34)])
+def test_gltf_strips_and_fans_are_triangulated_not_refused(tmp_path, mode, faces):
+    # Once refused, when trimesh read glTF; the direct reader triangulates them (tests/test_gltf_reader.py).
+    path = _gltf_files(tmp_path, lambda d: d["meshes"][0]["primitives"][0].update(mode=mode))
+    assert load_mesh(path, crease=None).n_faces == faces
+
+
+def test_a_gltf_requiring_mesh_quantization_loads(tmp_path):
+    # Once refused: the extension is only accessor types, which the direct reader reads.
+    path = _gltf_files(tmp_path, lambda d: d.update(extensionsRequired=["KHR_mesh_quantization"],
+                                                     extensionsUsed=["KHR_mesh_quantization"]))
+    assert load_mesh(path).n_faces == 12
 
 
 def test_a_missing_buffer_file_is_named(tmp_path):

@@ -55,8 +55,10 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
                                 colors=colors, crease=crease_for(len(faces), crease))
         _refuse_empty([Part(mesh)], src)
         return [Part(mesh)]
-    # Imported only here, where a file needs it: importing trimesh costs about 0.3 s (see trimesh_scene).
-    from .trimesh_scene import read_parts
+    if src.lower().endswith((".gltf", ".glb")):
+        from .gltf_scene import read_parts  # glTF read directly: trimesh drops much of what it holds
+    else:  # Imported only here, where a file needs it: importing trimesh costs about 0.3 s (see trimesh_scene).
+        from .trimesh_scene import read_parts
 
     parts = [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
                                    crease=crease_for(len(f), crease)),

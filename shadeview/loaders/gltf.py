@@ -14,47 +14,59 @@ from __future__ import annotations
 
 import json
 import os
-import struct
 from urllib.parse import unquote
 
 import numpy as np
 
-from ..errors import MeshError
+from ..errors import MeshError, warn
+from .gltf_buffers import read_container
 from .materials import Hints, TextureHint
 
-# Extensions whose data only a decoder can read: without one the geometry is garbage.
-UNREADABLE = {
-    "KHR_draco_mesh_compression": "Draco-compressed geometry",
-    "EXT_meshopt_compression": "meshopt-compressed buffers",
-    "KHR_meshopt_compression": "meshopt-compressed buffers",
-    "KHR_mesh_quantization": "quantized vertex attributes",
-    "KHR_texture_basisu": "Basis Universal textures",
-    "EXT_texture_webp": "WebP textures",
+# Every Khronos and EXT extension the loader knows: (status, what it is, what happens). "implemented":
+# read. "ignored": the file renders without it, with one warning naming it; a file that requires it is
+# refused (it says it cannot be shown right without). "undecodable": data only a decoder reads; a file
+# that merely uses it carries a fallback, which is read. The README's extension table is this one.
+EXTENSIONS = {
+    "KHR_mesh_quantization": ("implemented", "quantized vertex attributes", "integer attributes read, normalized or not"),
+    "KHR_texture_transform": ("implemented", "texture transforms",
+                              "the base colour texture's offset, rotation, scale and texCoord applied to its UVs"),
+    "KHR_materials_emissive_strength": ("implemented", "emission above 1", "multiplies emissiveFactor into ke"),
+    "KHR_materials_unlit": ("implemented", "unlit materials", "unlit = true"),
+    "EXT_mesh_gpu_instancing": ("implemented", "instanced nodes", "one object per instance"),
+    "KHR_materials_clearcoat": ("ignored", "a clear coat", "the base layer alone"),
+    "KHR_materials_sheen": ("ignored", "sheen", "no sheen"),
+    "KHR_materials_transmission": ("ignored", "transmission", "opaque"),
+    "KHR_materials_volume": ("ignored", "volumes", "a thin surface"),
+    "KHR_materials_ior": ("ignored", "an index of refraction", "the 0.04 reflectance of ior 1.5"),
+    "KHR_materials_specular": ("ignored", "a specular colour and strength", "ks from metallic-roughness"),
+    "KHR_materials_iridescence": ("ignored", "iridescence", "none"),
+    "KHR_materials_anisotropy": ("ignored", "anisotropic highlights", "an isotropic lobe"),
+    "KHR_materials_dispersion": ("ignored", "dispersion", "none"),
+    "KHR_materials_diffuse_transmission": ("ignored", "diffuse transmission", "opaque"),
+    "KHR_materials_pbrSpecularGlossiness": ("ignored", "specular-glossiness materials",
+                                            "the material's metallic-roughness fallback, or its defaults"),
+    "KHR_materials_variants": ("ignored", "material variants", "each primitive's default material"),
+    "KHR_lights_punctual": ("ignored", "the file's lights", "the scene's lights"),
+    "EXT_lights_image_based": ("ignored", "image-based lights", "the scene's lights"),
+    "KHR_animation_pointer": ("ignored", "animated properties", "the still scene"),
+    "KHR_xmp_json_ld": ("ignored", "XMP metadata", "not read"),
+    "KHR_texture_basisu": ("undecodable", "Basis Universal textures", "the texture's fallback source, if any"),
+    "EXT_texture_webp": ("undecodable", "WebP textures", "the texture's fallback source, if any"),
+    "EXT_texture_avif": ("undecodable", "AVIF textures", "the texture's fallback source, if any"),
+    "KHR_draco_mesh_compression": ("undecodable", "Draco-compressed geometry", "the uncompressed fallback accessors"),
+    "EXT_meshopt_compression": ("undecodable", "meshopt-compressed buffers", "the uncompressed fallback buffers"),
+    "KHR_meshopt_compression": ("undecodable", "meshopt-compressed buffers", "the uncompressed fallback buffers"),
 }
-TRIANGLES = 4
-MODES = {0: "points", 1: "lines", 2: "line loops", 3: "line strips", 5: "triangle strips", 6: "triangle fans"}
 GLTF_WRAPS = {10497: "repeat", 33071: "clamp", 33648: "mirror"}  # GL_REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT
 
 
 def gltf_document(path: str) -> dict:
     """The JSON of a .gltf or .glb file, or a MeshError saying why there is none."""
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read()
-    except OSError as exc:
-        raise MeshError(f"{path}: cannot read ({exc.strerror})") from None
-    if path.lower().endswith(".glb") or data[:4] == b"glTF":
-        if len(data) < 20 or data[:4] != b"glTF":
-            raise MeshError(f"{path}: not a binary glTF file (no glTF header)")
-        version, = struct.unpack_from("<I", data, 4)
-        if version != 2:
-            raise MeshError(f"{path}: binary glTF version {version} is not supported (glTF 2.0 only)")
-        length, kind = struct.unpack_from("<II", data, 12)
-        if kind != 0x4E4F534A or 20 + length > len(data):
-            raise MeshError(f"{path}: a truncated or malformed binary glTF (its JSON chunk is missing)")
-        text = data[20:20 + length]
-    else:
-        text = data
+    return parse_json(read_container(path)[0], path)
+
+
+def parse_json(text: bytes, path: str) -> dict:
+    """A glTF's JSON object, or a one-line MeshError."""
     try:
         doc = json.loads(text.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
@@ -64,26 +76,40 @@ def gltf_document(path: str) -> dict:
     return doc
 
 
+def check_extensions(doc: dict, path: str) -> None:
+    """Refuse a file that requires an extension the loader does not implement; warn once of those it
+    uses and ignores."""
+    required = doc.get("extensionsRequired") or []
+    used = doc.get("extensionsUsed") or []
+    if not isinstance(required, list) or not isinstance(used, list):
+        raise MeshError(f"{path}: extensionsRequired and extensionsUsed must be lists of names")
+    for ext in required:
+        status, what, _ = EXTENSIONS.get(ext, ("unknown", "an extension the loader does not know", ""))
+        if status == "undecodable":
+            raise MeshError(f"{path}: needs {ext} ({what}), which the loader cannot decode")
+        if status != "implemented":
+            raise MeshError(f"{path}: needs {ext} ({what}), which the loader does not implement")
+    ignored = sorted({str(e) for e in used if EXTENSIONS.get(e, ("unknown",))[0] != "implemented"})
+    if ignored:
+        warn(f"{path}: renders without the glTF extensions {', '.join(ignored)} (see the README's extension table)")
+
+
 def check_gltf(path: str) -> dict:
     """Refuse, in one line, what the loader cannot show right; otherwise return the file's JSON."""
-    doc = gltf_document(path)
+    return check_document(gltf_document(path), path)
+
+
+def check_document(doc: dict, path: str) -> dict:
+    """``check_gltf`` on the JSON already read: the version, the extensions, the meshes and the buffers."""
     version = str((doc.get("asset") or {}).get("version", "")) if isinstance(doc.get("asset"), dict) else ""
     if not version.startswith("2"):
         raise MeshError(f"{path}: glTF {version or '1.0'} is not supported (glTF 2.0 only)")
-    required = doc.get("extensionsRequired") or []
-    if isinstance(required, list):
-        for ext in required:
-            if ext in UNREADABLE:
-                raise MeshError(f"{path}: needs {ext} ({UNREADABLE[ext]}), which the loader cannot decode")
+    check_extensions(doc, path)
     meshes = doc.get("meshes") or []
     if not isinstance(meshes, list) or not meshes:
         raise MeshError(f"{path}: the glTF file holds no meshes")
     for m, mesh in enumerate(meshes):
         for p, prim in enumerate((mesh or {}).get("primitives") or [] if isinstance(mesh, dict) else []):
-            mode = prim.get("mode", TRIANGLES) if isinstance(prim, dict) else TRIANGLES
-            if mode != TRIANGLES:
-                what = MODES.get(mode, f"mode {mode}")
-                raise MeshError(f"{path}: meshes[{m}].primitives[{p}] draws {what}; only triangle lists are supported")
             if isinstance(prim, dict) and "POSITION" not in (prim.get("attributes") or {}):
                 raise MeshError(f"{path}: meshes[{m}].primitives[{p}] has no POSITION attribute")
     nodes = doc.get("nodes") or []

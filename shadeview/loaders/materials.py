@@ -66,18 +66,24 @@ def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None)
         material, image = material_keys(mat)
         hint = hints.for_material(mat)
         if image is None and hint.picture is not None:  # a map_Kd with options, whose name trimesh misread
-            image = _open_picture(hint.picture)
+            image = open_picture(hint.picture)
             if image is None:
                 warn(f"{src}: the material's picture {hint.picture} is missing or unreadable; "
                      "its colour factor is used")
         if image is not None and uvs is not None:
             if hint.moves_uvs:
                 uvs = uvs * np.asarray(hint.scale) + np.asarray(hint.offset)
-            try:
-                texture = Texture(np.asarray(image.convert("RGB")), *hint.wrap, source=f"{src} (texture)")
-            except (OSError, ValueError, MeshError):
-                texture = None  # an unreadable picture: the surface keeps its colour factor
+            texture = texture_of(image, hint, src)
     return colors, uvs, material, texture
+
+
+def texture_of(image, hint: TextureHint, src: str):
+    """A Texture of a PIL image, wrapped as ``hint`` says, or None where the picture is unreadable
+    (the surface then keeps its colour factor)."""
+    try:
+        return Texture(np.asarray(image.convert("RGB")), *hint.wrap, source=f"{src} (texture)")
+    except (OSError, ValueError, MeshError):
+        return None
 
 
 def _unit_colors(values) -> np.ndarray | None:
@@ -100,7 +106,7 @@ def _made_up(mat) -> bool:
             and len(np.unique(np.asarray(image).reshape(4, -1), axis=0)) == 1)
 
 
-def _open_picture(path: str):
+def open_picture(path: str):
     """A PIL image of ``path``, or None where it is missing or unreadable (the colour factor then stays)."""
     try:
         with Image.open(path) as im:
@@ -132,7 +138,13 @@ def _pbr_keys(mat) -> dict:
     base = np.asarray(_rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
     metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
     rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
-    packed = getattr(mat, "metallicRoughnessTexture", None)
+    return pbr_keys(base, metal, rough, getattr(mat, "metallicRoughnessTexture", None))
+
+
+def pbr_keys(base, metal: float, rough: float, packed=None) -> dict:
+    """``_pbr_keys``'s rule on the numbers: base colour (linear RGB), metalness, roughness, and the
+    metallicRoughnessTexture (a PIL image or None) whose mean blue and green scale the last two."""
+    base = np.asarray(base, dtype=np.float64)
     if packed is not None:
         try:
             texels = np.asarray(packed.convert("RGB"), dtype=np.float64) / 255.0  # linear, as glTF stores it
@@ -157,7 +169,22 @@ def _mtl_keys(mat) -> dict:
     if gloss is not None and np.isfinite(gloss):
         # Ns below 1 (0 is common) would make (R·V)^n light every point alike: 1 is the broadest lobe.
         keys["shininess"] = float(min(max(gloss, 1.0), 1e4))
+    emission = _emission((getattr(mat, "kwargs", None) or {}).get("ke"))  # trimesh keeps Ke as words
+    if emission is not None:
+        keys["ke"] = emission
     return keys
+
+
+def _emission(words) -> tuple[float, ...] | None:
+    """MTL ``Ke r g b`` (or one grey value) as floats >= 0, or None where it is absent or not numbers."""
+    try:
+        values = [float(w) for w in (words or [])]
+    except (TypeError, ValueError):
+        return None
+    values = values[:1] * 3 if len(values) == 1 else values[:3]
+    if len(values) != 3 or not all(np.isfinite(values)):
+        return None
+    return tuple(max(v, 0.0) for v in values)
 
 
 def _rgb(values, scale=255.0) -> tuple[float, ...]:

@@ -1,0 +1,145 @@
+"""A glTF material in the classic model's keys (README's mapping table), with the picture, wrap modes and
+texture coordinates of its base colour texture. No GL, no trimesh.
+
+The numbers are those ``materials.pbr_keys`` gave trimesh's reading of the
+same file, the base colour factor kept in 8 bits as trimesh kept it, so a file
+shades as it did before the loader read glTF itself. ``KHR_texture_transform``
+is a 2D affine map of the UV set, so it is applied here, exactly, once per
+file rather than once per fragment.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from ..errors import MeshError
+from .gltf import GLTF_WRAPS
+from .gltf_buffers import Buffers
+from .materials import TextureHint, pbr_keys, texture_of
+
+
+def _numbers(value, n: int, default) -> np.ndarray:
+    """``n`` finite numbers of the file's JSON, or ``default`` where it gives none that fit."""
+    try:
+        a = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        return np.asarray(default, dtype=np.float64)
+    return a[:n] if len(a) >= n and np.isfinite(a[:n]).all() else np.asarray(default, dtype=np.float64)
+
+
+def _number(value, default: float) -> float:
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        and math.isfinite(value) else default
+
+
+def transformed_uvs(uv: np.ndarray, transform: dict) -> np.ndarray:
+    """KHR_texture_transform on a UV set in glTF's orientation (v down): uv' = T·R·S·uv, with
+    R = [[cos r, sin r], [−sin r, cos r]] as the extension writes it."""
+    ox, oy = _numbers(transform.get("offset"), 2, (0.0, 0.0))
+    sx, sy = _numbers(transform.get("scale"), 2, (1.0, 1.0))
+    r = _number(transform.get("rotation"), 0.0)
+    c, s = math.cos(r), math.sin(r)
+    u, v = uv[:, 0] * sx, uv[:, 1] * sy
+    return np.stack([c * u + s * v + ox, -s * u + c * v + oy], axis=1)
+
+
+def to_bottom_up(uv: np.ndarray) -> np.ndarray:
+    """glTF's v runs down the picture; a Mesh's v = 0 is the picture's bottom row."""
+    return np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1)
+
+
+class GltfMaterials:
+    """The file's materials and pictures, each read once however many parts use them."""
+
+    def __init__(self, buffers: Buffers):
+        self.buffers, self.src = buffers, buffers.src
+        self._pictures: dict[int, object] = {}
+        self._textures: dict[int, object] = {}
+
+    def part_appearance(self, prim: dict, uv_sets: dict[int, np.ndarray]):
+        """(material keys or None, texture or None, uvs or None) of one primitive: the UVs its base
+        colour texture uses (transformed), else TEXCOORD_0, kept for a texture the scene may put on it."""
+        uvs = uv_sets.get(0)
+        if "material" not in prim:
+            return None, None, None if uvs is None else to_bottom_up(uvs)
+        index = prim["material"]
+        mat = self.buffers.item("materials", index, "a primitive")
+        pbr = mat.get("pbrMetallicRoughness") if isinstance(mat.get("pbrMetallicRoughness"), dict) else {}
+        keys = self.material_keys(mat, pbr)
+        info = pbr.get("baseColorTexture")
+        texture = None
+        if isinstance(info, dict) and "index" in info:
+            transform = (info.get("extensions") or {}).get("KHR_texture_transform")
+            transform = transform if isinstance(transform, dict) else {}
+            chosen = uv_sets.get(self._tex_coord(info, transform))
+            if chosen is not None:
+                texture = self._texture(info["index"], index)
+                uvs = transformed_uvs(chosen, transform) if transform else chosen
+        return keys, texture, None if uvs is None else to_bottom_up(uvs)
+
+    @staticmethod
+    def _tex_coord(info: dict, transform: dict) -> int:
+        """The TEXCOORD_n set a texture reads: its ``texCoord``, which its transform may override."""
+        n = transform.get("texCoord", info.get("texCoord", 0))
+        return n if isinstance(n, int) and not isinstance(n, bool) else 0
+
+    def material_keys(self, mat: dict, pbr: dict) -> dict:
+        """The Material keys of a glTF material (README's mapping table)."""
+        # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.
+        base = np.round(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[:3], 0, 1) * 255) / 255
+        packed = pbr.get("metallicRoughnessTexture")
+        picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
+        keys = pbr_keys(base, _number(pbr.get("metallicFactor"), 1.0), _number(pbr.get("roughnessFactor"), 1.0), picture)
+        extensions = mat.get("extensions") if isinstance(mat.get("extensions"), dict) else {}
+        strength = (extensions.get("KHR_materials_emissive_strength") or {})
+        strength = _number(strength.get("emissiveStrength"), 1.0) if isinstance(strength, dict) else 1.0
+        emissive = np.clip(_numbers(mat.get("emissiveFactor"), 3, (0.0, 0.0, 0.0)), 0.0, None)
+        keys["ke"] = tuple(float(x) for x in emissive * max(strength, 0.0))
+        keys["unlit"] = "KHR_materials_unlit" in extensions
+        keys["double_sided"] = bool(mat.get("doubleSided", False))  # glTF's default is one-sided
+        return keys
+
+    def _texture(self, texture_index, material_index: int):
+        """The Texture of textures[texture_index], with its sampler's wrap modes, or None."""
+        if texture_index not in self._textures:
+            tex = self.buffers.item("textures", texture_index, f"materials[{material_index}]")
+            picture = self._picture_of(texture_index)
+            hint = TextureHint(self._wrap(tex))
+            self._textures[texture_index] = None if picture is None else texture_of(picture, hint, self.src)
+        return self._textures[texture_index]
+
+    def _wrap(self, tex: dict) -> tuple[str, str]:
+        sampler = tex.get("sampler")
+        sampler = self.buffers.item("samplers", sampler, "a texture") if sampler is not None else {}
+        return (GLTF_WRAPS.get(sampler.get("wrapS", 10497), "repeat"), GLTF_WRAPS.get(sampler.get("wrapT", 10497), "repeat"))
+
+    def _picture_of(self, texture_index):
+        """The PIL image textures[texture_index] shows, or None: a missing file (warned of once, by the
+        loader, beside the others) or an unreadable picture keeps the colour factor."""
+        tex = self.buffers.item("textures", texture_index, "a material")
+        source = tex.get("source")
+        if source is None:
+            return None
+        if source not in self._pictures:
+            self._pictures[source] = self._read_picture(source)
+        return self._pictures[source]
+
+    def _read_picture(self, source):
+        image = self.buffers.item("images", source, "a texture")
+        try:
+            if "bufferView" in image:
+                data = bytes(self.buffers.view(image["bufferView"])[0])
+            else:
+                data = self.buffers.uri_bytes(image.get("uri"), f"images[{source}]")
+        except MeshError:
+            return None  # missing: warned of with the file's other missing pictures
+        try:
+            with Image.open(io.BytesIO(data)) as im:
+                im.load()
+                return im.copy()
+        except (OSError, UnidentifiedImageError, ValueError, Image.DecompressionBombError):
+            return None
