@@ -45,6 +45,7 @@ class Mutant:
 # flat.* and gouraud.* differ in this one line, in both stages, so these mutants edit both files.
 NOPERSPECTIVE = ("#define LIT_INTERPOLATION smooth", "#define LIT_INTERPOLATION noperspective")
 FLAT_SMOOTHED = ("#define LIT_INTERPOLATION flat", "#define LIT_INTERPOLATION smooth")
+GLTF_READER = ("tests/test_gltf_reader.py",)
 
 
 MUTANTS = (
@@ -179,6 +180,22 @@ MUTANTS = (
     Mutant("glTF URIs looked up percent-encoded", "shadeview/loaders/gltf_buffers.py",
            (("target = os.path.join(self.folder, unquote(uri))", "target = os.path.join(self.folder, uri)"),),
            tests=("tests/test_real_file_quirks.py",)),
+    Mutant("sparse accessor values ignored", "shadeview/loaders/gltf_buffers.py",
+           (("values[at.astype(np.int64)] = new", "values[at.astype(np.int64)] = values[at.astype(np.int64)]"),),
+           tests=GLTF_READER),
+    Mutant("normalized glTF integers read raw", "shadeview/loaders/gltf_buffers.py",
+           (('if acc.get("normalized") and dtype.kind in "iu":', "if False:"),), tests=GLTF_READER),
+    Mutant("triangle strips not alternated", "shadeview/loaders/gltf_scene.py",
+           (("odd = i % 2", "odd = i * 0"),), tests=GLTF_READER),
+    Mutant("glTF instances placed at their node alone", "shadeview/loaders/gltf_scene.py",
+           (("return list(world @ m)", "return [world] * n"),), tests=GLTF_READER),
+    Mutant("KHR_texture_transform rotation sign flipped", "shadeview/loaders/gltf_materials.py",
+           (("[c * u + s * v + ox, -s * u + c * v + oy]", "[c * u - s * v + ox, s * u + c * v + oy]"),),
+           tests=GLTF_READER),
+    Mutant("TEXCOORD_1 ignored", "shadeview/loaders/gltf_materials.py",
+           (('n = transform.get("texCoord", info.get("texCoord", 0))', "n = 0"),), tests=GLTF_READER),
+    Mutant("glTF emissive strength ignored", "shadeview/loaders/gltf_materials.py",
+           (("emissive * max(strength, 0.0)", "emissive"),), tests=GLTF_READER),
     Mutant("several objects framed by a sphere around their spheres", "shadeview/scene.py",
            (("return Bounds(center, float(np.minimum(around, corner).max()))",
              "return Bounds(center, float(around.max()))"),), tests=("tests/test_real_file_quirks.py",)),
