@@ -288,3 +288,22 @@ def test_out_of_range_indices_and_nan_positions_end_in_one_line(tmp_path):
     (tmp_path / "j.gltf").write_text(json.dumps({"asset": {"version": "2.0"}, "meshes": 3}))
     with pytest.raises(MeshError, match="holds no meshes"):
         load_parts(tmp_path / "j.gltf")
+
+
+def test_pictures_by_data_uri_and_by_percent_encoded_name(tmp_path):
+    import base64
+    import io
+
+    from PIL import Image
+
+    g = Gltf()
+    g.node(mesh=g.mesh({**g.primitive(SQUARE, SQUARE_FACES, TEXCOORD_0=SQUARE_UV), "material": 0}))
+    g.material(pbrMetallicRoughness={"baseColorTexture": {"index": 0}})
+    out = io.BytesIO()
+    Image.fromarray(np.full((2, 2, 3), (10, 220, 30), np.uint8)).save(out, format="PNG")
+    g.doc["images"] = [{"uri": "data:image/png;base64," + base64.b64encode(out.getvalue()).decode()}]
+    g.doc["textures"] = [{"source": 0}]
+    assert tuple(_one(g.write_gltf(tmp_path / "d.gltf")).texture.image[0, 0]) == (10, 220, 30)
+    (tmp_path / "a b.png").write_bytes(out.getvalue())
+    g.doc["images"] = [{"uri": "a%20b.png"}]
+    assert tuple(_one(g.write_gltf(tmp_path / "p.gltf")).texture.image[0, 0]) == (10, 220, 30)

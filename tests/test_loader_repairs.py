@@ -61,3 +61,25 @@ def test_unreferenced_vertices_do_not_set_the_framing(tmp_path, renderer):
     mask = render_checked(renderer, scene, "phong").mask
     assert mask.mean() > 0.1  # the box fills the frame, not a speck beside a far vertex
     assert LIGHT_SETS  # (the shared light sets load with the scenes module)
+
+
+@pytest.mark.parametrize("cited, words", [("3//9", "cite normals (vn) the file does not hold"),
+                                          ("3//2", "have zero length")])
+def test_obj_normals_that_are_missing_or_zero_are_computed_with_one_warning(tmp_path, cited, words):
+    import warnings
+
+    from shadeview.errors import ShadeviewWarning
+
+    path = tmp_path / "vn.obj"
+    path.write_text(f"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nvn 0 0 0\nf 1//1 2//1 {cited}\nf 2//1 4//1 3//1\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = load_mesh(path)
+    (w,) = [str(w.message) for w in caught if issubclass(w.category, ShadeviewWarning)]
+    assert words in w and "\n" not in w
+    np.testing.assert_allclose(m.vertex_normals, np.tile([0.0, 0.0, 1.0], (len(m.positions), 1)), atol=1e-12)
+    good = tmp_path / "good.obj"
+    good.write_text(path.read_text().replace(cited, "3//1"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_mesh(good)

@@ -191,3 +191,15 @@ def test_missing_pictures_and_libraries_warn_in_one_line(tmp_path):
         lines = [line for line in done.stderr.splitlines() if line.strip()]
         assert len(lines) == 1 and lines[0].startswith("shadeview: warning: ") and words in lines[0], done.stderr
         assert out.exists()
+
+
+def test_mtl_ke_is_the_emission(tmp_path):
+    (tmp_path / "k.mtl").write_text("newmtl glow\nKd 0.2 0.2 0.2\nKe 0.5 1.5 0\nnewmtl grey\nKd 0.5 0.5 0.5\nKe 0.25\n")
+    lines = ["mtllib k.mtl", "usemtl glow"] + [f"v {x} {y} {z}" for x, y, z in CUBE.vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in CUBE.faces[:6]]
+    lines += ["usemtl grey"] + [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in CUBE.faces[6:]]
+    (tmp_path / "k.obj").write_text("\n".join(lines) + "\n")
+    ke = {round(p.material["kd"][0], 1): p.material["ke"] for p in load_parts(tmp_path / "k.obj")}
+    assert ke == {0.2: (0.5, 1.5, 0.0), 0.5: (0.25, 0.25, 0.25)}
+    scene = Scene.from_mesh(tmp_path / "k.obj")
+    assert {scene.material_of(o).ke for o in scene.objects} == {(0.5, 1.5, 0.0), (0.25, 0.25, 0.25)}

@@ -10,6 +10,7 @@ never pays.
 from __future__ import annotations
 
 import logging
+import mmap
 import os
 from urllib.parse import unquote
 
@@ -47,7 +48,28 @@ def read_parts(src: str):
         return [(p, f, n, None, None, None, None, "")]
     if not parts:
         raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
+    if suffix == ".obj":
+        _warn_of_obj_normals(src, [p[2] for p in parts])
     return parts
+
+
+def _warn_of_obj_normals(src: str, stored: list) -> None:
+    """One warning where an OBJ's normals cannot all be used, which the loader then computes: trimesh
+    drops every normal of a geometry where a face cites one the file does not hold (or cites none),
+    and ``unitize_file_normals`` replaces zero-length ones by computed ones."""
+    if any(n is None for n in stored) and _has_normals(src):
+        warn(f"{src}: some faces cite normals (vn) the file does not hold, or none; their normals are computed")
+    elif any(n is not None and not (np.einsum("ij,ij->i", n, n) > 0).all() for n in stored):
+        warn(f"{src}: some of its normals (vn) have zero length or are not numbers; those are computed")
+
+
+def _has_normals(src: str) -> bool:
+    """Whether an OBJ has a ``vn`` line: a byte search, no parse."""
+    try:
+        with open(src, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
+            return data[:3] == b"vn " or data.find(b"\nvn ") >= 0
+    except (OSError, ValueError):
+        return False
 
 
 def _load_scene(src: str, suffix: str):
