@@ -32,7 +32,8 @@ def _one(path):
 def test_positions_of_every_component_type(tmp_path, dtype, normalized, scale):
     g = Gltf()
     stored = np.round(SQUARE * (0.5 if normalized else 3) * scale)
-    prim = {"attributes": {"POSITION": g.accessor(stored, dtype, normalized)},
+    lying = {"min": [9, 9, 9], "max": [-9, -9, -9]}  # an accessor's bounds are not trusted, or read
+    prim = {"attributes": {"POSITION": g.accessor(stored, dtype, normalized, **lying)},
             "indices": g.accessor(SQUARE_FACES.reshape(-1), "uint16")}
     g.node(mesh=g.mesh(prim))
     want = stored / scale if normalized else stored

@@ -2,9 +2,10 @@
 
 One module per format: binary PLY (``ply``) and STL (``stl``), the plainest
 OBJ (``obj``) and ASCII OFF (``off``) are read straight into numpy, a tenth of
-trimesh's time, and return None for anything else; what they decline goes
-through trimesh (``trimesh_scene``), which reads the rest and words the errors
-for broken files, with glTF's checks and node transforms (``gltf``), MTL's map
+trimesh's time, and return None for anything else; glTF is read directly
+(``gltf_scene``, over ``gltf_buffers`` and ``gltf_materials``, behind the
+checks of ``gltf``); what is left goes through trimesh (``trimesh_scene``),
+which reads the rest and words the errors for broken files, with MTL's map
 options (``mtl``) and the material mapping (``materials``) beside it.
 """
 

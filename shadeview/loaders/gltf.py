@@ -1,11 +1,12 @@
-"""glTF, beside trimesh's reading of it: what the file asks of its reader, what trimesh drops of its
-textures, and how its nodes place their meshes. No GL, no trimesh.
+"""glTF: what a file asks of its reader (the extension table, the checks), its samplers' wrap modes, and
+how its nodes place their meshes. No GL, no trimesh.
 
-``check_gltf`` refuses, before trimesh reads the file, what the loader cannot
-show right, in shadeview's own words instead of an empty or wrong picture; it
-reads the JSON only (the .gltf text, or a .glb's first chunk). trimesh reads
-the pictures but drops how they are sampled, so ``gltf_hints`` reads the
-samplers' wrap modes (repeat, clamp to edge, mirrored repeat) from that JSON.
+``check_document`` refuses what the loader cannot show right, in shadeview's
+own words instead of an empty or wrong picture, from the JSON alone (the .gltf
+text, or a .glb's first chunk); ``check_extensions`` holds a file's extensions
+against ``EXTENSIONS``. The file is then read by ``gltf_scene``; trimesh's
+reading of it is kept only as ``trimesh_scene.read_with_trimesh``, the
+benchmark's comparison, which ``gltf_hints`` feeds the wrap modes trimesh drops.
 ``node_to_world`` puts a node's geometry where its transform says, normals and
 winding included.
 """

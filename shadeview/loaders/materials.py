@@ -1,9 +1,10 @@
 """What a file's materials and vertex attributes become: colours, texture coordinates, Material keys, a texture.
 
-README's mapping table, in code: OBJ/MTL and glTF materials as trimesh reads
-them into the classic model's ka, kd, ks and shininess; vertex colours decoded
-to linear; the diffuse picture with the wrap modes and the MTL offset and scale
-trimesh drops (the format modules read those into ``TextureHint``). No GL.
+README's mapping table, in code: OBJ/MTL materials as trimesh reads them into
+the classic model's ka, kd, ks, shininess and ke; glTF's metallic-roughness
+numbers (``pbr_keys``, which ``gltf_materials`` also uses); vertex colours
+decoded to linear; the diffuse picture with the wrap modes and the MTL offset
+and scale trimesh drops (the format modules read those into ``TextureHint``). No GL.
 """
 
 from __future__ import annotations

@@ -1,5 +1,8 @@
-"""The files the fast readers decline, read through trimesh: each geometry of the scene with its node's
-transform, colours, texture coordinates, material and texture. No GL.
+"""The files the fast readers decline, glTF apart, read through trimesh: each geometry of the scene with
+its node's transform, colours, texture coordinates, material and texture. No GL.
+
+glTF is read by ``gltf_scene``; trimesh still reads it here for ``read_with_trimesh``,
+the benchmark's and the tests' comparison.
 
 trimesh is imported at the top here, and this module only where a file needs
 it (``load_parts``): importing trimesh costs about 0.3 s, which a file the
