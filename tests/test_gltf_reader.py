@@ -262,6 +262,8 @@ BROKEN = {
                          r"buffers\[1\] names gone.bin, which is not beside the file"),
     "a bad mode": (lambda d: d["meshes"][0]["primitives"][0].update(mode=9), "mode 9"),
     "a string in the scale": (lambda d: d["nodes"][0].update(scale=["x", 1, 1]), "malformed glTF"),
+    "nodes not a list": (lambda d: d.update(nodes=3), "malformed glTF"),
+    "a list for a mesh": (lambda d: d["nodes"][0].update(mesh=[0]), "malformed glTF"),
 }
 
 

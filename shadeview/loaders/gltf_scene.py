@@ -27,10 +27,11 @@ def read_parts(src: str):
     """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name) of every
     triangle primitive of ``src`` under every node of its scene, in world coordinates."""
     text, binary = read_container(src)
-    doc = check_document(parse_json(text, src), src)
-    for name in missing_pictures(doc, src):
-        warn(f"{src}: the picture {name} is missing; the base colour factor is used")
+    doc = parse_json(text, src)
     try:
+        check_document(doc, src)
+        for name in missing_pictures(doc, src):
+            warn(f"{src}: the picture {name} is missing; the base colour factor is used")
         return _Reader(doc, src, binary).parts()
     except MeshError:
         raise
