@@ -310,3 +310,21 @@ def test_pictures_by_data_uri_and_by_percent_encoded_name(tmp_path):
     (tmp_path / "a b.png").write_bytes(out.getvalue())
     g.doc["images"] = [{"uri": "a%20b.png"}]
     assert tuple(_one(g.write_gltf(tmp_path / "p.gltf")).texture.image[0, 0]) == (10, 220, 30)
+
+
+def test_a_webp_texture_is_read_and_its_fallback_used_where_it_is_not(tmp_path):
+    import io
+
+    from PIL import Image
+
+    g = Gltf()
+    g.doc["extensionsUsed"] = g.doc["extensionsRequired"] = ["EXT_texture_webp"]
+    g.node(mesh=g.mesh({**g.primitive(SQUARE, SQUARE_FACES, TEXCOORD_0=SQUARE_UV), "material": 0}))
+    g.material(pbrMetallicRoughness={"baseColorTexture": {"index": g.picture((1, 2, 3))}})
+    out = io.BytesIO()
+    Image.fromarray(np.full((2, 2, 3), (0, 255, 0), np.uint8)).save(out, format="WEBP", lossless=True)
+    g.doc["images"].append({"bufferView": g.view(out.getvalue()), "mimeType": "image/webp"})
+    g.doc["textures"][0]["extensions"] = {"EXT_texture_webp": {"source": 1}}
+    assert tuple(_one(g.write_glb(tmp_path / "w.glb")).texture.image[0, 0]) == (0, 255, 0)
+    g.doc["images"][1] = {"uri": "data:image/webp;base64,AAAA"}  # undecodable: the PNG it falls back on
+    assert tuple(_one(g.write_glb(tmp_path / "f.glb")).texture.image[0, 0]) == (1, 2, 3)

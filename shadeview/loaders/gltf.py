@@ -52,7 +52,7 @@ EXTENSIONS = {
     "KHR_animation_pointer": ("ignored", "animated properties", "the still scene"),
     "KHR_xmp_json_ld": ("ignored", "XMP metadata", "not read"),
     "KHR_texture_basisu": ("undecodable", "Basis Universal textures", "the texture's fallback source, if any"),
-    "EXT_texture_webp": ("undecodable", "WebP textures", "the texture's fallback source, if any"),
+    "EXT_texture_webp": ("implemented", "WebP textures", "the WebP picture, else the texture's fallback source"),
     "EXT_texture_avif": ("undecodable", "AVIF textures", "the texture's fallback source, if any"),
     "KHR_draco_mesh_compression": ("undecodable", "Draco-compressed geometry", "the uncompressed fallback accessors"),
     "EXT_meshopt_compression": ("undecodable", "meshopt-compressed buffers", "the uncompressed fallback buffers"),

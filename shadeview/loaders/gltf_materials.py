@@ -121,12 +121,15 @@ class GltfMaterials:
         """The PIL image textures[texture_index] shows, or None: a missing file (warned of once, by the
         loader, beside the others) or an unreadable picture keeps the colour factor."""
         tex = self.buffers.item("textures", texture_index, "a material")
-        source = tex.get("source")
-        if source is None:
-            return None
-        if source not in self._pictures:
-            self._pictures[source] = self._read_picture(source)
-        return self._pictures[source]
+        webp = (tex.get("extensions") or {}).get("EXT_texture_webp")
+        # The WebP picture first (Pillow decodes it), else the fallback a file that only uses the extension holds.
+        sources = [webp.get("source")] if isinstance(webp, dict) and webp.get("source") is not None else []
+        for source in sources + ([tex["source"]] if tex.get("source") is not None else []):
+            if source not in self._pictures:
+                self._pictures[source] = self._read_picture(source)
+            if self._pictures[source] is not None:
+                return self._pictures[source]
+        return None
 
     def _read_picture(self, source):
         image = self.buffers.item("images", source, "a texture")
