@@ -328,3 +328,18 @@ def test_a_webp_texture_is_read_and_its_fallback_used_where_it_is_not(tmp_path):
     assert tuple(_one(g.write_glb(tmp_path / "w.glb")).texture.image[0, 0]) == (0, 255, 0)
     g.doc["images"][1] = {"uri": "data:image/webp;base64,AAAA"}  # undecodable: the PNG it falls back on
     assert tuple(_one(g.write_glb(tmp_path / "f.glb")).texture.image[0, 0]) == (1, 2, 3)
+
+
+def test_an_ignored_extension_renders_with_one_warning_line(tmp_path):
+    import subprocess
+    import sys
+
+    g = square_file()
+    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "KHR_lights_punctual"]
+    path = g.write_glb(tmp_path / "coat.glb")
+    r = subprocess.run([sys.executable, "-m", "shadeview", "render", str(path), "-o", "out.png", "--size", "32x32"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    (line,) = [x for x in r.stderr.splitlines() if x.strip()]
+    assert line.startswith("shadeview: warning: ") and "KHR_lights_punctual, KHR_materials_clearcoat" in line
+    assert (tmp_path / "out.png").exists()
