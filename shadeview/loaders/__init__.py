@@ -2,9 +2,10 @@
 
 One module per format: binary PLY (``ply``) and STL (``stl``), the plainest
 OBJ (``obj``) and ASCII OFF (``off``) are read straight into numpy, a tenth of
-trimesh's time, and return None for anything else; what they decline goes
-through trimesh (``trimesh_scene``), which reads the rest and words the errors
-for broken files, with glTF's checks and node transforms (``gltf``), MTL's map
+trimesh's time, and return None for anything else; glTF is read directly
+(``gltf_scene``, over ``gltf_buffers`` and ``gltf_materials``, behind the
+checks of ``gltf``); what is left goes through trimesh (``trimesh_scene``),
+which reads the rest and words the errors for broken files, with MTL's map
 options (``mtl``) and the material mapping (``materials``) beside it.
 """
 
@@ -55,8 +56,10 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
                                 colors=colors, crease=crease_for(len(faces), crease))
         _refuse_empty([Part(mesh)], src)
         return [Part(mesh)]
-    # Imported only here, where a file needs it: importing trimesh costs about 0.3 s (see trimesh_scene).
-    from .trimesh_scene import read_parts
+    if src.lower().endswith((".gltf", ".glb")):
+        from .gltf_scene import read_parts  # glTF read directly: trimesh drops much of what it holds
+    else:  # Imported only here, where a file needs it: importing trimesh costs about 0.3 s (see trimesh_scene).
+        from .trimesh_scene import read_parts
 
     parts = [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
                                    crease=crease_for(len(f), crease)),
