@@ -88,7 +88,8 @@ def read_document(src: str, suffix: str) -> dict:
 
 _TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
 _OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, ""),
-           "texture": (S.string, None), "texture_wrap": (S.choice(*WRAPS), "repeat")}
+           "texture": (S.string, None), "texture_wrap": (S.choice(*WRAPS), "repeat"),
+           "normal_map": (S.string, None), "normal_scale": (S.number(), 1.0)}
 
 
 def _build(data, source: str, base_dir: str | None = None) -> Scene:
@@ -135,17 +136,29 @@ def _build_objects(items, base_dir: str, source: str, top_keys: dict) -> tuple[O
             checked = Material(**S.check_table(t["material"], MATERIAL_FIELDS, f"{path}.material"))
             keys = {k: getattr(checked, k) for k in t["material"]}
         made = objects_from_parts(parts, top_keys, keys, t["name"])
-        if t["texture"] is not None:  # a picture the scene puts on the object: it wins over the file's
-            image = t["texture"] if os.path.isabs(t["texture"]) else os.path.join(base_dir, t["texture"])
-            try:
-                texture = Texture.open(image, t["texture_wrap"], t["texture_wrap"])
-            except MeshError as exc:
-                raise S.Invalid(f"{path}.texture", str(exc)) from None
-            if any(o.mesh.uvs is None for o in made):
-                raise S.Invalid(f"{path}.texture", "the mesh has no texture coordinates to put it on")
+        # Pictures the scene puts on the object win over the file's.
+        if t["texture"] is not None:
+            texture = _picture(t["texture"], t["texture_wrap"], made, base_dir, f"{path}.texture")
             made = tuple(dataclasses.replace(o, texture=texture) for o in made)
+        if t["normal_map"] is not None:
+            normal_map = _picture(t["normal_map"], t["texture_wrap"], made, base_dir, f"{path}.normal_map")
+            made = tuple(dataclasses.replace(o, normal_map=normal_map, normal_scale=t["normal_scale"]) for o in made)
+        elif "normal_scale" in item:
+            made = tuple(dataclasses.replace(o, normal_scale=t["normal_scale"]) for o in made)  # the file's map
         out += made
     return tuple(out)
+
+
+def _picture(name: str, wrap: str, objects, base_dir: str, where: str) -> Texture:
+    """A picture a scene file names for its objects, relative to the scene's folder."""
+    image = name if os.path.isabs(name) else os.path.join(base_dir, name)
+    try:
+        picture = Texture.open(image, wrap, wrap)
+    except MeshError as exc:
+        raise S.Invalid(where, str(exc)) from None
+    if any(o.mesh.uvs is None for o in objects):
+        raise S.Invalid(where, "the mesh has no texture coordinates to put it on")
+    return picture
 
 
 def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list[Part]:

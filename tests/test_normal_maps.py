@@ -126,3 +126,20 @@ def test_a_normal_map_needs_texture_coordinates():
         Scene(objects=(Object(make_primitive("icosphere", subdivisions=1), normal_map=bump_map()),))
     with pytest.raises(SceneError, match="normal_scale"):
         Scene(objects=(Object(plane(), normal_map=bump_map(), normal_scale=float("nan")),))
+
+
+def test_a_scene_file_puts_a_normal_map_on_an_object(renderer, tmp_path):
+    from PIL import Image
+
+    Image.fromarray(bump_map().image).save(tmp_path / "bump.png")
+    (tmp_path / "s.toml").write_text('[[objects]]\nmesh = { primitive = "plane", subdivisions = 6, size = 2.0 }\n'
+                                     'normal_map = "bump.png"\nnormal_scale = 0.5\n')
+    obj = Scene.load(tmp_path / "s.toml").objects[0]
+    np.testing.assert_array_equal(obj.normal_map.image, bump_map().image)
+    assert obj.normal_scale == 0.5
+    (tmp_path / "bad.toml").write_text('[[objects]]\nmesh = { primitive = "icosphere" }\nnormal_map = "bump.png"\n')
+    with pytest.raises(SceneError, match=r"objects\[0\]\.normal_map: the mesh has no texture coordinates"):
+        Scene.load(tmp_path / "bad.toml")
+    (tmp_path / "gone.toml").write_text('[[objects]]\nmesh = { primitive = "plane" }\nnormal_map = "nope.png"\n')
+    with pytest.raises(SceneError, match=r"objects\[0\]\.normal_map"):
+        Scene.load(tmp_path / "gone.toml")
