@@ -375,8 +375,9 @@ class Renderer:
         for _, obj, gpu in visible:
             key = technique.key(scene, obj, clamp=clamp, flip_y=flip_y, nonfinite=nonfinite)
             bump = (obj.normal_map, obj.normal_scale) if key.lit and key.normal_map else (None, 1.0)
-            groups.setdefault((key, scene.material_of(obj), obj.texture, bump), []).append(gpu)
-        for (key, material, texture, (normal_map, normal_scale)), gpus in groups.items():
+            glow = obj.emission_map if key.lit and key.emission_map else None
+            groups.setdefault((key, scene.material_of(obj), obj.texture, bump, glow), []).append(gpu)
+        for (key, material, texture, (normal_map, normal_scale), emission_map), gpus in groups.items():
             prog = self.programs.get(key)
             shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
             if not technique.strict:
@@ -388,6 +389,9 @@ class Renderer:
                 self._gpu_texture(normal_map, srgb=False).use(1)
                 prog.set_sampler("u_normal_map", 1)
                 shared["u_normal_scale"] = np.array(float(normal_scale))
+            if emission_map is not None:
+                self._gpu_texture(emission_map).use(2)
+                prog.set_sampler("u_emission_map", 2)
             offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
             self._cull(self._cull_all or culls_back_faces(material))
             for i, gpu in enumerate(gpus):

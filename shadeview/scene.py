@@ -124,6 +124,8 @@ class Object:
     # shading alone, and its scale (glTF normalTexture.scale: the x and y of n are multiplied by it).
     normal_map: Texture | None = None
     normal_scale: float = 1.0
+    # The emission's picture (glTF emissiveTexture, sRGB like a colour): E = ke · texel, per pixel.
+    emission_map: Texture | None = None
 
 
 class Bounds(NamedTuple):
@@ -174,7 +176,7 @@ class Scene:
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Object, got {type(obj).__name__}")
             if not isinstance(obj.mesh, Mesh):
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Mesh, got {type(obj.mesh).__name__}")
-            for name in ("texture", "normal_map"):
+            for name in ("texture", "normal_map", "emission_map"):
                 if getattr(obj, name) is not None and not isinstance(getattr(obj, name), Texture):
                     raise SceneError(f"{self.source}: {where}: {name}: expected a shadeview Texture")
                 if getattr(obj, name) is not None and obj.mesh.uvs is None:

@@ -55,6 +55,7 @@ class VariantKey:
     mirror_v: bool = False
     emission: bool = False  # the material emits: E is added to the lit sum (u_emission)
     normal_map: bool = False  # a model that evaluates per pixel reads the object's normal map (a_tangent, a sampler)
+    emission_map: bool = False  # the emission is ke times the object's emission map (a_uv, a sampler)
 
     @property
     def lit(self) -> bool:
@@ -80,7 +81,8 @@ class VariantKey:
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
                      NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
                      HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture),
-                     HAS_EMISSION=int(self.emission), HAS_NORMAL_MAP=int(self.normal_map))
+                     HAS_EMISSION=int(self.emission), HAS_NORMAL_MAP=int(self.normal_map),
+                     HAS_EMISSION_MAP=int(self.emission_map))
             if self.mirror_u or self.mirror_v:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
         return d
@@ -136,6 +138,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         mirror_v=obj.texture is not None and obj.texture.wrap_v == "mirror",
         emission=any(m.ke),
         normal_map=obj.normal_map is not None and shading_models.model(stage).normal_map,
+        emission_map=obj.emission_map is not None and any(m.ke),
     )
 
 

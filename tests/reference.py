@@ -181,8 +181,12 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
         mine = covered & (owner[hit] == k)
         if mine.any() or k == 0:
             color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary)
-            bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k], uvs)
+            bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k][:2], uvs)
             shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading, color, bump)
+            if bumps[k][2] is not None:  # E = ke · the emission map's texel, where _shade added ke alone
+                ke = np.asarray(material.ke, float)
+                glow = sample_bilinear(bumps[k][2], np.einsum("hwk,hwkc->hwc", bary, uvs[faces[hit]]))
+                shaded = shaded - ke + ke * glow
             img = np.where(mine[..., None], shaded, img)
     if clamp:
         img = np.clip(img, 0, 1)
@@ -193,11 +197,12 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
 
 
 def _normal_maps(scene):
-    """(normal map, scale) of each part, (None, 1) where it has none."""
+    """(normal map, scale, emission map) of each part, (None, 1, None) where it has none."""
     objects = getattr(scene, "objects", None) or ()
     if not objects:
-        return [(None, 1.0)]
-    return [(getattr(o, "normal_map", None), getattr(o, "normal_scale", 1.0)) for o in objects]
+        return [(None, 1.0, None)]
+    return [(getattr(o, "normal_map", None), getattr(o, "normal_scale", 1.0), getattr(o, "emission_map", None))
+            for o in objects]
 
 
 def bent_normals(N, p, uvs, faces, tri_index, bary, normal_map, scale):

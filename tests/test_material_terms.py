@@ -123,3 +123,22 @@ def test_the_default_material_emits_nothing_and_keeps_the_scene_sides():
     scene = sphere_scene("mixed")
     assert scene.material.ke == (0.0, 0.0, 0.0) and scene.material.double_sided is None
     assert not key_for(scene, "phong").emission
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_an_emission_map_scales_the_emission_per_pixel(renderer, shading):
+    """E = ke · texel (sRGB-decoded like a colour), read per pixel in every model, beside a diffuse texture."""
+    glow = Texture(pattern(seed=11))
+    sheet = Object(textured_sheet(), material=dataclasses.replace(MATERIAL, ke=(0.8, 0.6, 0.4)),
+                   texture=Texture(pattern()), emission_map=glow)
+    scene = objects_scene([sheet], camera=SHEET_CAMERA)
+    assert key_for(scene, shading, obj=sheet).emission_map
+    stats, frame, ref = compare_with_reference(renderer, scene, shading, p99=TEX_P99, rmse=TEX_RMSE, min_covered=3000)
+    plain = renderer.render(objects_scene([dataclasses.replace(sheet, emission_map=None)], camera=SHEET_CAMERA),
+                            shading)
+    assert np.abs(frame.color - plain)[frame.mask].mean() > 0.05  # the picture, not the factor alone
+
+
+def test_an_emission_map_without_emission_is_not_read():
+    sheet = Object(textured_sheet(), material=MATERIAL, emission_map=Texture(pattern()))
+    assert not key_for(objects_scene([sheet]), "phong", obj=sheet).emission_map
