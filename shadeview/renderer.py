@@ -374,8 +374,9 @@ class Renderer:
         self.objects_drawn = len(visible)  # for tests and benchmarks: what the frustum test left
         for _, obj, gpu in visible:
             key = technique.key(scene, obj, clamp=clamp, flip_y=flip_y, nonfinite=nonfinite)
-            bump = (obj.normal_map, obj.normal_scale) if key.lit and key.normal_map else (None, 1.0)
-            glow = obj.emission_map if key.lit and key.emission_map else None
+            # A technique's own key (the benchmark's twins) need not know the pictures: none are bound then.
+            bump = (obj.normal_map, obj.normal_scale) if getattr(key, "normal_map", False) else (None, 1.0)
+            glow = obj.emission_map if getattr(key, "emission_map", False) else None
             groups.setdefault((key, scene.material_of(obj), obj.texture, bump, glow), []).append(gpu)
         for (key, material, texture, (normal_map, normal_scale), emission_map), gpus in groups.items():
             prog = self.programs.get(key)
