@@ -48,6 +48,7 @@ class Mutant:
 NOPERSPECTIVE = ("#define LIT_INTERPOLATION smooth", "#define LIT_INTERPOLATION noperspective")
 FLAT_SMOOTHED = ("#define LIT_INTERPOLATION flat", "#define LIT_INTERPOLATION smooth")
 GLTF_READER = ("tests/test_gltf_reader.py",)
+GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
 
 
 MUTANTS = (
@@ -198,6 +199,12 @@ MUTANTS = (
            (('n = transform.get("texCoord", info.get("texCoord", 0))', "n = 0"),), tests=GLTF_READER),
     Mutant("glTF emissive strength ignored", "shadeview/loaders/gltf_materials.py",
            (("emissive * max(strength, 0.0)", "emissive"),), tests=GLTF_READER),
+    Mutant("a metal's ambient taken from b·(1−m)", "shadeview/loaders/materials.py",
+           (('"ka": tuple(base),', '"ka": tuple(base * (1 - metal)),'),), tests=GLTF_MATERIALS),
+    Mutant("a metal's highlight left white", "shadeview/loaders/materials.py",
+           (("0.04 * (1 - metal) + base * metal", "0.04 * (1 - metal) + np.ones(3) * metal"),), tests=GLTF_MATERIALS),
+    Mutant("specular-glossiness read as metallic-roughness", "shadeview/loaders/gltf_materials.py",
+           (('return gloss if isinstance(gloss, dict) else None', 'return None'),), tests=GLTF_MATERIALS),
     Mutant("zero-length OBJ normals replaced without a word", "shadeview/loaders/trimesh_scene.py",
            (('elif any(n is not None and not (np.einsum("ij,ij->i", n, n) > 0).all() for n in stored):', "elif False:"),),
            tests=("tests/test_loader_repairs.py",)),

@@ -34,6 +34,9 @@ EXTENSIONS = {
     "KHR_materials_emissive_strength": ("implemented", "emission above 1", "multiplies emissiveFactor into ke"),
     "KHR_materials_unlit": ("implemented", "unlit materials", "unlit = true"),
     "EXT_mesh_gpu_instancing": ("implemented", "instanced nodes", "one object per instance"),
+    "KHR_materials_pbrSpecularGlossiness": ("implemented", "specular-glossiness materials",
+                                            "diffuse as a base colour of metalness 0, specular as ks, "
+                                            "1 − glossiness as the roughness"),
     "KHR_materials_clearcoat": ("ignored", "a clear coat", "the base layer alone"),
     "KHR_materials_sheen": ("ignored", "sheen", "no sheen"),
     "KHR_materials_transmission": ("ignored", "transmission", "opaque"),
@@ -44,8 +47,6 @@ EXTENSIONS = {
     "KHR_materials_anisotropy": ("ignored", "anisotropic highlights", "an isotropic lobe"),
     "KHR_materials_dispersion": ("ignored", "dispersion", "none"),
     "KHR_materials_diffuse_transmission": ("ignored", "diffuse transmission", "opaque"),
-    "KHR_materials_pbrSpecularGlossiness": ("ignored", "specular-glossiness materials",
-                                            "the material's metallic-roughness fallback, or its defaults"),
     "KHR_materials_variants": ("ignored", "material variants", "each primitive's default material"),
     "KHR_lights_punctual": ("ignored", "the file's lights", "the scene's lights"),
     "EXT_lights_image_based": ("ignored", "image-based lights", "the scene's lights"),

@@ -1,5 +1,5 @@
 """A glTF material in the classic model's keys (README's mapping table), with the picture, wrap modes and
-texture coordinates of its base colour texture. No GL, no trimesh.
+texture coordinates of its base colour texture (or its specular-glossiness diffuse texture). No GL, no trimesh.
 
 The numbers are those ``materials.pbr_keys`` gave trimesh's reading of the
 same file, the base colour factor kept in 8 bits as trimesh kept it, so a file
@@ -19,7 +19,7 @@ from PIL import Image, UnidentifiedImageError
 from ..errors import MeshError
 from .gltf import GLTF_WRAPS
 from .gltf_buffers import Buffers
-from .materials import TextureHint, pbr_keys, texture_of
+from .materials import TextureHint, pbr_keys, shininess_of, texture_of
 
 
 def _numbers(value, n: int, default) -> np.ndarray:
@@ -52,6 +52,23 @@ def to_bottom_up(uv: np.ndarray) -> np.ndarray:
     return np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1)
 
 
+def _specular_glossiness(mat: dict) -> dict | None:
+    """The material's KHR_materials_pbrSpecularGlossiness, which replaces its metallic-roughness, or None."""
+    gloss = (mat.get("extensions") if isinstance(mat.get("extensions"), dict) else {}).get(
+        "KHR_materials_pbrSpecularGlossiness")
+    return gloss if isinstance(gloss, dict) else None
+
+
+def specular_glossiness_keys(gloss: dict) -> dict:
+    """KHR_materials_pbrSpecularGlossiness in the classic model's keys: the diffuse factor d as a base colour
+    with metalness 0 (kd = ka = d), the specular factor as ks, the glossiness g as a roughness 1 − g."""
+    diffuse = np.clip(_numbers(gloss.get("diffuseFactor"), 4, (1.0, 1.0, 1.0, 1.0))[:3], 0.0, 1.0)
+    specular = np.clip(_numbers(gloss.get("specularFactor"), 3, (1.0, 1.0, 1.0)), 0.0, 1.0)
+    return {"kd": tuple(float(x) for x in diffuse), "ka": tuple(float(x) for x in diffuse),
+            "ks": tuple(float(x) for x in specular),
+            "shininess": shininess_of(1.0 - _number(gloss.get("glossinessFactor"), 1.0))}
+
+
 class GltfMaterials:
     """The file's materials and pictures, each read once however many parts use them."""
 
@@ -70,7 +87,8 @@ class GltfMaterials:
         mat = self.buffers.item("materials", index, "a primitive")
         pbr = mat.get("pbrMetallicRoughness") if isinstance(mat.get("pbrMetallicRoughness"), dict) else {}
         keys = self.material_keys(mat, pbr)
-        info = pbr.get("baseColorTexture")
+        gloss = _specular_glossiness(mat)
+        info = gloss.get("diffuseTexture") if gloss is not None else pbr.get("baseColorTexture")
         texture = None
         if isinstance(info, dict) and "index" in info:
             transform = (info.get("extensions") or {}).get("KHR_texture_transform")
@@ -89,11 +107,8 @@ class GltfMaterials:
 
     def material_keys(self, mat: dict, pbr: dict) -> dict:
         """The Material keys of a glTF material (README's mapping table)."""
-        # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.
-        base = np.round(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[:3], 0, 1) * 255) / 255
-        packed = pbr.get("metallicRoughnessTexture")
-        picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
-        keys = pbr_keys(base, _number(pbr.get("metallicFactor"), 1.0), _number(pbr.get("roughnessFactor"), 1.0), picture)
+        gloss = _specular_glossiness(mat)
+        keys = self._metallic_roughness_keys(pbr) if gloss is None else specular_glossiness_keys(gloss)
         extensions = mat.get("extensions") if isinstance(mat.get("extensions"), dict) else {}
         strength = (extensions.get("KHR_materials_emissive_strength") or {})
         strength = _number(strength.get("emissiveStrength"), 1.0) if isinstance(strength, dict) else 1.0
@@ -102,6 +117,13 @@ class GltfMaterials:
         keys["unlit"] = "KHR_materials_unlit" in extensions
         keys["double_sided"] = bool(mat.get("doubleSided", False))  # glTF's default is one-sided
         return keys
+
+    def _metallic_roughness_keys(self, pbr: dict) -> dict:
+        # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.
+        base = np.round(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[:3], 0, 1) * 255) / 255
+        packed = pbr.get("metallicRoughnessTexture")
+        picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
+        return pbr_keys(base, _number(pbr.get("metallicFactor"), 1.0), _number(pbr.get("roughnessFactor"), 1.0), picture)
 
     def _texture(self, texture_index, material_index: int):
         """The Texture of textures[texture_index], with its sampler's wrap modes, or None."""

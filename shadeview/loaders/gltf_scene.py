@@ -31,7 +31,7 @@ def read_parts(src: str):
     try:
         check_document(doc, src)
         for name in missing_pictures(doc, src):
-            warn(f"{src}: the picture {name} is missing; the base colour factor is used")
+            warn(f"{src}: the picture {name} is missing; the material's factors are used without it")
         return _Reader(doc, src, binary).parts()
     except MeshError:
         raise

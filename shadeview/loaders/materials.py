@@ -126,16 +126,7 @@ def material_keys(mat) -> tuple[dict, object]:
 
 
 def _pbr_keys(mat) -> dict:
-    """glTF's metallic-roughness in the classic model's keys.
-
-    The base colour b (factor, linear) and metalness m give kd = ka = b·(1 − m)
-    and ks = 0.04·(1 − m) + b·m (the reflectance at normal incidence of
-    metallic-roughness); the roughness r gives the shininess of the Phong lobe
-    matching Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴].
-    A metallicRoughnessTexture scales m and r by its mean blue and green (the
-    model has one ks and shininess a material, not one a texel): without it the
-    factors' default of 1 would make a textured file's metal black.
-    """
+    """glTF's metallic-roughness in the classic model's keys (``pbr_keys``; README's mapping table)."""
     base = np.asarray(_rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
     metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
     rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
@@ -143,8 +134,16 @@ def _pbr_keys(mat) -> dict:
 
 
 def pbr_keys(base, metal: float, rough: float, packed=None) -> dict:
-    """``_pbr_keys``'s rule on the numbers: base colour (linear RGB), metalness, roughness, and the
-    metallicRoughnessTexture (a PIL image or None) whose mean blue and green scale the last two."""
+    """glTF's metallic-roughness in the classic model's keys (README's derivation beside the mapping table).
+
+    The base colour factor b and metalness m give ka = b (under a uniform ambient light a
+    metal shows its base colour, a dielectric its diffuse colour), kd = b·(1 − m) (a metal
+    scatters no light diffusely) and ks = 0.04·(1 − m) + b·m (metallic-roughness's reflectance
+    at normal incidence: white 0.04 for a dielectric, b for a metal). The roughness r gives
+    the shininess of the Phong lobe matching Blinn's 2/α² − 2 with α = r², a quarter of it,
+    in [1, 10⁴]. A metallicRoughnessTexture (``packed``, a PIL image or None) scales m and r
+    by its mean blue and green: the model has one ks and shininess a material, not one a texel.
+    """
     base = np.asarray(base, dtype=np.float64)
     if packed is not None:
         try:
@@ -152,11 +151,15 @@ def pbr_keys(base, metal: float, rough: float, packed=None) -> dict:
             rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
         except (OSError, ValueError):
             pass  # an unreadable picture: the factors alone
-    metal, rough = min(max(metal, 0.0), 1.0), min(max(rough, 0.0), 1.0)
-    alpha2 = max(rough**4, 1e-8)
-    return {"kd": tuple(base * (1 - metal)), "ka": tuple(base * (1 - metal)),
-            "ks": tuple(0.04 * (1 - metal) + base * metal),
-            "shininess": float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))}
+    metal = min(max(metal, 0.0), 1.0)
+    return {"kd": tuple(base * (1 - metal)), "ka": tuple(base),
+            "ks": tuple(0.04 * (1 - metal) + base * metal), "shininess": shininess_of(rough)}
+
+
+def shininess_of(rough: float) -> float:
+    """The Phong exponent of a roughness r in [0, 1]: Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴]."""
+    alpha2 = max(min(max(rough, 0.0), 1.0) ** 4, 1e-8)
+    return float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))
 
 
 def _mtl_keys(mat) -> dict:

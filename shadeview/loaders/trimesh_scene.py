@@ -128,7 +128,7 @@ def _hints_for(path: str, document: dict | None = None) -> Hints:
     suffix = os.path.splitext(path)[1].lower()
     if document is not None:
         for name in missing_pictures(document, path):
-            warn(f"{path}: the picture {name} is missing; the base colour factor is used")
+            warn(f"{path}: the picture {name} is missing; the material's factors are used without it")
         return gltf_hints(document)
     if suffix == ".obj":
         return Hints(mtl_hints(path))

@@ -1,0 +1,119 @@
+"""glTF materials as their authors meant them (README's derivation below the mapping table): a metal shows its
+base colour under the ambient light and in its highlight, a dielectric its diffuse colour, a file that leaves
+metallicFactor out (glTF's default 1) is not black, and KHR_materials_pbrSpecularGlossiness maps as stated.
+Every file is built here with ``gltf_files``."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import trimesh
+
+from checks import TEX_P99, TEX_RMSE, compare_with_reference
+from gltf_files import Gltf
+from shadeview import AmbientLight, Camera, PointLight, RenderSettings, Scene
+from shadeview.errors import ShadeviewWarning
+from shadeview.loaders import load_parts
+
+BALL = trimesh.creation.icosphere(subdivisions=3)
+GOLD = (0.9, 0.6, 0.2)
+GOLD_8 = np.round(np.array(GOLD) * 255) / 255  # the loader keeps the factor in 8 bits, as trimesh did
+VIEW = Camera(eye=(0.0, 0.0, 3.2), target=(0.0, 0.0, 0.0), fov=45)
+AMBIENT = (AmbientLight((0.5, 0.5, 0.5)),)
+LAMP = (PointLight(position=(1.5, 1.5, 3.0)),)
+
+
+def _ball_file(path, material=None, uvs=False, picture=None, used=()):
+    """A glTF of the unit icosphere with ``material`` (a dict, or none), TEXCOORD_0 where ``uvs``, a solid
+    ``picture`` as textures[0] where given, and ``used`` as its extensionsUsed."""
+    g = Gltf()
+    attrs = {"NORMAL": BALL.vertex_normals}
+    if uvs:
+        attrs["TEXCOORD_0"] = np.c_[0.5 + 0.5 * BALL.vertices[:, 0], 0.5 - 0.5 * BALL.vertices[:, 1]]
+    prim = g.primitive(BALL.vertices, BALL.faces, **attrs)
+    if picture is not None:
+        g.picture(picture)
+    if material is not None:
+        prim["material"] = g.material(**material)
+    g.node(mesh=g.mesh(prim))
+    if used:
+        g.doc["extensionsUsed"] = list(used)
+    return g.write_glb(path)
+
+
+def _scene(path, lights):
+    return Scene.from_mesh(path).replace(lights=lights, camera=VIEW, render=RenderSettings(width=64, height=64))
+
+
+def _metal(tmp_path, **pbr):
+    return _ball_file(tmp_path / "metal.glb", {"pbrMetallicRoughness": {"baseColorFactor": [*GOLD, 1.0], **pbr}})
+
+
+@pytest.mark.parametrize("shading", ["flat", "phong"])
+def test_a_metal_under_ambient_light_shows_its_base_colour(tmp_path, renderer, shading):
+    scene = _scene(_metal(tmp_path, metallicFactor=1.0, roughnessFactor=0.4), AMBIENT)
+    m = scene.material_of(scene.objects[0])
+    np.testing.assert_allclose(m.ka, GOLD_8, atol=1e-12)
+    _, frame, _ = compare_with_reference(renderer, scene, shading, min_covered=1500)
+    np.testing.assert_allclose(frame.color[frame.mask], np.broadcast_to(GOLD_8 * 0.5, (frame.mask.sum(), 3)),
+                               atol=1.5 / 255)
+
+
+def test_a_metals_highlight_takes_its_base_colour(tmp_path, renderer):
+    scene = _scene(_metal(tmp_path, metallicFactor=1.0, roughnessFactor=0.5), LAMP)
+    m = scene.material_of(scene.objects[0])
+    np.testing.assert_allclose(m.kd, 0.0, atol=1e-12)  # a metal scatters no light diffusely
+    np.testing.assert_allclose(m.ks, GOLD_8, atol=1e-12)
+    _, frame, _ = compare_with_reference(renderer, scene, "phong", min_covered=1500)
+    lit = frame.color[frame.mask]
+    peak = lit[lit.sum(axis=1).argmax()]
+    assert peak.sum() > 0.5, "no highlight"
+    np.testing.assert_allclose(peak / peak.sum(), GOLD_8 / GOLD_8.sum(), atol=0.01)  # b's hue, not white
+
+
+def test_a_file_without_metallic_factor_is_not_black(tmp_path, renderer):
+    path = _metal(tmp_path)  # glTF's defaults: metalness 1, roughness 1
+    scene = Scene.from_mesh(path).replace(render=RenderSettings(width=64, height=64))  # the default lights
+    _, frame, _ = compare_with_reference(renderer, scene, "phong", min_covered=1000)
+    assert frame.color[frame.mask].mean(axis=0).min() > 0.05, "a default-metal file rendered black"
+
+
+def test_a_dielectric_keeps_its_diffuse_colour(tmp_path, renderer):
+    path = _ball_file(tmp_path / "plastic.glb", {"pbrMetallicRoughness": {"baseColorFactor": [*GOLD, 1.0],
+                                                                          "metallicFactor": 0.0}})
+    (part,) = load_parts(path)
+    np.testing.assert_allclose(part.material["kd"], GOLD_8, atol=1e-12)
+    np.testing.assert_allclose(part.material["ka"], GOLD_8, atol=1e-12)
+    np.testing.assert_allclose(part.material["ks"], 0.04, atol=1e-12)  # a white highlight
+    compare_with_reference(renderer, _scene(path, AMBIENT + LAMP), "phong", min_covered=1500)
+
+
+def test_specular_glossiness_maps_as_stated(tmp_path, renderer):
+    sg = {"diffuseFactor": [0.2, 0.5, 0.8, 1.0], "specularFactor": [0.3, 0.3, 0.1], "glossinessFactor": 0.6,
+          "diffuseTexture": {"index": 0}}
+    material = {"pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.0, 0.0, 1.0], "metallicFactor": 1.0},
+                "extensions": {"KHR_materials_pbrSpecularGlossiness": sg}}
+    path = _ball_file(tmp_path / "sg.glb", material, uvs=True, picture=(250, 200, 120),
+                      used=["KHR_materials_pbrSpecularGlossiness"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ShadeviewWarning)  # implemented: no "ignored extension" line
+        (part,) = load_parts(path)
+    np.testing.assert_allclose(part.material["kd"], [0.2, 0.5, 0.8], atol=1e-12)
+    np.testing.assert_allclose(part.material["ka"], [0.2, 0.5, 0.8], atol=1e-12)
+    np.testing.assert_allclose(part.material["ks"], [0.3, 0.3, 0.1], atol=1e-12)
+    rough = 1.0 - 0.6
+    assert part.material["shininess"] == pytest.approx((2 / rough**4 - 2) / 4, rel=1e-6)
+    assert part.texture is not None and tuple(part.texture.image[0, 0]) == (250, 200, 120)
+    compare_with_reference(renderer, _scene(path, AMBIENT + LAMP), "phong", p99=TEX_P99, rmse=TEX_RMSE,
+                           min_covered=1500)
+
+
+def test_specular_glossiness_defaults(tmp_path):
+    path = _ball_file(tmp_path / "sg.glb", {"extensions": {"KHR_materials_pbrSpecularGlossiness": {}}},
+                      used=["KHR_materials_pbrSpecularGlossiness"])
+    (part,) = load_parts(path)
+    np.testing.assert_allclose(part.material["kd"], 1.0)
+    np.testing.assert_allclose(part.material["ks"], 1.0)
+    assert part.material["shininess"] == 1e4  # glossiness 1: roughness 0, the sharpest lobe the rule allows
