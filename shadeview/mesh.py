@@ -337,12 +337,15 @@ def _keys_pair_up(keys: np.ndarray, half: int) -> bool:
 @dataclass(eq=False)
 class Part:
     """One geometry of a mesh file, in world coordinates: its mesh, the material
-    keys the file sets (a dict of Material fields, or None), its diffuse texture."""
+    keys the file sets (a dict of Material fields, or None), its diffuse texture,
+    its normal map and the map's scale."""
 
     mesh: Mesh
     material: dict | None = None
     texture: object = None  # a shadeview.texture.Texture, or None
     name: str = ""
+    normal_map: object = None  # a tangent-space Texture (glTF normalTexture), read as data, or None
+    normal_scale: float = 1.0
 
 
 def merge_meshes(meshes, source: str) -> Mesh:

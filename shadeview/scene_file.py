@@ -58,7 +58,8 @@ def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = 
         keys = {**top, **(part.material or {}), **(table or {})}
         material = Material(**{**dataclasses.asdict(Material()), **keys}) if (part.material or table) else None
         label = name if len(parts) == 1 else (f"{name}/{part.name}" if name else part.name)
-        out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture))
+        out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture,
+                          part.normal_map, part.normal_scale))
     return tuple(out)
 
 

@@ -72,9 +72,11 @@ class Gltf:
         return self._add("materials", fields)
 
     def picture(self, rgb, size=(4, 4), sampler=None) -> int:
-        """A texture of a solid PNG stored in the buffer (an image by bufferView)."""
+        """A texture of a PNG stored in the buffer (an image by bufferView): solid ``rgb``, or ``rgb`` itself
+        where it is an (H, W, 3) array of 8-bit texels (row 0 the picture's top)."""
         out = io.BytesIO()
-        Image.fromarray(np.full((*size, 3), rgb, np.uint8)).save(out, format="PNG")
+        pixels = np.asarray(rgb, np.uint8)
+        Image.fromarray(pixels if pixels.ndim == 3 else np.full((*size, 3), rgb, np.uint8)).save(out, format="PNG")
         image = self._add("images", {"bufferView": self.view(out.getvalue()), "mimeType": "image/png"})
         tex = {"source": image}
         if sampler is not None:

@@ -1,7 +1,7 @@
 """glTF materials as their authors meant them (README's derivation below the mapping table): a metal shows its
 base colour under the ambient light and in its highlight, a dielectric its diffuse colour, a file that leaves
-metallicFactor out (glTF's default 1) is not black, and KHR_materials_pbrSpecularGlossiness maps as stated.
-Every file is built here with ``gltf_files``."""
+metallicFactor out (glTF's default 1) is not black, KHR_materials_pbrSpecularGlossiness maps as stated, and a
+normalTexture bends Phong's normal as the reference does. Every file is built here with ``gltf_files``."""
 
 from __future__ import annotations
 
@@ -13,6 +13,9 @@ import trimesh
 
 from checks import TEX_P99, TEX_RMSE, compare_with_reference
 from gltf_files import Gltf
+from scenes import LIGHT_SETS
+from test_normal_maps import VIEW as PLANE_VIEW
+from test_normal_maps import bump_map, plane
 from shadeview import AmbientLight, Camera, PointLight, RenderSettings, Scene
 from shadeview.errors import ShadeviewWarning
 from shadeview.loaders import load_parts
@@ -117,3 +120,49 @@ def test_specular_glossiness_defaults(tmp_path):
     np.testing.assert_allclose(part.material["kd"], 1.0)
     np.testing.assert_allclose(part.material["ks"], 1.0)
     assert part.material["shininess"] == 1e4  # glossiness 1: roughness 0, the sharpest lobe the rule allows
+
+
+def _bumped_plane_file(path, normal_texture=True, scale=None):
+    """test_normal_maps's plane and bump as a glTF: its normalTexture (with ``scale``) on TEXCOORD_0."""
+    mesh = plane()
+    g = Gltf()
+    uv = np.c_[mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]]  # glTF's v runs down the picture
+    prim = g.primitive(mesh.positions, mesh.faces, NORMAL=mesh.vertex_normals, TEXCOORD_0=uv)
+    material = {"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.45}}
+    if normal_texture:
+        material["normalTexture"] = {"index": g.picture(bump_map().image),
+                                     **({} if scale is None else {"scale": scale})}
+    prim["material"] = g.material(**material)
+    g.node(mesh=g.mesh(prim))
+    return g.write_glb(path)
+
+
+def _plane_scene(path):
+    return Scene.from_mesh(path).replace(lights=LIGHT_SETS["mixed"], camera=PLANE_VIEW,
+                                         render=RenderSettings(width=96, height=96))
+
+
+@pytest.mark.parametrize("scale", [None, 2.0])
+def test_a_gltf_normal_texture_bends_phong_as_the_reference(tmp_path, renderer, scale):
+    path = _bumped_plane_file(tmp_path / "bumped.glb", scale=scale)
+    (part,) = load_parts(path)
+    np.testing.assert_array_equal(part.normal_map.image, bump_map().image)
+    assert part.normal_scale == (1.0 if scale is None else scale)
+    scene = _plane_scene(path)
+    assert scene.objects[0].normal_map is not None and scene.objects[0].normal_scale == part.normal_scale
+    _, frame, _ = compare_with_reference(renderer, scene, "phong", p99=TEX_P99, rmse=TEX_RMSE, min_covered=4000)
+    smooth = renderer.render(_plane_scene(_bumped_plane_file(tmp_path / "smooth.glb", normal_texture=False)), "phong")
+    assert np.abs(frame.color - smooth)[frame.mask].mean() > 0.01  # the bump shows
+
+
+def test_a_normal_texture_on_other_uvs_than_the_base_colour_is_skipped_with_a_warning(tmp_path):
+    g = Gltf()
+    prim = g.primitive(BALL.vertices, BALL.faces, NORMAL=BALL.vertex_normals, TEXCOORD_0=BALL.vertices[:, :2],
+                       TEXCOORD_1=BALL.vertices[:, 1:])
+    colour, normal = g.picture((200, 100, 50)), g.picture((128, 128, 255))
+    prim["material"] = g.material(pbrMetallicRoughness={"baseColorTexture": {"index": colour}, "metallicFactor": 0.0},
+                                  normalTexture={"index": normal, "texCoord": 1})
+    g.node(mesh=g.mesh(prim))
+    with pytest.warns(ShadeviewWarning, match="normalTexture reads other texture coordinates"):
+        (part,) = load_parts(g.write_glb(tmp_path / "two.glb"))
+    assert part.texture is not None and part.normal_map is None

@@ -61,10 +61,13 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
     else:  # Imported only here, where a file needs it: importing trimesh costs about 0.3 s (see trimesh_scene).
         from .trimesh_scene import read_parts
 
-    parts = [Part(Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
-                                   crease=crease_for(len(f), crease)),
-                  material, texture, name)
-             for p, f, n, c, uv, material, texture, name in read_parts(src)]
+    parts = []
+    for p, f, n, c, uv, material, texture, name, *rest in read_parts(src):
+        # glTF's parts add (normal map, scale) or None; trimesh's reading reads no normal maps.
+        normal_map, scale = rest[0] if rest and rest[0] is not None else (None, 1.0)
+        mesh = Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
+                                crease=crease_for(len(f), crease))
+        parts.append(Part(mesh, material, texture, name, normal_map, scale))
     _refuse_empty(parts, src)
     return parts
 

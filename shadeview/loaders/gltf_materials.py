@@ -16,7 +16,7 @@ import math
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-from ..errors import MeshError
+from ..errors import MeshError, warn
 from .gltf import GLTF_WRAPS
 from .gltf_buffers import Buffers
 from .materials import TextureHint, pbr_keys, shininess_of, texture_of
@@ -78,26 +78,54 @@ class GltfMaterials:
         self._textures: dict[int, object] = {}
 
     def part_appearance(self, prim: dict, uv_sets: dict[int, np.ndarray]):
-        """(material keys or None, texture or None, uvs or None) of one primitive: the UVs its base
-        colour texture uses (transformed), else TEXCOORD_0, kept for a texture the scene may put on it."""
+        """(material keys or None, texture or None, uvs or None, (normal map, scale) or None) of one primitive:
+        the UVs its base colour texture uses (transformed), else TEXCOORD_0, kept for a texture the scene may
+        put on it."""
         uvs = uv_sets.get(0)
         if "material" not in prim:
-            return None, None, None if uvs is None else to_bottom_up(uvs)
+            return None, None, None if uvs is None else to_bottom_up(uvs), None
         index = prim["material"]
         mat = self.buffers.item("materials", index, "a primitive")
         pbr = mat.get("pbrMetallicRoughness") if isinstance(mat.get("pbrMetallicRoughness"), dict) else {}
         keys = self.material_keys(mat, pbr)
         gloss = _specular_glossiness(mat)
         info = gloss.get("diffuseTexture") if gloss is not None else pbr.get("baseColorTexture")
-        texture = None
+        texture, colour_uvs = None, None
         if isinstance(info, dict) and "index" in info:
-            transform = (info.get("extensions") or {}).get("KHR_texture_transform")
-            transform = transform if isinstance(transform, dict) else {}
-            chosen = uv_sets.get(self._tex_coord(info, transform))
-            if chosen is not None:
+            colour_uvs = self._uvs_of(info, uv_sets)
+            if colour_uvs is not None:
                 texture = self._texture(info["index"], index)
-                uvs = transformed_uvs(chosen, transform) if transform else chosen
-        return keys, texture, None if uvs is None else to_bottom_up(uvs)
+                uvs = colour_uvs
+        normal = self._normal_map(mat, index, uv_sets, uvs if colour_uvs is not None else None)
+        if normal is not None and colour_uvs is None:
+            uvs = normal[2]
+        return keys, texture, None if uvs is None else to_bottom_up(uvs), None if normal is None else normal[:2]
+
+    def _uvs_of(self, info: dict, uv_sets: dict[int, np.ndarray]):
+        """The UVs a texture reads (its set, moved by its KHR_texture_transform), or None where the set is absent."""
+        transform = (info.get("extensions") or {}).get("KHR_texture_transform")
+        transform = transform if isinstance(transform, dict) else {}
+        chosen = uv_sets.get(self._tex_coord(info, transform))
+        if chosen is None:
+            return None
+        return transformed_uvs(chosen, transform) if transform else chosen
+
+    def _normal_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray], colour_uvs):
+        """(normal map, scale, its uvs) of the material's normalTexture, or None. A mesh has one UV set,
+        which the tangents follow: a normal map on other UVs than the base colour texture's is skipped
+        with a warning."""
+        info = mat.get("normalTexture")
+        if not isinstance(info, dict) or "index" not in info:
+            return None
+        uvs = self._uvs_of(info, uv_sets)
+        if uvs is None:
+            return None
+        if colour_uvs is not None and not np.array_equal(uvs, colour_uvs):
+            warn(f"{self.src}: materials[{index}]'s normalTexture reads other texture coordinates than its base "
+                 "colour texture; it is skipped (a mesh carries one set)")
+            return None
+        picture = self._texture(info["index"], index)
+        return None if picture is None else (picture, _number(info.get("scale"), 1.0), uvs)
 
     @staticmethod
     def _tex_coord(info: dict, transform: dict) -> int:

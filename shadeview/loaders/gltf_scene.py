@@ -24,8 +24,9 @@ MALFORMED = (TypeError, ValueError, KeyError, AttributeError, IndexError, Overfl
 
 
 def read_parts(src: str):
-    """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name) of every
-    triangle primitive of ``src`` under every node of its scene, in world coordinates."""
+    """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name,
+    (normal map, scale) or None) of every triangle primitive of ``src`` under every node of its scene, in
+    world coordinates."""
     text, binary = read_container(src)
     doc = parse_json(text, src)
     try:
@@ -72,13 +73,13 @@ class _Reader:
 
     @staticmethod
     def _placed(geom, transform, name: str) -> tuple:
-        positions, faces, normals, colors, uvs, material, texture = geom
+        positions, faces, normals, colors, uvs, material, texture, normal_map = geom
         positions, faces, normals = node_to_world(positions, faces, normals, transform)
-        return positions, faces, normals, colors, uvs, material, texture, name
+        return positions, faces, normals, colors, uvs, material, texture, name, normal_map
 
     def _mesh(self, index, node_index: int) -> list:
         """The triangle primitives of meshes[index], each (positions, faces, normals, colours, uvs,
-        material keys, texture) in the mesh's own coordinates, read once however many nodes use it."""
+        material keys, texture, normal map) in the mesh's own coordinates, read once however many nodes use it."""
         if index not in self._meshes:
             mesh = self.buffers.item("meshes", index, f"nodes[{node_index}]")
             prims = mesh.get("primitives")
@@ -120,8 +121,8 @@ class _Reader:
                 uv = self._attribute(attrs, key, (2,), where, n, optional=True)
                 if uv is not None and np.isfinite(uv).all():
                     uv_sets[int(key[9:])] = uv.astype(np.float64)
-        material, texture, uvs = self.materials.part_appearance(prim, uv_sets)
-        return positions.astype(np.float64), faces, normals, colors, uvs, material, texture
+        material, texture, uvs, normal_map = self.materials.part_appearance(prim, uv_sets)
+        return positions.astype(np.float64), faces, normals, colors, uvs, material, texture, normal_map
 
     def _attribute(self, attrs: dict, key: str, widths, where: str, n: int | None = None, optional=False):
         """An attribute's (n, width) array, checked for its width and its count."""
