@@ -166,3 +166,39 @@ def test_a_normal_texture_on_other_uvs_than_the_base_colour_is_skipped_with_a_wa
     with pytest.warns(ShadeviewWarning, match="normalTexture reads other texture coordinates"):
         (part,) = load_parts(g.write_glb(tmp_path / "two.glb"))
     assert part.texture is not None and part.normal_map is None
+
+
+def _bumped_plane_obj(folder, mtl_lines):
+    """test_normal_maps's plane as an OBJ beside an MTL of one material ``m`` holding ``mtl_lines``, and the
+    bump's normal map as n.png."""
+    from PIL import Image
+
+    mesh = plane()
+    Image.fromarray(bump_map().image).save(folder / "n.png")
+    (folder / "p.mtl").write_text("newmtl m\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nNs 40\n" + "".join(f"{x}\n" for x in mtl_lines))
+    lines = ["mtllib p.mtl", "usemtl m"]
+    lines += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in mesh.positions]
+    lines += [f"vt {u:.17g} {v:.17g}" for u, v in mesh.uvs]
+    lines += [f"vn {x:.17g} {y:.17g} {z:.17g}" for x, y, z in mesh.vertex_normals]
+    lines += ["f " + " ".join(f"{i + 1}/{i + 1}/{i + 1}" for i in face) for face in mesh.faces]
+    path = folder / "p.obj"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_an_mtl_norm_map_bends_phong_as_the_reference(tmp_path, renderer):
+    path = _bumped_plane_obj(tmp_path, ["norm -bm 0.5 n.png"])
+    (part,) = load_parts(path)
+    np.testing.assert_array_equal(part.normal_map.image, bump_map().image)
+    assert part.normal_scale == 0.5
+    scene = _plane_scene(path)
+    _, frame, _ = compare_with_reference(renderer, scene, "phong", p99=TEX_P99, rmse=TEX_RMSE, min_covered=4000)
+    smooth = renderer.render(_plane_scene(_bumped_plane_obj(tmp_path, [])), "phong")
+    assert np.abs(frame.color - smooth)[frame.mask].mean() > 0.005  # the bump shows
+
+
+def test_an_mtl_bump_map_is_a_height_map_skipped_with_a_warning(tmp_path):
+    path = _bumped_plane_obj(tmp_path, ["map_Bump n.png"])
+    with pytest.warns(ShadeviewWarning, match="bump \\(height\\) maps of m are skipped"):
+        (part,) = load_parts(path)
+    assert part.normal_map is None

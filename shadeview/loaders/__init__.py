@@ -62,9 +62,8 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
         from .trimesh_scene import read_parts
 
     parts = []
-    for p, f, n, c, uv, material, texture, name, *rest in read_parts(src):
-        # glTF's parts add (normal map, scale) or None; trimesh's reading reads no normal maps.
-        normal_map, scale = rest[0] if rest and rest[0] is not None else (None, 1.0)
+    for p, f, n, c, uv, material, texture, name, normal in read_parts(src):
+        normal_map, scale = normal if normal is not None else (None, 1.0)
         mesh = Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
                                 crease=crease_for(len(f), crease))
         parts.append(Part(mesh, material, texture, name, normal_map, scale))

@@ -29,6 +29,8 @@ class TextureHint:
     offset: tuple[float, float] = (0.0, 0.0)  # MTL -o: uv' = uv * scale + offset
     scale: tuple[float, float] = (1.0, 1.0)
     picture: str | None = None  # MTL: the picture's path, for when trimesh could not open it
+    normal: "TextureHint | None" = None  # MTL norm: the normal map's own hint (its picture, wrap, offset, scale)
+    normal_scale: float = 1.0  # its -bm
 
     @property
     def moves_uvs(self) -> bool:
@@ -47,11 +49,11 @@ class Hints:
 
 
 def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None):
-    """(vertex colours, uvs, material keys, texture) of a trimesh geometry, by README's mapping table;
-    ``hints`` say how the file's textures wrap and where an MTL moves them."""
+    """(vertex colours, uvs, material keys, texture, (normal map, scale) or None) of a trimesh geometry, by
+    README's mapping table; ``hints`` say how the file's textures wrap and where an MTL moves them."""
     hints = hints if hints is not None else Hints()
     visual = geom.visual
-    colors = uvs = material = texture = None
+    colors = uvs = material = texture = normal = None
     if getattr(visual, "kind", None) == "vertex":
         rgb = np.asarray(visual.vertex_colors, dtype=np.float64)[:, :3] / 255.0
     else:  # glTF's COLOR_0 beside a material: trimesh keeps it among the vertex attributes
@@ -71,11 +73,32 @@ def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None)
             if image is None:
                 warn(f"{src}: the material's picture {hint.picture} is missing or unreadable; "
                      "its colour factor is used")
+        file_uvs = uvs
         if image is not None and uvs is not None:
             if hint.moves_uvs:
                 uvs = uvs * np.asarray(hint.scale) + np.asarray(hint.offset)
             texture = texture_of(image, hint, src)
-    return colors, uvs, material, texture
+        if hint.normal is not None and file_uvs is not None:
+            normal, uvs = _normal_map(hint, file_uvs, uvs, texture is not None, src)
+    return colors, uvs, material, texture, normal
+
+
+def _normal_map(hint: TextureHint, file_uvs, uvs, textured: bool, src: str):
+    """((normal map, scale) or None, uvs) of an MTL ``norm``: a mesh has one UV set, which the tangents
+    follow, so a normal map moved otherwise than the diffuse picture is skipped with a warning."""
+    own = hint.normal
+    if textured and (own.offset, own.scale) != (hint.offset, hint.scale):
+        warn(f"{src}: the normal map {own.picture} is moved otherwise than its diffuse picture; it is skipped "
+             "(a mesh carries one set of texture coordinates)")
+        return None, uvs
+    image = open_picture(own.picture)
+    texture = None if image is None else texture_of(image, own, src)
+    if texture is None:
+        warn(f"{src}: the normal map {own.picture} is missing or unreadable; the surface is left smooth")
+        return None, uvs
+    if not textured and own.moves_uvs:
+        uvs = file_uvs * np.asarray(own.scale) + np.asarray(own.offset)
+    return (texture, hint.normal_scale), uvs
 
 
 def texture_of(image, hint: TextureHint, src: str):

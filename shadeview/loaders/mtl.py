@@ -1,4 +1,5 @@
-"""MTL's ``map_Kd`` options, which trimesh drops: how an OBJ's diffuse pictures wrap and where they sit. No GL, no trimesh.
+"""MTL's ``map_Kd`` options and ``norm`` maps, which trimesh drops: how an OBJ's diffuse pictures wrap and where
+they sit, and its normal maps. No GL, no trimesh.
 
 trimesh reads the pictures but not ``-clamp on``, the ``-o`` offset or the
 ``-s`` scale; it also takes a ``map_Kd`` line's options for part of the
@@ -11,6 +12,7 @@ from __future__ import annotations
 import mmap
 import os
 import re
+from dataclasses import replace
 
 from ..errors import warn
 from .materials import REPEAT, TextureHint
@@ -22,9 +24,12 @@ _OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp
 
 
 def mtl_hints(obj_path: str) -> dict[str, TextureHint]:
-    """The map_Kd hints of every material in the MTL files an OBJ names (missing files give none)."""
+    """The map_Kd and norm hints of every material in the MTL files an OBJ names (missing files give none).
+    ``norm`` is a tangent-space normal map; ``bump`` and ``map_Bump`` are height maps, skipped with one warning."""
     folder = os.path.dirname(os.path.abspath(obj_path))
-    out: dict[str, TextureHint] = {}
+    diffuse: dict[str, TextureHint] = {}
+    normal: dict[str, tuple[TextureHint, float]] = {}
+    heights: list[str] = []
     for lib in _mtllibs(obj_path):
         path = os.path.join(folder, lib)
         try:
@@ -41,11 +46,29 @@ def mtl_hints(obj_path: str) -> dict[str, TextureHint]:
             key = words[0].lower()
             if key == "newmtl":
                 name = " ".join(words[1:])
-            elif key == "map_kd" and name is not None:
+            elif key in ("map_kd", "norm") and name is not None:
                 hint = parse_map(words[1:], os.path.dirname(path))
-                if hint is not None:
-                    out[name] = hint
+                if hint is not None and key == "map_kd":
+                    diffuse[name] = hint
+                elif hint is not None:
+                    normal[name] = (hint, _bump_multiplier(words[1:]))
+            elif key in ("bump", "map_bump") and name is not None:
+                heights.append(name)
+    if heights:
+        warn(f"{obj_path}: the bump (height) maps of {', '.join(dict.fromkeys(heights))} are skipped; "
+             "only normal maps (norm) are read")
+    out = dict(diffuse)
+    for name, (hint, bm) in normal.items():
+        out[name] = replace(diffuse.get(name, TextureHint()), normal=hint, normal_scale=bm)
     return out
+
+
+def _bump_multiplier(args: list[str]) -> float:
+    """A map statement's ``-bm`` value (the normal map's scale), 1 where it gives none."""
+    for option, value in zip(args, args[1:]):
+        if option.lower() == "-bm" and _is_number(value):
+            return float(value)
+    return 1.0
 
 
 def _mtllibs(obj_path: str) -> list[str]:
