@@ -55,6 +55,28 @@ def _vertex_array(values, shape, what: str, source: str, lo=None, hi=None) -> np
     return a
 
 
+def checked_tangents(values, n: int, source: str) -> np.ndarray | None:
+    """A file's (n, 4) tangents: finite, xyz of unit length and w = ±1 (within 1%, for quantized ones),
+    made exact."""
+    t = _vertex_array(values, (n, 4), "tangents", source)
+    if t is None:
+        return None
+    length = np.linalg.norm(t[:, :3], axis=1)
+    if not (np.abs(length - 1.0) <= 0.01).all() or not (np.abs(np.abs(t[:, 3]) - 1.0) <= 0.01).all():
+        raise MeshError(f"{source}: tangents must have unit xyz and w = +1 or -1")
+    return np.concatenate([t[:, :3] / length[:, None], np.sign(t[:, 3:])], axis=1)
+
+
+def transformed_tangents(tangents, linear: np.ndarray) -> np.ndarray | None:
+    """A file's tangents under a 3×3 linear map: xyz along the map, made unit again, and w turned where it
+    mirrors (then N × T turns with it, and B = w·(N × T) must not)."""
+    if tangents is None:
+        return None
+    xyz = tangents[:, :3] @ linear.T
+    xyz /= np.maximum(np.linalg.norm(xyz, axis=1, keepdims=True), 1e-300)
+    return np.concatenate([xyz, tangents[:, 3:] * np.sign(np.linalg.det(linear))], axis=1)
+
+
 def _checked_arrays(positions, faces, source: str, copy: bool) -> tuple[np.ndarray, np.ndarray]:
     """Positions as float64 (N, 3) and faces as int64 (F, 3), refused in one line where they cannot be a mesh."""
     p = np.array(positions, dtype=np.float64, copy=True if copy else None)
@@ -110,6 +132,7 @@ class Mesh:
     normals: str = "angle"
     colors: np.ndarray | None = None  # (V, 3) linear RGB in [0, 1] per vertex, or None
     uvs: np.ndarray | None = None  # (V, 2) texture coordinates (v = 0 at the image's bottom), or None
+    file_tangents: np.ndarray | None = None  # (V, 4) a file's unit tangents and handedness w = ±1, or None
 
     @classmethod
     def from_arrays(
@@ -124,6 +147,7 @@ class Mesh:
         colors=None,
         uvs=None,
         crease: float | None = None,
+        tangents=None,
     ) -> "Mesh":
         """Validate raw arrays and compute normals with the chosen mode.
 
@@ -131,6 +155,7 @@ class Mesh:
         analytic ones of a primitive (mode ``exact``). ``copy=False`` keeps arrays
         that are already float64 and int64 instead of copying them: for a loader
         handing over arrays nobody else holds (a 5M-face scan's are 190 MB).
+        ``tangents``: a file's (V, 4) tangents (unit xyz, w = ±1), which ``tangents`` then returns.
         """
         p, f = _checked_arrays(positions, faces, source, copy)
         if normals == "auto":  # the file's own normals when it has them, else corner angles with creases
@@ -148,13 +173,15 @@ class Mesh:
                     p = p[origin_of]
                     colors = None if colors is None else np.asarray(colors)[origin_of]
                     uvs = None if uvs is None else np.asarray(uvs)[origin_of]
+                    tangents = None if tangents is None else np.asarray(tangents)[origin_of]
         elif normals in ("file", "exact"):
             vn, fn, ok, known = _given_normals(p, f, normals, file_normals, source)
         else:
             raise MeshError(f"{source}: unknown normals mode {normals!r}; expected one of {', '.join(NORMAL_MODES)}")
         mesh = cls(p, f, vn, fn, ok, source=source, normals=normals,
                    colors=_vertex_array(colors, (len(p), 3), "vertex colours", source, 0.0, 1.0),
-                   uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source))
+                   uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source),
+                   file_tangents=checked_tangents(tangents, len(p), source))
         mesh.__dict__.update(known)  # cached_property values, as if asked for already
         if mesh.signed_volume < 0 and mesh.is_closed:  # the volume first: it is the cheaper test
             return mesh._turned_round(file_normals)
@@ -163,14 +190,18 @@ class Mesh:
     def _turned_round(self, file_normals) -> "Mesh":
         """The mesh with every face's winding reversed, for an inside-out file: every facet faces in.
         Turned round, it shades lit from outside, and culling and two-sided lighting see it as closed."""
-        stored = file_normals
+        stored, turned = file_normals, True  # computed normals turn with the winding
         if stored is not None and self.normals in ("file", "exact"):
             agree = np.einsum("ij,ij->", self.vertex_normals[self.faces[:, 0]], self.face_normals)
             # Normals that face in with the old winding turn with it; outward ones stay.
-            stored = -np.asarray(stored, dtype=np.float64) if agree > 0 else stored
+            turned = agree > 0
+            stored = -np.asarray(stored, dtype=np.float64) if turned else stored
+        tangents = self.file_tangents
+        if tangents is not None and turned:  # B = w·(N × T): a normal turned round turns w with it
+            tangents = tangents * [1.0, 1.0, 1.0, -1.0]
         return type(self).from_arrays(self.positions, self.faces[:, [0, 2, 1]], normals=self.normals,
                                       file_normals=stored, source=self.source, copy=False, colors=self.colors,
-                                      uvs=self.uvs)
+                                      uvs=self.uvs, tangents=tangents)
 
     def transformed(self, matrix) -> "Mesh":
         """The mesh under an affine 4×4 model matrix (column vectors), in float64.
@@ -193,7 +224,7 @@ class Mesh:
         normals = self.vertex_normals @ np.linalg.inv(linear)  # (inv(A)^T n) for row vectors
         faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces
         out = Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, source=self.source,
-                               colors=self.colors, uvs=self.uvs)
+                               colors=self.colors, uvs=self.uvs, tangents=transformed_tangents(self.file_tangents, linear))
         out.normals = self.normals  # still the mode they were made with, now transformed
         return out
 
@@ -256,9 +287,12 @@ class Mesh:
 
     @cached_property
     def tangents(self) -> np.ndarray:
-        """(V, 4) float64 tangent frames for a normal map (``tangents.vertex_tangents``); needs ``uvs``."""
+        """(V, 4) float64 tangent frames for a normal map: the file's, else ``tangents.vertex_tangents``
+        of the ``uvs``."""
         if self.uvs is None:
             raise MeshError(f"{self.source}: a normal map needs texture coordinates, and the mesh has none")
+        if self.file_tangents is not None:
+            return self.file_tangents
         return vertex_tangents(self.positions, self.faces, self.vertex_normals, self.uvs)
 
     @cached_property

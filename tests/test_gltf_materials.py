@@ -202,3 +202,61 @@ def test_an_mtl_bump_map_is_a_height_map_skipped_with_a_warning(tmp_path):
     with pytest.warns(ShadeviewWarning, match="bump \\(height\\) maps of m are skipped"):
         (part,) = load_parts(path)
     assert part.normal_map is None
+
+
+def _tangent_plane_file(path, tangents, **node):
+    """The bumped plane of ``_bumped_plane_file`` with ``tangents`` as its TANGENT (None: none), under ``node``."""
+    mesh = plane()
+    g = Gltf()
+    attrs = {"NORMAL": mesh.vertex_normals, "TEXCOORD_0": np.c_[mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]]}
+    if tangents is not None:
+        attrs["TANGENT"] = tangents
+    prim = g.primitive(mesh.positions, mesh.faces, **attrs)
+    prim["material"] = g.material(pbrMetallicRoughness={"metallicFactor": 0.0, "roughnessFactor": 0.45},
+                                  normalTexture={"index": g.picture(bump_map().image)})
+    g.node(mesh=g.mesh(prim), **node)
+    return g.write_glb(path)
+
+
+def test_a_files_tangents_are_kept_and_used(tmp_path, renderer):
+    computed = plane().tangents  # +x with w = +1 on the plane
+    same = _tangent_plane_file(tmp_path / "same.glb", computed)
+    (part,) = load_parts(same)
+    np.testing.assert_allclose(part.mesh.tangents, computed, atol=1e-7)
+    compare_with_reference(renderer, _plane_scene(same), "phong", p99=TEX_P99, rmse=TEX_RMSE, min_covered=4000)
+    flipped = computed * [1, 1, 1, -1]  # the file says the bitangent runs the other way
+    other = _tangent_plane_file(tmp_path / "flipped.glb", flipped)
+    (part,) = load_parts(other)
+    np.testing.assert_array_equal(part.mesh.tangents[:, 3], -1.0)
+    a, b = renderer.render(_plane_scene(same), "phong"), renderer.render(_plane_scene(other), "phong")
+    assert np.abs(a - b).max() > 0.01, "the file's w was not used"
+
+
+def test_a_mirroring_node_mirrors_the_files_tangents_and_turns_w(tmp_path):
+    computed = plane().tangents
+    (part,) = load_parts(_tangent_plane_file(tmp_path / "m.glb", computed, scale=[-1.0, 1.0, 1.0]))
+    np.testing.assert_allclose(part.mesh.tangents, np.tile([-1.0, 0.0, 0.0, -1.0], (len(computed), 1)), atol=1e-7)
+    np.testing.assert_allclose(part.mesh.transformed(np.diag([-1.0, 1.0, 1.0, 1.0])).tangents, computed, atol=1e-7)
+
+
+def test_unfit_tangents_are_computed_with_a_warning_and_refused_by_from_arrays(tmp_path):
+    from shadeview import Mesh
+    from shadeview.errors import MeshError
+
+    bad = plane().tangents * [2, 2, 2, 1]
+    with pytest.warns(ShadeviewWarning, match="TANGENT holds vectors that are not unit"):
+        (part,) = load_parts(_tangent_plane_file(tmp_path / "bad.glb", bad))
+    np.testing.assert_allclose(part.mesh.tangents, plane().tangents, atol=1e-7)
+    m = plane()
+    with pytest.raises(MeshError, match="tangents must have unit xyz"):
+        Mesh.from_arrays(m.positions, m.faces, uvs=m.uvs, tangents=bad)
+
+
+def test_an_inside_out_mesh_turned_round_turns_its_files_w():
+    from shadeview import Mesh, make_primitive
+
+    s = make_primitive("uvsphere", segments=24, rings=12)
+    t = s.tangents
+    inside_out = Mesh.from_arrays(s.positions, s.faces[:, [0, 2, 1]], uvs=s.uvs, tangents=t)
+    np.testing.assert_array_equal(inside_out.faces, s.faces)  # turned round: the normals face out again
+    np.testing.assert_allclose(inside_out.tangents, t * [1, 1, 1, -1], atol=1e-12)  # w turned with them

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import MeshError, warn
-from ..mesh import check_face_count
+from ..mesh import check_face_count, checked_tangents, transformed_tangents
 from .gltf import check_document, missing_pictures, node_to_world, parse_json
 from .gltf_buffers import Buffers, read_container
 from .gltf_materials import GltfMaterials
@@ -25,8 +25,8 @@ MALFORMED = (TypeError, ValueError, KeyError, AttributeError, IndexError, Overfl
 
 def read_parts(src: str):
     """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name,
-    (normal map, scale) or None) of every triangle primitive of ``src`` under every node of its scene, in
-    world coordinates."""
+    (normal map, scale) or None, tangents or None) of every triangle primitive of ``src`` under every node
+    of its scene, in world coordinates."""
     text, binary = read_container(src)
     doc = parse_json(text, src)
     try:
@@ -73,13 +73,14 @@ class _Reader:
 
     @staticmethod
     def _placed(geom, transform, name: str) -> tuple:
-        positions, faces, normals, colors, uvs, material, texture, normal_map = geom
+        positions, faces, normals, colors, uvs, material, texture, normal_map, tangents = geom
         positions, faces, normals = node_to_world(positions, faces, normals, transform)
-        return positions, faces, normals, colors, uvs, material, texture, name, normal_map
+        tangents = transformed_tangents(tangents, np.asarray(transform, dtype=np.float64)[:3, :3])
+        return positions, faces, normals, colors, uvs, material, texture, name, normal_map, tangents
 
     def _mesh(self, index, node_index: int) -> list:
         """The triangle primitives of meshes[index], each (positions, faces, normals, colours, uvs,
-        material keys, texture, normal map) in the mesh's own coordinates, read once however many nodes use it."""
+        material keys, texture, normal map, tangents) in the mesh's own coordinates, read once however many nodes use it."""
         if index not in self._meshes:
             mesh = self.buffers.item("meshes", index, f"nodes[{node_index}]")
             prims = mesh.get("primitives")
@@ -122,7 +123,20 @@ class _Reader:
                 if uv is not None and np.isfinite(uv).all():
                     uv_sets[int(key[9:])] = uv.astype(np.float64)
         material, texture, uvs, normal_map = self.materials.part_appearance(prim, uv_sets)
-        return positions.astype(np.float64), faces, normals, colors, uvs, material, texture, normal_map
+        tangents = self._tangents(attrs, where, n)
+        return positions.astype(np.float64), faces, normals, colors, uvs, material, texture, normal_map, tangents
+
+    def _tangents(self, attrs: dict, where: str, n: int):
+        """The primitive's TANGENT (unit xyz, w = ±1), or None: absent, or unfit (then computed, with a warning)."""
+        t = self._attribute(attrs, "TANGENT", (4,), where, n, optional=True)
+        if t is None:
+            return None
+        try:
+            return checked_tangents(t.astype(np.float64), n, self.src)
+        except MeshError:
+            warn(f"{self.src}: {where}'s TANGENT holds vectors that are not unit or a w that is not ±1; "
+                 "the tangents are computed from the texture coordinates instead")
+            return None
 
     def _attribute(self, attrs: dict, key: str, widths, where: str, n: int | None = None, optional=False):
         """An attribute's (n, width) array, checked for its width and its count."""

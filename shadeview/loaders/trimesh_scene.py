@@ -31,7 +31,8 @@ from .ply import strip_geometry
 
 def read_parts(src: str):
     """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name,
-    (normal map, scale) or None) of every geometry of ``src`` that has faces, in world coordinates."""
+    (normal map, scale) or None, tangents (None: trimesh reads none)) of every geometry of ``src`` that has
+    faces, in world coordinates."""
     suffix = os.path.splitext(src)[1].lower()
     document = None
     if suffix in (".gltf", ".glb"):
@@ -48,7 +49,7 @@ def read_parts(src: str):
             parts.append(part)
     if not parts and src.lower().endswith(".ply"):
         p, f, n = strip_geometry(src, scene)
-        return [(p, f, n, None, None, None, None, "", None)]
+        return [(p, f, n, None, None, None, None, "", None, None)]
     if not parts:
         raise MeshError(f"{src}: the mesh has no triangles (a point cloud, or faces the loader did not read)")
     if suffix == ".obj":
@@ -110,7 +111,7 @@ def _node_part(scene, node, src: str, linear_colors: bool, hints: Hints):
     stored = np.asarray(stored, dtype=np.float64) if stored is not None and np.shape(stored) == v.shape else None
     positions, faces, stored = node_to_world(v, faces, stored, transform)
     colors, uvs, material, texture, normal_map = appearance(geom, len(v), linear_colors, src, hints)
-    return positions, faces, stored, colors, uvs, material, texture, str(node), normal_map
+    return positions, faces, stored, colors, uvs, material, texture, str(node), normal_map, None
 
 
 def read_with_trimesh(src: str):
