@@ -8,6 +8,7 @@ import dataclasses
 
 import numpy as np
 
+from shadeview.texture import Texture
 from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Mesh, PointLight, RenderSettings, Scene,
                        SpotLight, make_primitive)
 
@@ -156,3 +157,33 @@ def open_bowl() -> Mesh:
 
 
 BOWL_CAMERA = Camera(eye=(0.9, 2.6, 2.2), target=(0.0, -0.1, 0.0), fov=45)
+
+
+# A plane whose normal map encodes an analytic bump, h = A·sin(2π·k·u)·cos(2π·k·v) (the normal-map tests).
+
+A, K, MAP = 0.06, 1, 32  # bump amplitude (in u, v units), waves across the plane, texels a side
+BUMP_VIEW = Camera(eye=(0.4, -0.6, 2.6), target=(0.0, 0.0, 0.0), fov=50)
+
+
+def bump_normals(u, v, mirrored=False):
+    """The exact unit normals of the bump in the plane's (T, B, N) frame; the plane is 2 units a side, so
+    d/dx = d/du / 2. Mirrored: u runs against x, so T = -x and the bitangent flips with it."""
+    w = 2 * np.pi * K
+    dhdu = A * w * np.cos(w * u) * np.cos(w * v)
+    dhdv = -A * w * np.sin(w * u) * np.sin(w * v)
+    n = np.stack([-dhdu / 2, -dhdv / 2, np.ones_like(u)], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def bump_map() -> Texture:
+    c = (np.arange(MAP) + 0.5) / MAP
+    u, v = np.meshgrid(c, c[::-1])  # row 0 is the picture's top, v = 1
+    return Texture(np.rint((bump_normals(u, v) * 0.5 + 0.5) * 255).astype(np.uint8))
+
+
+def plane(mirrored=False) -> Mesh:
+    p = make_primitive("plane", subdivisions=6, size=2.0)  # faces +z, u along x, v along y
+    uvs = p.uvs.copy()
+    if mirrored:
+        uvs[:, 0] = 1.0 - uvs[:, 0]
+    return Mesh.from_arrays(p.positions, p.faces, normals="file", file_normals=p.vertex_normals, uvs=uvs)

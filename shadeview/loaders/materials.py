@@ -29,6 +29,8 @@ class TextureHint:
     offset: tuple[float, float] = (0.0, 0.0)  # MTL -o: uv' = uv * scale + offset
     scale: tuple[float, float] = (1.0, 1.0)
     picture: str | None = None  # MTL: the picture's path, for when trimesh could not open it
+    normal: "TextureHint | None" = None  # MTL norm: the normal map's own hint (its picture, wrap, offset, scale)
+    normal_scale: float = 1.0  # its -bm
 
     @property
     def moves_uvs(self) -> bool:
@@ -47,11 +49,11 @@ class Hints:
 
 
 def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None):
-    """(vertex colours, uvs, material keys, texture) of a trimesh geometry, by README's mapping table;
-    ``hints`` say how the file's textures wrap and where an MTL moves them."""
+    """(vertex colours, uvs, material keys, texture, (normal map, scale) or None) of a trimesh geometry, by
+    README's mapping table; ``hints`` say how the file's textures wrap and where an MTL moves them."""
     hints = hints if hints is not None else Hints()
     visual = geom.visual
-    colors = uvs = material = texture = None
+    colors = uvs = material = texture = normal = None
     if getattr(visual, "kind", None) == "vertex":
         rgb = np.asarray(visual.vertex_colors, dtype=np.float64)[:, :3] / 255.0
     else:  # glTF's COLOR_0 beside a material: trimesh keeps it among the vertex attributes
@@ -71,11 +73,32 @@ def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None)
             if image is None:
                 warn(f"{src}: the material's picture {hint.picture} is missing or unreadable; "
                      "its colour factor is used")
+        file_uvs = uvs
         if image is not None and uvs is not None:
             if hint.moves_uvs:
                 uvs = uvs * np.asarray(hint.scale) + np.asarray(hint.offset)
             texture = texture_of(image, hint, src)
-    return colors, uvs, material, texture
+        if hint.normal is not None and file_uvs is not None:
+            normal, uvs = _normal_map(hint, file_uvs, uvs, texture is not None, src)
+    return colors, uvs, material, texture, normal
+
+
+def _normal_map(hint: TextureHint, file_uvs, uvs, textured: bool, src: str):
+    """((normal map, scale) or None, uvs) of an MTL ``norm``: a mesh has one UV set, which the tangents
+    follow, so a normal map moved otherwise than the diffuse picture is skipped with a warning."""
+    own = hint.normal
+    if textured and (own.offset, own.scale) != (hint.offset, hint.scale):
+        warn(f"{src}: the normal map {own.picture} is moved otherwise than its diffuse picture; it is skipped "
+             "(a mesh carries one set of texture coordinates)")
+        return None, uvs
+    image = open_picture(own.picture)
+    texture = None if image is None else texture_of(image, own, src)
+    if texture is None:
+        warn(f"{src}: the normal map {own.picture} is missing or unreadable; the surface is left smooth")
+        return None, uvs
+    if not textured and own.moves_uvs:
+        uvs = file_uvs * np.asarray(own.scale) + np.asarray(own.offset)
+    return (texture, hint.normal_scale), uvs
 
 
 def texture_of(image, hint: TextureHint, src: str):
@@ -126,16 +149,7 @@ def material_keys(mat) -> tuple[dict, object]:
 
 
 def _pbr_keys(mat) -> dict:
-    """glTF's metallic-roughness in the classic model's keys.
-
-    The base colour b (factor, linear) and metalness m give kd = ka = b·(1 − m)
-    and ks = 0.04·(1 − m) + b·m (the reflectance at normal incidence of
-    metallic-roughness); the roughness r gives the shininess of the Phong lobe
-    matching Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴].
-    A metallicRoughnessTexture scales m and r by its mean blue and green (the
-    model has one ks and shininess a material, not one a texel): without it the
-    factors' default of 1 would make a textured file's metal black.
-    """
+    """glTF's metallic-roughness in the classic model's keys (``pbr_keys``; README's mapping table)."""
     base = np.asarray(_rgb(mat.baseColorFactor) if mat.baseColorFactor is not None else (1.0, 1.0, 1.0))
     metal = 1.0 if getattr(mat, "metallicFactor", None) is None else float(mat.metallicFactor)
     rough = 1.0 if getattr(mat, "roughnessFactor", None) is None else float(mat.roughnessFactor)
@@ -143,8 +157,16 @@ def _pbr_keys(mat) -> dict:
 
 
 def pbr_keys(base, metal: float, rough: float, packed=None) -> dict:
-    """``_pbr_keys``'s rule on the numbers: base colour (linear RGB), metalness, roughness, and the
-    metallicRoughnessTexture (a PIL image or None) whose mean blue and green scale the last two."""
+    """glTF's metallic-roughness in the classic model's keys (README's derivation beside the mapping table).
+
+    The base colour factor b and metalness m give ka = b (under a uniform ambient light a
+    metal shows its base colour, a dielectric its diffuse colour), kd = b·(1 − m) (a metal
+    scatters no light diffusely) and ks = 0.04·(1 − m) + b·m (metallic-roughness's reflectance
+    at normal incidence: white 0.04 for a dielectric, b for a metal). The roughness r gives
+    the shininess of the Phong lobe matching Blinn's 2/α² − 2 with α = r², a quarter of it,
+    in [1, 10⁴]. A metallicRoughnessTexture (``packed``, a PIL image or None) scales m and r
+    by its mean blue and green: the model has one ks and shininess a material, not one a texel.
+    """
     base = np.asarray(base, dtype=np.float64)
     if packed is not None:
         try:
@@ -152,11 +174,15 @@ def pbr_keys(base, metal: float, rough: float, packed=None) -> dict:
             rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
         except (OSError, ValueError):
             pass  # an unreadable picture: the factors alone
-    metal, rough = min(max(metal, 0.0), 1.0), min(max(rough, 0.0), 1.0)
-    alpha2 = max(rough**4, 1e-8)
-    return {"kd": tuple(base * (1 - metal)), "ka": tuple(base * (1 - metal)),
-            "ks": tuple(0.04 * (1 - metal) + base * metal),
-            "shininess": float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))}
+    metal = min(max(metal, 0.0), 1.0)
+    return {"kd": tuple(base * (1 - metal)), "ka": tuple(base),
+            "ks": tuple(0.04 * (1 - metal) + base * metal), "shininess": shininess_of(rough)}
+
+
+def shininess_of(rough: float) -> float:
+    """The Phong exponent of a roughness r in [0, 1]: Blinn's 2/α² − 2 with α = r², a quarter of it, in [1, 10⁴]."""
+    alpha2 = max(min(max(rough, 0.0), 1.0) ** 4, 1e-8)
+    return float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))
 
 
 def _mtl_keys(mat) -> dict:
