@@ -89,6 +89,10 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     names = args.only.split(",") if args.only else sorted(d.name for d in args.models.iterdir() if d.is_dir())
     folders = [args.models / n for n in names if (args.models / n).is_dir()]
+    missing = [f.name for f in folders if model_file(f) is None]
+    if missing:  # a checkout without its large files (Git LFS) has the folder but not the model
+        print(f"gltf_gallery: no .glb or .gltf in {', '.join(missing)}: left out", file=sys.stderr)
+    folders = [f for f in folders if model_file(f) is not None]
     if not folders:
         print(f"gltf_gallery: no model folders in {args.models}", file=sys.stderr)
         return 2

@@ -380,6 +380,7 @@ class Part:
     name: str = ""
     normal_map: object = None  # a tangent-space Texture (glTF normalTexture), read as data, or None
     normal_scale: float = 1.0
+    emission_map: object = None  # an sRGB Texture the emission factor multiplies (glTF emissiveTexture), or None
 
 
 def merge_meshes(meshes, source: str) -> Mesh:

@@ -214,10 +214,35 @@ def test_emission_unlit_and_double_sided(tmp_path):
     g.node(mesh=mesh_b, name="b")
     g.material(emissiveFactor=[0.5, 0.25, 1.0], doubleSided=True,
                extensions={"KHR_materials_emissive_strength": {"emissiveStrength": 4.0}})
-    g.material(extensions={"KHR_materials_unlit": {}})
+    # metallicFactor left at its default of 1: an unlit material still shows its base colour (UnlitTest)
+    g.material(extensions={"KHR_materials_unlit": {}}, pbrMetallicRoughness={"baseColorFactor": [0.8, 0.4, 0.2, 1]})
     a, b = _parts(g.write_gltf(tmp_path / "e.gltf"))
     assert a.material["ke"] == (2.0, 1.0, 4.0) and a.material["double_sided"] is True and not a.material["unlit"]
     assert b.material["ke"] == (0.0, 0.0, 0.0) and b.material["double_sided"] is False and b.material["unlit"]
+    np.testing.assert_allclose(b.material["kd"], np.round(np.array([0.8, 0.4, 0.2]) * 255) / 255)
+
+
+def test_an_emissive_texture_is_the_emission_map_on_the_parts_uvs(tmp_path):
+    glow = np.random.default_rng(5).integers(0, 256, (6, 8, 3), dtype=np.uint8)
+    g = square_file(TEXCOORD_0=SQUARE_UV)
+    g.doc["meshes"][0]["primitives"][0]["material"] = 0
+    g.material(emissiveFactor=[1.0, 0.5, 0.25], emissiveTexture={"index": g.picture(glow)})
+    (part,) = _parts(g.write_gltf(tmp_path / "g.gltf"))
+    np.testing.assert_array_equal(part.emission_map.image, glow)
+    assert part.material["ke"] == (1.0, 0.5, 0.25)
+
+
+def test_an_emissive_texture_on_other_uvs_scales_the_factor_by_its_mean(tmp_path):
+    from shadeview import srgb
+
+    g = square_file(TEXCOORD_0=SQUARE_UV, TEXCOORD_1=SQUARE_UV[::-1].copy())
+    g.doc["meshes"][0]["primitives"][0]["material"] = 0
+    g.material(emissiveFactor=[1.0, 1.0, 1.0], emissiveTexture={"index": g.picture((200, 100, 0)), "texCoord": 1},
+               pbrMetallicRoughness={"baseColorTexture": {"index": g.picture((255, 255, 255))}})
+    with pytest.warns(ShadeviewWarning, match="emissiveTexture reads other texture coordinates"):
+        (part,) = load_parts(g.write_gltf(tmp_path / "g.gltf"), normals="angle", crease=None)
+    assert part.emission_map is None
+    np.testing.assert_allclose(part.material["ke"], srgb.decode(np.array([200, 100, 0]) / 255.0), atol=1e-12)
 
 
 def test_extensions_required_are_refused_unless_implemented_and_ignored_ones_warn_once(tmp_path):

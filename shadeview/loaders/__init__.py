@@ -63,10 +63,10 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
 
     parts = []
     for p, f, n, c, uv, material, texture, name, normal, tangents in read_parts(src):
-        normal_map, scale = normal if normal is not None else (None, 1.0)
+        normal_map, scale, emission_map = normal if normal is not None else (None, 1.0, None)
         mesh = Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
                                 crease=crease_for(len(f), crease), tangents=tangents)
-        parts.append(Part(mesh, material, texture, name, normal_map, scale))
+        parts.append(Part(mesh, material, texture, name, normal_map, scale, emission_map))
     _refuse_empty(parts, src)
     return parts
 

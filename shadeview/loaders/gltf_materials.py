@@ -16,6 +16,7 @@ import math
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from .. import srgb
 from ..errors import MeshError, warn
 from .gltf import GLTF_WRAPS
 from .gltf_buffers import Buffers
@@ -78,7 +79,7 @@ class GltfMaterials:
         self._textures: dict[int, object] = {}
 
     def part_appearance(self, prim: dict, uv_sets: dict[int, np.ndarray]):
-        """(material keys or None, texture or None, uvs or None, (normal map, scale) or None) of one primitive:
+        """(material keys or None, texture or None, uvs or None, (normal map, scale, emission map) or None) of one primitive:
         the UVs its base colour texture uses (transformed), else TEXCOORD_0, kept for a texture the scene may
         put on it."""
         uvs = uv_sets.get(0)
@@ -97,9 +98,36 @@ class GltfMaterials:
                 texture = self._texture(info["index"], index)
                 uvs = colour_uvs
         normal = self._normal_map(mat, index, uv_sets, uvs if colour_uvs is not None else None)
+        chosen = colour_uvs
         if normal is not None and colour_uvs is None:
-            uvs = normal[2]
-        return keys, texture, None if uvs is None else to_bottom_up(uvs), None if normal is None else normal[:2]
+            uvs = chosen = normal[2]
+        glow = self._emission_map(mat, index, uv_sets, chosen, keys)
+        if glow is not None and chosen is None:
+            uvs = glow[1]
+        pictures = (None, 1.0) if normal is None else normal[:2]
+        pictures = (*pictures, None if glow is None else glow[0])
+        return keys, texture, None if uvs is None else to_bottom_up(uvs), pictures
+
+    def _emission_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray], chosen, keys: dict):
+        """(emission map, its uvs) of the material's emissiveTexture, or None. On other texture coordinates
+        than the part's one set (MultiUVTest's TEXCOORD_1), the factor is scaled by the picture's mean
+        colour instead, with a warning: the factor alone would light the whole surface (emissiveFactor 1
+        with a mostly black picture is common)."""
+        info = mat.get("emissiveTexture")
+        if not isinstance(info, dict) or "index" not in info or not any(keys.get("ke", (0.0, 0.0, 0.0))):
+            return None
+        picture = self._texture(info["index"], index)
+        if picture is None:  # missing: the warning is the picture's; glowing everywhere would be worse
+            keys["ke"] = (0.0, 0.0, 0.0)
+            return None
+        uvs = self._uvs_of(info, uv_sets)
+        if uvs is None or (chosen is not None and not np.array_equal(uvs, chosen)):
+            mean = srgb.decode(picture.image.reshape(-1, 3) / 255.0).mean(axis=0)
+            keys["ke"] = tuple(float(k * m) for k, m in zip(keys["ke"], mean))
+            warn(f"{self.src}: materials[{index}]'s emissiveTexture reads other texture coordinates than its other "
+                 "pictures; its mean colour scales the emission instead (a mesh carries one set)")
+            return None
+        return picture, uvs
 
     def _uvs_of(self, info: dict, uv_sets: dict[int, np.ndarray]):
         """The UVs a texture reads (its set, moved by its KHR_texture_transform), or None where the set is absent."""
@@ -143,6 +171,8 @@ class GltfMaterials:
         emissive = np.clip(_numbers(mat.get("emissiveFactor"), 3, (0.0, 0.0, 0.0)), 0.0, None)
         keys["ke"] = tuple(float(x) for x in emissive * max(strength, 0.0))
         keys["unlit"] = "KHR_materials_unlit" in extensions
+        if keys["unlit"]:  # the base colour alone, whatever the metalness says: I = E + C·kd with kd = b
+            keys["kd"] = keys["ka"]
         keys["double_sided"] = bool(mat.get("doubleSided", False))  # glTF's default is one-sided
         return keys
 

@@ -25,7 +25,7 @@ MALFORMED = (TypeError, ValueError, KeyError, AttributeError, IndexError, Overfl
 
 def read_parts(src: str):
     """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name,
-    (normal map, scale) or None, tangents or None) of every triangle primitive of ``src`` under every node
+    (normal map, scale, emission map) or None, tangents or None) of every triangle primitive of ``src`` under every node
     of its scene, in world coordinates."""
     text, binary = read_container(src)
     doc = parse_json(text, src)

@@ -49,7 +49,7 @@ class Hints:
 
 
 def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None):
-    """(vertex colours, uvs, material keys, texture, (normal map, scale) or None) of a trimesh geometry, by
+    """(vertex colours, uvs, material keys, texture, (normal map, scale, emission map) or None) of a trimesh geometry, by
     README's mapping table; ``hints`` say how the file's textures wrap and where an MTL moves them."""
     hints = hints if hints is not None else Hints()
     visual = geom.visual
@@ -84,7 +84,7 @@ def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None)
 
 
 def _normal_map(hint: TextureHint, file_uvs, uvs, textured: bool, src: str):
-    """((normal map, scale) or None, uvs) of an MTL ``norm``: a mesh has one UV set, which the tangents
+    """((normal map, scale, None) or None, uvs) of an MTL ``norm``: a mesh has one UV set, which the tangents
     follow, so a normal map moved otherwise than the diffuse picture is skipped with a warning."""
     own = hint.normal
     if textured and (own.offset, own.scale) != (hint.offset, hint.scale):
@@ -98,7 +98,7 @@ def _normal_map(hint: TextureHint, file_uvs, uvs, textured: bool, src: str):
         return None, uvs
     if not textured and own.moves_uvs:
         uvs = file_uvs * np.asarray(own.scale) + np.asarray(own.offset)
-    return (texture, hint.normal_scale), uvs
+    return (texture, hint.normal_scale, None), uvs  # MTL has no emission picture here
 
 
 def texture_of(image, hint: TextureHint, src: str):

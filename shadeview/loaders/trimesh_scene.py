@@ -31,7 +31,7 @@ from .ply import strip_geometry
 
 def read_parts(src: str):
     """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name,
-    (normal map, scale) or None, tangents (None: trimesh reads none)) of every geometry of ``src`` that has
+    (normal map, scale, emission map) or None, tangents (None: trimesh reads none)) of every geometry of ``src`` that has
     faces, in world coordinates."""
     suffix = os.path.splitext(src)[1].lower()
     document = None
