@@ -90,7 +90,7 @@ def read_document(src: str, suffix: str) -> dict:
 _TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
 _OBJECT = {"mesh": (lambda v, p: v, S.REQUIRED), "material": (lambda v, p: v, None), "name": (S.string, ""),
            "texture": (S.string, None), "texture_wrap": (S.choice(*WRAPS), "repeat"),
-           "normal_map": (S.string, None), "normal_scale": (S.number(), 1.0)}
+           "normal_map": (S.string, None), "normal_scale": (S.number(), 1.0), "emission_map": (S.string, None)}
 
 
 def _build(data, source: str, base_dir: str | None = None) -> Scene:
@@ -146,6 +146,9 @@ def _build_objects(items, base_dir: str, source: str, top_keys: dict) -> tuple[O
             made = tuple(dataclasses.replace(o, normal_map=normal_map, normal_scale=t["normal_scale"]) for o in made)
         elif "normal_scale" in item:
             made = tuple(dataclasses.replace(o, normal_scale=t["normal_scale"]) for o in made)  # the file's map
+        if t["emission_map"] is not None:
+            emission_map = _picture(t["emission_map"], t["texture_wrap"], made, base_dir, f"{path}.emission_map")
+            made = tuple(dataclasses.replace(o, emission_map=emission_map) for o in made)
         out += made
     return tuple(out)
 

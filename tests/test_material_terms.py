@@ -142,3 +142,16 @@ def test_an_emission_map_scales_the_emission_per_pixel(renderer, shading):
 def test_an_emission_map_without_emission_is_not_read():
     sheet = Object(textured_sheet(), material=MATERIAL, emission_map=Texture(pattern()))
     assert not key_for(objects_scene([sheet]), "phong", obj=sheet).emission_map
+
+
+def test_a_scene_file_puts_an_emission_map_on_an_object(tmp_path):
+    from PIL import Image
+
+    Image.fromarray(pattern(seed=4)).save(tmp_path / "glow.png")
+    (tmp_path / "s.toml").write_text('[[objects]]\nmesh = { primitive = "plane" }\nemission_map = "glow.png"\n'
+                                     "material = { ke = [1, 1, 1] }\n")
+    obj = Scene.load(tmp_path / "s.toml").objects[0]
+    np.testing.assert_array_equal(obj.emission_map.image, pattern(seed=4))
+    (tmp_path / "bad.toml").write_text('[[objects]]\nmesh = { primitive = "icosphere" }\nemission_map = "glow.png"\n')
+    with pytest.raises(SceneError, match=r"objects\[0\]\.emission_map: the mesh has no texture coordinates"):
+        Scene.load(tmp_path / "bad.toml")
