@@ -57,6 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "render.width x height; 512x512 for a mesh file)")
     _add_normals_options(r)
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
+    r.add_argument("--camera", type=int, metavar="N", help="render from the mesh file's camera N (glTF cameras on "
+                   "nodes, from 0; a scene file says camera.from_file = N)")
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
     v.add_argument("input", help="a scene (.toml, .json) or a mesh file")
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
@@ -145,6 +147,8 @@ def cmd_render(args) -> int:
     if args.compare and suffix != ".png":
         raise ShadeviewError(f"{args.output}: --compare writes a PNG picture")
     scene = _load_input(args)
+    if args.camera is not None:
+        scene = scene.replace(camera=_file_camera(args))
     w, h = args.size or (None, None)
     scene = scene.with_overrides(shading=args.shading, width=w, height=h)
     with Renderer(backend=args.backend) as renderer:
@@ -289,6 +293,20 @@ def _crease(text: str) -> float:
     if not 0.0 <= value <= 180.0:
         raise argparse.ArgumentTypeError(f"must lie in [0, 180] degrees, got {text}")
     return value
+
+
+def _file_camera(args):
+    from . import schema
+    from .scene_file import file_camera
+
+    if os.path.splitext(args.input)[1].lower() in (".toml", ".json"):
+        raise ShadeviewError("--camera applies to a mesh file; a scene file says camera.from_file = N")
+    if args.camera < 0:
+        raise ShadeviewError(f"--camera: a camera's number is 0 or more, got {args.camera}")
+    try:
+        return file_camera(args.input, args.camera, "--camera")
+    except schema.Invalid as exc:
+        raise ShadeviewError(str(exc)) from None
 
 
 def _load_input(args):

@@ -16,7 +16,7 @@ import tomllib
 
 from . import schema as S
 from .errors import MeshError, SceneError
-from .loaders import load_parts
+from .loaders import file_cameras, load_parts
 from .mesh import NORMAL_MODES, Mesh, Part
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .scene import (CAMERA_FIELDS, MATERIAL_FIELDS, RENDER_FIELDS, Camera, Material, Object, RenderSettings, Scene,
@@ -110,7 +110,7 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
         objects = _build_objects(top["objects"], base_dir, source, top_keys)
     bounds = bounds_of(objects)
     render = RenderSettings(**S.check_table(table("render"), RENDER_FIELDS, "render"))
-    camera = _build_camera(table("camera"), bounds, render)
+    camera = _build_camera(table("camera"), bounds, render, _first_mesh_path(top, base_dir))
     if top["lights"] is None:
         lights = default_lights(bounds, camera)
     else:
@@ -211,8 +211,41 @@ def _primitive_param(key: str) -> S.Field:
     return S.number(0.0, lo_open=True)
 
 
-def _build_camera(table, mesh: Mesh, render: RenderSettings) -> Camera:
-    t = S.check_table(table, CAMERA_FIELDS, "camera")
+# A scene file's camera table: a Camera's fields, or the mesh file's camera N (glTF cameras on nodes).
+FILE_CAMERA_FIELDS = {**CAMERA_FIELDS, "from_file": (S.integer(0, 1_000_000), None)}
+
+
+def _first_mesh_path(top: dict, base_dir: str) -> str | None:
+    """The file of the scene's [mesh], else of its first object read from a file: where camera.from_file looks."""
+    if top["mesh"] is not None:
+        tables = [top["mesh"]]
+    else:
+        tables = [item.get("mesh") for item in top["objects"] or [] if isinstance(item, dict)]
+    for mesh in tables:
+        if isinstance(mesh, dict) and isinstance(mesh.get("path"), str):
+            return mesh["path"] if os.path.isabs(mesh["path"]) else os.path.join(base_dir, mesh["path"])
+    return None
+
+
+def file_camera(path: str | None, index: int, where: str = "camera.from_file") -> Camera:
+    """Camera ``index`` of the mesh file ``path`` (glTF's cameras on nodes, in the scene's node order)."""
+    cameras = [] if path is None else file_cameras(path)
+    if not cameras:
+        raise S.Invalid(where, f"{path or 'the scene'} holds no camera" if path else "the scene has no mesh file")
+    if index >= len(cameras):
+        raise S.Invalid(where, f"camera {index}: {path} holds {len(cameras)} (0 to {len(cameras) - 1})")
+    eye, target, up, fov, near, far = cameras[index]
+    camera = Camera(eye=eye, target=target, up=up, fov=fov, near=near, far=far)
+    check_camera(camera)
+    return camera
+
+
+def _build_camera(table, mesh: Mesh, render: RenderSettings, mesh_path: str | None = None) -> Camera:
+    t = S.check_table(table, FILE_CAMERA_FIELDS, "camera")
+    if t["from_file"] is not None:
+        if any(key in table for key in CAMERA_FIELDS):
+            raise S.Invalid("camera.from_file", "the file's camera is the whole camera: give no other camera key")
+        return file_camera(mesh_path, t["from_file"])
     framed = default_camera(mesh, render, fov=t["fov"])
     eye = t["eye"] if t["eye"] is not None else framed.eye
     target = t["target"] if t["target"] is not None else (framed.target if t["eye"] is None else tuple(mesh.center))

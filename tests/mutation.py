@@ -262,6 +262,8 @@ MUTANTS = (
            (('            keys["kd"] = keys["ka"]\n', '            pass\n'),), tests=("tests/test_gltf_reader.py",)),
     Mutant("a glTF emissiveTexture dropped", "shadeview/loaders/gltf_materials.py",
            (("        return picture, uvs\n", "        return None\n"),), tests=("tests/test_gltf_reader.py",)),
+    Mutant("a glTF camera looking down its node's +Z", "shadeview/loaders/gltf_scene.py",
+           (("world[:3, :3] @ [0.0, 0.0, -1.0]", "world[:3, :3] @ [0.0, 0.0, 1.0]"),), tests=("tests/test_gltf_cameras.py",)),
     Mutant("PNG written in place, not atomically", "shadeview/writers.py",
            (('atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))',
              'open(path, "wb").write(png_bytes(to_uint8(rgb)))'),), tests=("tests/test_atomic_writes.py",)),

@@ -71,6 +71,18 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
     return parts
 
 
+def file_cameras(path: str | os.PathLike) -> list[tuple]:
+    """The cameras a mesh file places (glTF's, on its nodes), as (eye, target, up, fov in degrees, near, far);
+    [] for formats that hold none."""
+    src = os.fspath(path)
+    _check_file(src)
+    if not src.lower().endswith((".gltf", ".glb")):
+        return []
+    from .gltf_scene import read_cameras
+
+    return read_cameras(src)
+
+
 def read_fast(path: str):
     """(positions float64 (V, 3), faces int64 (F, 3), stored vertex normals or None,
     linear vertex colours or None) of a file a format module reads itself, or None."""

@@ -268,3 +268,45 @@ def instance_transforms(buffers: Buffers, node: dict, index: int, world: np.ndar
     if not np.isfinite(m).all():
         raise MeshError(f"{buffers.src}: NaN or Inf in {where}")
     return list(world @ m)
+
+
+def read_cameras(src: str) -> list[tuple]:
+    """(eye, target, up, vertical fov in degrees, near, far or None) of every camera a node of ``src``'s
+    scene carries, in the order of those nodes. A glTF camera looks down its node's -Z with +Y up; an
+    orthographic one is refused, since shadeview draws perspective only."""
+    text, binary = read_container(src)
+    doc = parse_json(text, src)
+    try:
+        check_document(doc, src)
+        cameras = doc.get("cameras") or []
+        out = []
+        for node_index, world in scene_nodes(doc, src):
+            node = doc["nodes"][node_index]
+            if "camera" not in node:
+                continue
+            index = node["camera"]
+            if not isinstance(index, int) or not 0 <= index < len(cameras):
+                raise MeshError(f"{src}: nodes[{node_index}] names camera {index!r}, which the file does not hold")
+            cam = cameras[index]
+            if cam.get("type") != "perspective":
+                raise MeshError(f"{src}: cameras[{index}] is {cam.get('type')!r}; only perspective cameras are drawn")
+            out.append(_camera_pose(cam["perspective"], np.asarray(world, dtype=np.float64), src, index))
+        return out
+    except MeshError:
+        raise
+    except MALFORMED as exc:
+        raise MeshError(f"{src}: a malformed glTF camera (a field of the wrong type or value: "
+                        f"{type(exc).__name__})") from None
+
+
+def _camera_pose(p: dict, world: np.ndarray, src: str, index: int) -> tuple:
+    yfov, znear, zfar = float(p["yfov"]), float(p["znear"]), p.get("zfar")
+    if not (0.0 < yfov < np.pi and znear > 0.0 and (zfar is None or float(zfar) > znear)):
+        raise MeshError(f"{src}: cameras[{index}] has yfov {yfov}, znear {znear}, zfar {zfar}: not a usable view")
+    eye = world[:3, 3]
+    forward, up = world[:3, :3] @ [0.0, 0.0, -1.0], world[:3, :3] @ [0.0, 1.0, 0.0]
+    length = float(np.linalg.norm(forward))
+    if not (np.isfinite(world).all() and length > 0.0 and np.linalg.norm(np.cross(forward, up)) > 0.0):
+        raise MeshError(f"{src}: the node of cameras[{index}] does not give it a direction")
+    target = eye + forward / length  # any point ahead will do: only the direction counts
+    return (tuple(eye), tuple(target), tuple(up), float(np.degrees(yfov)), znear, None if zfar is None else float(zfar))
