@@ -1,11 +1,20 @@
 // The surface colour's inputs, handed from each vertex to the fragments.
 // Reads HAS_VERTEX_COLOR and HAS_TEXTURE (default 0): an object without
-// vertex colours or a texture gets no attribute and no varying for them.
+// vertex colours or a texture gets no attribute and no varying for them; and
+// DECODE_VERTEX_COLOR (0): sRGB-coded colours in a colour-managed scene are
+// decoded here, per vertex, so that what is interpolated is linear, as the
+// lighting is.
 // Provides: void pass_color(), which each program's vertex main calls.
 #include "color_pars.glsl"
 
+#include "srgb.glsl"
+
+#ifndef DECODE_VERTEX_COLOR
+#define DECODE_VERTEX_COLOR 0
+#endif
+
 #if HAS_VERTEX_COLOR
-in vec3 a_color;  // linear RGB
+in vec3 a_color;  // as the file stores them
 out vec3 v_color;
 #endif
 #if HAS_UV
@@ -14,7 +23,9 @@ out vec2 v_uv;
 #endif
 
 void pass_color() {
-#if HAS_VERTEX_COLOR
+#if HAS_VERTEX_COLOR && DECODE_VERTEX_COLOR
+    v_color = srgb_decode(a_color);
+#elif HAS_VERTEX_COLOR
     v_color = a_color;
 #endif
 #if HAS_UV

@@ -13,9 +13,7 @@
 
 layout(location = 0) out vec4 f_color;  // alpha 1 marks covered pixels
 
-vec3 srgb_encode(vec3 c) {
-    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
+#include "srgb.glsl"
 
 #if NONFINITE_FLAG
 // The exponent bits, not isnan/isinf: a compiler may assume floats are finite

@@ -13,6 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
+from . import srgb
 from .crease import crease_normals
 from .errors import MeshError
 from .tangents import vertex_tangents
@@ -130,7 +131,10 @@ class Mesh:
     face_ok: np.ndarray  # False for degenerate faces, which shade with a fallback normal
     source: str = "<array>"
     normals: str = "angle"
-    colors: np.ndarray | None = None  # (V, 3) linear RGB in [0, 1] per vertex, or None
+    colors: np.ndarray | None = None  # (V, 3) RGB in [0, 1] per vertex as the file stores them, or None
+    # How the colours are coded: "linear" (glTF's COLOR_0, arrays given in Python) or "srgb" (PLY, OFF and
+    # OBJ colours), which a colour-managed scene decodes (in the vertex program) and any other takes as stored.
+    color_space: str = "linear"
     uvs: np.ndarray | None = None  # (V, 2) texture coordinates (v = 0 at the image's bottom), or None
     file_tangents: np.ndarray | None = None  # (V, 4) a file's unit tangents and handedness w = ±1, or None
 
@@ -148,6 +152,7 @@ class Mesh:
         uvs=None,
         crease: float | None = None,
         tangents=None,
+        color_space: str = "linear",
     ) -> "Mesh":
         """Validate raw arrays and compute normals with the chosen mode.
 
@@ -156,7 +161,10 @@ class Mesh:
         that are already float64 and int64 instead of copying them: for a loader
         handing over arrays nobody else holds (a 5M-face scan's are 190 MB).
         ``tangents``: a file's (V, 4) tangents (unit xyz, w = ±1), which ``tangents`` then returns.
+        ``color_space``: how ``colors`` are coded, "linear" or "srgb" (8-bit file colours, divided by 255).
         """
+        if color_space not in ("linear", "srgb"):
+            raise MeshError(f"{source}: color_space must be linear or srgb, got {color_space!r}")
         p, f = _checked_arrays(positions, faces, source, copy)
         if normals == "auto":  # the file's own normals when it has them, else corner angles with creases
             normals = "file" if file_normals is not None else "angle"
@@ -181,7 +189,7 @@ class Mesh:
         mesh = cls(p, f, vn, fn, ok, source=source, normals=normals,
                    colors=_vertex_array(colors, (len(p), 3), "vertex colours", source, 0.0, 1.0),
                    uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source),
-                   file_tangents=checked_tangents(tangents, len(p), source))
+                   file_tangents=checked_tangents(tangents, len(p), source), color_space=color_space)
         mesh.__dict__.update(known)  # cached_property values, as if asked for already
         if mesh.signed_volume < 0 and mesh.is_closed:  # the volume first: it is the cheaper test
             return mesh._turned_round(file_normals)
@@ -201,7 +209,7 @@ class Mesh:
             tangents = tangents * [1.0, 1.0, 1.0, -1.0]
         return type(self).from_arrays(self.positions, self.faces[:, [0, 2, 1]], normals=self.normals,
                                       file_normals=stored, source=self.source, copy=False, colors=self.colors,
-                                      uvs=self.uvs, tangents=tangents)
+                                      uvs=self.uvs, tangents=tangents, color_space=self.color_space)
 
     def transformed(self, matrix) -> "Mesh":
         """The mesh under an affine 4×4 model matrix (column vectors), in float64.
@@ -224,7 +232,8 @@ class Mesh:
         normals = self.vertex_normals @ np.linalg.inv(linear)  # (inv(A)^T n) for row vectors
         faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces
         out = Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, source=self.source,
-                               colors=self.colors, uvs=self.uvs, tangents=transformed_tangents(self.file_tangents, linear))
+                               colors=self.colors, uvs=self.uvs, tangents=transformed_tangents(self.file_tangents, linear),
+                               color_space=self.color_space)
         out.normals = self.normals  # still the mode they were made with, now transformed
         return out
 
@@ -381,6 +390,7 @@ class Part:
     normal_map: object = None  # a tangent-space Texture (glTF normalTexture), read as data, or None
     normal_scale: float = 1.0
     emission_map: object = None  # an sRGB Texture the emission factor multiplies (glTF emissiveTexture), or None
+    linear_workflow: bool = False  # the format defines linear lighting and sRGB output (glTF)
 
 
 def merge_meshes(meshes, source: str) -> Mesh:
@@ -388,8 +398,11 @@ def merge_meshes(meshes, source: str) -> Mesh:
     if len(meshes) == 1:
         return meshes[0]
     offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
-    colors = [m.colors for m in meshes]
+    spaces = {m.color_space for m in meshes}
+    space = spaces.pop() if len(spaces) == 1 else "linear"  # mixed codings meet in linear values
+    colors = [m.colors if m.colors is None or m.color_space == space else srgb.decode(m.colors) for m in meshes]
     return Mesh.from_arrays(np.concatenate([m.positions for m in meshes]),
                             np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]),
                             normals="file", file_normals=np.concatenate([m.vertex_normals for m in meshes]),
-                            source=source, colors=None if any(c is None for c in colors) else np.concatenate(colors))
+                            source=source, colors=None if any(c is None for c in colors) else np.concatenate(colors),
+                            color_space=space)

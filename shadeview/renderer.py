@@ -281,7 +281,7 @@ class Renderer:
         bg = np.asarray(scene.render.background, dtype=np.float64)
         if clamp:  # the background obeys the same single clamp as the shaded pixels
             bg = np.clip(bg, 0.0, 1.0)
-            if scene.render.srgb:
+            if scene.srgb:
                 bg = srgb.encode(bg)
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
         self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
@@ -309,8 +309,9 @@ class Renderer:
         return gpu
 
     def _gpu_texture(self, texture: Texture, srgb: bool = True) -> moderngl.Texture:
-        """The texture on the GPU, uploaded once: mipmapped, trilinear, anisotropic where the GL does it right;
-        sRGB for colours, linear (``srgb=False``) for data such as a normal map's vectors."""
+        """The texture on the GPU, uploaded once each way: mipmapped, trilinear, anisotropic where the GL does it
+        right. sRGB (``srgb``) for colours in a colour-managed scene, which the GL decodes before it filters; else
+        the texels as stored: a picture in a scene that does not manage colour, or data such as a normal map."""
         entry = self._textures.get((id(texture), srgb))
         if entry is not None and entry[0]() is texture:
             self._textures.move_to_end((id(texture), srgb))
@@ -323,7 +324,7 @@ class Renderer:
             tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(img).tobytes(), alignment=1,
                                    internal_format=GL_SRGB8)
         else:
-            # Data, not colour: half floats, because the GL filters 8-bit texels into 8-bit results,
+            # As stored: half floats, because the GL filters 8-bit texels into 8-bit results,
             # and a normal's 1/255 steps, through a sharp highlight, cost several /255 (llvmpipe).
             tex = self.ctx.texture((w, h), 3, (img / 255.0).astype("f2").tobytes(), dtype="f2")
         tex.build_mipmaps()
@@ -384,14 +385,14 @@ class Renderer:
             if not technique.strict:
                 shared = {k: v for k, v in shared.items() if k in prog.uniforms}
             if texture is not None:
-                self._gpu_texture(texture).use(0)
+                self._gpu_texture(texture, scene.srgb).use(0)
                 prog.set_sampler("u_texture", 0)
             if normal_map is not None:
                 self._gpu_texture(normal_map, srgb=False).use(1)
                 prog.set_sampler("u_normal_map", 1)
                 shared["u_normal_scale"] = np.array(float(normal_scale))
             if emission_map is not None:
-                self._gpu_texture(emission_map).use(2)
+                self._gpu_texture(emission_map, scene.srgb).use(2)
                 prog.set_sampler("u_emission_map", 2)
             offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
             self._cull(self._cull_all or culls_back_faces(material))

@@ -10,6 +10,7 @@ and ``Scene.from_dict`` hand over to it. Pure Python and numpy; no GL.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -24,6 +25,7 @@ from .camera import frame_sphere
 from .errors import SceneError
 from .mesh import Mesh, merge_meshes
 from .texture import Texture
+from .srgb import decode
 from .vectors import unit, usable
 
 LIGHT_TYPES = ("ambient", "directional", "point", "spot")
@@ -46,6 +48,9 @@ class Material:
     # False: back faces are culled (glTF doubleSided = false); True: lit from both sides; None: the
     # scene's render.two_sided.
     double_sided: bool | None = None
+    # How ka, kd, ks and ke are coded: "linear" (glTF factors, scene files) or "srgb" (MTL's colours, as
+    # three.js reads them), which a colour-managed scene decodes (``Scene.material_of``).
+    color_space: str = "linear"
 
 
 @dataclass(frozen=True)
@@ -107,7 +112,10 @@ class RenderSettings:
     width: int = 512
     height: int = 512
     background: RGB = (0.0, 0.0, 0.0)
-    srgb: bool = False
+    # Colour management (README: "Colour management"): True decodes sRGB-coded inputs and encodes the
+    # output; False takes every value as stored and writes the output as computed; None (the default):
+    # True when an object comes from a format that defines it (glTF), else False. ``Scene.srgb`` resolves it.
+    srgb: bool | None = None
     two_sided: bool = True  # a back face is lit with its normal negated, not left dark
 
 
@@ -126,6 +134,18 @@ class Object:
     normal_scale: float = 1.0
     # The emission's picture (glTF emissiveTexture, sRGB like a colour): E = ke · texel, per pixel.
     emission_map: Texture | None = None
+    # The file's format defines a linear workflow (glTF: linear lighting, sRGB output), which a scene
+    # that leaves render.srgb unset follows.
+    linear_workflow: bool = False
+
+
+@functools.lru_cache(maxsize=256)
+def linear_material(m: Material) -> Material:
+    """An sRGB-coded material with its four colours decoded (the sRGB standard's curve): cached, so a
+    frame's groups see one equal material and the decode runs once a material."""
+    rgb = {k: tuple(float(v) for v in decode(np.asarray(getattr(m, k), dtype=np.float64)))
+           for k in ("ka", "kd", "ks", "ke")}
+    return dataclasses.replace(m, color_space="linear", **rgb)
 
 
 class Bounds(NamedTuple):
@@ -245,7 +265,18 @@ class Scene:
                    source=objects[0].mesh.source, **overrides)
 
     def material_of(self, obj: Object) -> Material:
-        return obj.material if obj.material is not None else self.material
+        """The object's material (the scene's when it has none), its colours as the lighting uses them:
+        an sRGB-coded material's decoded where the scene manages colour, else as stored."""
+        m = obj.material if obj.material is not None else self.material
+        return linear_material(m) if self.srgb and m.color_space == "srgb" else m
+
+    @cached_property
+    def srgb(self) -> bool:
+        """Whether colour is managed: ``render.srgb`` where it is set, else whether an object's format
+        defines a linear workflow (a glTF file's)."""
+        if self.render.srgb is not None:
+            return self.render.srgb
+        return any(o.linear_workflow for o in self.objects)
 
     @cached_property
     def bounds(self) -> Bounds:
@@ -337,6 +368,7 @@ MATERIAL_FIELDS = {
     "ke": (S.rgb(), Material.ke),
     "unlit": (S.boolean, Material.unlit),
     "double_sided": (S.optional(S.boolean), Material.double_sided),
+    "color_space": (S.choice("linear", "srgb"), Material.color_space),
 }
 _ATTENUATION = S.vec3()
 _LIGHT_FIELDS = {
@@ -371,7 +403,7 @@ RENDER_FIELDS = {
     "width": (S.integer(1, MAX_SIZE), RenderSettings.width),
     "height": (S.integer(1, MAX_SIZE), RenderSettings.height),
     "background": (S.rgb(), RenderSettings.background),
-    "srgb": (S.boolean, RenderSettings.srgb),
+    "srgb": (S.optional(S.boolean), RenderSettings.srgb),
     "two_sided": (S.boolean, RenderSettings.two_sided),
 }
 

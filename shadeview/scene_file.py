@@ -59,7 +59,7 @@ def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = 
         material = Material(**{**dataclasses.asdict(Material()), **keys}) if (part.material or table) else None
         label = name if len(parts) == 1 else (f"{name}/{part.name}" if name else part.name)
         out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture,
-                          part.normal_map, part.normal_scale, part.emission_map))
+                          part.normal_map, part.normal_scale, part.emission_map, part.linear_workflow))
     return tuple(out)
 
 

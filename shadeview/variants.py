@@ -50,6 +50,7 @@ class VariantKey:
     two_sided: bool = False  # back faces lit with the normal negated; off for closed meshes, which show none
     offset: bool = False  # several objects: positions move from their mesh's centre to the scene's (u_offset)
     vertex_color: bool = False  # the mesh has vertex colours: an a_color attribute
+    decode_vertex_color: bool = False  # they are sRGB-coded and the scene manages colour: decoded per vertex
     texture: bool = False  # the object has a diffuse texture: a_uv and a sampler
     mirror_u: bool = False  # the texture wraps by mirrored repeat along u (folded in the shader)
     mirror_v: bool = False
@@ -81,6 +82,7 @@ class VariantKey:
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
                      NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
                      HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture),
+                     DECODE_VERTEX_COLOR=int(self.decode_vertex_color),
                      HAS_EMISSION=int(self.emission), HAS_NORMAL_MAP=int(self.normal_map),
                      HAS_EMISSION_MAP=int(self.emission_map))
             if self.mirror_u or self.mirror_v:
@@ -127,12 +129,13 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         spot_smooth=any(l.inner_deg < l.cutoff for l in spots),
         spot_exponent=any(l.exponent != 0.0 for l in spots),
         clamp=clamp,
-        srgb=scene.render.srgb,
+        srgb=scene.srgb,
         flip_y=flip_y,
         nonfinite_flag=nonfinite_flag,
         two_sided=lit_from_behind(scene, m) and shows_back_faces(scene, obj.mesh),
         offset=offset,
         vertex_color=obj.mesh.colors is not None,
+        decode_vertex_color=obj.mesh.colors is not None and scene.srgb and obj.mesh.color_space == "srgb",
         texture=obj.texture is not None,
         mirror_u=obj.texture is not None and obj.texture.wrap_u == "mirror",
         mirror_v=obj.texture is not None and obj.texture.wrap_v == "mirror",

@@ -23,6 +23,7 @@ were not there.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -145,13 +146,41 @@ def illuminate_parts(P, N, eye, material, lights):
     return I, S
 
 
+def managed(scene) -> bool:
+    """Whether the scene manages colour: its render.srgb where set, else whether an object's file is glTF's."""
+    said = getattr(scene.render, "srgb", False)
+    if said is not None:
+        return bool(said)
+    return any(getattr(o, "linear_workflow", False) for o in getattr(scene, "objects", ()) or ())
+
+
+def srgb_decode(c):
+    """The sRGB standard's decoding curve (IEC 61966-2-1), written out here, apart from the package's."""
+    c = np.asarray(c, float)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def srgb_encode(c):
+    """The sRGB standard's encoding curve, the inverse of ``srgb_decode``."""
+    c = np.asarray(c, float)
+    return np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+
+
 def _parts(scene):
-    """(mesh, material, texture) of each object, in order; a one-mesh scene is one part."""
+    """(mesh, material, texture) of each object, in order; a one-mesh scene is one part. A material whose
+    colours are sRGB-coded (MTL's) has them decoded where the scene manages colour."""
     objects = getattr(scene, "objects", None) or ()
     if not objects:
-        return [(scene.mesh, scene.material, None)]
-    return [(o.mesh, o.material if o.material is not None else scene.material, getattr(o, "texture", None))
-            for o in objects]
+        return [(scene.mesh, _lighting_material(scene.material, managed(scene)), None)]
+    return [(o.mesh, _lighting_material(o.material if o.material is not None else scene.material, managed(scene)),
+             getattr(o, "texture", None)) for o in objects]
+
+
+def _lighting_material(m, manage):
+    if not manage or getattr(m, "color_space", "linear") != "srgb":
+        return m
+    colours = {k: tuple(srgb_decode(getattr(m, k))) for k in ("ka", "kd", "ks", "ke")}
+    return dataclasses.replace(m, color_space="linear", **colours)
 
 
 def render_reference(scene, shading, width=None, height=None, clamp=True):
@@ -180,17 +209,20 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     for k, (mesh, material, texture) in enumerate(parts):
         mine = covered & (owner[hit] == k)
         if mine.any() or k == 0:
-            color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary)
+            color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary, managed(scene))
             bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k][:2], uvs)
             shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading, color, bump)
             if bumps[k][2] is not None:  # E = ke · the emission map's texel, where _shade added ke alone
                 ke = np.asarray(material.ke, float)
-                glow = sample_bilinear(bumps[k][2], np.einsum("hwk,hwkc->hwc", bary, uvs[faces[hit]]))
+                glow = sample_bilinear(bumps[k][2], np.einsum("hwk,hwkc->hwc", bary, uvs[faces[hit]]),
+                                       decode=managed(scene))
                 shaded = shaded - ke + ke * glow
             img = np.where(mine[..., None], shaded, img)
-    if clamp:
-        img = np.clip(img, 0, 1)
     bg = np.asarray(scene.render.background, float)
+    if clamp:  # one clamp, then a colour-managed scene's output encoding, for the background too
+        img, bg = np.clip(img, 0, 1), np.clip(bg, 0, 1)
+        if managed(scene):
+            img, bg = srgb_encode(img), srgb_encode(bg)
     img = np.where(covered[..., None], img, bg)
     depth = np.where(covered, t * np.sum(dirs * forward, axis=-1), 0.0)
     return img, covered, face, depth
@@ -228,32 +260,37 @@ def bent_normals(N, p, uvs, faces, tri_index, bary, normal_map, scale):
     return _unit(T * n[..., :1] + B * n[..., 1:2] + N * n[..., 2:3])
 
 
-def _surface_color(mesh, texture, tri, bary):
+def _surface_color(mesh, texture, tri, bary, manage=False):
     """C per pixel: vertex colours interpolated with the exact (perspective) weights,
-    times the texel sampled bilinearly at level 0 in linear light; None when neither."""
+    times the texel sampled bilinearly at level 0; None when neither. Where the scene
+    manages colour (``manage``), sRGB-coded vertex colours are decoded at the vertices
+    and texels before they are filtered; elsewhere both are taken as stored."""
     colors, uvs = getattr(mesh, "colors", None), getattr(mesh, "uvs", None)
     if colors is None and texture is None:
         return None
+    if colors is not None and manage and getattr(mesh, "color_space", "linear") == "srgb":
+        colors = srgb_decode(colors)
     tri = np.clip(tri, 0, len(mesh.positions) - 1)  # pixels of other objects: any index, their result is dropped
     C = np.ones(bary.shape)
     if colors is not None:
         C = C * np.einsum("hwk,hwkc->hwc", bary, colors[tri])
     if texture is not None:
-        C = C * sample_bilinear(texture, np.einsum("hwk,hwkc->hwc", bary, uvs[tri]))
+        C = C * sample_bilinear(texture, np.einsum("hwk,hwkc->hwc", bary, uvs[tri]), decode=manage)
     return C
 
 
 def sample_bilinear(texture, uv, decode=True):
-    """GL's LINEAR filter on level 0 of an sRGB texture: decode, then weigh the four nearest texel centres.
+    """GL's LINEAR filter on level 0 of an 8-bit picture: decoded from sRGB (``decode``, an sRGB texture),
+    or taken as stored (then uploaded as half floats), then the four nearest texel centres weighed.
 
     Texture row 0 is the picture's top and v = 0 its bottom; texel (i, j) has its
     centre at ((i + 0.5) / W, (j + 0.5) / H) counted from the bottom left.
     """
     img = np.asarray(texture.image, float) / 255.0
-    if not decode:  # data textures (normal maps) are uploaded as half floats: the GL filters those
+    if not decode:  # pictures taken as stored (normal maps too) are uploaded as half floats: the GL filters those
         img = img.astype(np.float16).astype(float)
-    if decode:
-        img = np.where(img <= 0.04045, img / 12.92, ((img + 0.055) / 1.055) ** 2.4)
+    else:
+        img = srgb_decode(img)
     lin = img[::-1]  # row 0 = bottom
     h, w = lin.shape[:2]
 

@@ -13,7 +13,6 @@ from PIL import Image
 from checks import TEX_P99, TEX_RMSE, compare_with_reference
 from scenes import LIGHT_SETS, SHADINGS
 from shadeview import Camera, RenderSettings, Scene
-from shadeview import srgb
 
 PICTURE = np.random.default_rng(7).integers(0, 256, (6, 6, 3), dtype=np.uint8)
 
@@ -108,7 +107,9 @@ def test_ply_vertex_colours(tmp_path, renderer, shading, encoding):
     path = tmp_path / "colours.ply"
     path.write_bytes(trimesh.exchange.ply.export_ply(ball, encoding=encoding.split("_")[0]))
     scene = _load(path)
-    np.testing.assert_allclose(scene.mesh.colors, srgb.decode(rgb / 255.0), atol=1e-12)  # PLY colours are sRGB
+    # PLY colours are sRGB-coded, kept as stored; a scene that manages colour decodes them when it draws.
+    np.testing.assert_allclose(scene.mesh.colors, rgb / 255.0, atol=1e-12)
+    assert scene.mesh.color_space == "srgb" and not scene.srgb
     compare_with_reference(renderer, scene, shading, min_covered=1500)
 
 

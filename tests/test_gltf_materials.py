@@ -47,7 +47,10 @@ def _ball_file(path, material=None, uvs=False, picture=None, used=()):
 
 
 def _scene(path, lights):
-    return Scene.from_mesh(path).replace(lights=lights, camera=VIEW, render=RenderSettings(width=64, height=64))
+    # Linear output (srgb = false), so that the lit values are the mapping's own numbers; colour management
+    # has its own tests (test_color_management.py).
+    return Scene.from_mesh(path).replace(lights=lights, camera=VIEW,
+                                         render=RenderSettings(width=64, height=64, srgb=False))
 
 
 def _metal(tmp_path, **pbr):
@@ -139,7 +142,7 @@ def _bumped_plane_file(path, normal_texture=True, scale=None):
 
 def _plane_scene(path):
     return Scene.from_mesh(path).replace(lights=LIGHT_SETS["mixed"], camera=PLANE_VIEW,
-                                         render=RenderSettings(width=96, height=96))
+                                         render=RenderSettings(width=96, height=96, srgb=False))
 
 
 @pytest.mark.parametrize("scale", [None, 2.0])

@@ -15,7 +15,6 @@ from checks import compare_with_reference
 from scenes import LIGHT_SETS
 from shadeview import Camera, RenderSettings, Scene
 from shadeview.loaders import load_parts
-from shadeview import srgb
 
 BALL = trimesh.creation.icosphere(subdivisions=2)
 RGB = np.clip(0.5 + 0.5 * BALL.vertices * [0.9, -0.8, 0.7], 0, 1)
@@ -39,9 +38,10 @@ def _coff(path, *, floats=False, header_counts_inline=False, normals=False):
 def test_vertex_colours(tmp_path, floats, inline, normals):
     (part,) = load_parts(_coff(tmp_path / "ball.off", floats=floats, header_counts_inline=inline, normals=normals))
     want = RGB if floats else np.round(RGB * 255) / 255
-    by_position = {tuple(np.round(v, 6)): c for v, c in zip(BALL.vertices, srgb.decode(want))}
+    by_position = {tuple(np.round(v, 6)): c for v, c in zip(BALL.vertices, want)}  # kept as stored
     got = np.array([by_position[tuple(np.round(v, 6))] for v in part.mesh.positions])
     np.testing.assert_allclose(part.mesh.colors, got, atol=1e-6)
+    assert part.mesh.color_space == "srgb"
     if normals:  # NOFF's normals are the file's own, used by default
         expect = {tuple(np.round(v, 6)): n for v, n in zip(BALL.vertices, BALL.vertex_normals)}
         np.testing.assert_allclose(part.mesh.vertex_normals,
@@ -67,7 +67,7 @@ def test_face_colours_stay_the_faces(tmp_path):
     m = part.mesh
     assert m.n_faces == 12
     for i, face in enumerate(m.faces):  # every corner of a face has the face's colour
-        np.testing.assert_allclose(m.colors[face], np.tile(srgb.decode(np.array(colours[i // 2]) / 255), (3, 1)))
+        np.testing.assert_allclose(m.colors[face], np.tile(np.array(colours[i // 2]) / 255, (3, 1)))
 
 
 def test_a_pentagon_is_ear_clipped_and_a_broken_off_is_refused(tmp_path):

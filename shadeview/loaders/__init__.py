@@ -53,7 +53,7 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
     if fast is not None:
         positions, faces, stored, colors = fast
         mesh = Mesh.from_arrays(positions, faces, normals=normals, file_normals=stored, source=src, copy=False,
-                                colors=colors, crease=crease_for(len(faces), crease))
+                                colors=colors, crease=crease_for(len(faces), crease), color_space="srgb")
         _refuse_empty([Part(mesh)], src)
         return [Part(mesh)]
     if src.lower().endswith((".gltf", ".glb")):
@@ -61,12 +61,15 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
     else:  # Imported only here, where a file needs it: importing trimesh costs about 0.3 s (see trimesh_scene).
         from .trimesh_scene import read_parts
 
+    # glTF defines linear lighting, linear COLOR_0 and sRGB output; PLY, OFF and OBJ colours are sRGB-coded.
+    gltf = src.lower().endswith((".gltf", ".glb"))
     parts = []
     for p, f, n, c, uv, material, texture, name, normal, tangents in read_parts(src):
         normal_map, scale, emission_map = normal if normal is not None else (None, 1.0, None)
         mesh = Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
-                                crease=crease_for(len(f), crease), tangents=tangents)
-        parts.append(Part(mesh, material, texture, name, normal_map, scale, emission_map))
+                                crease=crease_for(len(f), crease), tangents=tangents,
+                                color_space="linear" if gltf else "srgb")
+        parts.append(Part(mesh, material, texture, name, normal_map, scale, emission_map, linear_workflow=gltf))
     _refuse_empty(parts, src)
     return parts
 

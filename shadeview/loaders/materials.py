@@ -3,7 +3,7 @@
 README's mapping table, in code: OBJ/MTL materials as trimesh reads them into
 the classic model's ka, kd, ks, shininess and ke; glTF's metallic-roughness
 numbers (``pbr_keys``, which ``gltf_materials`` also uses); vertex colours
-decoded to linear; the diffuse picture with the wrap modes and the MTL offset
+as stored; the diffuse picture with the wrap modes and the MTL offset
 and scale trimesh drops (the format modules read those into ``TextureHint``). No GL.
 """
 
@@ -15,7 +15,6 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from ..errors import MeshError, warn
-from .. import srgb
 from ..texture import Texture
 
 REPEAT = ("repeat", "repeat")
@@ -48,7 +47,7 @@ class Hints:
         return self.by_name.get(getattr(material, "name", None), self.shared)
 
 
-def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None):
+def appearance(geom, n_vertices: int, src: str, hints=None):
     """(vertex colours, uvs, material keys, texture, (normal map, scale, emission map) or None) of a trimesh geometry, by
     README's mapping table; ``hints`` say how the file's textures wrap and where an MTL moves them."""
     hints = hints if hints is not None else Hints()
@@ -60,7 +59,7 @@ def appearance(geom, n_vertices: int, linear_colors: bool, src: str, hints=None)
         attributes = getattr(visual, "vertex_attributes", None)
         rgb = _unit_colors(attributes.get("color")) if attributes is not None else None
     if rgb is not None and rgb.shape == (n_vertices, 3) and np.isfinite(rgb).all():
-        colors = rgb if linear_colors else srgb.decode(rgb)
+        colors = rgb  # as stored: load_parts says how they are coded
     mat = getattr(visual, "material", None)
     uv = getattr(visual, "uv", None)
     if uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
@@ -199,6 +198,8 @@ def _mtl_keys(mat) -> dict:
     emission = _emission((getattr(mat, "kwargs", None) or {}).get("ke"))  # trimesh keeps Ke as words
     if emission is not None:
         keys["ke"] = emission
+    if {"ka", "kd", "ks", "ke"} & keys.keys():
+        keys["color_space"] = "srgb"  # as three.js reads MTL colours: a colour-managed scene decodes them
     return keys
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import srgb
 from .polygons import ear_clip
 
 _HEADERS = {"OFF": (False, False), "COFF": (True, False), "NOFF": (False, True), "CNOFF": (True, True),
@@ -83,7 +82,7 @@ def read_off(data: bytes):
         stored = None if stored is None else stored[faces.ravel()]
         vertex_rgb = np.repeat(per_face, 3, axis=0)
         faces = np.arange(3 * len(faces), dtype=np.int64).reshape(-1, 3)
-    colors = None if vertex_rgb is None else srgb.decode(vertex_rgb)
+    colors = vertex_rgb  # sRGB-coded, kept as stored (load_parts)
     if stored is not None and stored.shape != positions.shape:
         stored = None
     return positions, faces, stored, colors

@@ -18,7 +18,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import MeshError
-from .. import srgb
 
 TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
           "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
@@ -73,8 +72,8 @@ def read_binary_ply(data) -> tuple | None:
     if {"red", "green", "blue"} <= names:
         if vertices.dtype["red"].kind != "u" or vertices.dtype["red"].itemsize != 1:
             return None  # float or 16-bit colours: trimesh reads those
-        # 8-bit PLY colours are sRGB, like the pictures they come from.
-        colors = srgb.decode(columns(vertices, ("red", "green", "blue")) / 255.0)
+        # 8-bit PLY colours are sRGB-coded, like the pictures they come from: kept as stored (load_parts).
+        colors = columns(vertices, ("red", "green", "blue")) / 255.0
     return positions, faces, normals, colors
 
 

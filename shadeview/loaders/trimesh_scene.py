@@ -41,10 +41,9 @@ def read_parts(src: str):
     # trimesh logs parse failures with tracebacks at WARNING; our error says it once.
     logging.getLogger("trimesh").setLevel(logging.ERROR)
     scene = _load_scene(src, suffix)
-    linear_colors = src.lower().endswith((".glb", ".gltf"))  # glTF's COLOR_0 is linear; PLY/OFF/OBJ colours are sRGB
     parts = []
     for node in scene.graph.nodes_geometry:
-        part = _node_part(scene, node, src, linear_colors, hints)
+        part = _node_part(scene, node, src, hints)
         if part is not None:
             parts.append(part)
     if not parts and src.lower().endswith(".ply"):
@@ -96,7 +95,7 @@ def _load_scene(src: str, suffix: str):
     return scene
 
 
-def _node_part(scene, node, src: str, linear_colors: bool, hints: Hints):
+def _node_part(scene, node, src: str, hints: Hints):
     """One node's part (as ``read_parts`` lists them), or None where its geometry has no faces."""
     transform, name = scene.graph[node]
     geom = scene.geometry.get(name)
@@ -110,7 +109,7 @@ def _node_part(scene, node, src: str, linear_colors: bool, hints: Hints):
     stored = geom._cache.cache.get("vertex_normals")
     stored = np.asarray(stored, dtype=np.float64) if stored is not None and np.shape(stored) == v.shape else None
     positions, faces, stored = node_to_world(v, faces, stored, transform)
-    colors, uvs, material, texture, normal_map = appearance(geom, len(v), linear_colors, src, hints)
+    colors, uvs, material, texture, normal_map = appearance(geom, len(v), src, hints)
     return positions, faces, stored, colors, uvs, material, texture, str(node), normal_map, None
 
 

@@ -308,7 +308,10 @@ class ViewerState:
         mesh = self.base.merged_mesh
         parts = ["compare" if self.compare else self.shading, lights, "ambient on" if self.ambient else "ambient off",
                  f"n={self.shininess:g}", f"{mesh.n_faces:,} triangles", f"{len(mesh.positions):,} vertices",
-                 "headlight" if self.follow else "world lights"]
+                 "headlight" if self.follow else "world lights",
+                 # README "Colour management": which of the two rules the picture follows, and why
+                 ("sRGB output" if self.base.srgb else "linear output")
+                 + (" (glTF's default)" if self.base.render.srgb is None and self.base.srgb else "")]
         if self.ortho:
             parts.append("orthographic")
         if self.cull:
