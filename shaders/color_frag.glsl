@@ -17,6 +17,20 @@ in vec3 v_color;
 #if HAS_UV
 in vec2 v_uv;
 #endif
+#if HAS_UV2
+in vec2 v_uv2;
+#endif
+// The coordinates each picture reads (color_pars.glsl's TEXTURE_UV2, EMISSION_MAP_UV2).
+#if TEXTURE_UV2
+#define TEXTURE_COORD v_uv2
+#else
+#define TEXTURE_COORD v_uv
+#endif
+#if EMISSION_MAP_UV2
+#define EMISSION_MAP_COORD v_uv2
+#else
+#define EMISSION_MAP_COORD v_uv
+#endif
 #if HAS_TEXTURE
 uniform sampler2D u_texture;
 #endif
@@ -33,16 +47,16 @@ vec3 surface_color() {
     C *= v_color;
 #endif
 #if HAS_TEXTURE && (TEXTURE_MIRROR_U || TEXTURE_MIRROR_V)
-    vec2 uv = v_uv;
+    vec2 uv = TEXTURE_COORD;
 #if TEXTURE_MIRROR_U
     uv.x = 1.0 - abs(mod(uv.x, 2.0) - 1.0);
 #endif
 #if TEXTURE_MIRROR_V
     uv.y = 1.0 - abs(mod(uv.y, 2.0) - 1.0);
 #endif
-    C *= textureGrad(u_texture, uv, dFdx(v_uv), dFdy(v_uv)).rgb;
+    C *= textureGrad(u_texture, uv, dFdx(TEXTURE_COORD), dFdy(TEXTURE_COORD)).rgb;
 #elif HAS_TEXTURE
-    C *= texture(u_texture, v_uv).rgb;
+    C *= texture(u_texture, TEXTURE_COORD).rgb;
 #endif
     return C;
 }

@@ -1,7 +1,10 @@
 // The defaults of the surface colour's defines, shared by color_vert.glsl and
 // color_frag.glsl: HAS_VERTEX_COLOR, HAS_TEXTURE, HAS_NORMAL_MAP and
-// HAS_EMISSION_MAP (all 0), HAS_COLOR, and HAS_UV (some picture reads the
-// texture coordinates).
+// HAS_EMISSION_MAP (all 0), TEXTURE_UV2 and EMISSION_MAP_UV2 (0: the picture
+// reads the first texture coordinates; 1: the second, a_uv2), HAS_COLOR,
+// HAS_UV (some picture reads the texture coordinates) and HAS_UV2 (some
+// picture reads the second set). The normal map always reads the first set,
+// which its tangents follow.
 #ifndef HAS_VERTEX_COLOR
 #define HAS_VERTEX_COLOR 0
 #endif
@@ -14,7 +17,14 @@
 #ifndef HAS_EMISSION_MAP
 #define HAS_EMISSION_MAP 0
 #endif
+#ifndef TEXTURE_UV2
+#define TEXTURE_UV2 0
+#endif
+#ifndef EMISSION_MAP_UV2
+#define EMISSION_MAP_UV2 0
+#endif
 #ifndef HAS_COLOR  // included twice where lit_pars.glsl and color_frag.glsl meet
 #define HAS_COLOR (HAS_VERTEX_COLOR || HAS_TEXTURE)
 #define HAS_UV (HAS_TEXTURE || HAS_NORMAL_MAP || HAS_EMISSION_MAP)
+#define HAS_UV2 ((HAS_TEXTURE && TEXTURE_UV2) || (HAS_EMISSION_MAP && EMISSION_MAP_UV2))
 #endif

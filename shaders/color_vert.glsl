@@ -21,6 +21,10 @@ out vec3 v_color;
 in vec2 a_uv;
 out vec2 v_uv;
 #endif
+#if HAS_UV2
+in vec2 a_uv2;
+out vec2 v_uv2;
+#endif
 
 void pass_color() {
 #if HAS_VERTEX_COLOR && DECODE_VERTEX_COLOR
@@ -30,5 +34,8 @@ void pass_color() {
 #endif
 #if HAS_UV
     v_uv = a_uv;
+#endif
+#if HAS_UV2
+    v_uv2 = a_uv2;
 #endif
 }

@@ -4,8 +4,8 @@
 // per pixel: E is the factor ke times the emission map's texel where the
 // object has one (glTF's emissiveTexture, sRGB, decoded by the GL), so the
 // flat and Gouraud programs read it per pixel too, like the surface colour.
-// Reads HAS_EMISSION and HAS_EMISSION_MAP (default 0); v_uv comes from
-// color_frag.glsl, included first. Provides: vec3 emitted().
+// Reads HAS_EMISSION and HAS_EMISSION_MAP (default 0); EMISSION_MAP_COORD (v_uv
+// or v_uv2) comes from color_frag.glsl, included first. Provides: vec3 emitted().
 #include "color_pars.glsl"
 #ifndef HAS_EMISSION
 #define HAS_EMISSION 0
@@ -19,7 +19,7 @@ uniform sampler2D u_emission_map;
 
 vec3 emitted() {
 #if HAS_EMISSION && HAS_EMISSION_MAP
-    return u_emission * texture(u_emission_map, v_uv).rgb;
+    return u_emission * texture(u_emission_map, EMISSION_MAP_COORD).rgb;
 #elif HAS_EMISSION
     return u_emission;
 #else

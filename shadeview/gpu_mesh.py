@@ -19,12 +19,13 @@ from .mesh import Mesh
 
 # Which buffer feeds each vertex attribute, and the index buffer, per layout.
 LAYOUTS = {
-    "smooth": ({"a_pos": "positions", "a_normal": "normals", "a_color": "colors", "a_uv": "uvs", "a_tangent": "tangents"},
-               "indices"),
+    "smooth": ({"a_pos": "positions", "a_normal": "normals", "a_color": "colors", "a_uv": "uvs", "a_uv2": "uvs2",
+                "a_tangent": "tangents"}, "indices"),
     "flat": ({"a_pos": "flat_positions", "a_centroid": "flat_centroids", "a_face_normal": "flat_face_normals",
-              "a_normal": "flat_face_normals", "a_color": "flat_colors", "a_uv": "flat_uvs"}, "flat_indices"),
+              "a_normal": "flat_face_normals", "a_color": "flat_colors", "a_uv": "flat_uvs", "a_uv2": "flat_uvs2"},
+             "flat_indices"),
 }
-FORMATS = {"a_uv": "2f", "a_tangent": "4f"}  # every other attribute is a vec3
+FORMATS = {"a_uv": "2f", "a_uv2": "2f", "a_tangent": "4f"}  # every other attribute is a vec3
 
 
 def flat_layout(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
@@ -90,10 +91,10 @@ class GpuMesh:
             return m.vertex_normals.astype("f4", copy=False)
         if name == "indices":
             return m.faces.astype("u4", copy=False)
-        if name in ("colors", "uvs", "tangents"):
+        if name in ("colors", "uvs", "uvs2", "tangents"):
             return getattr(m, name).astype("f4", copy=False)
         source, faces = self._flat
-        if name in ("flat_colors", "flat_uvs"):  # the colour varies per pixel: every corner keeps its own
+        if name in ("flat_colors", "flat_uvs", "flat_uvs2"):  # the colour varies per pixel: every corner keeps its own
             return getattr(m, name[5:])[source].astype("f4", copy=False)
         if name == "flat_positions":
             return (m.positions[source] - self.origin).astype("f4", copy=False)

@@ -136,6 +136,9 @@ class Mesh:
     # OBJ colours), which a colour-managed scene decodes (in the vertex program) and any other takes as stored.
     color_space: str = "linear"
     uvs: np.ndarray | None = None  # (V, 2) texture coordinates (v = 0 at the image's bottom), or None
+    # (V, 2) a second set, read by the pictures whose uv_set is 1 (glTF's maps on another TEXCOORD_n, or
+    # moved by another KHR_texture_transform, than the normal map's or base colour's), or None.
+    uvs2: np.ndarray | None = None
     file_tangents: np.ndarray | None = None  # (V, 4) a file's unit tangents and handedness w = ±1, or None
 
     @classmethod
@@ -153,6 +156,7 @@ class Mesh:
         crease: float | None = None,
         tangents=None,
         color_space: str = "linear",
+        uvs2=None,
     ) -> "Mesh":
         """Validate raw arrays and compute normals with the chosen mode.
 
@@ -181,6 +185,7 @@ class Mesh:
                     p = p[origin_of]
                     colors = None if colors is None else np.asarray(colors)[origin_of]
                     uvs = None if uvs is None else np.asarray(uvs)[origin_of]
+                    uvs2 = None if uvs2 is None else np.asarray(uvs2)[origin_of]
                     tangents = None if tangents is None else np.asarray(tangents)[origin_of]
         elif normals in ("file", "exact"):
             vn, fn, ok, known = _given_normals(p, f, normals, file_normals, source)
@@ -189,6 +194,7 @@ class Mesh:
         mesh = cls(p, f, vn, fn, ok, source=source, normals=normals,
                    colors=_vertex_array(colors, (len(p), 3), "vertex colours", source, 0.0, 1.0),
                    uvs=_vertex_array(uvs, (len(p), 2), "texture coordinates", source),
+                   uvs2=_vertex_array(uvs2, (len(p), 2), "second texture coordinates", source),
                    file_tangents=checked_tangents(tangents, len(p), source), color_space=color_space)
         mesh.__dict__.update(known)  # cached_property values, as if asked for already
         if mesh.signed_volume < 0 and mesh.is_closed:  # the volume first: it is the cheaper test
@@ -209,7 +215,7 @@ class Mesh:
             tangents = tangents * [1.0, 1.0, 1.0, -1.0]
         return type(self).from_arrays(self.positions, self.faces[:, [0, 2, 1]], normals=self.normals,
                                       file_normals=stored, source=self.source, copy=False, colors=self.colors,
-                                      uvs=self.uvs, tangents=tangents, color_space=self.color_space)
+                                      uvs=self.uvs, tangents=tangents, color_space=self.color_space, uvs2=self.uvs2)
 
     def transformed(self, matrix) -> "Mesh":
         """The mesh under an affine 4×4 model matrix (column vectors), in float64.
@@ -233,7 +239,7 @@ class Mesh:
         faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces
         out = Mesh.from_arrays(positions, faces, normals="file", file_normals=normals, source=self.source,
                                colors=self.colors, uvs=self.uvs, tangents=transformed_tangents(self.file_tangents, linear),
-                               color_space=self.color_space)
+                               color_space=self.color_space, uvs2=self.uvs2)
         out.normals = self.normals  # still the mode they were made with, now transformed
         return out
 

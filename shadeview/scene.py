@@ -202,6 +202,13 @@ class Scene:
                 if getattr(obj, name) is not None and obj.mesh.uvs is None:
                     raise SceneError(f"{self.source}: {where}: a {name.replace('_', ' ')} needs texture coordinates, "
                                      "and the mesh has none")
+                if getattr(obj, name) is not None and getattr(obj, name).uv_set == 1:
+                    if name == "normal_map":
+                        raise SceneError(f"{self.source}: {where}: a normal map reads the first texture coordinates, "
+                                         "which its tangents follow (uv_set 0)")
+                    if obj.mesh.uvs2 is None:
+                        raise SceneError(f"{self.source}: {where}: the {name.replace('_', ' ')} reads the second "
+                                         "texture coordinates (uv_set 1), and the mesh has none")
             if not (isinstance(obj.normal_scale, (int, float)) and math.isfinite(obj.normal_scale)):
                 raise SceneError(f"{self.source}: {where}: normal_scale: expected a finite number")
             if obj.material is not None:

@@ -35,8 +35,8 @@ class ShadingModel:
         return (self.vertex, self.fragment)
 
 
-SMOOTH_ATTRIBUTES = ("a_pos", "a_normal", "a_color", "a_uv")
-FLAT_ATTRIBUTES = ("a_pos", "a_centroid", "a_face_normal", "a_color", "a_uv")
+SMOOTH_ATTRIBUTES = ("a_pos", "a_normal", "a_color", "a_uv", "a_uv2")
+FLAT_ATTRIBUTES = ("a_pos", "a_centroid", "a_face_normal", "a_color", "a_uv", "a_uv2")
 
 MODELS = (
     # flat shading has highlights too (the whole formula, once per facet): "flat", not "Lambert"

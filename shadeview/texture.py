@@ -24,6 +24,7 @@ class Texture:
     wrap_u: str = "repeat"
     wrap_v: str = "repeat"
     source: str = "<texture>"
+    uv_set: int = 0  # which of the mesh's texture coordinates it reads: 0 its uvs, 1 its uvs2
 
     def __post_init__(self):
         img = np.asarray(self.image)
@@ -38,6 +39,8 @@ class Texture:
         for name in ("wrap_u", "wrap_v"):
             if getattr(self, name) not in WRAPS:
                 raise MeshError(f"{self.source}: {name} must be one of {', '.join(WRAPS)}, got {getattr(self, name)!r}")
+        if self.uv_set not in (0, 1) or isinstance(self.uv_set, bool):
+            raise MeshError(f"{self.source}: uv_set must be 0 or 1, got {self.uv_set!r}")
         object.__setattr__(self, "image", np.ascontiguousarray(img))
 
     @classmethod

@@ -57,6 +57,8 @@ class VariantKey:
     emission: bool = False  # the material emits: E is added to the lit sum (u_emission)
     normal_map: bool = False  # a model that evaluates per pixel reads the object's normal map (a_tangent, a sampler)
     emission_map: bool = False  # the emission is ke times the object's emission map (a_uv, a sampler)
+    texture_uv2: bool = False  # the diffuse texture reads the mesh's second texture coordinates (a_uv2)
+    emission_map_uv2: bool = False  # the emission map does
 
     @property
     def lit(self) -> bool:
@@ -85,6 +87,8 @@ class VariantKey:
                      DECODE_VERTEX_COLOR=int(self.decode_vertex_color),
                      HAS_EMISSION=int(self.emission), HAS_NORMAL_MAP=int(self.normal_map),
                      HAS_EMISSION_MAP=int(self.emission_map))
+            if self.texture_uv2 or self.emission_map_uv2:
+                d.update(TEXTURE_UV2=int(self.texture_uv2), EMISSION_MAP_UV2=int(self.emission_map_uv2))
             if self.mirror_u or self.mirror_v:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
         return d
@@ -142,6 +146,8 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         emission=any(m.ke),
         normal_map=obj.normal_map is not None and shading_models.model(stage).normal_map,
         emission_map=obj.emission_map is not None and any(m.ke),
+        texture_uv2=obj.texture is not None and obj.texture.uv_set == 1,
+        emission_map_uv2=obj.emission_map is not None and any(m.ke) and obj.emission_map.uv_set == 1,
     )
 
 

@@ -206,6 +206,8 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     img = np.zeros(dirs.shape)
     bumps = _normal_maps(scene)
     uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.positions), 2)) for m, _, _ in parts])
+    uvs2 = np.concatenate([m.uvs2 if getattr(m, "uvs2", None) is not None else np.zeros((len(m.positions), 2))
+                           for m, _, _ in parts])
     for k, (mesh, material, texture) in enumerate(parts):
         mine = covered & (owner[hit] == k)
         if mine.any() or k == 0:
@@ -214,7 +216,8 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
             shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading, color, bump)
             if bumps[k][2] is not None:  # E = ke · the emission map's texel, where _shade added ke alone
                 ke = np.asarray(material.ke, float)
-                glow = sample_bilinear(bumps[k][2], np.einsum("hwk,hwkc->hwc", bary, uvs[faces[hit]]),
+                read = uvs2 if getattr(bumps[k][2], "uv_set", 0) == 1 else uvs
+                glow = sample_bilinear(bumps[k][2], np.einsum("hwk,hwkc->hwc", bary, read[faces[hit]]),
                                        decode=managed(scene))
                 shaded = shaded - ke + ke * glow
             img = np.where(mine[..., None], shaded, img)
@@ -266,6 +269,8 @@ def _surface_color(mesh, texture, tri, bary, manage=False):
     manages colour (``manage``), sRGB-coded vertex colours are decoded at the vertices
     and texels before they are filtered; elsewhere both are taken as stored."""
     colors, uvs = getattr(mesh, "colors", None), getattr(mesh, "uvs", None)
+    if texture is not None and getattr(texture, "uv_set", 0) == 1:  # the picture reads the second set
+        uvs = mesh.uvs2
     if colors is None and texture is None:
         return None
     if colors is not None and manage and getattr(mesh, "color_space", "linear") == "srgb":

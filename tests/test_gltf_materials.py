@@ -158,19 +158,6 @@ def test_a_gltf_normal_texture_bends_phong_as_the_reference(tmp_path, renderer, 
     assert np.abs(frame.color - smooth)[frame.mask].mean() > 0.01  # the bump shows
 
 
-def test_a_normal_texture_on_other_uvs_than_the_base_colour_is_skipped_with_a_warning(tmp_path):
-    g = Gltf()
-    prim = g.primitive(BALL.vertices, BALL.faces, NORMAL=BALL.vertex_normals, TEXCOORD_0=BALL.vertices[:, :2],
-                       TEXCOORD_1=BALL.vertices[:, 1:])
-    colour, normal = g.picture((200, 100, 50)), g.picture((128, 128, 255))
-    prim["material"] = g.material(pbrMetallicRoughness={"baseColorTexture": {"index": colour}, "metallicFactor": 0.0},
-                                  normalTexture={"index": normal, "texCoord": 1})
-    g.node(mesh=g.mesh(prim))
-    with pytest.warns(ShadeviewWarning, match="normalTexture reads other texture coordinates"):
-        (part,) = load_parts(g.write_glb(tmp_path / "two.glb"))
-    assert part.texture is not None and part.normal_map is None
-
-
 def _bumped_plane_obj(folder, mtl_lines):
     """test_normal_maps's plane as an OBJ beside an MTL of one material ``m`` holding ``mtl_lines``, and the
     bump's normal map as n.png."""

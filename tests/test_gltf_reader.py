@@ -232,19 +232,6 @@ def test_an_emissive_texture_is_the_emission_map_on_the_parts_uvs(tmp_path):
     assert part.material["ke"] == (1.0, 0.5, 0.25)
 
 
-def test_an_emissive_texture_on_other_uvs_scales_the_factor_by_its_mean(tmp_path):
-    from shadeview import srgb
-
-    g = square_file(TEXCOORD_0=SQUARE_UV, TEXCOORD_1=SQUARE_UV[::-1].copy())
-    g.doc["meshes"][0]["primitives"][0]["material"] = 0
-    g.material(emissiveFactor=[1.0, 1.0, 1.0], emissiveTexture={"index": g.picture((200, 100, 0)), "texCoord": 1},
-               pbrMetallicRoughness={"baseColorTexture": {"index": g.picture((255, 255, 255))}})
-    with pytest.warns(ShadeviewWarning, match="emissiveTexture reads other texture coordinates"):
-        (part,) = load_parts(g.write_gltf(tmp_path / "g.gltf"), normals="angle", crease=None)
-    assert part.emission_map is None
-    np.testing.assert_allclose(part.material["ke"], srgb.decode(np.array([200, 100, 0]) / 255.0), atol=1e-12)
-
-
 def test_extensions_required_are_refused_unless_implemented_and_ignored_ones_warn_once(tmp_path):
     g = square_file()
     g.doc["extensionsRequired"] = g.doc["extensionsUsed"] = ["KHR_materials_variants"]

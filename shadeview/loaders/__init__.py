@@ -65,10 +65,11 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
     gltf = src.lower().endswith((".gltf", ".glb"))
     parts = []
     for p, f, n, c, uv, material, texture, name, normal, tangents in read_parts(src):
-        normal_map, scale, emission_map = normal if normal is not None else (None, 1.0, None)
+        # The pictures: (normal map, scale, emission map), and glTF's second texture coordinates.
+        normal_map, scale, emission_map, uv2 = (*normal, None)[:4] if normal is not None else (None, 1.0, None, None)
         mesh = Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
                                 crease=crease_for(len(f), crease), tangents=tangents,
-                                color_space="linear" if gltf else "srgb")
+                                color_space="linear" if gltf else "srgb", uvs2=uv2)
         parts.append(Part(mesh, material, texture, name, normal_map, scale, emission_map, linear_workflow=gltf))
     _refuse_empty(parts, src)
     return parts

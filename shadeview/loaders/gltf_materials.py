@@ -10,13 +10,13 @@ file rather than once per fragment.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import math
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-from .. import srgb
 from ..errors import MeshError, warn
 from .gltf import GLTF_WRAPS
 from .gltf_buffers import Buffers
@@ -79,9 +79,12 @@ class GltfMaterials:
         self._textures: dict[int, object] = {}
 
     def part_appearance(self, prim: dict, uv_sets: dict[int, np.ndarray]):
-        """(material keys or None, texture or None, uvs or None, (normal map, scale, emission map) or None) of one primitive:
-        the UVs its base colour texture uses (transformed), else TEXCOORD_0, kept for a texture the scene may
-        put on it."""
+        """(material keys or None, texture or None, uvs or None, (normal map, scale, emission map, uvs2) or None)
+        of one primitive. Each picture reads its own set, moved by its own transform; a mesh carries two:
+        ``uvs``, the normal map's (which its tangents follow), else the base colour's, else the emission map's,
+        else TEXCOORD_0 (kept for a texture the scene may put on it); and ``uvs2``, the one other set that the
+        base colour or emission map reads (their ``uv_set`` 1). A picture on a third set is left out with a
+        warning."""
         uvs = uv_sets.get(0)
         if "material" not in prim:
             return None, None, None if uvs is None else to_bottom_up(uvs), None
@@ -91,28 +94,39 @@ class GltfMaterials:
         keys = self.material_keys(mat, pbr)
         gloss = _specular_glossiness(mat)
         info = gloss.get("diffuseTexture") if gloss is not None else pbr.get("baseColorTexture")
-        texture, colour_uvs = None, None
+        texture = colour_uvs = None
         if isinstance(info, dict) and "index" in info:
             colour_uvs = self._uvs_of(info, uv_sets)
             if colour_uvs is not None:
                 texture = self._texture(info["index"], index)
-                uvs = colour_uvs
-        normal = self._normal_map(mat, index, uv_sets, uvs if colour_uvs is not None else None)
-        chosen = colour_uvs
-        if normal is not None and colour_uvs is None:
-            uvs = chosen = normal[2]
-        glow = self._emission_map(mat, index, uv_sets, chosen, keys)
-        if glow is not None and chosen is None:
-            uvs = glow[1]
-        pictures = (None, 1.0) if normal is None else normal[:2]
-        pictures = (*pictures, None if glow is None else glow[0])
-        return keys, texture, None if uvs is None else to_bottom_up(uvs), pictures
+        normal = self._normal_map(mat, index, uv_sets)
+        glow = self._emission_map(mat, index, uv_sets, keys)
+        read = [(normal[0], normal[2]) if normal is not None else None, (texture, colour_uvs) if texture is not None else None,
+                glow]
+        sets = [picture_uvs for picture_uvs in read if picture_uvs is not None]
+        uvs = sets[0][1] if sets else uvs
+        uvs2, placed = None, []
+        for what, entry in zip(("normalTexture", "base colour texture", "emissiveTexture"), read):
+            if entry is None:
+                placed.append(None)
+            elif np.array_equal(entry[1], uvs):
+                placed.append(entry[0])
+            elif uvs2 is None or np.array_equal(entry[1], uvs2):
+                uvs2 = entry[1]
+                placed.append(dataclasses.replace(entry[0], uv_set=1))
+            else:
+                warn(f"{self.src}: materials[{index}]'s {what} reads a third set of texture coordinates (a mesh "
+                     "carries two); it is left out")
+                if what == "emissiveTexture":
+                    keys["ke"] = (0.0, 0.0, 0.0)
+                placed.append(None)
+        bottom_up = to_bottom_up(uvs2) if uvs2 is not None else None
+        pictures = (placed[0], 1.0 if normal is None else normal[1], placed[2], bottom_up)
+        return keys, placed[1], None if uvs is None else to_bottom_up(uvs), pictures
 
-    def _emission_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray], chosen, keys: dict):
-        """(emission map, its uvs) of the material's emissiveTexture, or None. On other texture coordinates
-        than the part's one set (MultiUVTest's TEXCOORD_1), the factor is scaled by the picture's mean
-        colour instead, with a warning: the factor alone would light the whole surface (emissiveFactor 1
-        with a mostly black picture is common)."""
+    def _emission_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray], keys: dict):
+        """(emission map, its uvs) of the material's emissiveTexture, or None (no emission, no picture, or
+        no such set: then the factor alone)."""
         info = mat.get("emissiveTexture")
         if not isinstance(info, dict) or "index" not in info or not any(keys.get("ke", (0.0, 0.0, 0.0))):
             return None
@@ -121,13 +135,7 @@ class GltfMaterials:
             keys["ke"] = (0.0, 0.0, 0.0)
             return None
         uvs = self._uvs_of(info, uv_sets)
-        if uvs is None or (chosen is not None and not np.array_equal(uvs, chosen)):
-            mean = srgb.decode(picture.image.reshape(-1, 3) / 255.0).mean(axis=0)
-            keys["ke"] = tuple(float(k * m) for k, m in zip(keys["ke"], mean))
-            warn(f"{self.src}: materials[{index}]'s emissiveTexture reads other texture coordinates than its other "
-                 "pictures; its mean colour scales the emission instead (a mesh carries one set)")
-            return None
-        return picture, uvs
+        return None if uvs is None else (picture, uvs)
 
     def _uvs_of(self, info: dict, uv_sets: dict[int, np.ndarray]):
         """The UVs a texture reads (its set, moved by its KHR_texture_transform), or None where the set is absent."""
@@ -138,19 +146,13 @@ class GltfMaterials:
             return None
         return transformed_uvs(chosen, transform) if transform else chosen
 
-    def _normal_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray], colour_uvs):
-        """(normal map, scale, its uvs) of the material's normalTexture, or None. A mesh has one UV set,
-        which the tangents follow: a normal map on other UVs than the base colour texture's is skipped
-        with a warning."""
+    def _normal_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray]):
+        """(normal map, scale, its uvs) of the material's normalTexture, or None."""
         info = mat.get("normalTexture")
         if not isinstance(info, dict) or "index" not in info:
             return None
         uvs = self._uvs_of(info, uv_sets)
         if uvs is None:
-            return None
-        if colour_uvs is not None and not np.array_equal(uvs, colour_uvs):
-            warn(f"{self.src}: materials[{index}]'s normalTexture reads other texture coordinates than its base "
-                 "colour texture; it is skipped (a mesh carries one set)")
             return None
         picture = self._texture(info["index"], index)
         return None if picture is None else (picture, _number(info.get("scale"), 1.0), uvs)
