@@ -6,8 +6,8 @@ MODELS_DIR holds the sample models as the Khronos repositories lay them out:
 ``NAME/glTF-Binary/NAME.glb`` (or ``NAME/glTF/NAME.gltf``) and ``NAME/screenshot/screenshot.png``
 (or ``.jpg``). Nothing is downloaded: point it at a checkout. Each model is rendered by
 ``shadeview render``'s path (the file's own framing, the default lights, Phong shading, the file's
-camera where it has one would be a later step) with ``srgb = true``, since the screenshots are sRGB
-pictures of linear lighting; the screenshots use image-based lighting, so tone and highlights differ
+camera where it has one would be a later step) under the default colour management, which for a glTF
+file is a linear workflow with sRGB output, as the screenshots are; the screenshots use image-based lighting, so tone and highlights differ
 from any classic-model render, while parts, colours at full light, textures, cut-outs and which faces
 show must not. A model shadeview refuses shows its one-line reason instead of a picture.
 """
@@ -63,7 +63,8 @@ def text_tile(message: str) -> Image.Image:
 
 def render(renderer: Renderer, path: Path) -> Image.Image:
     scene = Scene.from_mesh(path)
-    scene = scene.replace(render=dataclasses.replace(scene.render, srgb=True, width=2 * CELL, height=2 * CELL))
+    assert scene.srgb, "a glTF file renders with sRGB output by default"
+    scene = scene.replace(render=dataclasses.replace(scene.render, width=2 * CELL, height=2 * CELL))
     return Image.fromarray(renderer.render_image(scene, "phong")).resize((CELL, CELL), Image.LANCZOS)
 
 
