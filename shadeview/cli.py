@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def cmd_render(args) -> int:
     from .renderer import Renderer
-    from .writers import check_output_path, write_image, write_pil
+    from .writers import check_output_path, write_bands, write_pil
 
     if args.turntable is not None:
         return cmd_turntable(args)
@@ -157,8 +157,10 @@ def cmd_render(args) -> int:
 
             write_pil(args.output, compare_strip(renderer, scene))
         else:
-            # A PNG holds 8 bits a channel: the 8-bit target gives those bytes for less work than floats.
-            write_image(args.output, renderer.render_image(scene) if suffix == ".png" else renderer.render(scene))
+            # A PNG holds 8 bits a channel: the 8-bit target gives those bytes for less work than floats. The
+            # frame is streamed to the file band by band, so the host holds one band of it, whatever its size.
+            w, h = scene.render.width, scene.render.height
+            write_bands(args.output, w, h, renderer.render_bands(scene, uint8=suffix == ".png"))
     print(os.path.abspath(args.output))
     return 0
 

@@ -6,6 +6,7 @@ Every front end (command line, viewer, benchmark, tests) draws through
 
 from __future__ import annotations
 
+import dataclasses
 import weakref
 from collections import OrderedDict
 from contextlib import contextmanager
@@ -17,7 +18,7 @@ import numpy as np
 from .context import GLContext, create_context
 from .errors import ShadeviewError
 from .gpu_mesh import GpuMesh
-from .mesh import Mesh
+from .mesh import Mesh, limit
 from .programs import ProgramCache
 from .frustum import spheres_visible
 from . import srgb, techniques
@@ -30,6 +31,12 @@ MAX_CACHED_MESHES = 8
 MAX_CACHED_TEXTURES = 64
 GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear before filtering
 EIGHT_BIT_TARGETS = ("color8", "offscreen")  # the targets drawn in RGBA8; the others are RGBA32F
+# A frame is drawn in horizontal bands of at most this many bytes of GPU target (RGBA32F and depth: 20 a
+# pixel, so a 3,660² float frame is one band): llvmpipe refuses an RGBA32F target of 12,000² outright
+# ("framebuffer is not complete"), and a real GPU's memory ends somewhere too. Each band is drawn with
+# the whole frame's viewport moved up by the band's first row, so its pixels are the whole frame's.
+BAND_BYTES = 256 << 20
+TARGET_BYTES_PER_PIXEL = 20
 
 
 @dataclass
@@ -64,6 +71,9 @@ class Renderer:
         self._targets: dict[tuple, moderngl.Framebuffer] = {}
         self._textures: OrderedDict[tuple, tuple] = OrderedDict()  # (id, sRGB or linear) -> (weakref, texture)
         self.max_size = self._gl.max_size
+        # SHADEVIEW_BAND_BYTES bands smaller frames (the tests: frames small enough to draw whole too).
+        self.band_bytes = limit("SHADEVIEW_BAND_BYTES", BAND_BYTES)
+        self._band_viewport: tuple[int, int, int, int] | None = None  # the band being drawn, else None
         self.objects_drawn = 0
         self._cull_all = False  # the frame's own culling, which a single-sided material adds to per object
 
@@ -97,30 +107,78 @@ class Renderer:
         if uint8 and (not clamp or nonfinite):
             raise ShadeviewError("the 8-bit path holds clamped colour only: no clamp=False or nonfinite flag")
         w, h = self._frame_size(scene)
-        view = view_for(scene, w, h)
-        with self.current():
-            fbo = self._target("color8" if uint8 else "color", w, h)
-            fbo.use()
-            self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
-            if mask or nonfinite:  # one read of all four channels: alpha is the coverage (and the flag)
-                rgba = self._read(fbo, w, h, 4)
-                frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > (127 if uint8 else 0.5))
-                if nonfinite:
-                    frame.nonfinite = rgba[..., 3] > 1.5
-            else:
-                frame = Frame(self._read(fbo, w, h, 3))
-            if depth or normal:
-                buf = self._draw_buffers(scene, shading, view, w, h)
-                covered = buf[..., 3] > 0.0
-                if depth:
-                    frame.depth = np.where(covered, buf[..., 3], 0.0).astype("f4")
-                if normal:
-                    frame.normal = np.where(covered[..., None], buf[..., :3], 0.0).astype("f4")
-            if face:
-                if scene.n_faces >= 2**24:
-                    raise ShadeviewError("face indices are exact only below 2^24 facets")
-                frame.face = self._draw_face_ids(scene, shading, view, w, h)
+        if face and scene.n_faces >= 2**24:
+            raise ShadeviewError("face indices are exact only below 2^24 facets")
+        wants = dict(clamp=clamp, mask=mask, depth=depth, normal=normal, cull=cull, nonfinite=nonfinite, face=face,
+                     uint8=uint8)
+        bands = self.bands(w, h)
+        if len(bands) == 1:
+            return self._render_band(scene, shading, w, h, 0, h, **wants)
+        check_host_memory(w, h, **wants)
+        frame = None
+        for y0, rows in bands:
+            part = self._render_band(scene, shading, w, h, y0, rows, **wants)
+            if frame is None:  # the whole frame's arrays, of each band's kinds
+                frame = Frame(**{f.name: None if getattr(part, f.name) is None else
+                                 np.empty((h, *getattr(part, f.name).shape[1:]), getattr(part, f.name).dtype)
+                                 for f in dataclasses.fields(part)})
+            for f in dataclasses.fields(part):
+                if getattr(part, f.name) is not None:
+                    getattr(frame, f.name)[y0:y0 + rows] = getattr(part, f.name)
         return frame
+
+    def render_bands(self, scene: Scene, shading: str | None = None, *, uint8: bool = False, clamp: bool = True):
+        """The colour frame as (first row, rows) bands, top first, for a writer that streams them: the host
+        holds one band at a time, however large the frame (up to the GL's size limit)."""
+        shading = self._check_shading(scene, shading)
+        w, h = self._frame_size(scene)
+        for y0, rows in self.bands(w, h):
+            yield y0, self._render_band(scene, shading, w, h, y0, rows, clamp=clamp, uint8=uint8).color
+
+    def bands(self, w: int, h: int) -> list[tuple[int, int]]:
+        """(first row, rows) of each band a w × h frame is drawn in: one band unless its targets pass
+        ``band_bytes``."""
+        rows = max(1, min(h, self.band_bytes // (w * TARGET_BYTES_PER_PIXEL)))
+        return [(y0, min(rows, h - y0)) for y0 in range(0, h, rows)]
+
+    def _render_band(self, scene: Scene, shading: str, w: int, h: int, y0: int, rows: int, *, clamp: bool,
+                     mask: bool = False, depth: bool = False, normal: bool = False, cull: bool = False,
+                     nonfinite: bool = False, face: bool = False, uint8: bool = False) -> Frame:
+        """Rows y0 … y0 + rows of the w × h frame (all of it when y0 = 0 and rows = h), into targets that size."""
+        view = view_for(scene, w, h)
+        # Flipped (flip_y), the target's row r is the picture's row r: the band's rows sit at the bottom of
+        # a viewport of the whole frame moved down by y0, so every pixel keeps its place in the projection.
+        self._band_viewport = None if rows == h else (0, -y0, w, h)
+        try:
+            with self.current():
+                fbo = self._target("color8" if uint8 else "color", w, rows)
+                self._use(fbo)
+                self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
+                if mask or nonfinite:  # one read of all four channels: alpha is the coverage (and the flag)
+                    rgba = self._read(fbo, w, rows, 4)
+                    frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > (127 if uint8 else 0.5))
+                    if nonfinite:
+                        frame.nonfinite = rgba[..., 3] > 1.5
+                else:
+                    frame = Frame(self._read(fbo, w, rows, 3))
+                if depth or normal:
+                    buf = self._draw_buffers(scene, shading, view, w, rows)
+                    covered = buf[..., 3] > 0.0
+                    if depth:
+                        frame.depth = np.where(covered, buf[..., 3], 0.0).astype("f4")
+                    if normal:
+                        frame.normal = np.where(covered[..., None], buf[..., :3], 0.0).astype("f4")
+                if face:
+                    frame.face = self._draw_face_ids(scene, shading, view, w, rows)
+        finally:
+            self._band_viewport = None
+        return frame
+
+    def _use(self, fbo: moderngl.Framebuffer) -> None:
+        """Bind one of the renderer's targets, with the viewport of the band being drawn, if any."""
+        fbo.use()
+        if self._band_viewport is not None:
+            self.ctx.viewport = self._band_viewport
 
     def draw(self, scene: Scene, shading: str | None, framebuffer: moderngl.Framebuffer,
              viewport: tuple[int, int, int, int], *, cull: bool = False, wireframe: bool = False,
@@ -460,7 +518,7 @@ class Renderer:
                     attributes: tuple) -> None:
         """Every visible object into this stage's own target, with what each object adds to ``uniforms``."""
         fbo = self._target(stage, w, h)
-        fbo.use()
+        self._use(fbo)
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = techniques.get(shading).layout == "flat"  # facet normals in the buffers, as the picture shows
         prog = self.programs.get(key_for(scene, stage, face_normals=flat))
@@ -484,6 +542,30 @@ class Renderer:
 
 
 GL_DEPTH_CLAMP = 0x864F
+
+
+def check_host_memory(w: int, h: int, *, uint8: bool, mask: bool, depth: bool, normal: bool, face: bool,
+                      nonfinite: bool, **_) -> None:
+    """Refuse, in one line and before any drawing, a whole frame whose arrays the host's memory cannot
+    hold (``render_bands`` and the command line's writers need one band only)."""
+    need = w * h * ((3 if uint8 else 12) + (mask or nonfinite) + nonfinite + 4 * depth + 12 * normal + 4 * face)
+    free = available_memory()
+    if free is not None and need > 0.8 * free:
+        raise ShadeviewError(f"a {w}x{h} frame needs {need / 2**30:.1f} GiB of host memory and "
+                             f"{free / 2**30:.1f} GiB are free; render it in bands (Renderer.render_bands, or "
+                             "the command line, which streams them to the file)")
+
+
+def available_memory() -> int | None:
+    """The host memory free for a new allocation (Linux's MemAvailable), or None where it is unknown."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
 
 
 def wire_color(background) -> tuple[float, float, float]:

@@ -65,12 +65,55 @@ def png_bytes(rgb: np.ndarray, level: int = PNG_LEVEL) -> bytes:
     raw[0, 1:] = rows[0]
     np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])  # modulo 256, as PNG defines it
 
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-
     header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)  # 8 bits, truecolour, deflate, no interlace
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, level))
-            + chunk(b"IEND", b""))
+    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header) + _chunk(b"IDAT", zlib.compress(raw, level))
+            + _chunk(b"IEND", b""))
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def write_bands(path: str, w: int, h: int, bands) -> None:
+    """A frame streamed to ``path`` band by band, (first row, (rows, w, 3) array) top first, as
+    ``Renderer.render_bands`` yields them: the host holds one band, however large the frame.
+    PNG of 8-bit bands (floats are quantised), filtered by Up across the bands as ``png_bytes`` does
+    (the same bytes for the same pixels), or NPY of float32 bands. Written atomically."""
+    suffix = check_output_path(path)
+
+    def png(fh):
+        fh.write(b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)))
+        packer, above, done = zlib.compressobj(PNG_LEVEL), np.zeros(w * 3, np.uint8), 0
+        for y0, band in bands:
+            _check_rows(path, done, y0)
+            rows = np.ascontiguousarray(to_uint8(band)).reshape(-1, w * 3)
+            raw = np.empty((len(rows), w * 3 + 1), np.uint8)
+            raw[:, 0] = 2  # Up, as png_bytes: the first row of a band differs from the last of the one before
+            np.subtract(rows, np.concatenate([above[None], rows[:-1]]), out=raw[:, 1:])
+            above, done = rows[-1].copy(), done + len(rows)
+            data = packer.compress(raw.tobytes())
+            if data:
+                fh.write(_chunk(b"IDAT", data))
+        fh.write(_chunk(b"IDAT", packer.flush()) + _chunk(b"IEND", b""))
+        _check_rows(path, done, h)
+
+    def npy(fh):
+        np.lib.format.write_array_header_1_0(fh, {"descr": "<f4", "fortran_order": False, "shape": (h, w, 3)})
+        done = 0
+        for y0, band in bands:
+            _check_rows(path, done, y0)
+            if np.asarray(band).dtype == np.uint8:
+                raise ShadeviewError(f"{path}: an NPY file holds float colour; render it with the float path")
+            fh.write(np.ascontiguousarray(band, dtype="<f4").tobytes())
+            done += len(band)
+        _check_rows(path, done, h)
+
+    atomic_write(path, png if suffix == ".png" else npy)
+
+
+def _check_rows(path: str, done: int, want: int) -> None:
+    if done != want:  # bands out of order or missing, a caller's bug: the file is not renamed into place
+        raise ShadeviewError(f"{path}: the bands hold {done} rows where {want} were due")
 
 
 def write_image(path: str, rgb: np.ndarray) -> None:
