@@ -109,6 +109,9 @@ _python_show_warning = warnings.showwarning
 
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
+    # numpy's complaints from inside trimesh's parsers (a cast of a malformed number) are not the user's to
+    # read: the file's fault comes out as our one error line, or the file renders.
+    warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"trimesh(\.|$)")
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:  # a bare `shadeview`: what it can do, and where to read more

@@ -16,6 +16,7 @@ import numpy as np
 from . import srgb
 from .crease import crease_normals
 from .errors import MeshError
+from .vectors import COORDINATE_LIMIT
 from .tangents import vertex_tangents
 from .normals import (WEIGHTINGS, face_pass, mesh_normals, signed_volume, small_pages, surface, unitize_file_normals,
                       weld_index)
@@ -96,6 +97,9 @@ def _checked_arrays(positions, faces, source: str, copy: bool) -> tuple[np.ndarr
         raise MeshError(f"{source}: face index out of range (indices span {f.min()}..{f.max()}, {len(p)} vertices)")
     if not np.isfinite(p).all():
         raise MeshError(f"{source}: NaN or Inf in the vertex coordinates")
+    if p.size and float(np.abs(p).max()) > COORDINATE_LIMIT:
+        raise MeshError(f"{source}: vertex coordinates reach {float(np.abs(p).max()):.3g}, past ±{COORDINATE_LIMIT:g} "
+                        "(bounds and distances square them, and the GPU holds them in float32)")
     return p, f
 
 

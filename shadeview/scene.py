@@ -382,12 +382,12 @@ _LIGHT_FIELDS = {
     "ambient": {"intensity": (S.rgb(), S.REQUIRED)},
     "directional": {"direction": (S.vec3(nonzero=True), S.REQUIRED), "intensity": (S.rgb(), S.REQUIRED)},
     "point": {
-        "position": (S.vec3(), S.REQUIRED),
+        "position": (S.vec3(position=True), S.REQUIRED),
         "intensity": (S.rgb(), S.REQUIRED),
         "attenuation": (_ATTENUATION, (1.0, 0.0, 0.0)),
     },
     "spot": {
-        "position": (S.vec3(), S.REQUIRED),
+        "position": (S.vec3(position=True), S.REQUIRED),
         "direction": (S.vec3(nonzero=True), S.REQUIRED),
         "intensity": (S.rgb(), S.REQUIRED),
         "cutoff": (S.number(0.0, 180.0), S.REQUIRED),
@@ -398,8 +398,8 @@ _LIGHT_FIELDS = {
 }
 _LIGHT_CLASSES = {"ambient": AmbientLight, "directional": DirectionalLight, "point": PointLight, "spot": SpotLight}
 CAMERA_FIELDS = {
-    "eye": (S.vec3(), None),
-    "target": (S.vec3(), None),
+    "eye": (S.vec3(position=True), None),
+    "target": (S.vec3(position=True), None),
     "up": (S.vec3(nonzero=True), Camera.up),
     "fov": (S.number(0.0, 180.0, lo_open=True, hi_open=True), Camera.fov),
     "near": (S.number(0.0, lo_open=True), None),

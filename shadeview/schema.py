@@ -13,7 +13,7 @@ import math
 from typing import Any, Callable
 
 from .errors import SceneError
-from .vectors import usable
+from .vectors import COORDINATE_LIMIT, usable
 
 Field = Callable[[Any, str], Any]
 REQUIRED = object()
@@ -92,13 +92,16 @@ def string(value, path):
     return value
 
 
-def vec3(*, nonzero: bool = False) -> Field:
+def vec3(*, nonzero: bool = False, position: bool = False) -> Field:
+    """Three numbers; a ``position`` within ±COORDINATE_LIMIT, a ``nonzero`` one not all zero."""
     def check(value, path):
         if not isinstance(value, (list, tuple)):
             raise Invalid(path, f"expected a list of 3 numbers, got {_describe(value)}")
         if len(value) != 3:
             raise Invalid(path, f"expected 3 numbers, got {len(value)}")
         out = tuple(number()(x, f"{path}[{i}]") for i, x in enumerate(value))
+        if position and max(abs(x) for x in out) > COORDINATE_LIMIT:  # their squares must stay finite
+            raise Invalid(path, f"must lie within ±{COORDINATE_LIMIT:g}, got {list(out)}")
         if nonzero and not usable(out):
             raise Invalid(path, "must not be the zero vector")
         return out

@@ -6,6 +6,11 @@ import math
 
 import numpy as np
 
+# Positions past this overflow what is computed of them: a bounding sphere's squared radius, a distance's
+# square in the attenuation, float32 on the GPU (3.4e38). A light year in millimetres is 1e19. Directions
+# are another matter: ``unit`` takes any finite length.
+COORDINATE_LIMIT = 1e18
+
 
 def unit(v, what: str = "vector") -> np.ndarray:
     """``v`` scaled to length 1, even when its length under- or overflows (1e-200, 1e200).
