@@ -6,6 +6,11 @@ of stale ones, and input that arrives meanwhile is folded into the next frame
 (latest wins). While the view moves, frames are JPEG at a scale that keeps the
 round trip within MOTION_BUDGET_S; REST_S after the last move, or at once after
 a key, the exact PNG follows. With nothing changed, the session sleeps.
+
+The event loop only routes: ``handle`` queues a tab's input and returns (zoom notches in a row summed, at
+most MAX_PENDING inputs a frame), and the queue is applied to the ViewerState off the loop, on a worker
+thread, just before the tab's next frame: a zoom toward the cursor casts a ray over the whole mesh (37 ms
+on the bunny), once a frame however many notches came, and never while other tabs wait for the loop.
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ from .protocol import Ack, Drag, Key, Message, Zoom
 REST_S = 0.15  # no pointer move for this long: the view is at rest, send the exact frame
 MOTION_BUDGET_S = 0.040  # the round trip a moving frame should fit in (25 frames a second)
 MIN_SCALE = 0.5  # below half size the picture blurs while moving, and on a vertex-bound mesh it saves nothing
+MAX_PENDING = 256  # inputs queued for one frame; past it a flood's are dropped (and counted), never stored
+MAX_NOTCHES = 200.0  # a frame's summed zoom: a wheel spun hard, not a flood's millions
 
 
 class Session:
@@ -48,11 +55,14 @@ class Session:
         self.frames = 0
         self._rendering = False
         self.lights_text: str | None = None  # T's TOML, for the next frame's header
+        self._pending: list[Message] = []  # input not yet applied to the state: the loop only queues it
+        self.dropped = 0  # inputs past MAX_PENDING in one frame
         self._wake = asyncio.Event()
 
     # --- input, on the event loop -------------------------------------------------
 
     def handle(self, msg: Message) -> None:
+        """Take one message, on the event loop: an ack is settled here; input is only queued (cheap)."""
         now = self.clock()
         if isinstance(msg, Ack):
             # Only the frame on its way counts: an ack sent ahead, for a frame still rendering, is ignored.
@@ -60,35 +70,55 @@ class Session:
                 if self.exact_due:  # a moving frame: steer the scale by its round trip
                     self._adapt(now - self.waiting_since)
                 self.waiting_since = None
-        elif isinstance(msg, Key):
-            self.state.press(msg.key)
-            if self.state.screenshot_requested:
-                self.state.screenshot_requested = False
-                self.download = True
-            if self.state.lights_requested:  # T: the window prints them; the page shows them
-                self.state.lights_requested = False
-                self.lights_text = self.state.lights_toml()
-            self.motion_until = 0.0  # a key asks for the exact frame at once
-            self._changed(msg.n)
-        elif isinstance(msg, Drag):
-            if msg.mode == "orbit":
-                self.state.camera.orbit(msg.p0, msg.p1)
-            elif msg.mode == "light":
-                self.state.drag_lights(msg.p0, msg.p1)
+        elif isinstance(msg, (Key, Drag, Zoom)):
+            last = self._pending[-1] if self._pending else None
+            if isinstance(msg, Zoom) and isinstance(last, Zoom):  # one ray cast for a frame's notches
+                notches = max(-MAX_NOTCHES, min(MAX_NOTCHES, last.notches + msg.notches))
+                self._pending[-1] = Zoom(notches, msg.at, msg.n)
+            elif len(self._pending) < MAX_PENDING:
+                self._pending.append(msg)
             else:
-                w, h = self.size
-                self.state.camera.pan(msg.p1[0] - msg.p0[0], msg.p1[1] - msg.p0[1], aspect=w / h)
-            self.motion_until = now + REST_S
-            self._changed(msg.n)
-        elif isinstance(msg, Zoom):
-            scroll(self.state, msg.notches, msg.at, self.size)
-            self.motion_until = now + REST_S
-            self._changed(msg.n)
+                self.dropped += 1
+                return
+            # A key asks for the exact frame at once; a move keeps the view moving a while.
+            self.motion_until = 0.0 if isinstance(msg, Key) else now + REST_S
+            self.dirty = True
+            self.input_n = max(self.input_n, msg.n)
         self._wake.set()
 
-    def _changed(self, n: int) -> None:
-        self.dirty = True
-        self.input_n = max(self.input_n, n)
+    def _apply(self, batch: list[Message]) -> None:
+        """The queued input, in order, on the state: run on a worker thread, never on the event loop."""
+        for msg in batch:
+            if isinstance(msg, Key):
+                self.state.press(msg.key)
+                if self.state.screenshot_requested:
+                    self.state.screenshot_requested = False
+                    self.download = True
+                if self.state.lights_requested:  # T: the window prints them; the page shows them
+                    self.state.lights_requested = False
+                    self.lights_text = self.state.lights_toml()
+                if not self.state.running:
+                    return
+            elif isinstance(msg, Drag):
+                if msg.mode == "orbit":
+                    self.state.camera.orbit(msg.p0, msg.p1)
+                elif msg.mode == "light":
+                    self.state.drag_lights(msg.p0, msg.p1)
+                else:
+                    w, h = self.size
+                    self.state.camera.pan(msg.p1[0] - msg.p0[0], msg.p1[1] - msg.p0[1], aspect=w / h)
+            else:
+                scroll(self.state, msg.notches, msg.at, self.size)
+
+    async def _apply_pending(self) -> None:
+        batch, self._pending = self._pending, []
+        if batch:
+            try:
+                await asyncio.get_running_loop().run_in_executor(None, self._apply, batch)
+            except (ShadeviewError, ArithmeticError, LookupError, TypeError, ValueError) as exc:
+                # input the state cannot apply ends neither the tab nor the server
+                self.state.message = " ".join(str(exc).split())[:200]
+                self.log(f"{self.name}: input not applied: {type(exc).__name__}: {self.state.message}")
 
     def _adapt(self, round_trip: float) -> None:
         if round_trip > 1.2 * MOTION_BUDGET_S:
@@ -102,6 +132,9 @@ class Session:
         """Send frames until the tab quits (Q) or the socket closes; sleeps while nothing changes."""
         while self.state.running:
             timeout = None
+            if self.waiting_since is None and self._pending:
+                await self._apply_pending()
+                continue
             if self.waiting_since is None:
                 now = self.clock()
                 moving = now < self.motion_until
