@@ -448,7 +448,7 @@ def test_malformed_and_flooding_messages_are_dropped_while_the_page_keeps_workin
                                                                                   scene_path):
     log_before = len(server.log())
     result = {}
-    abuser = threading.Thread(target=lambda: result.update(got=asyncio.run(_abuse(server, 5000))))
+    abuser = threading.Thread(target=lambda: result.update(got=asyncio.run(_abuse(server, 1500))))
     abuser.start()
     # Meanwhile the page goes on: each key still brings its exact frame, promptly.
     for key, name in (("f", "flat"), ("p", "phong"), ("g", "gouraud")):

@@ -141,6 +141,15 @@ class RateLimit:
         self.tokens = burst
         self.stamp = clock()
 
+    def wait(self) -> float:
+        """Take a token, and say how long to wait for it first: 0 within the rate, else the time until the
+        bucket holds one (the caller sleeps that long before it reads on)."""
+        now = self.clock()
+        self.tokens = min(self.burst, self.tokens + (now - self.stamp) * self.rate)
+        self.stamp = now
+        self.tokens -= 1.0
+        return 0.0 if self.tokens >= 0.0 else -self.tokens / self.rate
+
     def allow(self) -> bool:
         now = self.clock()
         self.tokens = min(self.burst, self.tokens + (now - self.stamp) * self.rate)

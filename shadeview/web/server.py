@@ -149,9 +149,13 @@ class Server:
             async for msg in ws:
                 if msg.type not in (WSMsgType.TEXT, WSMsgType.BINARY):
                     continue
-                if not limit.allow():
-                    self.floods.drop(name, f"flood: more than {limit.rate:g} messages a second")
-                    continue
+                wait = limit.wait()
+                if wait > 0.0:
+                    # Past the rate, this tab's socket is read no faster than the rate: its messages wait in
+                    # the kernel's buffer and its sends block (TCP's back-pressure), so a flood costs this
+                    # loop the rate's parsing, not the flood's, and the other tabs are read as before.
+                    self.floods.drop(name, f"flood: more than {limit.rate:g} messages a second; read slower")
+                    await asyncio.sleep(wait)
                 try:
                     session.handle(parse(msg.data))
                 except BadMessage as exc:

@@ -7,10 +7,11 @@ of stale ones, and input that arrives meanwhile is folded into the next frame
 round trip within MOTION_BUDGET_S; REST_S after the last move, or at once after
 a key, the exact PNG follows. With nothing changed, the session sleeps.
 
-The event loop only routes: ``handle`` queues a tab's input and returns (zoom notches in a row summed, at
-most MAX_PENDING inputs a frame), and the queue is applied to the ViewerState off the loop, on a worker
-thread, just before the tab's next frame: a zoom toward the cursor casts a ray over the whole mesh (37 ms
-on the bunny), once a frame however many notches came, and never while other tabs wait for the loop.
+The event loop only routes: ``handle`` queues a tab's input and returns (a frame's zoom notches summed into
+one zoom, toward the latest cursor; keys and drags in order, at most MAX_PENDING a frame), and the queue is
+applied to the ViewerState off the loop, on a worker thread, just before the tab's next frame: a zoom toward
+the cursor casts a ray over the whole mesh (37 ms on the bunny), so a tab casts at most one a frame however
+many notches it sends, and never while other tabs wait for the loop.
 """
 
 from __future__ import annotations
@@ -55,7 +56,8 @@ class Session:
         self.frames = 0
         self._rendering = False
         self.lights_text: str | None = None  # T's TOML, for the next frame's header
-        self._pending: list[Message] = []  # input not yet applied to the state: the loop only queues it
+        self._pending: list[Message] = []  # keys and drags not yet applied to the state: the loop only queues them
+        self._zoom: Zoom | None = None  # and the frame's zoom, its notches summed
         self.dropped = 0  # inputs past MAX_PENDING in one frame
         self._wake = asyncio.Event()
 
@@ -71,10 +73,9 @@ class Session:
                     self._adapt(now - self.waiting_since)
                 self.waiting_since = None
         elif isinstance(msg, (Key, Drag, Zoom)):
-            last = self._pending[-1] if self._pending else None
-            if isinstance(msg, Zoom) and isinstance(last, Zoom):  # one ray cast for a frame's notches
-                notches = max(-MAX_NOTCHES, min(MAX_NOTCHES, last.notches + msg.notches))
-                self._pending[-1] = Zoom(notches, msg.at, msg.n)
+            if isinstance(msg, Zoom):  # one ray cast for a frame's notches, applied after its other input
+                before = self._zoom.notches if self._zoom is not None else 0.0
+                self._zoom = Zoom(max(-MAX_NOTCHES, min(MAX_NOTCHES, before + msg.notches)), msg.at, msg.n)
             elif len(self._pending) < MAX_PENDING:
                 self._pending.append(msg)
             else:
@@ -111,7 +112,8 @@ class Session:
                 scroll(self.state, msg.notches, msg.at, self.size)
 
     async def _apply_pending(self) -> None:
-        batch, self._pending = self._pending, []
+        batch, self._pending = self._pending + ([self._zoom] if self._zoom is not None else []), []
+        self._zoom = None
         if batch:
             try:
                 await asyncio.get_running_loop().run_in_executor(None, self._apply, batch)
@@ -132,7 +134,7 @@ class Session:
         """Send frames until the tab quits (Q) or the socket closes; sleeps while nothing changes."""
         while self.state.running:
             timeout = None
-            if self.waiting_since is None and self._pending:
+            if self.waiting_since is None and (self._pending or self._zoom is not None):
                 await self._apply_pending()
                 continue
             if self.waiting_since is None:
