@@ -7,9 +7,10 @@ MODELS_DIR holds the sample models as the Khronos repositories lay them out:
 (or ``.jpg``). Nothing is downloaded: point it at a checkout. Each model is rendered by
 ``shadeview render``'s path (the file's own framing, the default lights, Phong shading, the file's
 camera where it has one would be a later step) under the default colour management, which for a glTF
-file is a linear workflow with sRGB output, as the screenshots are; the screenshots use image-based lighting, so tone and highlights differ
-from any classic-model render, while parts, colours at full light, textures, cut-outs and which faces
-show must not. A model shadeview refuses shows its one-line reason instead of a picture.
+file is a linear workflow with sRGB output, as the screenshots are; the screenshots use image-based
+lighting, so tone and highlights differ from any classic-model render, while parts, colours at full
+light, textures, cut-outs and which faces show must not. A model shadeview refuses shows its
+one-line reason instead of a picture.
 """
 
 from __future__ import annotations
