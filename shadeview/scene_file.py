@@ -16,12 +16,18 @@ import tomllib
 
 from . import schema as S
 from .errors import MeshError, SceneError
+from .files import read_regular
 from .loaders import file_cameras, load_parts
 from .mesh import NORMAL_MODES, Mesh, Part
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .scene import (CAMERA_FIELDS, MATERIAL_FIELDS, RENDER_FIELDS, Camera, Material, Object, RenderSettings, Scene,
                     bounds_of, check_camera, default_camera, default_lights, light_from_table)
 from .texture import WRAPS, Texture
+
+
+# Tables and arrays nest at most this deep in a scene file or a manifest (a scene needs 6: the document,
+# objects, objects[0], its mesh, its transform, a row); past it, one line, before any check walks the document.
+MAX_NESTING = 32
 
 
 def load_scene(path: str | os.PathLike) -> Scene:
@@ -65,18 +71,19 @@ def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = 
 
 def read_document(src: str, suffix: str) -> dict:
     """The parsed TOML or JSON document; a missing, unreadable or malformed file is a one-line SceneError."""
+    if os.path.isdir(src):
+        raise SceneError(f"{src}: is a directory, not a scene file")
     try:
-        with open(src, "rb") as fh:
-            raw = fh.read()
+        raw = read_regular(src, SceneError)  # a FIFO or a device: its read would wait for ever
     except FileNotFoundError:
         raise SceneError(f"{src}: no such file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{src}: is a directory, not a scene file") from None
     except OSError as exc:
         raise SceneError(f"{src}: cannot read ({exc.strerror})") from None
     try:
         text = raw.decode("utf-8")
-        return tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+        data = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except RecursionError:  # the parsers recurse once a level: Python's stack ran out first
+        raise SceneError(f"{src}: tables and arrays nested deeper than {MAX_NESTING} levels (the limit)") from None
     except UnicodeDecodeError:
         raise SceneError(f"{src}: not a text file (invalid UTF-8)") from None
     except tomllib.TOMLDecodeError as exc:
@@ -85,6 +92,22 @@ def read_document(src: str, suffix: str) -> dict:
         raise SceneError(f"{src}: JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
     except (ValueError, OverflowError) as exc:  # e.g. an integer past Python's 4300-digit limit
         raise SceneError(f"{src}: cannot read ({str(exc).splitlines()[0][:120]})") from None
+    if _depth(data) > MAX_NESTING:  # before any check walks it: messages and copies would recurse too
+        raise SceneError(f"{src}: tables and arrays nested deeper than {MAX_NESTING} levels (the limit)")
+    return data
+
+
+def _depth(data) -> int:
+    """How deep tables and arrays nest in a parsed document (a scalar is 0), walked without recursion;
+    it stops counting past MAX_NESTING."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, (dict, list)):
+            deepest = max(deepest, depth)
+            if depth <= MAX_NESTING:
+                stack.extend((v, depth + 1) for v in (value.values() if isinstance(value, dict) else value))
+    return deepest
 
 
 _TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}

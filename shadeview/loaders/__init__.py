@@ -15,6 +15,7 @@ import mmap
 import os
 
 from ..errors import MeshError
+from ..files import check_regular
 from ..mesh import Mesh, Part, limit, merge_meshes
 from ..normals import small_pages
 
@@ -117,6 +118,7 @@ def _check_file(src: str) -> None:
         raise MeshError(f"{src}: no such file")
     if os.path.isdir(src):
         raise MeshError(f"{src}: is a directory, not a mesh file")
+    check_regular(src)  # a FIFO or a device: its read would wait for ever
     if not os.access(src, os.R_OK):
         raise MeshError(f"{src}: permission denied")
     size = os.path.getsize(src)
