@@ -46,16 +46,22 @@ def check_regular(path: str, error=MeshError, name: str | None = None) -> None:
         raise error(f"{name or path}: is {kind}, not a regular file")
 
 
-def read_regular(path: str, error=MeshError, name: str | None = None, limit: int | None = None) -> bytes:
-    """The bytes of a regular file (at most ``limit``). A FIFO, device or socket is refused before it is read,
-    and the file is opened without blocking, so one swapped in after the check cannot hang the read either;
+def open_regular(path: str, error=MeshError, name: str | None = None):
+    """A binary file object of a regular file. A FIFO, device or socket is refused before it is opened, and
+    the file is opened without blocking, so one swapped in after the check cannot hang either;
     OSError (missing, unreadable) is the caller's to word."""
     check_regular(path, error, name)
     fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    with os.fdopen(fd, "rb") as fh:
-        kind = not_regular(os.fstat(fd).st_mode)
-        if kind is not None:
-            raise error(f"{name or path}: is {kind}, not a regular file")
+    kind = not_regular(os.fstat(fd).st_mode)
+    if kind is not None:
+        os.close(fd)
+        raise error(f"{name or path}: is {kind}, not a regular file")
+    return os.fdopen(fd, "rb")
+
+
+def read_regular(path: str, error=MeshError, name: str | None = None, limit: int | None = None) -> bytes:
+    """The bytes of a regular file (at most ``limit``), as ``open_regular`` opens it."""
+    with open_regular(path, error, name) as fh:
         return fh.read() if limit is None else fh.read(limit)
 
 

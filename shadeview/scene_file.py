@@ -16,7 +16,7 @@ import tomllib
 
 from . import schema as S
 from .errors import MeshError, SceneError
-from .files import read_regular
+from .files import allowing, read_regular
 from .loaders import file_cameras, load_parts
 from .mesh import NORMAL_MODES, Mesh, Part
 from .primitives import MIN_INT, PARAMETERS, make_primitive
@@ -207,13 +207,14 @@ def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list
 def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Part]:
     if "path" in table:
         fields = {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "auto"),
-                  "crease": (S.number(0.0, 180.0), "auto")}
+                  "crease": (S.number(0.0, 180.0), "auto"), "folders": (_folders, ())}
         t = S.check_table(table, fields, where)
         path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
         if t["normals"] == "exact":
             raise S.Invalid(f"{where}.normals",
                             "'exact' is for primitives; a mesh file can use auto, angle, area, uniform or file")
-        return load_parts(path, normals=t["normals"], crease=t["crease"])
+        with allowing(os.path.join(base_dir, f) for f in t["folders"]):  # besides the mesh file's own folder
+            return load_parts(path, normals=t["normals"], crease=t["crease"])
     name = S.choice(*PARAMETERS)(table["primitive"], f"{where}.primitive")
     params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
     fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
@@ -225,6 +226,13 @@ def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Pa
         return [Part(make_primitive(name, normals=t["normals"], **given))]
     except (SceneError, MeshError) as exc:
         raise S.Invalid(where, str(exc)) from None
+
+
+def _folders(value, path) -> tuple[str, ...]:
+    """mesh.folders: folders (relative to the scene file) where the files a mesh names may also lie."""
+    if not isinstance(value, list):
+        raise S.Invalid(path, "expected a list of folders, e.g. [\"../textures\"]")
+    return tuple(S.string(v, f"{path}[{i}]") for i, v in enumerate(value))
 
 
 def _primitive_param(key: str) -> S.Field:

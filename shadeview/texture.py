@@ -9,13 +9,24 @@ coordinates follow OBJ's and GL's convention: v = 0 at the bottom.
 
 from __future__ import annotations
 
+import contextlib
+import io
+import threading
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import MeshError
+from .files import open_regular
 
 WRAPS = ("repeat", "clamp", "mirror")  # GL's REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT
+# Pictures are checked from their header before they are decoded (README: "Limits"): a side past the GL's
+# texture limit (llvmpipe's, and most GPUs') could not be uploaded, and a picture costs about 17 bytes a pixel
+# at its peak (a 12000² one: 2.4 GB), so past 8192² (1.1 GB) one is refused rather than risking a kill.
+MAX_PICTURE_SIDE = 16384
+DEFAULT_MAX_PICTURE_PIXELS = 8192 * 8192
+_BOMB_LOCK = threading.Lock()
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,11 +56,62 @@ class Texture:
 
     @classmethod
     def open(cls, path, wrap_u: str = "repeat", wrap_v: str = "repeat") -> "Texture":
-        from PIL import Image, UnidentifiedImageError
+        from PIL import UnidentifiedImageError
 
         try:
-            with Image.open(path) as im:
+            with open_picture_file(str(path)) as im:
                 rgb = np.asarray(im.convert("RGB"))
-        except (OSError, UnidentifiedImageError) as exc:
+        except (OSError, UnidentifiedImageError, ValueError) as exc:
             raise MeshError(f"{path}: cannot read the texture ({exc})") from None
         return cls(rgb, wrap_u, wrap_v, source=str(path))
+
+
+@contextlib.contextmanager
+def open_picture_file(source, name: str | None = None):
+    """A PIL image of a picture (a path, opened only if it is a regular file, or the bytes of one), not yet
+    decoded: its header's size has passed ``check_picture_size``; the file is closed when the block ends.
+    OSError, UnidentifiedImageError and ValueError (missing, unreadable) are the caller's to word; a picture
+    too large or no regular file is a MeshError."""
+    from PIL import Image
+
+    name = name or (source if isinstance(source, str) else "<picture>")
+    with (io.BytesIO(source) if isinstance(source, (bytes, bytearray, memoryview)) else open_regular(source)) as fh:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own limit says it in one line
+            try:
+                im = Image.open(fh)
+            except Image.DecompressionBombError:  # past twice Pillow's limit: read the size alone to say so
+                fh.seek(0)
+                with _BOMB_LOCK:
+                    saved, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None
+                    try:
+                        im = Image.open(fh)
+                    finally:
+                        Image.MAX_IMAGE_PIXELS = saved
+        with im:
+            check_picture_size(im.size, name)
+            yield im
+
+
+def check_picture_size(size: tuple[int, int], name: str) -> None:
+    """Refuse, in one line, a picture past MAX_PICTURE_SIDE a side or SHADEVIEW_MAX_PICTURE_PIXELS in all."""
+    from .mesh import limit
+
+    w, h = size
+    cap = limit("SHADEVIEW_MAX_PICTURE_PIXELS", DEFAULT_MAX_PICTURE_PIXELS)
+    if max(w, h) > MAX_PICTURE_SIDE or w * h > cap:
+        raise MeshError(f"{name}: the picture is {w}×{h}, past the limits of {MAX_PICTURE_SIDE:,} pixels a side "
+                        f"(the GL's texture size) and {cap:,} pixels in all (SHADEVIEW_MAX_PICTURE_PIXELS); "
+                        "it is not decoded")
+
+
+def check_picture(path: str, name: str | None = None) -> None:
+    """Check a picture file's header as ``open_picture_file`` does, without decoding it; a missing or
+    unreadable one passes (its reader says so)."""
+    from PIL import UnidentifiedImageError
+
+    try:
+        with open_picture_file(path, name):
+            pass
+    except (OSError, UnidentifiedImageError, ValueError):
+        pass

@@ -112,7 +112,7 @@ def test_a_huge_picture_is_refused_from_its_header(tmp_path, side, how):
         source = tmp_path / "s.toml"
         source.write_text('[[objects]]\nmesh = { primitive = "plane" }\ntexture = "pic.png"\n')
     elif how == "gltf":
-        source = _gltf_with_picture(tmp_path, "pic.png")
+        source, _ = _gltf_with_picture(tmp_path, "pic.png")
     else:
         source = textured_obj(tmp_path, "map_Kd -clamp on pic.png" if how == "mtl_options" else "map_Kd pic.png")
     r = render(tmp_path, source, timeout=60)
@@ -173,14 +173,13 @@ def test_a_fifo_where_a_file_is_expected_is_one_line_not_a_hang(tmp_path, what):
         source = tmp_path / "s.toml"
         source.write_text('[[objects]]\nmesh = { primitive = "plane" }\ntexture = "f.png"\n')
     elif what.startswith("gltf"):
-        source = tmp_path / "model.gltf"
-        path, _ = _gltf_with_picture(tmp_path, "f.png" if what == "gltf_image" else "pic.png",
+        source, _ = _gltf_with_picture(tmp_path, "f.png" if what == "gltf_image" else "pic.png",
                                      "f.bin" if what == "gltf_buffer" else None)
         small_png(tmp_path / "pic.png")
     else:
         line = {"map_Kd": "map_Kd f.png", "map_Kd_options": "map_Kd -clamp on f.png", "norm": "norm f.png"}[what]
         source = textured_obj(tmp_path, line)
-    r = render(tmp_path, source, timeout=60)
+    r = render(tmp_path, source, timeout=20)  # a read of the FIFO would wait for ever: the timeout fails it
     one_line(r, "not a regular file")
     assert "f." in r.stderr
 
@@ -191,7 +190,7 @@ def test_dev_stdin_as_a_material_library_is_one_line(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "shadeview", "render", obj, "-o", tmp_path / "o.png", "--size",
                              "32x32"], cwd=tmp_path, stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        _, err = proc.communicate(timeout=60)  # stdin held open and empty: a read of it would wait for ever
+        _, err = proc.communicate(timeout=20)  # stdin held open and empty: a read of it would wait for ever
     finally:
         if proc.poll() is None:
             proc.kill()

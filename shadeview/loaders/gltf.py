@@ -20,6 +20,7 @@ from urllib.parse import unquote
 import numpy as np
 
 from ..errors import MeshError, warn
+from ..files import check_regular, inside
 from .gltf_buffers import read_container
 from .materials import Hints, TextureHint
 
@@ -118,7 +119,6 @@ def check_document(doc: dict, path: str) -> dict:
     used = {n.get("mesh") for n in nodes if isinstance(n, dict) and "mesh" in n}
     if not used:
         raise MeshError(f"{path}: no node uses the file's meshes, so it shows nothing")
-    folder = os.path.dirname(os.path.abspath(path))
     for b, buf in enumerate(doc.get("buffers") or []):
         uri = buf.get("uri") if isinstance(buf, dict) else None
         if uri is None:
@@ -126,7 +126,8 @@ def check_document(doc: dict, path: str) -> dict:
                 raise MeshError(f"{path}: buffers[{b}] has no uri and no binary chunk to stand for it")
             continue
         if isinstance(uri, str) and not uri.startswith("data:"):
-            target = os.path.join(folder, unquote(uri))  # a URI: a space is %20, and so on
+            target = inside(path, unquote(uri))  # a URI: a space is %20, and so on; held to the file's folder
+            check_regular(target)
             if not os.path.isfile(target):
                 raise MeshError(f"{path}: buffers[{b}] names {uri}, which is not beside the file")
     return doc
@@ -134,12 +135,14 @@ def check_document(doc: dict, path: str) -> dict:
 
 def missing_pictures(doc: dict, path: str) -> list[str]:
     """The image files a glTF names (percent-decoded, beside it) that are not there."""
-    folder = os.path.dirname(os.path.abspath(path))
     missing = []
     for image in doc.get("images") or []:
         uri = image.get("uri") if isinstance(image, dict) else None
-        if isinstance(uri, str) and not uri.startswith("data:") and not os.path.isfile(os.path.join(folder, unquote(uri))):
-            missing.append(unquote(uri))
+        if isinstance(uri, str) and not uri.startswith("data:"):
+            target = inside(path, unquote(uri))  # held to the file's folder, as its buffers are
+            check_regular(target)
+            if not os.path.isfile(target):
+                missing.append(unquote(uri))
     return missing
 
 

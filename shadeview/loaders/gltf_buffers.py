@@ -18,6 +18,7 @@ from urllib.parse import unquote
 import numpy as np
 
 from ..errors import MeshError
+from ..files import inside, read_regular
 from ..mesh import DEFAULT_MAX_FACES, limit
 
 # componentType -> little-endian numpy type (glTF 2.0, 3.6.2.2).
@@ -60,6 +61,10 @@ def _int(value, what: str, src: str, lo: int = 0) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < lo:
         raise MeshError(f"{src}: {what} must be a whole number >= {lo}, got {value!r}")
     return value
+
+
+class MissingFile(MeshError):
+    """A file a glTF names that is not there: fatal for a buffer, a warning for a picture."""
 
 
 class Buffers:
@@ -107,12 +112,11 @@ class Buffers:
                 return base64.b64decode(body, validate=True) if head.endswith(";base64") else unquote(body).encode()
             except (binascii.Error, ValueError):
                 raise MeshError(f"{self.src}: {what} has a data: URI that is not valid base64") from None
-        target = os.path.join(self.folder, unquote(uri))  # a URI: a space is %20, and so on
+        target = inside(self.src, unquote(uri))  # a URI: a space is %20, and so on; held to the file's folder
         try:
-            with open(target, "rb") as fh:
-                return fh.read()
+            return read_regular(target, name=f"{self.src}: {what}: {uri}")
         except OSError:
-            raise MeshError(f"{self.src}: {what} names {uri}, which is not beside the file") from None
+            raise MissingFile(f"{self.src}: {what} names {uri}, which is not beside the file") from None
 
     def view(self, index) -> tuple[memoryview, int | None]:
         """(the bytes of bufferViews[index], its byteStride or None), checked to lie inside its buffer."""

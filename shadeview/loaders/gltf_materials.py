@@ -11,15 +11,15 @@ file rather than once per fragment.
 from __future__ import annotations
 
 import dataclasses
-import io
 import math
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
+from PIL import UnidentifiedImageError
 
-from ..errors import MeshError, warn
+from ..errors import warn
+from ..texture import open_picture_file
 from .gltf import GLTF_WRAPS
-from .gltf_buffers import Buffers
+from .gltf_buffers import Buffers, MissingFile
 from .materials import TextureHint, pbr_keys, shininess_of, texture_of
 
 
@@ -220,11 +220,12 @@ class GltfMaterials:
                 data = bytes(self.buffers.view(image["bufferView"])[0])
             else:
                 data = self.buffers.uri_bytes(image.get("uri"), f"images[{source}]")
-        except MeshError:
+        except MissingFile:
             return None  # missing: warned of with the file's other missing pictures
-        try:
-            with Image.open(io.BytesIO(data)) as im:
+        try:  # one too large is refused from its header, in one line
+            where = f"images[{source}] ({image['uri'] if isinstance(image.get('uri'), str) else 'its bufferView'})"
+            with open_picture_file(data, f"{self.src}: {where[:200]}") as im:
                 im.load()
                 return im.copy()
-        except (OSError, UnidentifiedImageError, ValueError, Image.DecompressionBombError):
+        except (OSError, UnidentifiedImageError, ValueError):
             return None

@@ -12,10 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
+from PIL import UnidentifiedImageError
 
 from ..errors import MeshError, warn
-from ..texture import Texture
+from ..texture import Texture, open_picture_file
 
 REPEAT = ("repeat", "repeat")
 
@@ -130,9 +130,10 @@ def _made_up(mat) -> bool:
 
 
 def open_picture(path: str):
-    """A PIL image of ``path``, or None where it is missing or unreadable (the colour factor then stays)."""
+    """A PIL image of ``path``, or None where it is missing or unreadable (the colour factor then stays);
+    one too large or no regular file is a one-line MeshError (``open_picture_file``)."""
     try:
-        with Image.open(path) as im:
+        with open_picture_file(path) as im:
             im.load()
             return im.copy()
     except (OSError, UnidentifiedImageError, ValueError):

@@ -15,6 +15,8 @@ import re
 from dataclasses import replace
 
 from ..errors import warn
+from ..files import inside, read_regular
+from ..texture import check_picture
 from .materials import REPEAT, TextureHint
 
 _MTLLIB = re.compile(rb"^[ \t]*mtllib[ \t]+([^\r\n]+)", re.MULTILINE)
@@ -31,10 +33,9 @@ def mtl_hints(obj_path: str) -> dict[str, TextureHint]:
     normal: dict[str, tuple[TextureHint, float]] = {}
     heights: list[str] = []
     for lib in _mtllibs(obj_path):
-        path = os.path.join(folder, lib)
+        path = inside(obj_path, lib, folder)  # held to the model's folder; a FIFO or device is refused unread
         try:
-            with open(path, "rb") as fh:
-                text = fh.read(16 << 20).decode("utf-8", errors="replace")
+            text = read_regular(path, name=f"{obj_path}: mtllib {lib}", limit=16 << 20).decode("utf-8", errors="replace")
         except OSError:
             warn(f"{obj_path}: its material library {lib} is missing or unreadable; the default material is used")
             continue
@@ -48,6 +49,8 @@ def mtl_hints(obj_path: str) -> dict[str, TextureHint]:
                 name = " ".join(words[1:])
             elif key in ("map_kd", "norm") and name is not None:
                 hint = parse_map(words[1:], os.path.dirname(path))
+                if hint is not None:  # before trimesh opens it: inside the folder, a regular file, not too large
+                    check_picture(inside(obj_path, hint.picture), f"{obj_path}: {key} {hint.picture}")
                 if hint is not None and key == "map_kd":
                     diffuse[name] = hint
                 elif hint is not None:

@@ -22,6 +22,7 @@ import trimesh
 from trimesh.resolvers import FilePathResolver
 
 from ..errors import MeshError, warn
+from ..files import inside, read_regular
 from .gltf import check_gltf, gltf_hints, missing_pictures, node_to_world
 from .materials import Hints, appearance
 from .mtl import mtl_hints
@@ -136,13 +137,21 @@ def _hints_for(path: str, document: dict | None = None) -> Hints:
 
 
 class _DecodingResolver(FilePathResolver):
-    """trimesh's file resolver, also trying the name percent-decoded: glTF URIs are URIs (a space is
-    %20, as exporters write it), and trimesh looks them up as written, losing the file's pictures."""
+    """trimesh's file resolver, held to the model's folder (and the ones a scene allows) and to regular files
+    (``files``), also trying the name percent-decoded: glTF URIs are URIs (a space is %20, as exporters
+    write it), and trimesh looks them up as written, losing the file's pictures."""
+
+    def __init__(self, src: str):
+        super().__init__(src)
+        self.model = src
 
     def get(self, name):
-        try:
-            return super().get(name)
-        except Exception:  # trimesh raises what the file system raises, and more
-            if unquote(name) == name:
-                raise
-            return super().get(unquote(name))
+        name = name.strip()
+        tries = list(dict.fromkeys((name, unquote(name))))
+        for i, candidate in enumerate(tries):
+            target = inside(self.model, candidate, self.parent)  # outside: refused, and trimesh reads nothing
+            try:
+                return read_regular(target)
+            except OSError:
+                if i == len(tries) - 1:
+                    raise
