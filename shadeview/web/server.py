@@ -12,6 +12,7 @@ import hmac
 import ipaddress
 import itertools
 import json
+import logging
 import os
 import secrets
 import signal
@@ -34,6 +35,9 @@ from .protocol import MAX_MESSAGE_BYTES, BadMessage, DropLog, RateLimit, parse
 from .session import Session
 
 TOKEN_BYTES = 24  # 192 random bits, as Jupyter's tokens
+# Tabs served at once (README, "The viewer in a browser"): a session costs 11 to 18 KB and a share of the one
+# render thread; past this, a new tab's WebSocket is closed at once with code 1013 and the reason.
+MAX_SESSIONS = 32
 
 
 class RenderThread:
@@ -84,13 +88,15 @@ def page_config(scene: Scene, size: tuple[int, int]) -> dict:
 
 class Server:
     def __init__(self, scene: Scene, *, size: tuple[int, int], shading: str | None, render: RenderThread,
-                 token: str | None = None, err=sys.stderr):
+                 token: str | None = None, err=sys.stderr, host: str = "127.0.0.1"):
         self.scene, self.size, self.shading, self.render = scene, size, shading, render
         self.token = token or secrets.token_urlsafe(TOKEN_BYTES)
+        self.names = host_names(host)
         self.err = err
         self.drops = DropLog(self.log)
         self.floods = DropLog(self.log)  # apart, so bad messages never hide that a flood is going on
         self.refusals = DropLog(self.log, what="refused a request from")
+        self.bad_requests = DropLog(self.log, what="refused a request from")  # aiohttp's own errors
         self.sockets: set[web.WebSocketResponse] = set()
         self._ids = itertools.count(1)
         page = resources.files(__package__).joinpath("page.html").read_text(encoding="utf-8")
@@ -102,7 +108,7 @@ class Server:
         print(f"shadeview serve: {line}", file=self.err, flush=True)
 
     def app(self) -> web.Application:
-        app = web.Application(middlewares=[self._need_token], client_max_size=MAX_MESSAGE_BYTES)
+        app = web.Application(middlewares=[self._need_host, self._need_token], client_max_size=MAX_MESSAGE_BYTES)
         app.router.add_get("/", self.page)
         app.router.add_get("/ws", self.websocket)
         app.on_shutdown.append(self._close_sockets)
@@ -113,6 +119,17 @@ class Server:
             await ws.close(code=1001, message=b"the server is stopping")
 
     # --- requests ---------------------------------------------------------------
+
+    @web.middleware
+    async def _need_host(self, request: web.Request, handler):
+        """A Host that is an IP address or a name this server was started with: a DNS-rebinding page, whose
+        Host is its own name, gets nothing (the port is not checked: a tunnel may give any)."""
+        if not host_allowed(request.host, self.names):
+            self.refusals.drop(request.remote or "?", f"{request.method} {request.path} for another Host "
+                                                      f"({request.host[:80]!r})")
+            return web.Response(status=403, text="403: this shadeview server answers only to the Host it was "
+                                                 "started with, or an IP address\n")
+        return await handler(request)
 
     @web.middleware
     async def _need_token(self, request: web.Request, handler):
@@ -138,6 +155,11 @@ class Server:
         # No compression: the frames are PNG and JPEG already; no heartbeat: an idle tab costs nothing.
         ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE_BYTES, compress=False, heartbeat=None)
         await ws.prepare(request)
+        if len(self.sockets) >= MAX_SESSIONS:  # closed with its reason, which the page shows
+            self.refusals.drop(request.remote or "?", f"a new tab: the limit of {MAX_SESSIONS} sessions is reached")
+            await ws.close(code=1013, message=f"the server holds its limit of {MAX_SESSIONS} sessions; "
+                                              "close another tab, then reload".encode())
+            return ws
         name = f"tab {next(self._ids)} ({request.remote})"
         state = ViewerState.for_scene(self.scene, self.shading)
         session = Session(state, self.size, name, self.render.render, ws.send_json, ws.send_bytes, log=self.log)
@@ -177,6 +199,55 @@ class Server:
             await ws.close()
 
 
+def host_names(host: str) -> frozenset[str]:
+    """The names a request's Host may give: localhost, the --host, and the machine's names where it listens
+    beyond loopback."""
+    names = {"localhost", host.strip("[]").lower()}
+    if not is_loopback(host):
+        names |= {socket.gethostname().lower(), socket.getfqdn().lower()}
+    return frozenset(names)
+
+
+def host_allowed(host: str, names: frozenset[str]) -> bool:
+    """Whether a Host header (with or without its port) is an IP address or one of ``names``."""
+    try:
+        name = urlsplit("//" + host).hostname or ""
+    except ValueError:
+        return False
+    try:
+        ipaddress.ip_address(name)
+        return True
+    except ValueError:
+        return name.rstrip(".").lower() in names
+
+
+class OneLineLog(logging.Handler):
+    """aiohttp's own error log (a malformed request, an over-long URL or header): one line each, through a
+    DropLog, so a stream of bad requests is a few lines, never a traceback apiece."""
+
+    def __init__(self, drops: DropLog):
+        super().__init__(logging.INFO)
+        self.drops = drops
+
+    def emit(self, record: logging.LogRecord) -> None:
+        exc = record.exc_info[1] if record.exc_info else None
+        who = str(record.args[0]) if isinstance(record.args, tuple) and record.args else "?"
+        text = " ".join(str(getattr(exc, "message", None) or exc or record.getMessage()).split())
+        # What the client sent follows the first ": " (its URL or header): left out, so the reason is the same
+        # for every such request and the DropLog holds repeats back.
+        reason = f"{type(exc).__name__}: {text.split(': ', 1)[0][:100]}" if exc is not None else text[:140]
+        self.drops.drop(who, f"a bad request ({reason})")
+
+
+def server_logger(drops: DropLog) -> logging.Logger:
+    """The logger aiohttp's request handlers write to: one line each (``OneLineLog``), nothing to the root."""
+    log = logging.getLogger("shadeview.serve.aiohttp")
+    log.propagate = False
+    log.setLevel(logging.INFO)
+    log.handlers[:] = [OneLineLog(drops)]
+    return log
+
+
 def same_origin(origin: str, host: str) -> bool:
     parts = urlsplit(origin)
     return parts.scheme in ("http", "https") and parts.netloc.lower() == host.lower()
@@ -206,14 +277,15 @@ def serve(scene: Scene, *, host: str = "127.0.0.1", port: int = 8765, size=(960,
         if max(size) > render.max_size:
             raise ShadeviewError(f"--size {size[0]}x{size[1]} exceeds this GL's maximum of {render.max_size} "
                                  "pixels a side")
-        server = Server(scene, size=size, shading=shading, render=render, err=err)
+        server = Server(scene, size=size, shading=shading, render=render, err=err, host=host)
         return asyncio.run(_run(server, host, port, out))
     finally:
         render.close()
 
 
 async def _run(server: Server, host: str, port: int, out) -> int:
-    runner = web.AppRunner(server.app(), access_log=None, handle_signals=False, shutdown_timeout=2.0)
+    runner = web.AppRunner(server.app(), access_log=None, handle_signals=False, shutdown_timeout=2.0,
+                           logger=server_logger(server.bad_requests))
     await runner.setup()
     site = web.TCPSite(runner, host, port)
     try:
