@@ -49,6 +49,7 @@ NOPERSPECTIVE = ("#define LIT_INTERPOLATION smooth", "#define LIT_INTERPOLATION 
 FLAT_SMOOTHED = ("#define LIT_INTERPOLATION flat", "#define LIT_INTERPOLATION smooth")
 GLTF_READER = ("tests/test_gltf_reader.py",)
 GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
+INPUT_GUARDS, SERVE_GUARDS = "tests/test_input_guards.py", "tests/test_serve_guards.py"
 
 
 MUTANTS = (
@@ -188,7 +189,7 @@ MUTANTS = (
            (("if mat is not None and hasattr(visual, \"uv\") and not _made_up(mat):",
              "if mat is not None and hasattr(visual, \"uv\"):"),), tests=("tests/test_real_file_quirks.py",)),
     Mutant("glTF URIs looked up percent-encoded", "shadeview/loaders/gltf_buffers.py",
-           (("target = os.path.join(self.folder, unquote(uri))", "target = os.path.join(self.folder, uri)"),),
+           (("target = inside(self.src, unquote(uri))", "target = inside(self.src, uri)"),),
            tests=("tests/test_real_file_quirks.py",)),
     Mutant("sparse accessor values ignored", "shadeview/loaders/gltf_buffers.py",
            (("values[at.astype(np.int64)] = new", "values[at.astype(np.int64)] = values[at.astype(np.int64)]"),),
@@ -274,6 +275,20 @@ MUTANTS = (
     Mutant("PNG written in place, not atomically", "shadeview/writers.py",
            (('atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))',
              'open(path, "wb").write(png_bytes(to_uint8(rgb)))'),), tests=("tests/test_atomic_writes.py",)),
+    Mutant("scene files nested without a bound", "shadeview/scene_file.py",
+           (("if _depth(data) > MAX_NESTING:", "if False:"),), tests=(INPUT_GUARDS,)),
+    Mutant("a picture decoded whatever its size", "shadeview/texture.py",
+           (("if max(w, h) > MAX_PICTURE_SIDE or w * h > cap:", "if False:"),), tests=(INPUT_GUARDS,)),
+    Mutant("a FIFO read as a file", "shadeview/files.py",
+           (("    if stat.S_ISREG(mode):\n        return None\n", "    return None\n"),), tests=(INPUT_GUARDS,)),
+    Mutant("a model's files read outside its folder", "shadeview/files.py",
+           (("if real == root or real.startswith(root.rstrip(os.sep) + os.sep):", "if True:"),), tests=(INPUT_GUARDS,)),
+    Mutant("a Host of another name served", "shadeview/web/server.py",
+           (("if not host_allowed(request.host, self.names):", "if False:"),), tests=(SERVE_GUARDS,)),
+    Mutant("no cap on sessions", "shadeview/web/server.py",
+           (("if len(self.sockets) >= MAX_SESSIONS:", "if False:"),), tests=(SERVE_GUARDS,)),
+    Mutant("aiohttp's errors logged with their tracebacks", "shadeview/web/server.py",
+           ((",\n                           logger=server_logger(server.bad_requests))", ")"),), tests=(SERVE_GUARDS,)),
 )
 
 
