@@ -162,3 +162,23 @@ async def _tabs_on(session, served, n):
         msg = await ws.receive(timeout=20)
         out.append(("frame", ws) if msg.type == aiohttp.WSMsgType.TEXT else ("closed", ws.close_code, msg.extra))
     return session, out
+
+
+def test_tabs_opened_all_at_once_get_exactly_the_cap(served):
+    import aiohttp
+
+    from shadeview.web.server import MAX_SESSIONS
+
+    url = f"ws://127.0.0.1:{served.port}/ws?token={served.token}"
+
+    async def one(session):
+        ws = await session.ws_connect(url)
+        msg = await ws.receive(timeout=30)
+        return "frame" if msg.type == aiohttp.WSMsgType.TEXT else ws.close_code
+
+    async def scenario():
+        async with aiohttp.ClientSession() as session:
+            return await asyncio.gather(*(one(session) for _ in range(MAX_SESSIONS + 8)))
+
+    got = asyncio.run(scenario())
+    assert got.count("frame") == MAX_SESSIONS and got.count(1013) == 8, got

@@ -99,6 +99,7 @@ class Server:
         self.bad_requests = DropLog(self.log, what="refused a request from")  # aiohttp's own errors
         self.sockets: set[web.WebSocketResponse] = set()
         self._ids = itertools.count(1)
+        self._joining = 0  # tabs between the cap's check and their place in self.sockets
         page = resources.files(__package__).joinpath("page.html").read_text(encoding="utf-8")
         # "<" escaped, so no value in the config can end the script element it sits in.
         config = json.dumps(page_config(scene, size)).replace("<", "\\u003c")
@@ -154,8 +155,13 @@ class Server:
             return web.Response(status=403, text="403: WebSocket from another origin\n")
         # No compression: the frames are PNG and JPEG already; no heartbeat: an idle tab costs nothing.
         ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE_BYTES, compress=False, heartbeat=None)
-        await ws.prepare(request)
-        if len(self.sockets) >= MAX_SESSIONS:  # closed with its reason, which the page shows
+        full = len(self.sockets) + self._joining >= MAX_SESSIONS  # a place is held across the handshake's await
+        self._joining += not full
+        try:
+            await ws.prepare(request)
+        finally:
+            self._joining -= not full
+        if full:  # closed with its reason, which the page shows
             self.refusals.drop(request.remote or "?", f"a new tab: the limit of {MAX_SESSIONS} sessions is reached")
             await ws.close(code=1013, message=f"the server holds its limit of {MAX_SESSIONS} sessions; "
                                               "close another tab, then reload".encode())
