@@ -133,7 +133,9 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
         objects = _build_objects(top["objects"], base_dir, source, top_keys)
     bounds = bounds_of(objects)
     render = RenderSettings(**S.check_table(table("render"), RENDER_FIELDS, "render"))
-    camera = _build_camera(table("camera"), bounds, render, _first_mesh_path(top, base_dir))
+    camera_path, folders = _first_mesh_path(top, base_dir)
+    with allowing(folders):  # the file's cameras are read with the folders its mesh table allows
+        camera = _build_camera(table("camera"), bounds, render, camera_path)
     if top["lights"] is None:
         lights = default_lights(bounds, camera)
     else:
@@ -246,16 +248,18 @@ def _primitive_param(key: str) -> S.Field:
 FILE_CAMERA_FIELDS = {**CAMERA_FIELDS, "from_file": (S.integer(0, 1_000_000), None)}
 
 
-def _first_mesh_path(top: dict, base_dir: str) -> str | None:
-    """The file of the scene's [mesh], else of its first object read from a file: where camera.from_file looks."""
+def _first_mesh_path(top: dict, base_dir: str) -> tuple[str | None, list[str]]:
+    """The file of the scene's [mesh], else of its first object read from a file: where camera.from_file looks;
+    and the folders its table allows (already checked, when its mesh was loaded)."""
     if top["mesh"] is not None:
         tables = [top["mesh"]]
     else:
         tables = [item.get("mesh") for item in top["objects"] or [] if isinstance(item, dict)]
     for mesh in tables:
         if isinstance(mesh, dict) and isinstance(mesh.get("path"), str):
-            return mesh["path"] if os.path.isabs(mesh["path"]) else os.path.join(base_dir, mesh["path"])
-    return None
+            folders = [os.path.join(base_dir, f) for f in mesh.get("folders", ())]
+            return mesh["path"] if os.path.isabs(mesh["path"]) else os.path.join(base_dir, mesh["path"]), folders
+    return None, []
 
 
 def file_camera(path: str | None, index: int, where: str = "camera.from_file") -> Camera:

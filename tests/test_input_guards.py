@@ -269,3 +269,25 @@ def test_a_link_inside_the_folder_that_leads_out_is_outside(tmp_path):
     small_png(tmp_path / "outside.png")
     os.symlink(tmp_path / "outside.png", model_dir / "pic.png")
     one_line(render(tmp_path, textured_obj(tmp_path, "map_Kd pic.png", folder=model_dir)), "outside the model's folder")
+
+
+def test_mesh_folders_also_let_the_files_camera_be_read(tmp_path):
+    import json
+
+    model_dir, buffers = tmp_path / "model", tmp_path / "buffers"
+    model_dir.mkdir()
+    buffers.mkdir()
+    small_png(model_dir / "pic.png")
+    path, blob = _gltf_with_picture(model_dir, "pic.png", "../buffers/b.bin")
+    (buffers / "b.bin").write_bytes(blob)
+    doc = json.loads(path.read_text())
+    doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}]
+    doc["nodes"].append({"camera": 0, "translation": [0.5, 0.5, 3]})
+    doc["scenes"][0]["nodes"].append(1)
+    path.write_text(json.dumps(doc))
+    scene = tmp_path / "s.toml"
+    scene.write_text('[mesh]\npath = "model/model.gltf"\n[camera]\nfrom_file = 0\n')
+    one_line(render(tmp_path, scene), "../buffers/b.bin: outside the model's folder")
+    scene.write_text('[mesh]\npath = "model/model.gltf"\nfolders = ["buffers"]\n[camera]\nfrom_file = 0\n')
+    r = render(tmp_path, scene)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
