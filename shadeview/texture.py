@@ -22,10 +22,11 @@ from .files import open_regular
 
 WRAPS = ("repeat", "clamp", "mirror")  # GL's REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT
 # Pictures are checked from their header before they are decoded (README: "Limits"): a side past the GL's
-# texture limit (llvmpipe's, and most GPUs') could not be uploaded, and a picture costs about 17 bytes a pixel
-# at its peak (a 12000² one: 2.4 GB), so past 8192² (1.1 GB) one is refused rather than risking a kill.
+# texture limit (llvmpipe's, and most GPUs') could not be uploaded, and a picture costs about 32 bytes a pixel
+# at the peak of a render (measured: 4096² 0.65 GB, 8192×4096 1.2 to 1.3 GB, 8192² 2.3 GB), so past 2²⁵ pixels
+# (8192×4096) one is refused rather than risking a kill.
 MAX_PICTURE_SIDE = 16384
-DEFAULT_MAX_PICTURE_PIXELS = 8192 * 8192
+DEFAULT_MAX_PICTURE_PIXELS = 1 << 25
 _BOMB_LOCK = threading.Lock()
 
 

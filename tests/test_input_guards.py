@@ -144,6 +144,16 @@ def _gltf_with_picture(tmp_path, uri, buffer_uri=None):
     return path, blob
 
 
+def test_the_pixel_limit_is_read_from_the_environment(tmp_path):
+    small_png(tmp_path / "pic.png")
+    obj = textured_obj(tmp_path)
+    r = subprocess.run([sys.executable, "-m", "shadeview", "render", obj, "-o", tmp_path / "o.png", "--size", "32x32"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL,
+                       env={**os.environ, "SHADEVIEW_MAX_PICTURE_PIXELS": "15"})
+    one_line(r, "4×4, past the limits")
+    assert "15 pixels in all" in r.stderr
+
+
 def test_a_picture_within_the_limits_still_loads(tmp_path):
     small_png(tmp_path / "pic.png")
     r = render(tmp_path, textured_obj(tmp_path))
