@@ -286,7 +286,7 @@ MUTANTS = (
     Mutant("a Host of another name served", "shadeview/web/server.py",
            (("if not host_allowed(request.host, self.names):", "if False:"),), tests=(SERVE_GUARDS,)),
     Mutant("no cap on sessions", "shadeview/web/server.py",
-           (("if len(self.sockets) >= MAX_SESSIONS:", "if False:"),), tests=(SERVE_GUARDS,)),
+           (("full = len(self.sockets) + self._joining >= MAX_SESSIONS", "full = False"),), tests=(SERVE_GUARDS,)),
     Mutant("aiohttp's errors logged with their tracebacks", "shadeview/web/server.py",
            ((",\n                           logger=server_logger(server.bad_requests))", ")"),), tests=(SERVE_GUARDS,)),
 )
