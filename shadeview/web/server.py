@@ -1,7 +1,10 @@
 """``shadeview serve``: an aiohttp app with one page, one WebSocket per tab and one render thread.
 
-Every request must carry the token the printed URL holds, or it gets 403 before
-any handler runs; a WebSocket whose Origin is not this server's is refused.
+Every request must name this server in its Host (an IP address or a name it was
+started with: a DNS-rebinding page's Host is its own) and carry the token the
+printed URL holds, or it gets 403 before any handler runs; a WebSocket whose
+Origin is not this server's is refused, and one past MAX_SESSIONS is closed with
+its reason. aiohttp's own errors are one rate-limited line each.
 Messages are parsed by ``protocol``; nothing a page sends reaches a traceback.
 """
 
