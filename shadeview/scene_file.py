@@ -16,12 +16,18 @@ import tomllib
 
 from . import schema as S
 from .errors import MeshError, SceneError
+from .files import allowing, read_regular
 from .loaders import file_cameras, load_parts
 from .mesh import NORMAL_MODES, Mesh, Part
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .scene import (CAMERA_FIELDS, MATERIAL_FIELDS, RENDER_FIELDS, Camera, Material, Object, RenderSettings, Scene,
                     bounds_of, check_camera, default_camera, default_lights, light_from_table)
 from .texture import WRAPS, Texture
+
+
+# Tables and arrays nest at most this deep in a scene file or a manifest (a scene needs 6: the document,
+# objects, objects[0], its mesh, its transform, a row); past it, one line, before any check walks the document.
+MAX_NESTING = 32
 
 
 def load_scene(path: str | os.PathLike) -> Scene:
@@ -65,18 +71,19 @@ def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = 
 
 def read_document(src: str, suffix: str) -> dict:
     """The parsed TOML or JSON document; a missing, unreadable or malformed file is a one-line SceneError."""
+    if os.path.isdir(src):
+        raise SceneError(f"{src}: is a directory, not a scene file")
     try:
-        with open(src, "rb") as fh:
-            raw = fh.read()
+        raw = read_regular(src, SceneError)  # a FIFO or a device: its read would wait for ever
     except FileNotFoundError:
         raise SceneError(f"{src}: no such file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{src}: is a directory, not a scene file") from None
     except OSError as exc:
         raise SceneError(f"{src}: cannot read ({exc.strerror})") from None
     try:
         text = raw.decode("utf-8")
-        return tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+        data = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except RecursionError:  # the parsers recurse once a level: Python's stack ran out first
+        raise SceneError(f"{src}: tables and arrays nested deeper than {MAX_NESTING} levels (the limit)") from None
     except UnicodeDecodeError:
         raise SceneError(f"{src}: not a text file (invalid UTF-8)") from None
     except tomllib.TOMLDecodeError as exc:
@@ -85,6 +92,22 @@ def read_document(src: str, suffix: str) -> dict:
         raise SceneError(f"{src}: JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
     except (ValueError, OverflowError) as exc:  # e.g. an integer past Python's 4300-digit limit
         raise SceneError(f"{src}: cannot read ({str(exc).splitlines()[0][:120]})") from None
+    if _depth(data) > MAX_NESTING:  # before any check walks it: messages and copies would recurse too
+        raise SceneError(f"{src}: tables and arrays nested deeper than {MAX_NESTING} levels (the limit)")
+    return data
+
+
+def _depth(data) -> int:
+    """How deep tables and arrays nest in a parsed document (a scalar is 0), walked without recursion;
+    it stops counting past MAX_NESTING."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, (dict, list)):
+            deepest = max(deepest, depth)
+            if depth <= MAX_NESTING:
+                stack.extend((v, depth + 1) for v in (value.values() if isinstance(value, dict) else value))
+    return deepest
 
 
 _TOP = {"mesh": None, "objects": None, "material": None, "lights": None, "camera": None, "render": None}
@@ -110,7 +133,9 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
         objects = _build_objects(top["objects"], base_dir, source, top_keys)
     bounds = bounds_of(objects)
     render = RenderSettings(**S.check_table(table("render"), RENDER_FIELDS, "render"))
-    camera = _build_camera(table("camera"), bounds, render, _first_mesh_path(top, base_dir))
+    camera_path, folders = _first_mesh_path(top, base_dir)
+    with allowing(folders):  # the file's cameras are read with the folders its mesh table allows
+        camera = _build_camera(table("camera"), bounds, render, camera_path)
     if top["lights"] is None:
         lights = default_lights(bounds, camera)
     else:
@@ -184,13 +209,14 @@ def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list
 def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Part]:
     if "path" in table:
         fields = {"path": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "auto"),
-                  "crease": (S.number(0.0, 180.0), "auto")}
+                  "crease": (S.number(0.0, 180.0), "auto"), "folders": (_folders, ())}
         t = S.check_table(table, fields, where)
         path = t["path"] if os.path.isabs(t["path"]) else os.path.join(base_dir, t["path"])
         if t["normals"] == "exact":
             raise S.Invalid(f"{where}.normals",
                             "'exact' is for primitives; a mesh file can use auto, angle, area, uniform or file")
-        return load_parts(path, normals=t["normals"], crease=t["crease"])
+        with allowing(os.path.join(base_dir, f) for f in t["folders"]):  # besides the mesh file's own folder
+            return load_parts(path, normals=t["normals"], crease=t["crease"])
     name = S.choice(*PARAMETERS)(table["primitive"], f"{where}.primitive")
     params = {k: (_primitive_param(k), None) for k in PARAMETERS[name]}
     fields = {"primitive": (S.string, S.REQUIRED), "normals": (S.choice(*NORMAL_MODES), "exact"), **params}
@@ -204,6 +230,13 @@ def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Pa
         raise S.Invalid(where, str(exc)) from None
 
 
+def _folders(value, path) -> tuple[str, ...]:
+    """mesh.folders: folders (relative to the scene file) where the files a mesh names may also lie."""
+    if not isinstance(value, list):
+        raise S.Invalid(path, "expected a list of folders, e.g. [\"../textures\"]")
+    return tuple(S.string(v, f"{path}[{i}]") for i, v in enumerate(value))
+
+
 def _primitive_param(key: str) -> S.Field:
     # The bounds live with the generators (primitives.MIN_INT); 4096 keeps a typo from asking for billions of faces.
     if key in MIN_INT:
@@ -215,16 +248,18 @@ def _primitive_param(key: str) -> S.Field:
 FILE_CAMERA_FIELDS = {**CAMERA_FIELDS, "from_file": (S.integer(0, 1_000_000), None)}
 
 
-def _first_mesh_path(top: dict, base_dir: str) -> str | None:
-    """The file of the scene's [mesh], else of its first object read from a file: where camera.from_file looks."""
+def _first_mesh_path(top: dict, base_dir: str) -> tuple[str | None, list[str]]:
+    """The file of the scene's [mesh], else of its first object read from a file: where camera.from_file looks;
+    and the folders its table allows (already checked, when its mesh was loaded)."""
     if top["mesh"] is not None:
         tables = [top["mesh"]]
     else:
         tables = [item.get("mesh") for item in top["objects"] or [] if isinstance(item, dict)]
     for mesh in tables:
         if isinstance(mesh, dict) and isinstance(mesh.get("path"), str):
-            return mesh["path"] if os.path.isabs(mesh["path"]) else os.path.join(base_dir, mesh["path"])
-    return None
+            folders = [os.path.join(base_dir, f) for f in mesh.get("folders", ())]
+            return mesh["path"] if os.path.isabs(mesh["path"]) else os.path.join(base_dir, mesh["path"]), folders
+    return None, []
 
 
 def file_camera(path: str | None, index: int, where: str = "camera.from_file") -> Camera:

@@ -135,8 +135,11 @@ class Session:
         while self.state.running:
             timeout = None
             if self.waiting_since is None and (self._pending or self._zoom is not None):
+                # Then straight on to the frame: input that arrives meanwhile waits for the next one, so a
+                # steady stream of it cannot keep the tab applying and never drawing.
                 await self._apply_pending()
-                continue
+                if not self.state.running:
+                    break
             if self.waiting_since is None:
                 now = self.clock()
                 moving = now < self.motion_until
