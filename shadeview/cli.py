@@ -14,6 +14,7 @@ import warnings
 
 import numpy as np
 
+from .batch import MAX_JOBS
 from .errors import ShadeviewError, ShadeviewWarning
 
 EXIT_USAGE = 2
@@ -90,7 +91,10 @@ def build_parser() -> argparse.ArgumentParser:
                     "(default local)")
     bt.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                     "(default: a LocalCluster on this machine)")
-    bt.add_argument("--force", action="store_true", help="redo every job, even those already done")
+    bt.add_argument("--force", action="store_true", help="redo every job, even those already done (only in a "
+                    "batch output of the same manifest)")
+    bt.add_argument("--max-jobs", type=int, metavar="N", default=MAX_JOBS, help="refuse a sweep of more jobs "
+                    f"than N, before anything runs (default {MAX_JOBS:,})")
     bt.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend in each worker (default auto: "
                     "EGL, then OSMesa)")
     sub.add_parser("doctor", help="show which GL backends work and the package versions")
@@ -256,8 +260,10 @@ def cmd_batch(args) -> int:
         raise ShadeviewError(f"--workers must be at least 1, got {args.workers}")
     if args.scheduler and args.executor != "dask":
         raise ShadeviewError("--scheduler needs --executor dask")
+    if args.max_jobs < 1:
+        raise ShadeviewError(f"--max-jobs must be at least 1, got {args.max_jobs}")
     return batch(args.manifest, workers=args.workers, executor=args.executor, scheduler=args.scheduler,
-                 force=args.force, backend=args.backend)
+                 force=args.force, backend=args.backend, max_jobs=args.max_jobs)
 
 
 def cmd_bench(args) -> int:

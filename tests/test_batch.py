@@ -158,9 +158,10 @@ def test_resume_skips_done_jobs_and_a_killed_batch_finishes_identically(tmp_path
 
 def test_a_failing_job_is_recorded_and_the_others_go_on(tmp_path):
     m = _manifest(tmp_path)
-    (tmp_path / "renders").mkdir()
+    assert run("batch", m, "--workers", "2", cwd=tmp_path).returncode == 0
+    (tmp_path / "renders" / "00003_flat_orbit001_lights01.png").unlink()
     (tmp_path / "renders" / "00003_flat_orbit001_lights01.png").mkdir()  # job 3 cannot write its picture
-    r = run("batch", m, "--workers", "2", cwd=tmp_path)
+    r = run("batch", m, "--workers", "2", "--force", cwd=tmp_path)
     assert r.returncode == 1
     assert "1 of 12 jobs failed" in r.stderr and "job 00003" in r.stderr
     record = json.loads((tmp_path / "renders" / ".batch" / "00003.failed.json").read_text())
@@ -197,18 +198,22 @@ def test_dask_gives_the_same_bytes_as_the_local_pool(tmp_path):
 
 def test_each_local_worker_gets_its_share_of_the_raster_threads(tmp_path, monkeypatch):
     from shadeview.batch.executors import host_cores, run_local
-    from shadeview.batch.jobs import expand
+    from shadeview.batch.jobs import Keys, expand
     from shadeview.batch.manifest import load_manifest
-    from shadeview.batch.run import job_keys, prepare_output
+    from shadeview.batch.output import Output
 
     monkeypatch.delenv("LP_NUM_THREADS", raising=False)  # the share is ours to choose, not the caller's
     m = load_manifest(_manifest(tmp_path))
     base = m.base_scene()
-    prepare_output(m.out)
-    jobs = expand(m, base)[:4]
+    output = Output(m.out, m.path)
+    output.claim()
+    jobs = [expand(m, base)[i] for i in range(4)]
     for workers in (1, 2):
         results = []
-        run_local(m.path, jobs, job_keys(m, base, jobs), workers, "auto", results.append)
+        try:
+            run_local(m, jobs, Keys(m, base), workers, "auto", results.append, output)
+        finally:
+            output.release() if workers == 2 else None
         assert all(r["ok"] for r in results)
         threads = {r["raster_threads"] for r in results}
         if threads != {0}:  # 0: not llvmpipe (a GPU driver), which starts no raster threads of its own

@@ -12,14 +12,17 @@ encoded files, and the client stores them as a local worker would.
 
 from __future__ import annotations
 
+import contextlib
+import json
 import multiprocessing
 import os
+import signal
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
+from multiprocessing.connection import wait
 
 from ..errors import ShadeviewError
-from .worker import record_failure, render_remote, run_job, set_raster_share, store
+from .output import record_path
+from .worker import record_failure, remove_outputs, render_remote, serve, set_raster_share, store
 
 
 def host_cores() -> int:
@@ -34,44 +37,133 @@ def raster_share(workers_here: int, cores: int | None = None) -> int:
     return max(1, (cores or host_cores()) // max(1, workers_here))
 
 
-def run_local(manifest_path: str, jobs, keys: dict, workers: int, backend: str, on_done) -> None:
-    """Run ``jobs`` on ``workers`` processes; a crashed worker is replaced and its job recorded failed."""
-    pending = list(jobs)
+class _Worker:
+    """One local worker process and the job it holds, if any."""
+
+    def __init__(self, ctx, args: tuple):
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=serve, args=(child, *args), daemon=True)
+        self.proc.start()
+        child.close()
+        self.job = None
+
+    def give(self, job, key: str) -> bool:
+        try:
+            self.conn.send((job, key))
+        except OSError:  # it died while idle
+            return False
+        self.job = job
+        return True
+
+    def result(self) -> dict | None:
+        """Its answer for the job it holds, or None: it died on it."""
+        try:
+            return self.conn.recv()
+        except (EOFError, OSError):
+            return None
+
+    def death(self) -> str:
+        self.proc.join(timeout=30)
+        code = self.proc.exitcode
+        if code is None:
+            return "it stopped answering"
+        if code < 0:
+            try:
+                return f"killed by signal {-code}, {signal.Signals(-code).name}"
+            except ValueError:
+                return f"killed by signal {-code}"
+        return f"exit code {code}"
+
+    def stop(self) -> None:
+        if self.job is None and self.proc.is_alive():
+            with contextlib.suppress(OSError):
+                self.conn.send(None)
+            self.proc.join(timeout=10)
+        if self.proc.is_alive():
+            self.proc.kill()
+        self.proc.join()
+        self.conn.close()
+
+
+def run_local(manifest, jobs, key, workers: int, backend: str, on_done, output) -> None:
+    """Run ``jobs`` (taken lazily, one per free worker) on up to ``workers`` processes.
+
+    A worker that dies on a job (a crash, a kill) is replaced; that job is recorded as failed, with how the
+    worker died, and is not run again in this run (the next run of the batch renders it), and the files the
+    worker had begun are removed. A Ctrl-C lets the jobs in flight finish and starts no more.
+    """
     ctx = multiprocessing.get_context("spawn")  # no inherited GL state from the parent
-    share = (raster_share(workers),)
-    while pending:
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=set_raster_share, initargs=share)
-        try:
-            futures = {pool.submit(run_job, manifest_path, job, keys[job.index], backend): job for job in pending}
-            pending = []
-            broken = False
-            for future in as_completed(futures):
-                job = futures[future]
-                try:
-                    on_done(future.result())
-                except BrokenProcessPool:
-                    broken = True
-                    pending.append(job)
-        except KeyboardInterrupt:
-            pool.shutdown(wait=True, cancel_futures=True)  # finish the jobs in flight, start no more
-            raise
-        pool.shutdown(wait=True)
-        if broken:
-            # One job took its process down and the pool with it: run the
-            # survivors again one at a time in fresh pools to find it.
-            first, *rest = sorted(pending, key=lambda j: j.index)
-            result = _isolated(manifest_path, first, keys[first.index], backend, ctx)
-            on_done(result)
-            pending = rest
+    args = (manifest.path, backend, raster_share(workers), output.tmp, os.getpid())
+    pending = iter(jobs)
+    retry: list = []  # jobs given to a worker that had died idle: not started, so run elsewhere
+    pool: list[_Worker] = []
+    exhausted = False
+    try:
+        while True:
+            while not exhausted:
+                free = [w for w in pool if w.job is None]
+                if not free and len(pool) >= workers:
+                    break
+                job = retry.pop() if retry else next(pending, None)
+                if job is None:
+                    exhausted = True
+                    break
+                w = free[0] if free else _start(ctx, args, pool)
+                if not w.give(job, key(job)):
+                    pool.remove(w)
+                    w.stop()
+                    output.remove_worker_files(w.proc.pid)
+                    retry.append(job)
+            if not _collect(manifest, pool, key, on_done, output):
+                return
+    except KeyboardInterrupt:
+        while _collect(manifest, pool, key, on_done, output):  # finish the jobs in flight, start no more
+            pass
+        raise
+    finally:
+        for w in pool:
+            w.stop()
 
 
-def _isolated(manifest_path, job, key, backend, ctx) -> dict:
-    with ProcessPoolExecutor(max_workers=1, mp_context=ctx, initializer=set_raster_share,
-                             initargs=(host_cores(),)) as pool:
-        try:
-            return pool.submit(run_job, manifest_path, job, key, backend).result()
-        except BrokenProcessPool:
-            return {"index": job.index, "ok": False, "crashed": True, "error": "the worker process crashed on this job"}
+def _start(ctx, args, pool) -> _Worker:
+    w = _Worker(ctx, args)
+    pool.append(w)
+    return w
+
+
+def _collect(manifest, pool: list, key, on_done, output) -> bool:
+    """Wait for at least one busy worker to answer or die; False when none is busy."""
+    busy = {w.conn: w for w in pool if w.job is not None}
+    if not busy:
+        return False
+    for conn in wait(list(busy)):
+        w = busy[conn]
+        job, result = w.job, w.result()
+        w.job = None
+        if result is None:
+            pool.remove(w)
+            result = _died(manifest, job, key(job), w, output)
+        on_done(result)
+    return True
+
+
+def _died(manifest, job, key: str, w: _Worker, output) -> dict:
+    """A worker died holding ``job``: its temporary files go, and so do the job's files if no record
+    proves them; the job is recorded failed, unless it was stored whole before the worker died."""
+    how = w.death()
+    w.stop()
+    output.remove_worker_files(w.proc.pid)
+    record = record_path(manifest.out, job.index)
+    try:
+        with open(record, encoding="utf-8") as fh:
+            if json.load(fh).get("key") == key:
+                return {"index": job.index, "ok": True}
+    except FileNotFoundError:
+        remove_outputs(manifest, job)
+    except (OSError, ValueError):
+        pass
+    result = record_failure(manifest.out, job.index, f"the worker process crashed on this job ({how})", output.tmp)
+    return {**result, "crashed": True}
 
 
 def _dask_client(scheduler: str | None, workers: int):
@@ -110,12 +202,13 @@ def _set_share_on_worker(workers_here: int) -> None:
     set_raster_share(raster_share(workers_here))
 
 
-def run_dask(manifest, base, jobs, keys: dict, scheduler: str | None, workers: int, backend: str, on_done,
+def run_dask(manifest, base, jobs, key, scheduler: str | None, workers: int, backend: str, on_done, output,
              stats: dict | None = None) -> None:
     """Run ``jobs`` on Dask; the client stores every file.
 
-    ``stats``, when given, receives the one-off shipping of the inputs
-    (``scatter_s``, ``payload_bytes``) and each job's cost split (``jobs``).
+    Jobs are submitted as they are needed, a few per worker ahead, so a million jobs never make a million
+    futures. ``stats``, when given, receives the one-off shipping of the inputs (``scatter_s``,
+    ``payload_bytes``) and each job's cost split (``jobs``).
     """
     from dask.distributed import as_completed as dask_completed
 
@@ -135,36 +228,43 @@ def run_dask(manifest, base, jobs, keys: dict, scheduler: str | None, workers: i
             stats["payload_bytes"] = len(pickle.dumps((manifest, base), protocol=5))
             stats["workers"] = len(client.scheduler_info()["workers"])
             stats.setdefault("jobs", [])
-        futures = {client.submit(render_remote, payload, job, backend, pure=False, retries=1): job for job in jobs}
-        for future in dask_completed(list(futures)):
+        pending, futures, running = iter(jobs), {}, dask_completed()
+
+        def submit() -> None:
+            job = next(pending, None)
+            if job is not None:
+                future = client.submit(render_remote, payload, job, backend, pure=False, retries=1)
+                futures[future] = job
+                running.add(future)
+
+        for _ in range(4 * max(workers, len(client.scheduler_info()["workers"]))):
+            submit()
+        for future in running:
             job = futures.pop(future)
             try:
                 result = future.result()
             except Exception as exc:  # noqa: BLE001 - a job whose workers kept dying: recorded failed, the others go on
-                message = f"dask: {type(exc).__name__}: {exc}"
-                record_failure(manifest.out, job.index, message)
-                on_done({"index": job.index, "ok": False, "error": message})
+                on_done(record_failure(manifest.out, job.index, f"dask: {type(exc).__name__}: {exc}", output.tmp))
                 continue
             finally:
                 future.release()
-            on_done(_store_result(manifest, base, job, keys[job.index], result, stats))
+                submit()
+            on_done(_store_result(manifest, base, job, key(job), result, stats, output.tmp))
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
 
 
-def _store_result(manifest, base, job, key, result: dict, stats: dict | None) -> dict:
+def _store_result(manifest, base, job, key, result: dict, stats: dict | None, tmp: str) -> dict:
     arrived = time.time()
     if not result["ok"]:
-        record_failure(manifest.out, job.index, result["error"], result.get("traceback"))
-        return {"index": job.index, "ok": False, "error": result["error"]}
+        return record_failure(manifest.out, job.index, result["error"], tmp, result.get("traceback"))
     t0 = time.perf_counter()
     try:
-        store(manifest, base, job, key, result["files"])
+        store(manifest, base, job, key, result["files"], tmp)
     except ShadeviewError as exc:
-        record_failure(manifest.out, job.index, str(exc))
-        return {"index": job.index, "ok": False, "error": str(exc)}
+        return record_failure(manifest.out, job.index, str(exc), tmp)
     if stats is not None:
         stats["jobs"].append({**result["timing"], "transfer_s": max(0.0, arrived - result["sent_at"]),
                       "write_s": time.perf_counter() - t0, "bytes": sum(len(b) for b in result["files"].values())})

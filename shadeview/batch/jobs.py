@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
+import hashlib
 import itertools
+import json
+import math
+import os
 from dataclasses import dataclass
+
+import numpy as np
 
 from ..camera import opencv_extrinsics, opencv_intrinsics, orbit_eyes
 from ..view import view_for
@@ -36,19 +43,71 @@ class Job:
         return names
 
 
-def expand(manifest: Manifest, base: Scene) -> list[Job]:
-    """Every combination of the sweep's axes, shading varying slowest, then orbit, then lights."""
-    shadings = manifest.shadings or (base.render.shading,)
-    orbits = range(manifest.orbit_count) if manifest.orbit_count else [None]
-    lights = range(len(manifest.light_sets)) if manifest.light_sets else [None]
-    return [Job(i, s, o, l) for i, (s, o, l) in enumerate(itertools.product(shadings, orbits, lights))]
+def axes(manifest: Manifest, base_shading: str | None = None) -> tuple[tuple, range | tuple, range | tuple]:
+    """The sweep's three axes in their fixed order: shadings, orbit views, light sets (None: no such axis)."""
+    shadings = manifest.shadings or (base_shading,)
+    orbits = range(manifest.orbit_count) if manifest.orbit_count else (None,)
+    lights = range(len(manifest.light_sets)) if manifest.light_sets else (None,)
+    return shadings, orbits, lights
+
+
+def job_count(manifest: Manifest) -> int:
+    """How many jobs the manifest makes, from the manifest alone: nothing is built or loaded."""
+    return math.prod(len(axis) for axis in axes(manifest))
+
+
+def describe_count(manifest: Manifest) -> str:
+    """The product that makes the count, in words: ``3 shadings × 100,000 orbit views × 1,000 light sets``."""
+    parts = [(len(manifest.shadings or ()), "shading"), (manifest.orbit_count or 0, "orbit view"),
+             (len(manifest.light_sets or ()), "light set")]
+    return " × ".join(f"{n:,} {word}{'s' if n != 1 else ''}" for n, word in parts if n) or "one job"
+
+
+class Jobs:
+    """A manifest's jobs, made lazily in their fixed order: shading varying slowest, then orbit, then lights.
+
+    It holds the axes only, so a million jobs cost nothing until they are asked for; ``jobs[i]`` is job i,
+    found by its digits in the axes' mixed radix, and iterating yields them in order.
+    """
+
+    def __init__(self, manifest: Manifest, base: Scene):
+        self._axes = axes(manifest, base.render.shading)
+        self._len = math.prod(len(axis) for axis in self._axes)
+
+    def __len__(self) -> int:
+        return self._len
+
+    def __iter__(self):
+        return (Job(i, s, o, l) for i, (s, o, l) in enumerate(itertools.product(*self._axes)))
+
+    def __getitem__(self, index: int) -> Job:
+        if not 0 <= index < self._len:
+            raise IndexError(f"job {index} of {self._len}")
+        shadings, orbits, lights = self._axes
+        rest, l = divmod(index, len(lights))
+        s, o = divmod(rest, len(orbits))
+        return Job(index, shadings[s], orbits[o], lights[l])
+
+
+def expand(manifest: Manifest, base: Scene) -> Jobs:
+    """Every combination of the sweep's axes, shading varying slowest, then orbit, then lights (lazily)."""
+    return Jobs(manifest, base)
+
+
+@functools.lru_cache(maxsize=8)
+def _orbit(eye, target, up, count: int, elevation) -> np.ndarray:
+    """An orbit's eyes, computed once per orbit and process, not once per job (an orbit of 100,000 would
+    otherwise cost all its eyes for each of its jobs)."""
+    eyes = orbit_eyes(eye, target, up, count, elevation)
+    eyes.setflags(write=False)
+    return eyes
 
 
 def job_scene(manifest: Manifest, base: Scene, job: Job) -> Scene:
     scene = base
     if job.orbit is not None:
         cam = base.camera
-        eye = orbit_eyes(cam.eye, cam.target, cam.up, manifest.orbit_count, manifest.orbit_elevation)[job.orbit]
+        eye = _orbit(cam.eye, cam.target, cam.up, manifest.orbit_count, manifest.orbit_elevation)[job.orbit]
         scene = scene.replace(camera=Camera(eye=tuple(eye), target=cam.target, up=cam.up, fov=cam.fov,
                                             near=cam.near, far=cam.far))
     if job.lights is not None:
@@ -56,24 +115,39 @@ def job_scene(manifest: Manifest, base: Scene, job: Job) -> Scene:
     return scene.replace(render=dataclasses.replace(scene.render, shading=job.shading))
 
 
-def job_key(manifest: Manifest, scene: Scene, job: Job) -> str:
-    """A digest of everything that decides a job's files: a record with another key is stale."""
-    import hashlib
-    import json
-    import os
+class Keys:
+    """Each job's key: a digest of everything that decides its files, so that a record with another key is
+    stale. What all jobs share (the scene, its meshes' files, the outputs) is digested once, when the batch
+    starts, so a Dask batch still knows its records once the input files are gone; a job adds its own sweep
+    values, at the cost of one small hash."""
 
-    source = []
-    for mesh in (o.mesh for o in scene.objects):
-        try:
-            st = os.stat(mesh.source)
-            source += [mesh.source, st.st_size, st.st_mtime_ns]
-        except OSError:  # a primitive
-            source += [mesh.source]
-    mesh = scene.objects[0].mesh
-    payload = {**metadata(manifest, scene, job), "material": dataclasses.asdict(scene.material),
-               "render": dataclasses.asdict(scene.render), "mesh": source, "normals": mesh.normals,
-               "format": manifest.format}
-    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    def __init__(self, manifest: Manifest, base: Scene):
+        objects = []
+        for o in base.objects:
+            try:
+                st = os.stat(o.mesh.source)
+                source = [o.mesh.source, st.st_size, st.st_mtime_ns]
+            except OSError:  # a primitive
+                source = [o.mesh.source]
+            objects.append({"mesh": source, "normals": o.mesh.normals, "name": o.name,
+                            "material": dataclasses.asdict(o.material) if o.material else None})
+        shared = {"objects": objects, "material": dataclasses.asdict(base.material),
+                  "render": {**dataclasses.asdict(base.render), "shading": None},
+                  "camera": dataclasses.asdict(base.camera), "lights": [dataclasses.asdict(l) for l in base.lights],
+                  "outputs": list(manifest.outputs), "format": manifest.format,
+                  "orbit": [manifest.orbit_count, manifest.orbit_elevation]}
+        self._shared = _digest(shared)
+        self._light_sets = [_digest([dataclasses.asdict(l) for l in lights]) for lights in manifest.light_sets or ()]
+        self._manifest = manifest
+
+    def __call__(self, job: Job) -> str:
+        lights = self._light_sets[job.lights] if job.lights is not None else None
+        files = sorted(job.files(self._manifest).values())
+        return _digest([self._shared, job.shading, job.orbit, lights, files])
+
+
+def _digest(value) -> str:
+    return hashlib.sha256(json.dumps(value, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def metadata(manifest: Manifest, scene: Scene, job: Job) -> dict:

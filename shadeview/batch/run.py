@@ -1,103 +1,150 @@
-"""The batch command: plan, skip what is done, run, show progress, write index.jsonl."""
+"""The batch command: count, claim the output folder, skip what is done, run, show progress, write index.jsonl."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import re
+import signal
 import sys
+import threading
 
 from ..errors import ShadeviewError
 from ..progress import Progress
-from ..writers import atomic_write
-from .jobs import expand, job_key, job_scene
+from . import MAX_JOBS
+from .jobs import Keys, describe_count, expand, job_count
 from .manifest import load_manifest
-from .worker import STATE_DIR, record_failure, record_path
+from .output import Output, commit, record_path, write_part
+
+SHOWN_FAILURES = 20  # failures listed one a line in the summary; the rest are counted
 
 
-def prepare_output(out: str) -> None:
-    """The output folder must be writable before any job runs. Temporary files
-    that a killed run left behind are removed, so a resumed run ends with
-    exactly the files of a clean one."""
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise ShadeviewError(f"{out}: exists and is not a folder")
-    try:
-        os.makedirs(os.path.join(out, STATE_DIR), exist_ok=True)
-        probe = os.path.join(out, STATE_DIR, ".write-test")
-        with open(probe, "wb") as fh:
-            fh.write(b"ok")
-        os.unlink(probe)
-        for folder in (out, os.path.join(out, STATE_DIR)):
-            for name in os.listdir(folder):
-                if name.startswith(".shadeview-") and name.endswith(".part"):
-                    os.unlink(os.path.join(folder, name))
-    except OSError as exc:
-        raise ShadeviewError(f"{out}: the output folder cannot be written ({exc.strerror})") from None
+def check_count(manifest, shown_path: str, max_jobs: int) -> int:
+    """The job count, refused past ``max_jobs`` before anything is built, loaded or written."""
+    n = job_count(manifest)
+    if n > max_jobs:
+        raise ShadeviewError(f"{shown_path}: {n:,} jobs ({describe_count(manifest)}) is more than the limit of "
+                             f"{max_jobs:,}; --max-jobs {n} raises it")
+    return n
 
 
-def job_keys(manifest, base, jobs) -> dict[int, str]:
-    """Each job's key, computed once while the inputs are at hand: a Dask batch
-    must still recognise its records after the input files are gone."""
-    return {job.index: job_key(manifest, job_scene(manifest, base, job), job) for job in jobs}
-
-
-def is_done(manifest, job, key: str) -> bool:
-    """Its record exists, was made for the same parameters and scene, and its files are there."""
-    path = record_path(manifest.out, job.index)
+def _record_key(path: str) -> str | None:
     try:
         with open(path, encoding="utf-8") as fh:
-            recorded = json.load(fh).get("key")
-    except (OSError, ValueError):
-        return False
-    if recorded != key:
-        return False  # the manifest or the scene changed since: render it again
-    return all(os.path.exists(os.path.join(manifest.out, f)) for f in job.files(manifest).values())
+            return json.load(fh).get("key")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def _files_there(manifest, job) -> bool:
+    return all(os.path.isfile(os.path.join(manifest.out, f)) for f in job.files(manifest).values())
+
+
+def done_jobs(manifest, jobs, key) -> bytearray:
+    """One byte a job, 1 where it is done: its record exists, was made with the same key, and its files are
+    there. Only the records found in ``.batch/`` are read, so a fresh batch costs one directory listing."""
+    done = bytearray(len(jobs))
+    record = re.compile(r"(\d{5,})\.json")
+    try:
+        entries = os.scandir(os.path.join(manifest.out, ".batch"))
+    except FileNotFoundError:
+        return done
+    with entries:
+        for entry in entries:
+            m = record.fullmatch(entry.name)
+            if m and int(m.group(1)) < len(jobs):
+                job = jobs[int(m.group(1))]
+                if _record_key(entry.path) == key(job) and _files_there(manifest, job):
+                    done[job.index] = 1
+    return done
+
+
+@contextlib.contextmanager
+def _terminated_as_exit():
+    """A SIGTERM ends the run through its ``finally`` clauses (workers stopped, temporary files removed)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise SystemExit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def main(manifest_path: str, *, workers: int | None = None, executor: str = "local", scheduler: str | None = None,
-         force: bool = False, backend: str = "auto", log=sys.stderr, stats: dict | None = None) -> int:
+         force: bool = False, backend: str = "auto", max_jobs: int = MAX_JOBS, log=sys.stderr,
+         stats: dict | None = None) -> int:
     """Run a manifest's batch; ``stats`` (Dask only) receives the cost split, see ``executors.run_dask``."""
     manifest = load_manifest(manifest_path)
+    check_count(manifest, os.fspath(manifest_path), max_jobs)
     base = manifest.base_scene()  # a bad scene fails here, before any job
-    prepare_output(manifest.out)
+    output = Output(manifest.out, manifest.path)
+    with _terminated_as_exit():
+        output.claim()
+        try:
+            return _run(manifest, base, output, workers, executor, scheduler, force, backend, log, stats)
+        finally:
+            output.release()
+
+
+def _run(manifest, base, output, workers, executor, scheduler, force, backend, log, stats) -> int:
     jobs = expand(manifest, base)
-    keys = job_keys(manifest, base, jobs)
-    todo = jobs if force else [j for j in jobs if not is_done(manifest, j, keys[j.index])]
-    workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
-    print(f"batch: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, {len(todo)} to render on {workers} "
+    key = Keys(manifest, base)
+    done = bytearray(len(jobs)) if force else done_jobs(manifest, jobs, key)
+    n_done = sum(done)
+    todo = len(jobs) - n_done
+    workers = max(1, min(workers or os.cpu_count() or 1, todo or 1))
+    print(f"batch: {len(jobs):,} jobs, {n_done:,} already done, {todo:,} to render on {workers} "
           f"{executor} worker{'s' if workers > 1 else ''}", file=log, flush=True)
-    progress = Progress("batch", len(todo), stream=log)
+    progress = Progress("batch", todo, stream=log)
     failures = {}
 
     def on_done(result):
         if not result["ok"]:
             failures[result["index"]] = result["error"]
-            if result.get("crashed"):  # the worker died before it could record the failure itself
-                record_failure(manifest.out, result["index"], result["error"])
         progress.update(result["ok"])
 
     if todo:
         from . import executors
 
+        pending = (job for job in jobs if not done[job.index])
         if executor == "dask":
-            executors.run_dask(manifest, base, todo, keys, scheduler, workers, backend, on_done, stats)
+            executors.run_dask(manifest, base, pending, key, scheduler, workers, backend, on_done, output, stats)
         else:
-            executors.run_local(manifest.path, todo, keys, workers, backend, on_done)
+            executors.run_local(manifest, pending, key, workers, backend, on_done, output)
         progress.close()
-    write_index(manifest, jobs, keys)
+    write_index(manifest, jobs, key, output.tmp)
     if failures:
-        print(f"batch: {len(failures)} of {len(jobs)} jobs failed:", file=log)
-        for index in sorted(failures)[:20]:
+        print(f"batch: {len(failures):,} of {len(jobs):,} jobs failed:", file=log)
+        shown = sorted(failures)[:SHOWN_FAILURES]
+        for index in shown:
             print(f"  job {index:05d}: {failures[index]}", file=log)
+        if len(failures) > len(shown):
+            print(f"  ... and {len(failures) - len(shown):,} more (each in "
+                  f"{os.path.join(manifest.out, '.batch', 'NNNNN.failed.json')})", file=log)
         return 1
-    print(f"batch: all {len(jobs)} jobs done; index in {os.path.join(manifest.out, 'index.jsonl')}", file=log)
+    print(f"batch: all {len(jobs):,} jobs done; index in {os.path.join(manifest.out, 'index.jsonl')}", file=log)
     return 0
 
 
-def write_index(manifest, jobs, keys) -> None:
-    """index.jsonl in job order, from the records of the jobs that are done."""
-    lines = []
-    for job in jobs:
-        if is_done(manifest, job, keys[job.index]):
-            with open(record_path(manifest.out, job.index), encoding="utf-8") as fh:
-                lines.append(json.dumps(json.load(fh), sort_keys=True))
-    atomic_write(os.path.join(manifest.out, "index.jsonl"), lambda fh: fh.write(("\n".join(lines) + "\n").encode()))
+def write_index(manifest, jobs, key, tmp: str) -> None:
+    """index.jsonl in job order, from the records of the jobs that are done, streamed: one record in memory."""
+    path = os.path.join(manifest.out, "index.jsonl")
+
+    def lines():
+        for job in jobs:
+            try:
+                with open(record_path(manifest.out, job.index), encoding="utf-8") as fh:
+                    record = json.load(fh)
+            except (OSError, ValueError):
+                continue
+            if isinstance(record, dict) and record.get("key") == key(job) and _files_there(manifest, job):
+                yield (json.dumps(record, sort_keys=True) + "\n").encode()
+
+    commit([(write_part(tmp, path, lines()), path)])

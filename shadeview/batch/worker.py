@@ -1,10 +1,12 @@
 """What runs inside a worker process: one renderer for the process's life, one job at a time.
 
 A job's files are encoded to bytes once (``render_files``), then stored
-(``store``): each file atomically, then its record (``.batch/NNNNN.json``),
-also atomically, so the record is the proof that the files are whole. A local
-worker does both; a Dask worker only renders and encodes, and the client,
-which alone sees the output folder, stores. The same bytes either way.
+(``store``): every file and the record (``.batch/NNNNN.json``) written whole
+into the run's own folder first, then renamed into place, the record last, so
+the record is the proof that the files are whole; a job that cannot be stored
+leaves none of its files without a record. A local worker does both; a Dask
+worker only renders and encodes, and the client, which alone sees the output
+folder, stores. The same bytes either way.
 """
 
 from __future__ import annotations
@@ -12,22 +14,19 @@ from __future__ import annotations
 import io
 import json
 import os
+import signal
 import time
 import traceback
 
 import numpy as np
 
 from ..errors import ShadeviewError
-from ..writers import atomic_write, png_bytes, to_uint8
+from ..writers import png_bytes, to_uint8
 from .jobs import Job, job_scene, metadata
 from .manifest import load_manifest
+from .output import commit, record_path, stage, unlink, write_part
 
-STATE_DIR = ".batch"
 _cache: dict = {}  # per process: the renderer, and each manifest with its loaded base scene
-
-
-def record_path(out: str, index: int, failed: bool = False) -> str:
-    return os.path.join(out, STATE_DIR, f"{index:05d}{'.failed' if failed else ''}.json")
 
 
 def raster_threads() -> int:
@@ -100,23 +99,55 @@ def render_files(manifest, base, job: Job, backend: str, timing: dict | None = N
     return files
 
 
-def store(manifest, base, job: Job, key: str, files: dict[str, bytes]) -> None:
-    """Write the files atomically, then the record that proves them whole."""
-    for name, data in files.items():
-        atomic_write(os.path.join(manifest.out, name), lambda fh, d=data: fh.write(d))
+def store(manifest, base, job: Job, key: str, files: dict[str, bytes], tmp: str) -> None:
+    """Write the files and their record whole into ``tmp``, then put them in place, the record last.
+
+    The job's old record goes before its files are replaced, and if any of them cannot be put in place,
+    the job's files go too: no output file stays without a record that proves it.
+    """
+    out = manifest.out
     record = {**metadata(manifest, job_scene(manifest, base, job), job), "key": key}
-    _write_record(record_path(manifest.out, job.index), record)
-    failed = record_path(manifest.out, job.index, failed=True)
-    if os.path.exists(failed):
-        os.unlink(failed)
+    staged = []
+    try:
+        for name, data in files.items():
+            staged.append((write_part(tmp, os.path.join(out, name), data), os.path.join(out, name)))
+        path = record_path(out, job.index)
+        staged.append((write_part(tmp, path, _json(record)), path))
+    except BaseException:
+        for part, _ in staged:
+            unlink(part)
+        raise
+    _kill_hook(job)
+    try:
+        _remove(path)
+        commit(staged)
+    except BaseException:
+        for part, _ in staged:
+            unlink(part)
+        remove_outputs(manifest, job)
+        raise
+    unlink(record_path(out, job.index, failed=True))
 
 
-def failure(out: str, index: int, exc: BaseException) -> dict:
+def remove_outputs(manifest, job: Job) -> None:
+    """A job's own output files, which no record proves whole any more."""
+    for name in job.files(manifest).values():
+        unlink(os.path.join(manifest.out, name))
+
+
+def _remove(path: str) -> None:
+    try:
+        os.unlink(path)
+    except FileNotFoundError:
+        pass
+    except OSError as exc:
+        raise ShadeviewError(f"{path}: cannot write ({exc.strerror or exc})") from None
+
+
+def failure(out: str, index: int, exc: BaseException, tmp: str) -> dict:
     """Record a job's failure (with its traceback) and return the result that reports it."""
     message = error_message(exc)
-    _write_record(record_path(out, index, failed=True),
-                  {"index": index, "error": message, "traceback": traceback.format_exc()})
-    return {"index": index, "ok": False, "error": message}
+    return record_failure(out, index, message, tmp, traceback.format_exc())
 
 
 def error_message(exc: BaseException) -> str:
@@ -128,15 +159,53 @@ def _crash_hook(job: Job) -> None:
         os._exit(3)  # the tests' way to kill a worker mid-job, as a segfaulting driver would
 
 
-def run_job(manifest_path: str, job: Job, key: str, backend: str = "auto") -> dict:
+def _kill_hook(job: Job) -> None:
+    if os.environ.get("SHADEVIEW_TEST_KILL_JOB") == str(job.index):
+        # The tests' way to kill a worker mid-store, its files written and none yet in place: a real SIGKILL,
+        # as the kernel's out-of-memory killer sends.
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def run_job(manifest_path: str, job: Job, key: str, backend: str, tmp: str) -> dict:
     """Local pool: render one job and store it; never raises for the job's own failure, which is recorded."""
-    manifest, base = _manifest(manifest_path)
+    try:
+        manifest, base = _manifest(manifest_path)
+    except Exception as exc:  # noqa: BLE001 - a manifest changed under the batch fails its jobs, not the pool
+        return {"index": job.index, "ok": False, "error": error_message(exc)}
     _crash_hook(job)
     try:
-        store(manifest, base, job, key, render_files(manifest, base, job, backend))
+        store(manifest, base, job, key, render_files(manifest, base, job, backend), tmp)
         return {"index": job.index, "ok": True, "raster_threads": raster_threads()}
     except Exception as exc:  # noqa: BLE001 - a job's failure is data for the summary, not the end of the batch
-        return failure(manifest.out, job.index, exc)
+        return failure(manifest.out, job.index, exc, tmp)
+
+
+def serve(conn, manifest_path: str, backend: str, share: int, tmp: str, parent: int) -> None:
+    """A local worker process: jobs in, results out, one at a time, until the parent says stop or is gone."""
+    _die_with_parent(parent)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a Ctrl-C is the parent's to handle: it lets jobs finish
+    set_raster_share(share)
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        job, key = message
+        conn.send(run_job(manifest_path, job, key, backend, tmp))
+
+
+def _die_with_parent(parent: int) -> None:
+    """Linux: this process is killed with its parent, so a killed batch leaves no worker writing on."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the request was made
+        os._exit(1)
 
 
 def render_remote(payload, job: Job, backend: str = "auto") -> dict:
@@ -156,12 +225,17 @@ def render_remote(payload, job: Job, backend: str = "auto") -> dict:
             "sent_at": time.time()}
 
 
-def record_failure(out: str, index: int, message: str, trace: str | None = None) -> None:
+def record_failure(out: str, index: int, message: str, tmp: str, trace: str | None = None) -> dict:
+    """Record a job's failure; the result that reports it says so when even the record cannot be written."""
     record = {"index": index, "error": message}
     if trace:
         record["traceback"] = trace
-    _write_record(record_path(out, index, failed=True), record)
+    try:
+        stage(tmp, record_path(out, index, failed=True), _json(record))
+    except ShadeviewError as exc:
+        message = f"{message} (and its failure record: {exc})"
+    return {"index": index, "ok": False, "error": message}
 
 
-def _write_record(path: str, record: dict) -> None:
-    atomic_write(path, lambda fh: fh.write((json.dumps(record, sort_keys=True) + "\n").encode()))
+def _json(record: dict) -> bytes:
+    return (json.dumps(record, sort_keys=True) + "\n").encode()
