@@ -208,16 +208,16 @@ def test_each_local_worker_gets_its_share_of_the_raster_threads(tmp_path, monkey
     output = Output(m.out, m.path)
     output.claim()
     jobs = [expand(m, base)[i] for i in range(4)]
-    for workers in (1, 2):
-        results = []
-        try:
+    try:
+        for workers in (1, 2):
+            results = []
             run_local(m, jobs, Keys(m, base), workers, "auto", results.append, output)
-        finally:
-            output.release() if workers == 2 else None
-        assert all(r["ok"] for r in results)
-        threads = {r["raster_threads"] for r in results}
-        if threads != {0}:  # 0: not llvmpipe (a GPU driver), which starts no raster threads of its own
-            assert threads == {max(1, host_cores() // workers)}, (workers, threads)
+            assert all(r["ok"] for r in results)
+            threads = {r["raster_threads"] for r in results}
+            if threads != {0}:  # 0: not llvmpipe (a GPU driver), which starts no raster threads of its own
+                assert threads == {max(1, host_cores() // workers)}, (workers, threads)
+    finally:
+        output.release()
 
 
 def _port():

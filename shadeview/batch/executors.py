@@ -2,10 +2,13 @@
 
 Both run jobs in long-lived processes, so each process keeps one renderer and
 its compiled programs for all of its jobs, and both give each process its
-share of the host's cores for llvmpipe's raster threads.
+share of the host's cores for llvmpipe's raster threads. Both take the jobs
+lazily, a few ahead of the workers, so a long sweep never becomes a list.
 
 The local pool shares this machine's filesystem: workers read the manifest
-and write the files themselves. A Dask cluster need not: the client ships the
+and write the files themselves. It is a pool of its own (a pipe to each
+worker, one job at a time), so a worker that dies is known by the job it
+held: that job alone is recorded as failed. A Dask cluster need not: the client ships the
 manifest and the loaded scene to every worker once, the workers send back the
 encoded files, and the client stores them as a local worker would.
 """
