@@ -107,7 +107,8 @@ def job_scene(manifest: Manifest, base: Scene, job: Job) -> Scene:
     scene = base
     if job.orbit is not None:
         cam = base.camera
-        eye = _orbit(cam.eye, cam.target, cam.up, manifest.orbit_count, manifest.orbit_elevation)[job.orbit]
+        eye = _orbit(*(tuple(map(float, v)) for v in (cam.eye, cam.target, cam.up)), manifest.orbit_count,
+                     manifest.orbit_elevation)[job.orbit]
         scene = scene.replace(camera=Camera(eye=tuple(eye), target=cam.target, up=cam.up, fov=cam.fov,
                                             near=cam.near, far=cam.far))
     if job.lights is not None:
