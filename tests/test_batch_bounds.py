@@ -236,3 +236,44 @@ def test_the_failure_summary_counts_the_failures_it_does_not_list(tmp_path):
     assert "batch: 24 of 24 jobs failed:" in lines
     assert sum(line.startswith("  job ") for line in lines) == 20
     assert any(line.startswith("  ... and 4 more") for line in lines), r.stderr
+
+
+def test_a_folder_another_run_is_writing_in_is_refused(tmp_path):
+    import fcntl
+
+    m = _manifest(tmp_path, views=1, lights=0)
+    assert run("batch", m, cwd=tmp_path).returncode == 0
+    with open(tmp_path / "renders" / ".batch" / "lock", "ab") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # as a run in progress holds it
+        r = run("batch", m, "--force", cwd=tmp_path)
+    assert r.returncode == 2 and "another shadeview batch is writing" in _one_line(r), r.stderr
+    assert run("batch", m, "--force", cwd=tmp_path).returncode == 0
+
+
+def test_a_terminated_run_removes_its_temporary_files_and_stops_its_workers(tmp_path):
+    m = _manifest(tmp_path, views=12)  # 48 jobs
+    proc = subprocess.Popen([sys.executable, "-m", "shadeview", "batch", str(m), "--workers", "2"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    state = tmp_path / "renders" / ".batch"
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(state.glob("0*.json"))) < 3:
+        time.sleep(0.02)
+    children = [int(p) for p in subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
+                                               text=True).stdout.split()]
+    proc.send_signal(signal.SIGTERM)  # the batch alone, not its process group
+    try:
+        assert proc.wait(timeout=60) == 128 + signal.SIGTERM
+        err = proc.stderr.read().decode()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.stderr.close()
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == "shadeview: terminated", err
+    assert not list(state.glob("run-*")) and _parts(tmp_path / "renders") == []
+    alive = lambda: [c for c in children if os.path.exists(f"/proc/{c}")
+                     and open(f"/proc/{c}/stat").read().rsplit(")", 1)[1].split()[0] != "Z"]
+    deadline = time.time() + 10
+    while alive() and time.time() < deadline:
+        time.sleep(0.05)
+    assert children and not alive(), "the workers must stop with the batch"
+    assert 0 < len(list(state.glob("0*.json"))) < 48

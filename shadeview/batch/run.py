@@ -50,6 +50,8 @@ def done_jobs(manifest, jobs, key) -> bytearray:
         entries = os.scandir(os.path.join(manifest.out, ".batch"))
     except FileNotFoundError:
         return done
+    except OSError as exc:
+        raise ShadeviewError(f"{manifest.out}: its .batch folder cannot be read ({exc.strerror})") from None
     with entries:
         for entry in entries:
             m = record.fullmatch(entry.name)
@@ -68,6 +70,7 @@ def _terminated_as_exit():
         return
 
     def stop(signum, frame):
+        print("\nshadeview: terminated", file=sys.stderr, flush=True)
         raise SystemExit(128 + signum)
 
     previous = signal.signal(signal.SIGTERM, stop)
