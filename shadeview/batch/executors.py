@@ -146,6 +146,8 @@ def _collect(manifest, pool: list, key, on_done, output) -> bool:
         if result is None:
             pool.remove(w)
             result = _died(manifest, job, key(job), w, output)
+        elif result.get("unrecorded"):  # the worker could not read the manifest, so it knows no out folder
+            result = record_failure(manifest.out, job.index, result["error"], output.tmp)
         on_done(result)
     return True
 

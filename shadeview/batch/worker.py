@@ -171,7 +171,7 @@ def run_job(manifest_path: str, job: Job, key: str, backend: str, tmp: str) -> d
     try:
         manifest, base = _manifest(manifest_path)
     except Exception as exc:  # noqa: BLE001 - a manifest changed under the batch fails its jobs, not the pool
-        return {"index": job.index, "ok": False, "error": error_message(exc)}
+        return {"index": job.index, "ok": False, "error": error_message(exc), "unrecorded": True}
     _crash_hook(job)
     try:
         store(manifest, base, job, key, render_files(manifest, base, job, backend), tmp)
