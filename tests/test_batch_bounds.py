@@ -277,3 +277,17 @@ def test_a_terminated_run_removes_its_temporary_files_and_stops_its_workers(tmp_
         time.sleep(0.05)
     assert children and not alive(), "the workers must stop with the batch"
     assert 0 < len(list(state.glob("0*.json"))) < 48
+
+
+def test_a_changed_scene_file_makes_every_record_stale(tmp_path):
+    # A job's key digests what all jobs share once; a transform in the scene file is part of it.
+    m = _manifest(tmp_path, views=2, lights=0)
+    camera = '[camera]\neye = [0, 1, 4]\ntarget = [0, 0, 0]\n'  # one camera before and after: only the mesh moves
+    (tmp_path / "scene.toml").write_text(f'[mesh]\npath = "{MESH}"\n{camera}[render]\nwidth = 48\nheight = 36\n')
+    assert run("batch", m, cwd=tmp_path).returncode == 0
+    (tmp_path / "scene.toml").write_text(f'[mesh]\npath = "{MESH}"\ntransform = [[1, 0, 0, 0.25], [0, 1, 0, 0], '
+                                         f'[0, 0, 1, 0], [0, 0, 0, 1]]\n{camera}[render]\nwidth = 48\nheight = 36\n')
+    r = run("batch", m, cwd=tmp_path)
+    assert r.returncode == 0 and "0 already done, 4 to render" in r.stderr, r.stderr
+    r = run("batch", m, cwd=tmp_path)
+    assert r.returncode == 0 and "4 already done, 0 to render" in r.stderr, r.stderr

@@ -131,8 +131,10 @@ class Keys:
             except OSError:  # a primitive
                 source = [o.mesh.source]
             objects.append({"mesh": source, "normals": o.mesh.normals, "name": o.name,
+                            "bounds": o.mesh.bounds.tolist(),
                             "material": dataclasses.asdict(o.material) if o.material else None})
-        shared = {"objects": objects, "material": dataclasses.asdict(base.material),
+        shared = {"scene_file": _file_digest(manifest.scene_path), "objects": objects,
+                  "material": dataclasses.asdict(base.material),
                   "render": {**dataclasses.asdict(base.render), "shading": None},
                   "camera": dataclasses.asdict(base.camera), "lights": [dataclasses.asdict(l) for l in base.lights],
                   "outputs": list(manifest.outputs), "format": manifest.format,
@@ -145,6 +147,17 @@ class Keys:
         lights = self._light_sets[job.lights] if job.lights is not None else None
         files = sorted(job.files(self._manifest).values())
         return _digest([self._shared, job.shading, job.orbit, lights, files])
+
+
+def _file_digest(path: str) -> str | None:
+    """A scene file's bytes (its transforms, materials and all), digested; a mesh file is known by its stat."""
+    if os.path.splitext(path)[1].lower() not in (".toml", ".json"):
+        return None
+    try:
+        with open(path, "rb") as fh:
+            return hashlib.sha256(fh.read()).hexdigest()
+    except OSError:
+        return None
 
 
 def _digest(value) -> str:
