@@ -9,7 +9,9 @@ Measures, for a manifest of 1 shading × an orbit of 100,000 × 10 light sets (1
   job runs; the process is then killed;
 - in this process: counting, the lazy job sequence, and every job's key as the run hands it out, walked
   over all 10⁶ jobs, with the peak resident memory;
-- one job's scene (what a worker builds before it renders), over 10,000 jobs of the long orbit.
+- one job's scene (what a worker builds before it renders), over 10,000 jobs of the long orbit;
+- resuming: a batch of 2,000 tiny jobs (8×8) rendered, then its done check (each record read and its key
+  and files checked), in this process and as the rerun's first line.
 
 Prints one Markdown table (``> benchmarks/batch_planning.md``). Nothing is written outside a temporary folder.
 """
@@ -83,6 +85,26 @@ def in_process(manifest: Path) -> dict:
             "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 
+def resume_case(folder: Path, jobs: int) -> dict:
+    from shadeview.batch.jobs import Keys, expand
+    from shadeview.batch.manifest import load_manifest
+    from shadeview.batch.run import done_jobs
+
+    (folder / "scene.toml").write_text(f'[mesh]\npath = "{MESH}"\n[render]\nwidth = 8\nheight = 8\n')
+    manifest = folder / "batch.toml"
+    manifest.write_text(f'scene = "scene.toml"\nout = "out"\n[sweep]\norbit = {{ count = {jobs} }}\n')
+    subprocess.run([sys.executable, "-m", "shadeview", "batch", str(manifest)], cwd=folder, check=True,
+                   capture_output=True)
+    wall, line = first_line_s(manifest)
+    m = load_manifest(str(manifest))
+    base = m.base_scene()
+    t0 = time.perf_counter()
+    done = done_jobs(m, expand(m, base), Keys(m, base))
+    per_record = (time.perf_counter() - t0) / jobs
+    assert sum(done) == jobs
+    return {"jobs": jobs, "wall_s": wall, "line": line, "per_record_us": per_record * 1e6}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--orbit", type=int, default=100_000)
@@ -92,6 +114,8 @@ def main() -> None:
         manifest = write_case(Path(tmp), args.orbit, args.light_sets)
         wall, line = first_line_s(manifest)
         r = in_process(manifest)
+    with tempfile.TemporaryDirectory(prefix="shadeview-resume-") as tmp:
+        resumed = resume_case(Path(tmp), 2000)
     print("# Planning a batch of a million jobs (`python benchmarks/batch_planning.py > benchmarks/batch_planning.md`)\n")
     print(f"1 shading × an orbit of {args.orbit:,} × {args.light_sets} light sets, a fresh output folder; the "
           f"command's first line: `{line}`\n")
@@ -100,6 +124,10 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     print(f"| {r['jobs']:,} | {wall:.2f} | {r['plan_s']:.3f} | {r['keys_s']:.2f} | {r['scene_ms']:.3f} | "
           f"{r['rss_mb']:.0f} |")
+    print(f"\nResuming {resumed['jobs']:,} done jobs: the done check reads each record and checks its key and "
+          f"files, {resumed['per_record_us']:.0f} µs a record (warm page cache), so about "
+          f"{resumed['per_record_us']:.0f} s for 10⁶; the rerun's first line, `{resumed['line']}`, came "
+          f"{resumed['wall_s']:.2f} s after it started.")
     print("\nThe keys are made as the jobs are handed out, not before the first one. Before this planner (commit "
           "aba7e5c), each job's key recomputed the whole orbit: 15.7 ms a job for an orbit of 100,000 on this "
           "machine, so 10⁶ jobs were 4.4 hours of silence before the first line, and all of them were built "

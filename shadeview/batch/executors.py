@@ -234,31 +234,60 @@ def run_dask(manifest, base, jobs, key, scheduler: str | None, workers: int, bac
             stats["workers"] = len(client.scheduler_info()["workers"])
             stats.setdefault("jobs", [])
         pending, futures, running = iter(jobs), {}, dask_completed()
+        shipped = {"payload": payload, "generation": 0, "again": 5}  # see _ship_again
+        tries: dict[int, int] = {}
 
-        def submit() -> None:
-            job = next(pending, None)
+        def submit(job=None) -> None:
+            job = job or next(pending, None)
             if job is not None:
-                future = client.submit(render_remote, payload, job, backend, pure=False, retries=1)
-                futures[future] = job
+                future = client.submit(render_remote, shipped["payload"], job, backend, pure=False, retries=1)
+                futures[future] = (job, shipped["generation"])
                 running.add(future)
 
         for _ in range(4 * max(workers, len(client.scheduler_info()["workers"]))):
             submit()
         for future in running:
-            job = futures.pop(future)
+            job, generation = futures.pop(future)
             try:
                 result = future.result()
             except Exception as exc:  # noqa: BLE001 - a job whose workers kept dying: recorded failed, the others go on
-                on_done(record_failure(manifest.out, job.index, f"dask: {type(exc).__name__}: {exc}", output.tmp))
-                continue
-            finally:
                 future.release()
+                tries[job.index] = tries.get(job.index, 0) + 1
+                if tries[job.index] <= 3 and _ship_again(exc, generation, shipped, client, manifest, base):
+                    submit(job)  # not the job's fault: it runs again with the inputs shipped anew
+                    continue
+                on_done(record_failure(manifest.out, job.index, f"dask: {type(exc).__name__}: {exc}", output.tmp))
                 submit()
+                continue
+            future.release()
+            tries.pop(job.index, None)
+            submit()
             on_done(_store_result(manifest, base, job, key(job), result, stats, output.tmp))
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _ship_again(exc, generation: int, shipped: dict, client, manifest, base) -> bool:
+    """Whether a cancelled job may run again, its inputs shipped anew if its copy of them was the current one.
+
+    Jobs are submitted a few at a time, so a worker with none waiting may have its replica of the inputs
+    dropped by the scheduler's memory manager; if the worker that kept one then dies, the jobs that needed
+    it are cancelled ("lost dependencies"). The client still holds the inputs and ships them again (a few
+    times a batch at most); the jobs cancelled with the same loss run on the new copy.
+    """
+    from concurrent.futures import CancelledError
+
+    if not isinstance(exc, CancelledError):
+        return False
+    if generation == shipped["generation"]:
+        if shipped["again"] <= 0:
+            return False
+        shipped["again"] -= 1
+        shipped["generation"] += 1
+        shipped["payload"] = client.scatter([(manifest, base)], broadcast=True)[0]
+    return True
 
 
 def _store_result(manifest, base, job, key, result: dict, stats: dict | None, tmp: str) -> dict:

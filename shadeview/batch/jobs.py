@@ -141,12 +141,11 @@ class Keys:
                   "orbit": [manifest.orbit_count, manifest.orbit_elevation]}
         self._shared = _digest(shared)
         self._light_sets = [_digest([dataclasses.asdict(l) for l in lights]) for lights in manifest.light_sets or ()]
-        self._manifest = manifest
 
     def __call__(self, job: Job) -> str:
-        lights = self._light_sets[job.lights] if job.lights is not None else None
-        files = sorted(job.files(self._manifest).values())
-        return _digest([self._shared, job.shading, job.orbit, lights, files])
+        # The stem names the job's index and sweep values, and with the outputs and format (shared) its files.
+        lights = self._light_sets[job.lights] if job.lights is not None else "-"
+        return hashlib.sha256(f"{self._shared}|{job.stem}|{lights}".encode()).hexdigest()[:16]
 
 
 def _file_digest(path: str) -> str | None:
