@@ -49,6 +49,7 @@ NOPERSPECTIVE = ("#define LIT_INTERPOLATION smooth", "#define LIT_INTERPOLATION 
 FLAT_SMOOTHED = ("#define LIT_INTERPOLATION flat", "#define LIT_INTERPOLATION smooth")
 GLTF_READER = ("tests/test_gltf_reader.py",)
 GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
+BATCH_BOUNDS = "tests/test_batch_bounds.py"
 
 
 MUTANTS = (
@@ -274,6 +275,18 @@ MUTANTS = (
     Mutant("PNG written in place, not atomically", "shadeview/writers.py",
            (('atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))',
              'open(path, "wb").write(png_bytes(to_uint8(rgb)))'),), tests=("tests/test_atomic_writes.py",)),
+    Mutant("a batch writes into a folder that is not a batch output", "shadeview/batch/output.py",
+           (("            if entries:\n", "            if False:\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_a_folder_that_is_not_a_batch_output_is_refused_and_left_untouched",)),
+    Mutant("a batch's temporary folder kept when its run ends", "shadeview/batch/output.py",
+           (("        shutil.rmtree(self.tmp, ignore_errors=True)\n", "        pass\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_a_terminated_run_removes_its_temporary_files_and_stops_its_workers",)),
+    Mutant("a batch job that cannot store its record keeps its files", "shadeview/batch/worker.py",
+           (("        remove_outputs(manifest, job)\n        raise\n", "        raise\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_a_job_whose_record_cannot_be_written_leaves_no_files",)),
+    Mutant("a batch's job limit not checked", "shadeview/batch/run.py",
+           (("    if n > max_jobs:\n", "    if False:\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_max_jobs_raises_the_limit_and_lowers_it",)),
 )
 
 
