@@ -50,6 +50,7 @@ FLAT_SMOOTHED = ("#define LIT_INTERPOLATION flat", "#define LIT_INTERPOLATION sm
 GLTF_READER = ("tests/test_gltf_reader.py",)
 GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
 INPUT_GUARDS, SERVE_GUARDS = "tests/test_input_guards.py", "tests/test_serve_guards.py"
+BATCH_BOUNDS = "tests/test_batch_bounds.py"
 
 
 MUTANTS = (
@@ -297,6 +298,18 @@ MUTANTS = (
            (("full = len(self.sockets) + self._joining >= MAX_SESSIONS", "full = False"),), tests=(SERVE_GUARDS,)),
     Mutant("aiohttp's errors logged with their tracebacks", "shadeview/web/server.py",
            ((",\n                           logger=server_logger(server.bad_requests))", ")"),), tests=(SERVE_GUARDS,)),
+    Mutant("a batch writes into a folder that is not a batch output", "shadeview/batch/output.py",
+           (("            if entries:\n", "            if False:\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_a_folder_that_is_not_a_batch_output_is_refused_and_left_untouched",)),
+    Mutant("a batch's temporary folder kept when its run ends", "shadeview/batch/output.py",
+           (("        shutil.rmtree(self.tmp, ignore_errors=True)\n", "        pass\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_a_terminated_run_removes_its_temporary_files_and_stops_its_workers",)),
+    Mutant("a batch job that cannot store its record keeps its files", "shadeview/batch/worker.py",
+           (("        remove_outputs(manifest, job)\n        raise\n", "        raise\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_a_job_whose_record_cannot_be_written_leaves_no_files",)),
+    Mutant("a batch's job limit not checked", "shadeview/batch/run.py",
+           (("    if n > max_jobs:\n", "    if False:\n"),),
+           tests=(f"{BATCH_BOUNDS}::test_max_jobs_raises_the_limit_and_lowers_it",)),
 )
 
 
