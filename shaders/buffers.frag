@@ -1,7 +1,10 @@
 #version 330 core
 // Auxiliary buffers: rgb = unit world normal (the shading normal), a = eye-space depth.
-// Reads FACE_NORMALS (default 0), as buffers.vert does.
+// Reads FACE_NORMALS (default 0), as buffers.vert does; a masked material's
+// holes are discarded as in the picture (alpha_frag.glsl).
 #include "normals.glsl"
+#include "color_frag.glsl"
+#include "alpha_frag.glsl"
 #ifndef FACE_NORMALS
 #define FACE_NORMALS 0
 #endif
@@ -15,5 +18,6 @@ in float v_depth;
 layout(location = 0) out vec4 f_buffers;
 
 void main() {
+    apply_alpha();
     f_buffers = vec4(unit_normal(v_normal), v_depth);
 }

@@ -3,7 +3,9 @@
 // eye-space depth (the distance along the view axis, OpenCV's z).
 // Reads FACE_NORMALS (default 0): flat shading's normal is its facet's,
 // carried by the facet's provoking vertex like its intensity (flat.vert).
+// A masked material's texture coordinates pass on for its cut-out (alpha_frag.glsl).
 #include "transform.glsl"
+#include "color_vert.glsl"
 #ifndef FACE_NORMALS
 #define FACE_NORMALS 0
 #endif
@@ -23,4 +25,5 @@ void main() {
     gl_Position = project(a_pos);
     v_normal = a_normal;
     v_depth = -dot(u_view_z, vec4(scene_position(a_pos), 1.0));
+    pass_color();
 }

@@ -7,8 +7,8 @@
 // mirrored repeat is folded here, onto a texture clamped to its edge, which is
 // GL's MIRRORED_REPEAT exactly, and sampled with the unfolded coordinate's
 // derivatives, so the fold picks no wrong mip level.
-// Provides: HAS_COLOR, vec3 surface_color(), and vec3 colored(D, S), the colour
-// rule itself.
+// Provides: HAS_COLOR, vec4 diffuse_texel() (with a texture), vec3
+// surface_color(), and vec3 colored(D, S), the colour rule itself.
 #include "color_pars.glsl"
 
 #if HAS_VERTEX_COLOR
@@ -41,12 +41,11 @@ uniform sampler2D u_texture;
 #define TEXTURE_MIRROR_V 0
 #endif
 
-vec3 surface_color() {
-    vec3 C = vec3(1.0);
-#if HAS_VERTEX_COLOR
-    C *= v_color;
-#endif
-#if HAS_TEXTURE && (TEXTURE_MIRROR_U || TEXTURE_MIRROR_V)
+#if HAS_TEXTURE
+// The diffuse texel at the fragment, RGB as the colour rule takes it, alpha as
+// stored (linear: the opacity, alpha_frag.glsl).
+vec4 diffuse_texel() {
+#if TEXTURE_MIRROR_U || TEXTURE_MIRROR_V
     vec2 uv = TEXTURE_COORD;
 #if TEXTURE_MIRROR_U
     uv.x = 1.0 - abs(mod(uv.x, 2.0) - 1.0);
@@ -54,9 +53,20 @@ vec3 surface_color() {
 #if TEXTURE_MIRROR_V
     uv.y = 1.0 - abs(mod(uv.y, 2.0) - 1.0);
 #endif
-    C *= textureGrad(u_texture, uv, dFdx(TEXTURE_COORD), dFdy(TEXTURE_COORD)).rgb;
-#elif HAS_TEXTURE
-    C *= texture(u_texture, TEXTURE_COORD).rgb;
+    return textureGrad(u_texture, uv, dFdx(TEXTURE_COORD), dFdy(TEXTURE_COORD));
+#else
+    return texture(u_texture, TEXTURE_COORD);
+#endif
+}
+#endif
+
+vec3 surface_color() {
+    vec3 C = vec3(1.0);
+#if HAS_VERTEX_COLOR
+    C *= v_color;
+#endif
+#if HAS_TEXTURE
+    C *= diffuse_texel().rgb;
 #endif
     return C;
 }

@@ -4,7 +4,9 @@
 #define LIT_INTERPOLATION smooth
 #include "output.glsl"
 #include "lit_frag.glsl"
+#include "alpha_frag.glsl"
 
 void main() {
+    apply_alpha();
     f_color = encode_output(lit_intensity());
 }

@@ -7,11 +7,13 @@
 #include "normal_map_frag.glsl"
 #include "sides_pars.glsl"
 #include "emission_pars.glsl"
+#include "alpha_frag.glsl"
 
 in vec3 v_pos;
 in vec3 v_normal;
 
 void main() {
+    apply_alpha();
     vec3 N = mapped_normal(unit_normal(v_normal));
 #if TWO_SIDED
     if (!gl_FrontFacing) N = -N;

@@ -25,11 +25,14 @@ from . import srgb, techniques
 from .scene import Object, Scene
 from .texture import Texture
 from .view import View, view_for  # noqa: F401  (view_for: re-exported where it always was)
-from .variants import culls_back_faces, key_for
+from .variants import alpha_uniforms, blends, culls_back_faces, key_for
 
 MAX_CACHED_MESHES = 8
 MAX_CACHED_TEXTURES = 64
 GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear before filtering
+GL_SRGB8_ALPHA8 = 0x8C43  # the same with a linear alpha channel (the opacity of a mask or blend material)
+# Dual-source blending's factors (GL 3.3 core): the fragment's second colour (alpha_frag.glsl's f_opacity).
+GL_SRC1_ALPHA, GL_ONE_MINUS_SRC1_ALPHA = 0x8589, 0x88FB
 EIGHT_BIT_TARGETS = ("color8", "offscreen")  # the targets drawn in RGBA8; the others are RGBA32F
 # A frame is drawn in horizontal bands of at most this many bytes of GPU target (RGBA32F and depth: 20 a
 # pixel, so a 3,660² float frame is one band): llvmpipe refuses an RGBA32F target of 12,000² outright
@@ -366,25 +369,29 @@ class Renderer:
             self._meshes.popitem(last=False)[1].release()
         return gpu
 
-    def _gpu_texture(self, texture: Texture, srgb: bool = True) -> moderngl.Texture:
+    def _gpu_texture(self, texture: Texture, srgb: bool = True, alpha: bool = False) -> moderngl.Texture:
         """The texture on the GPU, uploaded once each way: mipmapped, trilinear, anisotropic where the GL does it
         right. sRGB (``srgb``) for colours in a colour-managed scene, which the GL decodes before it filters; else
-        the texels as stored: a picture in a scene that does not manage colour, or data such as a normal map."""
-        entry = self._textures.get((id(texture), srgb))
+        the texels as stored: a picture in a scene that does not manage colour, or data such as a normal map.
+        ``alpha`` adds the picture's alpha channel, as stored (a mask or blend material's opacity, linear)."""
+        cache = (id(texture), srgb, alpha)
+        entry = self._textures.get(cache)
         if entry is not None and entry[0]() is texture:
-            self._textures.move_to_end((id(texture), srgb))
+            self._textures.move_to_end(cache)
             return entry[1]
         if entry is not None:  # the id was reused by a new texture
             entry[1].release()
         img = texture.image[::-1]  # GL's row 0 is the bottom: v = 0 at the picture's bottom
-        h, w = img.shape[:2]
+        if alpha:  # RGBA: an sRGB texture decodes RGB alone, so the alpha stays as stored either way
+            img = np.concatenate([img, texture.alpha[::-1, :, None]], axis=2)
+        h, w, n = img.shape
         if srgb:
-            tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(img).tobytes(), alignment=1,
-                                   internal_format=GL_SRGB8)
+            tex = self.ctx.texture((w, h), n, np.ascontiguousarray(img).tobytes(), alignment=1,
+                                   internal_format=GL_SRGB8_ALPHA8 if alpha else GL_SRGB8)
         else:
             # As stored: half floats, because the GL filters 8-bit texels into 8-bit results,
             # and a normal's 1/255 steps, through a sharp highlight, cost several /255 (llvmpipe).
-            tex = self.ctx.texture((w, h), 3, (img / 255.0).astype("f2").tobytes(), dtype="f2")
+            tex = self.ctx.texture((w, h), n, (img / 255.0).astype("f2").tobytes(), dtype="f2")
         tex.build_mipmaps()
         tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         # llvmpipe's anisotropic filter also blurs a magnified texture, which the
@@ -393,7 +400,7 @@ class Renderer:
         tex.anisotropy = 1.0 if "llvmpipe" in self._gl.info.get("renderer", "") else self.ctx.max_anisotropy
         tex.repeat_x = texture.wrap_u == "repeat"  # "mirror" is folded in the shader, onto a clamped texture
         tex.repeat_y = texture.wrap_v == "repeat"
-        self._textures[(id(texture), srgb)] = (weakref.ref(texture), tex)
+        self._textures[cache] = (weakref.ref(texture), tex)
         while len(self._textures) > MAX_CACHED_TEXTURES:
             self._textures.popitem(last=False)[1][1].release()
         return tex
@@ -426,9 +433,10 @@ class Renderer:
                      nonfinite: bool = False) -> None:
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
         technique = techniques.get(shading)
-        # Objects grouped by variant, material and texture: each group's uniforms
+        # Opaque and masked objects grouped by variant, material and texture: each group's uniforms
         # are set once, then each object adds only its offset from the scene's centre.
         groups: dict[tuple, list] = {}
+        blended = []
         visible = self._visible(scene, view)
         self.objects_drawn = len(visible)  # for tests and benchmarks: what the frustum test left
         for _, obj, gpu in visible:
@@ -436,35 +444,70 @@ class Renderer:
             # A technique's own key (the benchmark's twins) need not know the pictures: none are bound then.
             bump = (obj.normal_map, obj.normal_scale) if getattr(key, "normal_map", False) else (None, 1.0)
             glow = obj.emission_map if getattr(key, "emission_map", False) else None
-            groups.setdefault((key, scene.material_of(obj), obj.texture, bump, glow), []).append(gpu)
-        for (key, material, texture, (normal_map, normal_scale), emission_map), gpus in groups.items():
-            prog = self.programs.get(key)
-            shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
-            if not technique.strict:
-                shared = {k: v for k, v in shared.items() if k in prog.uniforms}
-            if texture is not None:
-                self._gpu_texture(texture, scene.srgb).use(0)
-                prog.set_sampler("u_texture", 0)
-            if normal_map is not None:
-                self._gpu_texture(normal_map, srgb=False).use(1)
-                prog.set_sampler("u_normal_map", 1)
-                shared["u_normal_scale"] = np.array(float(normal_scale))
-            if emission_map is not None:
-                self._gpu_texture(emission_map, scene.srgb).use(2)
-                prog.set_sampler("u_emission_map", 2)
-            offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
-            self._cull(self._cull_all or culls_back_faces(material))
-            for i, gpu in enumerate(gpus):
-                if offset:
-                    shared["u_offset"] = gpu.origin - view.origin
-                elif np.any(gpu.origin != view.origin):
-                    raise ShadeviewError(f"technique {technique.name} draws a scene of one object only")
-                if i == 0:
-                    prog.set_uniforms(shared)
-                elif offset:
-                    prog.write("u_offset", shared["u_offset"])
-                gpu.vao(prog.program, technique.attributes, technique.layout).render(moderngl.TRIANGLES)
+            group = (key, scene.material_of(obj), obj.texture, bump, glow)
+            if blends(scene.material_of(obj)):
+                blended.append((float(np.linalg.norm(obj.mesh.center - eye)), group, gpu))
+            else:
+                groups.setdefault(group, []).append(gpu)
+        for group, gpus in groups.items():
+            self._draw_group(technique, scene, view, eye, group, gpus)
+        if blended:
+            # Blended objects last, back to front by the distance from the eye to their bounding sphere's
+            # centre, depth-tested against the opaque ones but writing no depth; the faces within one
+            # object are drawn in their own order, unsorted (README, "Alpha").
+            blended.sort(key=lambda item: -item[0])
+            with self._blending():
+                for _, group, gpu in blended:
+                    self._draw_group(technique, scene, view, eye, group, [gpu])
         self._cull(self._cull_all)  # the buffers' passes and the overlays draw as the frame does
+
+    @contextmanager
+    def _blending(self):
+        """GL state for blended objects, restored afterwards: RGB = src·opacity + dst·(1 − opacity), with the
+        opacity as the fragment's second colour (dual-source), and alpha = max(src, dst), so the target's
+        alpha stays what it means (1 covered, 0 background, 2 the non-finite flag); no depth writes."""
+        ctx = self.ctx
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = (GL_SRC1_ALPHA, GL_ONE_MINUS_SRC1_ALPHA, moderngl.ONE, moderngl.ONE)
+        ctx.blend_equation = (moderngl.FUNC_ADD, moderngl.MAX)
+        ctx.fbo.depth_mask = False
+        try:
+            yield
+        finally:
+            ctx.fbo.depth_mask = True
+            ctx.blend_equation = moderngl.FUNC_ADD
+            ctx.blend_func = (moderngl.ONE, moderngl.ZERO)  # the GL's defaults
+            ctx.disable(moderngl.BLEND)
+
+    def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, gpus: list) -> None:
+        """Objects that share a variant, material and pictures: the uniforms set once, then each one's offset."""
+        key, material, texture, (normal_map, normal_scale), emission_map = group
+        prog = self.programs.get(key)
+        shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
+        if not technique.strict:
+            shared = {k: v for k, v in shared.items() if k in prog.uniforms}
+        if texture is not None:
+            self._gpu_texture(texture, scene.srgb, alpha=getattr(key, "texture_alpha", False)).use(0)
+            prog.set_sampler("u_texture", 0)
+        if normal_map is not None:
+            self._gpu_texture(normal_map, srgb=False).use(1)
+            prog.set_sampler("u_normal_map", 1)
+            shared["u_normal_scale"] = np.array(float(normal_scale))
+        if emission_map is not None:
+            self._gpu_texture(emission_map, scene.srgb).use(2)
+            prog.set_sampler("u_emission_map", 2)
+        offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
+        self._cull(self._cull_all or culls_back_faces(material))
+        for i, gpu in enumerate(gpus):
+            if offset:
+                shared["u_offset"] = gpu.origin - view.origin
+            elif np.any(gpu.origin != view.origin):
+                raise ShadeviewError(f"technique {technique.name} draws a scene of one object only")
+            if i == 0:
+                prog.set_uniforms(shared)
+            elif offset:
+                prog.write("u_offset", shared["u_offset"])
+            gpu.vao(prog.program, technique.attributes, technique.layout).render(moderngl.TRIANGLES)
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
         """Unlit line overlays on the shaded mesh: its edges, its vertex normals, or world segments."""
@@ -521,17 +564,23 @@ class Renderer:
         self._use(fbo)
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = techniques.get(shading).layout == "flat"  # facet normals in the buffers, as the picture shows
-        prog = self.programs.get(key_for(scene, stage, face_normals=flat))
         uniforms = {"u_mvp": view.mvp.T, **uniforms}
         bases = np.concatenate([[0], np.cumsum([o.mesh.n_faces for o in scene.objects])])
         for index, obj, gpu in self._visible(scene, view):
-            self._cull(self._cull_all or culls_back_faces(scene.material_of(obj)))  # as the picture drew it
+            material = scene.material_of(obj)
+            # One program for every opaque object; a masked one's has its cut-out (alpha_frag.glsl).
+            prog = self.programs.get(key_for(scene, stage, face_normals=flat, obj=obj))
+            self._cull(self._cull_all or culls_back_faces(material))  # as the picture drew it
             if prog.key.offset:
                 uniforms["u_offset"] = gpu.origin - view.origin
                 if stage == "face_id":  # facets numbered across the objects, in their order
                     uniforms["u_face_base"] = np.array(float(bases[index]))
-            prog.set_uniforms(uniforms)
-            gpu.vao(prog.program, attributes, "flat" if flat else "smooth").render(moderngl.TRIANGLES)
+            if prog.key.texture:
+                self._gpu_texture(obj.texture, scene.srgb, alpha=True).use(0)
+                prog.set_sampler("u_texture", 0)
+            prog.set_uniforms({**uniforms, **alpha_uniforms(prog.key, material)})
+            names = (*attributes, "a_uv", "a_uv2") if prog.key.texture else attributes  # bound where it reads them
+            gpu.vao(prog.program, names, "flat" if flat else "smooth").render(moderngl.TRIANGLES)
         self._cull(self._cull_all)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:

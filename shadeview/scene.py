@@ -29,6 +29,7 @@ from .srgb import decode
 from .vectors import unit, usable
 
 LIGHT_TYPES = ("ambient", "directional", "point", "spot")
+ALPHA_MODES = ("opaque", "mask", "blend")  # glTF's alphaMode, lower case
 MAX_SIZE = 65536  # a sanity bound; the renderer checks the context's own, smaller limit
 
 RGB = tuple[float, float, float]
@@ -51,6 +52,12 @@ class Material:
     # How ka, kd, ks and ke are coded: "linear" (glTF factors, scene files) or "srgb" (MTL's colours, as
     # three.js reads them), which a colour-managed scene decodes (``Scene.material_of``).
     color_space: str = "linear"
+    # Opacity (glTF alphaMode, alphaCutoff and the base colour's alpha, MTL d and Tr): at a pixel it is
+    # alpha × the diffuse texture's alpha (linear). "opaque" ignores it; "mask" discards the pixel where it is
+    # below alpha_cutoff and draws the rest opaque; "blend" lays the colour over what is behind with it.
+    alpha: float = 1.0
+    alpha_mode: str = "opaque"
+    alpha_cutoff: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -376,6 +383,9 @@ MATERIAL_FIELDS = {
     "unlit": (S.boolean, Material.unlit),
     "double_sided": (S.optional(S.boolean), Material.double_sided),
     "color_space": (S.choice("linear", "srgb"), Material.color_space),
+    "alpha": (S.number(0.0, 1.0), Material.alpha),
+    "alpha_mode": (S.choice(*ALPHA_MODES), Material.alpha_mode),
+    "alpha_cutoff": (S.number(0.0), Material.alpha_cutoff),  # above 1 every pixel is discarded
 }
 _ATTENUATION = S.vec3()
 _LIGHT_FIELDS = {

@@ -4,7 +4,9 @@ The image is 8-bit sRGB, row 0 at the top of the picture, as Pillow and every
 file format give it; the renderer uploads it as an sRGB texture, so the GPU
 decodes each texel to linear before it filters (GL's rule), mipmapped and
 filtered trilinearly (anisotropically where the GL has it). Texture
-coordinates follow OBJ's and GL's convention: v = 0 at the bottom.
+coordinates follow OBJ's and GL's convention: v = 0 at the bottom. A picture
+with an alpha channel keeps it apart (``alpha``): it is opacity, linear, never
+sRGB-decoded, and read only by a material whose alpha_mode is mask or blend.
 """
 
 from __future__ import annotations
@@ -25,11 +27,14 @@ class Texture:
     wrap_v: str = "repeat"
     source: str = "<texture>"
     uv_set: int = 0  # which of the mesh's texture coordinates it reads: 0 its uvs, 1 its uvs2
+    alpha: np.ndarray | None = None  # (H, W) uint8, linear opacity; from an RGBA image's fourth channel
 
     def __post_init__(self):
         img = np.asarray(self.image)
         if img.ndim == 3 and img.shape[2] == 4:
-            img = img[..., :3]  # alpha does not take part in the model
+            if self.alpha is None:
+                object.__setattr__(self, "alpha", img[..., 3])
+            img = img[..., :3]
         if img.ndim == 2:
             img = np.repeat(img[..., None], 3, axis=2)
         if img.ndim != 3 or img.shape[2] != 3 or img.shape[0] < 1 or img.shape[1] < 1:
@@ -42,6 +47,12 @@ class Texture:
         if self.uv_set not in (0, 1) or isinstance(self.uv_set, bool):
             raise MeshError(f"{self.source}: uv_set must be 0 or 1, got {self.uv_set!r}")
         object.__setattr__(self, "image", np.ascontiguousarray(img))
+        if self.alpha is not None:
+            alpha = np.asarray(self.alpha)
+            if alpha.shape != img.shape[:2] or alpha.dtype != np.uint8:
+                raise MeshError(f"{self.source}: a texture's alpha must be (H, W) uint8 like its image, "
+                                f"got {alpha.shape} {alpha.dtype}")
+            object.__setattr__(self, "alpha", np.ascontiguousarray(alpha))
 
     @classmethod
     def open(cls, path, wrap_u: str = "repeat", wrap_v: str = "repeat") -> "Texture":
@@ -49,7 +60,12 @@ class Texture:
 
         try:
             with Image.open(path) as im:
-                rgb = np.asarray(im.convert("RGB"))
+                pixels = np.asarray(im.convert("RGBA" if has_alpha(im) else "RGB"))
         except (OSError, UnidentifiedImageError) as exc:
             raise MeshError(f"{path}: cannot read the texture ({exc})") from None
-        return cls(rgb, wrap_u, wrap_v, source=str(path))
+        return cls(pixels, wrap_u, wrap_v, source=str(path))
+
+
+def has_alpha(image) -> bool:
+    """Whether a PIL image carries opacity: an alpha band, or a palette's or grey picture's transparency."""
+    return "A" in image.getbands() or "transparency" in image.info

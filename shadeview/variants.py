@@ -59,6 +59,10 @@ class VariantKey:
     emission_map: bool = False  # the emission is ke times the object's emission map (a_uv, a sampler)
     texture_uv2: bool = False  # the diffuse texture reads the mesh's second texture coordinates (a_uv2)
     emission_map_uv2: bool = False  # the emission map does
+    # The material's alpha mode (alpha_frag.glsl); both off for an opaque one, which compiles as before.
+    alpha_mask: bool = False  # discard where opacity < the cut-off (also in the buffers and facet indices)
+    alpha_blend: bool = False  # blended over what is behind, the opacity as the dual-source second colour
+    texture_alpha: bool = False  # opacity reads the diffuse texture's alpha channel
 
     @property
     def lit(self) -> bool:
@@ -68,6 +72,12 @@ class VariantKey:
         d = {"FLIP_Y": int(self.flip_y), "OBJECT_OFFSET": int(self.offset)}
         if self.stage in ("buffers", "face_id"):
             d["FACE_NORMALS"] = int(self.face_normals)
+            if self.alpha_mask and self.texture:  # the cut-out reads the texture: its coordinates and sampler
+                d["HAS_TEXTURE"] = 1
+            if self.texture_uv2:
+                d["TEXTURE_UV2"] = 1
+            if self.mirror_u or self.mirror_v:
+                d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
         if self.lit:
             d.update(
                 NUM_DIR_LIGHTS=self.num_dir,
@@ -91,6 +101,9 @@ class VariantKey:
                 d.update(TEXTURE_UV2=int(self.texture_uv2), EMISSION_MAP_UV2=int(self.emission_map_uv2))
             if self.mirror_u or self.mirror_v:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
+        if self.alpha_mask or self.alpha_blend:
+            d.update(ALPHA_MASK=int(self.alpha_mask), ALPHA_BLEND=int(self.alpha_blend),
+                     HAS_TEXTURE_ALPHA=int(self.texture_alpha))
         return d
 
     @property
@@ -109,6 +122,12 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     if shading_models.model(stage) is None:
         # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several.
         offset = offset and stage in ("buffers", "face_id")
+        if stage in ("buffers", "face_id") and m.alpha_mode == "mask":  # the buffers show the cut-out's holes
+            alpha = texture_alpha(m, obj)
+            return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset, alpha_mask=True,
+                              texture=alpha, texture_alpha=alpha, texture_uv2=alpha and obj.texture.uv_set == 1,
+                              mirror_u=alpha and obj.texture.wrap_u == "mirror",
+                              mirror_v=alpha and obj.texture.wrap_v == "mirror")
         return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset)
     by = lights_by_type(lights)
     if m.unlit:
@@ -148,7 +167,30 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         emission_map=obj.emission_map is not None and any(m.ke),
         texture_uv2=obj.texture is not None and obj.texture.uv_set == 1,
         emission_map_uv2=obj.emission_map is not None and any(m.ke) and obj.emission_map.uv_set == 1,
+        alpha_mask=m.alpha_mode == "mask",
+        alpha_blend=m.alpha_mode == "blend",
+        texture_alpha=texture_alpha(m, obj),
     )
+
+
+def texture_alpha(material: Material, obj: Object) -> bool:
+    """Whether the object's opacity reads its texture's alpha: a mask or blend material on a picture with one."""
+    return material.alpha_mode != "opaque" and obj.texture is not None and obj.texture.alpha is not None
+
+
+def blends(material: Material) -> bool:
+    """A blended material: drawn after the opaque objects, back to front, without depth writes."""
+    return material.alpha_mode == "blend"
+
+
+def alpha_uniforms(key: VariantKey, material: Material) -> dict[str, np.ndarray]:
+    """The alpha mode's uniforms of ``key``'s program: the material's alpha, and the cut-off of a mask."""
+    u = {}
+    if key.alpha_mask or key.alpha_blend:
+        u["u_alpha"] = np.array(float(material.alpha))
+    if key.alpha_mask:
+        u["u_alpha_cutoff"] = np.array(float(material.alpha_cutoff))
+    return u
 
 
 def lit_from_behind(scene: Scene, material: Material) -> bool:
@@ -180,7 +222,7 @@ def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.nd
     if not key.lit:
         return {}
     m = material if material is not None else scene.material
-    u: dict[str, np.ndarray] = {}
+    u: dict[str, np.ndarray] = alpha_uniforms(key, m)
     if key.emission:
         u["u_emission"] = np.array(m.ke)
     if m.unlit:

@@ -73,7 +73,7 @@ class Gltf:
 
     def picture(self, rgb, size=(4, 4), sampler=None) -> int:
         """A texture of a PNG stored in the buffer (an image by bufferView): solid ``rgb``, or ``rgb`` itself
-        where it is an (H, W, 3) array of 8-bit texels (row 0 the picture's top)."""
+        where it is an (H, W, 3) or (H, W, 4) array of 8-bit texels (row 0 the picture's top; RGBA keeps its alpha)."""
         out = io.BytesIO()
         pixels = np.asarray(rgb, np.uint8)
         Image.fromarray(pixels if pixels.ndim == 3 else np.full((*size, 3), rgb, np.uint8)).save(out, format="PNG")

@@ -33,6 +33,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 MATERIAL_TERMS = "tests/test_material_terms.py"
 NORMAL_MAPS = "tests/test_normal_maps.py"
+ALPHA = "tests/test_alpha.py"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 
 
@@ -102,8 +103,8 @@ MUTANTS = (
     Mutant("the winding not mirrored with the Y flip", "shadeview/renderer.py",
            (('ctx.front_face = "cw" if flip_y else "ccw"', 'ctx.front_face = "ccw"'),), tests=("tests/test_two_sided.py",)),
     Mutant("every object drawn with the scene's material", "shadeview/renderer.py",
-           (("groups.setdefault((key, scene.material_of(obj), obj.texture, bump, glow), [])",
-             "groups.setdefault((key, scene.material, obj.texture, bump, glow), [])"),),
+           (("group = (key, scene.material_of(obj), obj.texture, bump, glow)",
+             "group = (key, scene.material, obj.texture, bump, glow)"),),
            tests=("tests/test_objects.py",)),
     Mutant("an object's offset from the scene's centre dropped", "shaders/transform.glsl",
            (("    return p + u_offset;", "    return p + u_offset * min(length(u_offset), 0.0);"),),
@@ -185,8 +186,7 @@ MUTANTS = (
     Mutant("mirrored repeat sampled as repeat", "shaders/color_frag.glsl",
            (("uv.x = 1.0 - abs(mod(uv.x, 2.0) - 1.0);", "uv.x = fract(uv.x);"),), tests=("tests/test_file_textures.py",)),
     Mutant("a file's texture wrap modes ignored", "shadeview/loaders/materials.py",
-           (('Texture(np.asarray(image.convert("RGB")), *hint.wrap, source=',
-             'Texture(np.asarray(image.convert("RGB")), source='),), tests=("tests/test_file_textures.py",)),
+           (('Texture(pixels, *hint.wrap, source=', 'Texture(pixels, source='),), tests=("tests/test_file_textures.py",)),
     Mutant("an MTL map's offset and scale ignored", "shadeview/loaders/materials.py",
            (("uvs = uvs * np.asarray(hint.scale) + np.asarray(hint.offset)", "uvs = uvs"),),
            tests=("tests/test_file_textures.py",)),
@@ -260,7 +260,7 @@ MUTANTS = (
     Mutant("a single-sided material's back faces drawn", "shadeview/variants.py",
            (("    return material.double_sided is False", "    return False"),), tests=("tests/test_material_terms.py",)),
     Mutant("the buffers not culled with their single-sided object", "shadeview/renderer.py",
-           (("self._cull(self._cull_all or culls_back_faces(scene.material_of(obj)))  # as the picture drew it",
+           (("self._cull(self._cull_all or culls_back_faces(material))  # as the picture drew it",
              "pass"),), tests=(MATERIAL_TERMS,)),
     Mutant("a normal map's handedness ignored", "shaders/normal_map_frag.glsl",
            (("vec3 B = cross(N, T) * (v_tangent.w < 0.0 ? -1.0 : 1.0);", "vec3 B = cross(N, T);"),), tests=(NORMAL_MAPS,)),
@@ -277,6 +277,22 @@ MUTANTS = (
            (("        return picture, uvs\n", "        return None\n"),), tests=("tests/test_gltf_reader.py",)),
     Mutant("a glTF camera looking down its node's +Z", "shadeview/loaders/gltf_scene.py",
            (("world[:3, :3] @ [0.0, 0.0, -1.0]", "world[:3, :3] @ [0.0, 0.0, 1.0]"),), tests=("tests/test_gltf_cameras.py",)),
+    Mutant("a mask's cut-off compared with <=, not <", "shaders/alpha_frag.glsl",
+           (("if (opacity() < u_alpha_cutoff) discard;", "if (opacity() <= u_alpha_cutoff) discard;"),), tests=(ALPHA,)),
+    Mutant("a mask cut out of the picture but not of the buffers", "shadeview/variants.py",
+           (('if stage in ("buffers", "face_id") and m.alpha_mode == "mask":',
+             'if stage in ("buffers", "face_id") and False:'),), tests=(ALPHA,)),
+    Mutant("a texture's alpha dropped from the opacity", "shaders/alpha_frag.glsl",
+           (("    return u_alpha * diffuse_texel().a;", "    return u_alpha * max(diffuse_texel().a, 1.0);"),),
+           tests=(ALPHA,)),
+    Mutant("blended objects drawn front to back", "shadeview/renderer.py",
+           (("blended.sort(key=lambda item: -item[0])", "blended.sort(key=lambda item: item[0])"),),
+           tests=(ALPHA + "::test_blended_objects_are_drawn_back_to_front",)),
+    Mutant("blended objects drawn in the scene's order, among the opaque ones", "shadeview/renderer.py",
+           (("            if blends(scene.material_of(obj)):", "            if False:"),), tests=(ALPHA,)),
+    Mutant("blended objects write depth", "shadeview/renderer.py",
+           (("        ctx.fbo.depth_mask = False\n", "        ctx.fbo.depth_mask = True\n"),),
+           tests=(ALPHA + "::test_the_faces_of_one_blended_object_are_not_sorted_and_write_no_depth",)),
     Mutant("PNG written in place, not atomically", "shadeview/writers.py",
            (('atomic_write(path, lambda fh: fh.write(png_bytes(to_uint8(rgb))))',
              'open(path, "wb").write(png_bytes(to_uint8(rgb)))'),), tests=("tests/test_atomic_writes.py",)),

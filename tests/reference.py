@@ -44,11 +44,13 @@ def camera_rays(camera, width, height):
     return eye, d / np.linalg.norm(d, axis=-1, keepdims=True), f
 
 
-def raycast(positions, faces, eye, dirs, budget=400_000, one_sided=None):
+def raycast(positions, faces, eye, dirs, budget=400_000, one_sided=None, skip=None, t_min=None):
     """Nearest hit per ray: face index (-1 for none), barycentrics (.., 3), distance t.
 
     ``one_sided`` (bool per face): those faces are hit only from the front (their winding
-    counter-clockwise as the ray sees them), like faces a GL culls.
+    counter-clockwise as the ray sees them), like faces a GL culls. ``skip`` (bool per face):
+    those faces are not there. ``t_min`` (one per ray): only hits farther than it count (the
+    rest of a ray after a masked-out hit).
 
     Rays go in chunks of ``budget // faces`` so the (rays, faces, 3) temporaries
     stay near 10 MB each, whatever the mesh: the suite's memory bound.
@@ -62,6 +64,7 @@ def raycast(positions, faces, eye, dirs, budget=400_000, one_sided=None):
     bary = np.zeros((len(d_all), 3))
     best = np.full(len(d_all), np.inf)
     tvec = eye - v0
+    t_min = None if t_min is None else np.asarray(t_min, float).reshape(-1)
     for start in range(0, len(d_all), chunk):
         d = d_all[start : start + chunk]
         p = np.cross(d[:, None, :], e2[None])  # (R, F, 3)
@@ -75,6 +78,10 @@ def raycast(positions, faces, eye, dirs, budget=400_000, one_sided=None):
         ok = (np.abs(det) > 1e-300) & (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > 0)
         if one_sided is not None:  # det = -(n·d) for the winding's normal n: > 0 where the ray sees the front
             ok &= ~one_sided[None] | (det > 0)
+        if skip is not None:
+            ok &= ~skip[None]
+        if t_min is not None:
+            ok &= tt > t_min[start : start + len(d), None]
         tt = np.where(ok, tt, np.inf)
         idx = np.argmin(tt, axis=1)
         rows = np.arange(len(d))
@@ -189,6 +196,16 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     Several objects are ray-cast together (their faces numbered one after
     another, in order), so the nearest surface wins whichever object holds it;
     each pixel is then shaded with its own object's material.
+
+    Alpha: opacity = the material's alpha × the diffuse texture's alpha (linear,
+    bilinear at level 0). A ``mask`` material's hit whose opacity is below its
+    cut-off (``opacity < alpha_cutoff``, the shader's comparison) is not there: the
+    ray goes on past it. ``blend`` objects are left out of that opaque scene; then
+    each blended object's nearest surface in front of it is shaded (clamped, as
+    the shader clamps before the blender) and laid over it, the farthest first, by
+    its opacity: c·a + behind·(1 − a). That is exact for objects that do not
+    overlap in depth, which is what the renderer's back-to-front sort of whole
+    objects assumes; layers within one object are not composited (one per object).
     """
     parts = _parts(scene)
     width = width or scene.render.width
@@ -200,12 +217,83 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     normals = np.concatenate([m.vertex_normals for m, _, _ in parts])
     owner = np.concatenate([np.full(len(m.faces), k) for k, (m, _, _) in enumerate(parts)])
     single = np.array([getattr(mat, "double_sided", None) is False for _, mat, _ in parts])
-    face, bary, t = raycast(p, faces, eye, dirs, one_sided=single[owner] if single.any() else None)
+    modes = np.array([getattr(mat, "alpha_mode", "opaque") for _, mat, _ in parts])
+    uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.positions), 2)) for m, _, _ in parts])
+    cast = dict(one_sided=single[owner] if single.any() else None)
+    blended = modes[owner] == "blend"
+    face, bary, t = raycast(p, faces, eye, dirs, skip=blended if blended.any() else None, **cast)
+    while (modes == "mask").any():  # past the masked-out hits, until every ray meets a kept one or nothing
+        gone = _masked_out(parts, owner, faces, offsets, face, bary)
+        if not gone.any():
+            break
+        f2, b2, t2 = raycast(p, faces, eye, dirs, skip=blended if blended.any() else None,
+                             t_min=np.where(gone, t, np.inf), **cast)
+        face, bary, t = np.where(gone, f2, face), np.where(gone[..., None], b2, bary), np.where(gone, t2, t)
+    covered = face >= 0
+    shade = lambda face, bary: _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, face, bary,
+                                           dirs, eye, clamp)
+    img = shade(face, bary)
+    bg = np.asarray(scene.render.background, float)
+    if clamp:  # the background obeys the same clamp and encoding
+        bg = np.clip(bg, 0, 1)
+        if managed(scene):
+            bg = srgb_encode(bg)
+    img = np.where(covered[..., None], img, bg)
+    layers = []
+    for k in np.flatnonzero(modes == "blend"):
+        fk, bk, tk = raycast(p, faces, eye, dirs, skip=owner != k, **cast)
+        seen = (fk >= 0) & (tk < t)
+        opacity = _opacity(parts[k], faces[np.maximum(fk, 0)] - offsets[k], bk)
+        layers.append((np.where(seen, tk, -np.inf), shade(fk, bk), np.where(seen, opacity, 0.0), fk))
+    if layers:
+        ts = np.stack([x[0] for x in layers])
+        for rank in np.argsort(-ts, axis=0, kind="stable"):  # the farthest layer first, per pixel
+            pick = lambda a: np.take_along_axis(np.stack(a), rank[None, ..., None] if a[0].ndim == 3 else rank[None],
+                                                axis=0)[0]
+            c, a = pick([x[1] for x in layers]), pick([x[2] for x in layers])[..., None]
+            img = c * a + img * (1 - a)
+        near = np.where(np.isfinite(ts), ts, np.inf)  # the nearest layer gives the facet index and depth
+        nearest = np.argmin(near, axis=0)
+        in_front = np.isfinite(near.min(axis=0))
+        face = np.where(in_front, np.take_along_axis(np.stack([x[3] for x in layers]), nearest[None], 0)[0], face)
+        t = np.where(in_front, near.min(axis=0), t)
+        covered = covered | in_front
+    depth = np.where(covered, t * np.sum(dirs * forward, axis=-1), 0.0)
+    return img, covered, face, depth
+
+
+def _opacity(part, tri, bary):
+    """Opacity per pixel of one part: its material's alpha × its texture's alpha (linear, bilinear)."""
+    mesh, material, texture = part
+    a = np.full(bary.shape[:-1], float(getattr(material, "alpha", 1.0)))
+    alpha = getattr(texture, "alpha", None) if texture is not None else None
+    if alpha is not None:
+        tri = np.clip(tri, 0, len(mesh.positions) - 1)
+        read = mesh.uvs2 if getattr(texture, "uv_set", 0) == 1 else mesh.uvs  # the set the texture reads
+        uv = np.einsum("hwk,hwkc->hwc", bary, read[tri])
+        a = a * sample_bilinear(texture, uv, decode=False, image=alpha[..., None])[..., 0]
+    return a
+
+
+def _masked_out(parts, owner, faces, offsets, face, bary):
+    """Rays whose hit lies on a mask material where its opacity is below the cut-off."""
+    gone = np.zeros(face.shape, bool)
+    hit = np.maximum(face, 0)
+    for k, part in enumerate(parts):
+        if getattr(part[1], "alpha_mode", "opaque") != "mask":
+            continue
+        mine = (face >= 0) & (owner[hit] == k)
+        opacity = _opacity(part, faces[hit] - offsets[k], bary)
+        gone |= mine & (opacity < float(part[1].alpha_cutoff))
+    return gone
+
+
+def _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, face, bary, dirs, eye, clamp):
+    """Each hit shaded with its own object's material, clamped where asked."""
     covered = face >= 0
     hit = np.maximum(face, 0)
     img = np.zeros(dirs.shape)
     bumps = _normal_maps(scene)
-    uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.positions), 2)) for m, _, _ in parts])
     uvs2 = np.concatenate([m.uvs2 if getattr(m, "uvs2", None) is not None else np.zeros((len(m.positions), 2))
                            for m, _, _ in parts])
     for k, (mesh, material, texture) in enumerate(parts):
@@ -221,14 +309,11 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
                                        decode=managed(scene))
                 shaded = shaded - ke + ke * glow
             img = np.where(mine[..., None], shaded, img)
-    bg = np.asarray(scene.render.background, float)
-    if clamp:  # one clamp, then a colour-managed scene's output encoding, for the background too
-        img, bg = np.clip(img, 0, 1), np.clip(bg, 0, 1)
+    if clamp:  # one clamp, then a colour-managed scene's output encoding: each layer before it is blended
+        img = np.clip(img, 0, 1)
         if managed(scene):
-            img, bg = srgb_encode(img), srgb_encode(bg)
-    img = np.where(covered[..., None], img, bg)
-    depth = np.where(covered, t * np.sum(dirs * forward, axis=-1), 0.0)
-    return img, covered, face, depth
+            img = srgb_encode(img)
+    return img
 
 
 def _normal_maps(scene):
@@ -284,15 +369,17 @@ def _surface_color(mesh, texture, tri, bary, manage=False):
     return C
 
 
-def sample_bilinear(texture, uv, decode=True):
+def sample_bilinear(texture, uv, decode=True, image=None):
     """GL's LINEAR filter on level 0 of an 8-bit picture: decoded from sRGB (``decode``, an sRGB texture),
     or taken as stored (then uploaded as half floats), then the four nearest texel centres weighed.
-
+    ``image`` reads another picture of the texture's size and wraps instead (its alpha), as stored.
     Texture row 0 is the picture's top and v = 0 its bottom; texel (i, j) has its
     centre at ((i + 0.5) / W, (j + 0.5) / H) counted from the bottom left.
     """
-    img = np.asarray(texture.image, float) / 255.0
-    if not decode:  # pictures taken as stored (normal maps too) are uploaded as half floats: the GL filters those
+    img = np.asarray(texture.image if image is None else image, float) / 255.0
+    if image is not None:  # an alpha channel: linear, never decoded
+        pass
+    elif not decode:  # pictures taken as stored (normal maps too) are uploaded as half floats: the GL filters those
         img = img.astype(np.float16).astype(float)
     else:
         img = srgb_decode(img)

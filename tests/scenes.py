@@ -9,8 +9,8 @@ import dataclasses
 import numpy as np
 
 from shadeview.texture import Texture
-from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Mesh, PointLight, RenderSettings, Scene,
-                       SpotLight, make_primitive)
+from shadeview import (AmbientLight, Camera, DirectionalLight, Material, Mesh, Object, PointLight, RenderSettings,
+                       Scene, SpotLight, make_primitive)
 
 # Written out, not read from shadeview.shading_models: a model dropped from the table must fail the tests.
 SHADINGS = ("flat", "gouraud", "phong")
@@ -187,3 +187,28 @@ def plane(mirrored=False) -> Mesh:
     if mirrored:
         uvs[:, 0] = 1.0 - uvs[:, 0]
     return Mesh.from_arrays(p.positions, p.faces, normals="file", file_normals=p.vertex_normals, uvs=uvs)
+
+
+# Cut-outs and see-through sheets in front of an opaque ball (the alpha tests; glTF's AlphaBlendModeTest).
+
+ALPHA_CAMERA = Camera(eye=(0.5, 0.7, 5.0), target=(0.0, 0.0, 0.0), fov=40)
+
+
+def alpha_picture(h=4, w=4, seed=11) -> Texture:
+    """An RGBA picture: random colours, and an alpha that runs from 0 to 255 across it, so a cut-off
+    between them cuts a hole of some pixels and a blend shows the ball through it by degrees."""
+    rgb = np.random.default_rng(seed).integers(60, 256, (h, w, 3), dtype=np.uint8)
+    ramp = np.linspace(0, 255, h * w).reshape(h, w)[::-1].T.reshape(h, w)
+    return Texture(np.concatenate([rgb, np.rint(ramp).astype(np.uint8)[..., None]], axis=2))
+
+
+def alpha_sheet(depth=1.2, shift=(0.3, 0.2), size=2.0, texture=None, **material) -> Object:
+    """A sheet with texture coordinates facing the eye at z = ``depth``, in MATERIAL with ``material`` changed."""
+    sheet = make_primitive("plane", subdivisions=2, size=size)
+    moved = sheet.transformed(affine(np.eye(3), (shift[0], shift[1], depth)))
+    return Object(moved, material=dataclasses.replace(MATERIAL, **material), texture=texture)
+
+
+def ball_behind() -> Object:
+    """The opaque ball the sheets are laid over."""
+    return Object(make_primitive("icosphere", subdivisions=3, normals="exact"), material=MATERIAL)

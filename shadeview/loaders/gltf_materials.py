@@ -91,7 +91,7 @@ class GltfMaterials:
         index = prim["material"]
         mat = self.buffers.item("materials", index, "a primitive")
         pbr = mat.get("pbrMetallicRoughness") if isinstance(mat.get("pbrMetallicRoughness"), dict) else {}
-        keys = self.material_keys(mat, pbr)
+        keys = self.material_keys(mat, pbr, index)
         gloss = _specular_glossiness(mat)
         info = gloss.get("diffuseTexture") if gloss is not None else pbr.get("baseColorTexture")
         texture = colour_uvs = None
@@ -163,7 +163,7 @@ class GltfMaterials:
         n = transform.get("texCoord", info.get("texCoord", 0))
         return n if isinstance(n, int) and not isinstance(n, bool) else 0
 
-    def material_keys(self, mat: dict, pbr: dict) -> dict:
+    def material_keys(self, mat: dict, pbr: dict, index: int = 0) -> dict:
         """The Material keys of a glTF material (README's mapping table)."""
         gloss = _specular_glossiness(mat)
         keys = self._metallic_roughness_keys(pbr) if gloss is None else specular_glossiness_keys(gloss)
@@ -176,7 +176,23 @@ class GltfMaterials:
         if keys["unlit"]:  # the base colour alone, whatever the metalness says: I = E + C·kd with kd = b
             keys["kd"] = keys["ka"]
         keys["double_sided"] = bool(mat.get("doubleSided", False))  # glTF's default is one-sided
+        base = pbr if gloss is None else {"baseColorFactor": gloss.get("diffuseFactor")}
+        keys.update(self._alpha_keys(mat, base, f"{self.src}: materials[{index}]"))
         return keys
+
+    @staticmethod
+    def _alpha_keys(mat: dict, pbr: dict, where: str) -> dict:
+        """alphaMode (default OPAQUE), alphaCutoff (default 0.5) and the base colour factor's alpha (default 1,
+        clipped to [0, 1] like its colour); a mode or cut-off that is not glTF's is an error naming it."""
+        mode = mat.get("alphaMode", "OPAQUE")
+        if mode not in ("OPAQUE", "MASK", "BLEND"):
+            raise MeshError(f"{where}.alphaMode: expected OPAQUE, MASK or BLEND, got {mode!r}")
+        cutoff = mat.get("alphaCutoff", 0.5)
+        if not (isinstance(cutoff, (int, float)) and not isinstance(cutoff, bool) and math.isfinite(cutoff)
+                and cutoff >= 0):
+            raise MeshError(f"{where}.alphaCutoff: expected a number >= 0, got {cutoff!r}")
+        alpha = float(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[3], 0.0, 1.0))
+        return {"alpha_mode": mode.lower(), "alpha_cutoff": float(cutoff), "alpha": alpha}
 
     def _metallic_roughness_keys(self, pbr: dict) -> dict:
         # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.

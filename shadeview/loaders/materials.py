@@ -9,13 +9,14 @@ and scale trimesh drops (the format modules read those into ``TextureHint``). No
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from ..errors import MeshError, warn
-from ..texture import Texture
+from ..texture import Texture, has_alpha
 
 REPEAT = ("repeat", "repeat")
 
@@ -65,7 +66,7 @@ def appearance(geom, n_vertices: int, src: str, hints=None):
     if uv is not None and np.shape(uv) == (n_vertices, 2) and np.isfinite(uv).all():
         uvs = np.asarray(uv, dtype=np.float64)  # kept for a texture the scene may put on the mesh
     if mat is not None and hasattr(visual, "uv") and not _made_up(mat):
-        material, image = material_keys(mat)
+        material, image = material_keys(mat, src)
         hint = hints.for_material(mat)
         if image is None and hint.picture is not None:  # a map_Kd with options, whose name trimesh misread
             image = open_picture(hint.picture)
@@ -102,9 +103,10 @@ def _normal_map(hint: TextureHint, file_uvs, uvs, textured: bool, src: str):
 
 def texture_of(image, hint: TextureHint, src: str):
     """A Texture of a PIL image, wrapped as ``hint`` says, or None where the picture is unreadable
-    (the surface then keeps its colour factor)."""
+    (the surface then keeps its colour factor). A picture with opacity keeps it as the texture's alpha."""
     try:
-        return Texture(np.asarray(image.convert("RGB")), *hint.wrap, source=f"{src} (texture)")
+        pixels = np.asarray(image.convert("RGBA" if has_alpha(image) else "RGB"))
+        return Texture(pixels, *hint.wrap, source=f"{src} (texture)")
     except (OSError, ValueError, MeshError):
         return None
 
@@ -139,12 +141,12 @@ def open_picture(path: str):
         return None
 
 
-def material_keys(mat) -> tuple[dict, object]:
+def material_keys(mat, src: str = "<file>") -> tuple[dict, object]:
     """The Material keys a file's material sets, and its diffuse picture (a PIL image or None):
     a glTF PBRMaterial's by ``_pbr_keys``, an OBJ/MTL SimpleMaterial's by ``_mtl_keys``."""
     if hasattr(mat, "baseColorFactor") or hasattr(mat, "metallicFactor"):
         return _pbr_keys(mat), getattr(mat, "baseColorTexture", None)
-    return _mtl_keys(mat), getattr(mat, "image", None)
+    return _mtl_keys(mat, src), getattr(mat, "image", None)
 
 
 def _pbr_keys(mat) -> dict:
@@ -184,8 +186,9 @@ def shininess_of(rough: float) -> float:
     return float(min(max((2.0 / alpha2 - 2.0) / 4.0, 1.0), 1e4))
 
 
-def _mtl_keys(mat) -> dict:
-    """OBJ/MTL's keys as they are: Ka, Kd, Ks, Ns give ka, kd, ks, shininess (those the file sets)."""
+def _mtl_keys(mat, src: str = "<file>") -> dict:
+    """OBJ/MTL's keys as they are: Ka, Kd, Ks, Ns give ka, kd, ks, shininess (those the file sets);
+    Ke the emission, d (or 1 − Tr) below 1 a blended material of that alpha."""
     keys = {}
     for key, attr in (("ka", "ambient"), ("kd", "diffuse"), ("ks", "specular")):
         value = getattr(mat, attr, None)
@@ -200,7 +203,28 @@ def _mtl_keys(mat) -> dict:
         keys["ke"] = emission
     if {"ka", "kd", "ks", "ke"} & keys.keys():
         keys["color_space"] = "srgb"  # as three.js reads MTL colours: a colour-managed scene decodes them
+    keys.update(_dissolve(mat, src))
     return keys
+
+
+def _dissolve(mat, src: str) -> dict:
+    """MTL ``d`` (opacity) or ``Tr`` (transparency, 1 − d; ``d`` wins where both are given): below 1, a
+    blended material of that alpha; a value that is not a number in [0, 1] is an error naming it."""
+    words = getattr(mat, "kwargs", None) or {}
+    for key, opacity in (("d", lambda x: x), ("tr", lambda x: 1.0 - x)):
+        if key not in words:
+            continue
+        try:
+            value = float((words[key] or [None])[0])
+        except (TypeError, ValueError):
+            value = math.nan
+        if not 0.0 <= value <= 1.0:  # NaN too
+            name = getattr(mat, "name", "?")
+            raise MeshError(f"{src}: material {name}: {'d' if key == 'd' else 'Tr'} must be a number in [0, 1], "
+                            f"got {' '.join(map(str, words[key]))!r}")
+        alpha = opacity(value)
+        return {"alpha_mode": "blend", "alpha": alpha} if alpha < 1.0 else {}
+    return {}
 
 
 def _emission(words) -> tuple[float, ...] | None:
