@@ -121,7 +121,7 @@ MUTANTS = (
            (("    return emitted() + colored(D, S);", "    return emitted() + surface_color() * (D + S);"),),
            tests=("tests/test_colors.py",)),
     Mutant("textures not decoded from sRGB", "shadeview/renderer.py",
-           (("internal_format=GL_SRGB8)", "internal_format=None)"),),
+           (("internal_format=GL_SRGB8_ALPHA8 if alpha else GL_SRGB8)", "internal_format=None)"),),
            tests=("tests/test_color_management.py",)),
     Mutant("the emission map reads the first texture coordinates whatever its set", "shaders/color_frag.glsl",
            (("#define EMISSION_MAP_COORD v_uv2", "#define EMISSION_MAP_COORD v_uv"),),
