@@ -257,3 +257,23 @@ def test_the_faces_of_one_blended_object_are_not_sorted_and_write_no_depth(rende
     assert over.sum() > 2000
     shows = np.abs(frame.color[over] - alone[over]).max(axis=-1) > 0.02
     assert shows.mean() > 0.95  # the far sheet shows over the near one, nearly everywhere (where the colours differ)
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_cut_out_on_the_second_texture_coordinates(renderer, shading):
+    """The diffuse texture on uvs2 (the first set turned a quarter and tiled twice): its alpha is read on that
+    set in the picture and in the facet indices' pass alike."""
+    from shadeview import Mesh
+
+    sheet = textured_sheet()
+    second = np.stack([1.0 - sheet.uvs[:, 1], sheet.uvs[:, 0]], axis=1) * 2.0
+    mesh = Mesh.from_arrays(sheet.positions, sheet.faces, normals="file", file_normals=sheet.vertex_normals,
+                            uvs=sheet.uvs, uvs2=second)
+    picture = alpha_picture()
+    texture = Texture(np.dstack([picture.image, picture.alpha]), uv_set=1)
+    obj = Object(mesh, material=dataclasses.replace(MATERIAL, alpha_mode="mask"), texture=texture)
+    scene = objects_scene([obj], camera=SHEET_CAMERA)
+    assert key_for(scene, "face_id", obj=obj).defines()["TEXTURE_UV2"] == 1
+    frame = compare_with_reference(renderer, scene, shading, p99=ALPHA_TEX_P99, rmse=ALPHA_TEX_RMSE,
+                                   min_covered=1500)[1]
+    assert 0.2 < frame.mask.mean() < 0.8
