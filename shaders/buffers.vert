@@ -18,9 +18,16 @@ flat out vec3 v_normal;
 out vec3 v_normal;
 #endif
 out float v_depth;
+#if INSTANCED
+in float a_face_base;  // per instance: its index times the mesh's facets, for face_id.frag
+flat out float v_face_base;
+#endif
 
 void main() {
     gl_Position = project(a_pos);
-    v_normal = a_normal;
+    v_normal = model_normal(a_normal);
     v_depth = -dot(u_view_z, vec4(scene_position(a_pos), 1.0));
+#if INSTANCED
+    v_face_base = a_face_base;
+#endif
 }

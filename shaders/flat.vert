@@ -18,5 +18,5 @@ in vec3 a_face_normal;
 void main() {
     gl_Position = project(a_pos);
     pass_color();
-    light_vertex(scene_position(a_centroid), a_face_normal);
+    light_vertex(scene_position(a_centroid), model_normal(a_face_normal));
 }

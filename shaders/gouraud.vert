@@ -13,5 +13,5 @@ in vec3 a_normal;
 void main() {
     gl_Position = project(a_pos);
     pass_color();
-    light_vertex(scene_position(a_pos), a_normal);
+    light_vertex(scene_position(a_pos), model_normal(a_normal));
 }

@@ -16,9 +16,9 @@ out vec4 v_tangent;
 void main() {
     gl_Position = project(a_pos);
     v_pos = scene_position(a_pos);
-    v_normal = a_normal;
+    v_normal = model_normal(a_normal);
 #if HAS_NORMAL_MAP
-    v_tangent = a_tangent;
+    v_tangent = model_tangent(a_tangent);
 #endif
     pass_color();
 }

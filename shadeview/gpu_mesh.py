@@ -5,6 +5,10 @@ Flat shading draws a re-indexed copy in which every facet owns its provoking
 (last) vertex, whose attributes are the facet's centroid and normal, so the
 facet's intensity is computed once there and rides on a ``flat`` varying.
 Positions are sent relative to the mesh centre, converted from float64 once.
+An instanced object adds one per-instance buffer (divisor 1) beside the mesh's,
+made on the host in float64 (``InstanceGroup``): each instance's model matrix,
+its translation relative to the object's centre, the inverse transpose of its
+linear part for the normals, and its first facet's number.
 """
 
 from __future__ import annotations
@@ -26,6 +30,40 @@ LAYOUTS = {
              "flat_indices"),
 }
 FORMATS = {"a_uv": "2f", "a_uv2": "2f", "a_tangent": "4f"}  # every other attribute is a vec3
+# The per-instance attributes, in the order of one instance's record, with their float counts.
+INSTANCE_ATTRIBUTES = (("a_model", 16), ("a_normal_matrix", 9), ("a_face_base", 1))
+
+
+def instance_records(instances: np.ndarray, mesh_center: np.ndarray, center: np.ndarray,
+                     n_faces: int) -> np.ndarray:
+    """(N, 26) float64 records of ``INSTANCE_ATTRIBUTES`` (GLSL's matrices column by column): the model
+    matrix that takes positions relative to the mesh's centre to positions relative to ``center`` (the
+    object's), in float64 so that only the small result is rounded; inv(A)^T of its linear part A; and
+    k·F, instance k's first facet within its object."""
+    linear = instances[:, :3, :3]
+    model = np.zeros((len(instances), 4, 4))
+    model[:, :3, :3] = linear
+    model[:, :3, 3] = linear @ mesh_center + instances[:, :3, 3] - center
+    model[:, 3, 3] = 1.0
+    normal = np.linalg.inv(linear)  # inv(A)^T, stored column by column: inv(A) row by row
+    base = np.arange(len(instances), dtype=np.float64) * n_faces
+    return np.concatenate([model.transpose(0, 2, 1).reshape(-1, 16), normal.reshape(-1, 9), base[:, None]], axis=1)
+
+
+class InstanceGroup:
+    """The instances of one object that one draw call covers: those that keep the winding, or those
+    that mirror it (drawn with the front face turned, so culling and two-sided lighting stay right)."""
+
+    def __init__(self, ctx: moderngl.Context, records: np.ndarray, mirrored: bool):
+        self.buffer = ctx.buffer(np.ascontiguousarray(records, dtype="f4"))
+        self.count = len(records)
+        self.mirrored = mirrored
+
+    def content(self, program: moderngl.Program) -> tuple:
+        """The vertex array's entry for this buffer: the attributes the program reads, padding for the rest."""
+        names = [n for n, _ in INSTANCE_ATTRIBUTES if n in program and isinstance(program[n], moderngl.Attribute)]
+        fmt = " ".join(f"{k}f" if n in names else f"{4 * k}x" for n, k in INSTANCE_ATTRIBUTES)
+        return (self.buffer, fmt + "/i", *names)
 
 
 def flat_layout(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
@@ -55,6 +93,7 @@ class GpuMesh:
         self.origin = mesh.center.copy()
         self._buffers: dict[str, moderngl.Buffer] = {}
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
+        self._instances: dict[int, tuple] = {}  # id(instances) -> (weakref to them, their groups)
         self.uploads = 0  # for tests: buffers sent to the GPU
 
     @property
@@ -110,8 +149,33 @@ class GpuMesh:
             return data
         raise KeyError(name)
 
-    def vao(self, program: moderngl.Program, attributes: tuple[str, ...], layout: str = "smooth") -> moderngl.VertexArray:
-        key = (program.glo, attributes, layout)
+    def instance_groups(self, instances: np.ndarray, center: np.ndarray) -> list[InstanceGroup]:
+        """The per-instance buffers of an object that draws this mesh at ``instances`` (its centre ``center``),
+        uploaded once: one group of the instances that keep the winding, one of those that mirror it."""
+        entry = self._instances.get(id(instances))
+        if entry is not None and entry[0]() is instances:
+            return entry[1]
+        for key in [k for k, (ref, _) in self._instances.items() if ref() is None or k == id(instances)]:
+            self._drop_instances(key)  # instances gone, or their id reused by new ones
+        records = instance_records(instances, self.origin, center, self.n_faces)
+        mirrored = np.linalg.det(instances[:, :3, :3]) < 0
+        groups = [InstanceGroup(self.ctx, records[mirrored == side], bool(side))
+                  for side in (False, True) if (mirrored == side).any()]
+        self.uploads += len(groups)
+        self._instances[id(instances)] = (weakref.ref(instances), groups)
+        return groups
+
+    def _drop_instances(self, key: int) -> None:
+        _, groups = self._instances.pop(key)
+        names = {("instances", g.buffer.glo) for g in groups}
+        for k in [k for k in self._vaos if len(k) > 3 and k[3] in names]:
+            self._vaos.pop(k).release()
+        for g in groups:
+            g.buffer.release()
+
+    def vao(self, program: moderngl.Program, attributes: tuple[str, ...], layout: str = "smooth",
+            instances: InstanceGroup | None = None) -> moderngl.VertexArray:
+        key = (program.glo, attributes, layout) + (() if instances is None else (("instances", instances.buffer.glo),))
         vao = self._vaos.get(key)
         if vao is None:
             # The compiler drops inputs a variant never reads (an ambient-only scene
@@ -119,6 +183,8 @@ class GpuMesh:
             present = [a for a in attributes if a in program and isinstance(program[a], moderngl.Attribute)]
             sources, index_name = LAYOUTS[layout]
             content = [(self.buffer(sources[a]), FORMATS.get(a, "3f"), a) for a in present]
+            if instances is not None:
+                content.append(instances.content(program))
             index = self.buffer(index_name)
             vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
             self._vaos[key] = vao
@@ -156,5 +222,9 @@ class GpuMesh:
     def release(self) -> None:
         for obj in (*self._vaos.values(), *self._buffers.values()):
             obj.release()
+        for _, groups in self._instances.values():
+            for g in groups:
+                g.buffer.release()
         self._vaos.clear()
         self._buffers.clear()
+        self._instances.clear()

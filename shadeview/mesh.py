@@ -8,6 +8,7 @@ module is testable without a context.
 from __future__ import annotations
 
 import os
+import weakref
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -25,6 +26,9 @@ NORMAL_MODES = ("auto",) + WEIGHTINGS + ("file", "exact")
 # A limit that turns an out-of-memory kill into a clear error (README: "Limits"; loaders has the file size's).
 # A face costs about 100 bytes of peak host memory while it loads (benchmarks/large_scan.md) and 100 on the GPU.
 DEFAULT_MAX_FACES = 20_000_000
+# Instances of one object (SHADEVIEW_MAX_INSTANCES): each costs 104 bytes on the GPU and its faces count
+# against SHADEVIEW_MAX_FACES as if they were its own.
+DEFAULT_MAX_INSTANCES = 1_000_000
 _EDGE_BLOCK = 1 << 14  # faces a block of closed_and_consistent
 _ASIDE = np.iinfo(np.int64).max  # a loop's key in closed_and_consistent: past every key (n² < 2⁶³)
 
@@ -387,11 +391,59 @@ def _keys_pair_up(keys: np.ndarray, half: int) -> bool:
     return bool(np.array_equal(-down[::-1], up) and not (up[1:] == up[:-1]).any())
 
 
+def checked_instances(values, n_faces: int, source: str) -> np.ndarray:
+    """(N, 4, 4) float64 model matrices, checked where they enter: finite, affine, none singular (the
+    rule of ``Mesh.transformed``), N within SHADEVIEW_MAX_INSTANCES and N·faces within SHADEVIEW_MAX_FACES.
+    A read-only copy; an array this returned comes back as it is (a copied scene keeps its GPU buffers)."""
+    if isinstance(values, np.ndarray) and _CHECKED.get(id(values)) is values and len(values) * n_faces <= limit(
+            "SHADEVIEW_MAX_FACES", DEFAULT_MAX_FACES):
+        return values
+    m = np.array(values, dtype=np.float64)
+    if m.ndim != 3 or m.shape[1:] != (4, 4) or len(m) == 0:
+        raise MeshError(f"{source}: instances must be a non-empty (N, 4, 4) array of model matrices, got {m.shape}")
+    cap = limit("SHADEVIEW_MAX_INSTANCES", DEFAULT_MAX_INSTANCES)
+    if len(m) > cap:
+        raise MeshError(f"{source}: {len(m):,} instances exceed the limit of {cap:,} (SHADEVIEW_MAX_INSTANCES)")
+    check_face_count(len(m) * n_faces, source)
+    if not np.isfinite(m).all():
+        raise MeshError(f"{source}: NaN or Inf in the instance matrices")
+    if not (m[:, 3] == [0.0, 0.0, 0.0, 1.0]).all():
+        raise MeshError(f"{source}: an instance matrix's last row must be [0, 0, 0, 1] (affine)")
+    det = np.linalg.det(m[:, :3, :3])
+    scale = np.abs(m[:, :3, :3]).max(axis=(1, 2))
+    bad = np.flatnonzero(~(np.abs(det) > 1e-12 * scale**3))
+    if len(bad):
+        raise MeshError(f"{source}: instance {bad[0]} is singular (determinant {det[bad[0]]:.3g})")
+    m.flags.writeable = False
+    _CHECKED[id(m)] = m
+    return m
+
+
+_CHECKED: "weakref.WeakValueDictionary[int, np.ndarray]" = weakref.WeakValueDictionary()
+
+
+def instanced_mesh(mesh: "Mesh", instances: np.ndarray, source: str) -> "Mesh":
+    """The mesh copied once per instance into one mesh, in float64: positions under each matrix, normals
+    under its inverse transpose, the winding reversed where one mirrors (for overlays and counts; the
+    renderer draws the instances from one copy)."""
+    linear, shift = instances[:, :3, :3], instances[:, :3, 3]
+    positions = np.einsum("nij,vj->nvi", linear, mesh.positions) + shift[:, None]
+    normals = np.einsum("nji,vj->nvi", np.linalg.inv(linear), mesh.vertex_normals)  # inv(A)^T n
+    mirrored = np.linalg.det(linear) < 0
+    faces = np.where(mirrored[:, None, None], mesh.faces[None][..., [0, 2, 1]], mesh.faces[None])
+    faces = faces + (np.arange(len(instances)) * len(mesh.positions))[:, None, None]
+    tile = lambda a: None if a is None else np.tile(a, (len(instances), 1))  # noqa: E731
+    return Mesh.from_arrays(positions.reshape(-1, 3), faces.reshape(-1, 3), normals="file",
+                            file_normals=normals.reshape(-1, 3), source=source, colors=tile(mesh.colors),
+                            uvs=tile(mesh.uvs), uvs2=tile(mesh.uvs2), color_space=mesh.color_space)
+
+
 @dataclass(eq=False)
 class Part:
     """One geometry of a mesh file, in world coordinates: its mesh, the material
     keys the file sets (a dict of Material fields, or None), its diffuse texture,
-    its normal map and the map's scale."""
+    its normal map and the map's scale; with ``instances`` (glTF's EXT_mesh_gpu_instancing), the mesh is
+    in its own frame and each (4, 4) world matrix places one copy."""
 
     mesh: Mesh
     material: dict | None = None
@@ -401,6 +453,7 @@ class Part:
     normal_scale: float = 1.0
     emission_map: object = None  # an sRGB Texture the emission factor multiplies (glTF emissiveTexture), or None
     linear_workflow: bool = False  # the format defines linear lighting and sRGB output (glTF)
+    instances: np.ndarray | None = None  # (N, 4, 4) float64 world matrices, or None: the mesh is in the world
 
 
 def merge_meshes(meshes, source: str) -> Mesh:

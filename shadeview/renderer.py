@@ -75,6 +75,8 @@ class Renderer:
         self.band_bytes = limit("SHADEVIEW_BAND_BYTES", BAND_BYTES)
         self._band_viewport: tuple[int, int, int, int] | None = None  # the band being drawn, else None
         self.objects_drawn = 0
+        self.draw_calls = 0  # for tests and benchmarks: the picture's draw calls in the last frame
+        self._front_face = "ccw"  # the frame's front face, which a mirroring group of instances turns
         self._cull_all = False  # the frame's own culling, which a single-sided material adds to per object
 
     # --- public API ----------------------------------------------------------
@@ -332,7 +334,7 @@ class Renderer:
         ctx.depth_func = "<"
         ctx.provoking_vertex = moderngl.LAST_VERTEX_CONVENTION  # flat shading's facet owns its last vertex
         # The Y flip mirrors the winding: culling and gl_FrontFacing (two-sided lighting) both need this.
-        ctx.front_face = "cw" if flip_y else "ccw"
+        ctx.front_face = self._front_face = "cw" if flip_y else "ccw"
         ctx.cull_face = "back"
         self._cull_all = cull
         self._cull(cull)
@@ -403,8 +405,8 @@ class Renderer:
         objects = scene.objects
         if len(objects) == 1:  # nothing to gain: the one object is what the camera frames
             return [(0, objects[0], self.gpu_mesh(objects[0].mesh))]
-        centers = np.array([o.mesh.center for o in objects]) - view.origin
-        seen = spheres_visible(view.mvp, centers, [o.mesh.radius for o in objects])
+        centers = np.array([o.extent.center for o in objects]) - view.origin  # every instance's sphere within
+        seen = spheres_visible(view.mvp, centers, [o.extent.radius for o in objects])
         return [(i, o, self.gpu_mesh(o.mesh, len(objects))) for i, o in enumerate(objects) if seen[i]]
 
     def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
@@ -436,7 +438,10 @@ class Renderer:
             # A technique's own key (the benchmark's twins) need not know the pictures: none are bound then.
             bump = (obj.normal_map, obj.normal_scale) if getattr(key, "normal_map", False) else (None, 1.0)
             glow = obj.emission_map if getattr(key, "emission_map", False) else None
-            groups.setdefault((key, scene.material_of(obj), obj.texture, bump, glow), []).append(gpu)
+            if obj.instances is not None and not getattr(key, "instanced", False):
+                raise ShadeviewError(f"technique {technique.name} draws no instances")
+            groups.setdefault((key, scene.material_of(obj), obj.texture, bump, glow), []).append((gpu, obj))
+        self.draw_calls = 0
         for (key, material, texture, (normal_map, normal_scale), emission_map), gpus in groups.items():
             prog = self.programs.get(key)
             shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
@@ -454,17 +459,33 @@ class Renderer:
                 prog.set_sampler("u_emission_map", 2)
             offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
             self._cull(self._cull_all or culls_back_faces(material))
-            for i, gpu in enumerate(gpus):
+            for i, (gpu, obj) in enumerate(gpus):
+                # The object's centre: its mesh's, or its instances' (their matrices are relative to it).
+                origin = obj.extent.center
                 if offset:
-                    shared["u_offset"] = gpu.origin - view.origin
-                elif np.any(gpu.origin != view.origin):
+                    shared["u_offset"] = origin - view.origin
+                elif np.any(origin != view.origin):
                     raise ShadeviewError(f"technique {technique.name} draws a scene of one object only")
                 if i == 0:
                     prog.set_uniforms(shared)
                 elif offset:
                     prog.write("u_offset", shared["u_offset"])
-                gpu.vao(prog.program, technique.attributes, technique.layout).render(moderngl.TRIANGLES)
-        self._cull(self._cull_all)  # the buffers' passes and the overlays draw as the frame does
+                self.draw_calls += self._render(prog, gpu, obj, technique.attributes, technique.layout)
+        self._cull(self._cull_all)
+
+    def _render(self, prog, gpu: GpuMesh, obj: Object, attributes: tuple[str, ...], layout: str) -> int:
+        """Draw the object's mesh, once per instance where it has instances, and return the draw calls:
+        one, or one per group of instances (those that mirror are drawn with the front face turned)."""
+        if obj.instances is None:
+            gpu.vao(prog.program, attributes, layout).render(moderngl.TRIANGLES)
+            return 1
+        groups = gpu.instance_groups(obj.instances, obj.extent.center)
+        for group in groups:
+            if group.mirrored:  # its winding is reversed, so what faces the eye winds the other way
+                self.ctx.front_face = "ccw" if self._front_face == "cw" else "cw"
+            gpu.vao(prog.program, attributes, layout, group).render(moderngl.TRIANGLES, instances=group.count)
+            self.ctx.front_face = self._front_face
+        return len(groups)  # the buffers' passes and the overlays draw as the frame does
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
         """Unlit line overlays on the shaded mesh: its edges, its vertex normals, or world segments."""
@@ -521,17 +542,17 @@ class Renderer:
         self._use(fbo)
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = techniques.get(shading).layout == "flat"  # facet normals in the buffers, as the picture shows
-        prog = self.programs.get(key_for(scene, stage, face_normals=flat))
         uniforms = {"u_mvp": view.mvp.T, **uniforms}
-        bases = np.concatenate([[0], np.cumsum([o.mesh.n_faces for o in scene.objects])])
+        bases = np.concatenate([[0], np.cumsum([o.n_faces for o in scene.objects])])  # every instance counted
         for index, obj, gpu in self._visible(scene, view):
+            prog = self.programs.get(key_for(scene, stage, face_normals=flat, obj=obj))
             self._cull(self._cull_all or culls_back_faces(scene.material_of(obj)))  # as the picture drew it
             if prog.key.offset:
-                uniforms["u_offset"] = gpu.origin - view.origin
+                uniforms["u_offset"] = obj.extent.center - view.origin
                 if stage == "face_id":  # facets numbered across the objects, in their order
                     uniforms["u_face_base"] = np.array(float(bases[index]))
             prog.set_uniforms(uniforms)
-            gpu.vao(prog.program, attributes, "flat" if flat else "smooth").render(moderngl.TRIANGLES)
+            self._render(prog, gpu, obj, attributes, "flat" if flat else "smooth")
         self._cull(self._cull_all)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:

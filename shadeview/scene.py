@@ -23,7 +23,8 @@ from . import schema as S
 from . import shading_models
 from .camera import frame_sphere
 from .errors import SceneError
-from .mesh import Mesh, merge_meshes
+from .errors import MeshError
+from .mesh import Mesh, checked_instances, instanced_mesh, merge_meshes
 from .texture import Texture
 from .srgb import decode
 from .vectors import unit, usable
@@ -137,6 +138,37 @@ class Object:
     # The file's format defines a linear workflow (glTF: linear lighting, sRGB output), which a scene
     # that leaves render.srgb unset follows.
     linear_workflow: bool = False
+    # (N, 4, 4) model matrices (column vectors), float64: the mesh is then in its own frame and drawn
+    # once per matrix, in one draw call (glTF EXT_mesh_gpu_instancing); None: the mesh is in the world.
+    instances: np.ndarray | None = None
+
+    @property
+    def n_instances(self) -> int:
+        return 1 if self.instances is None else len(self.instances)
+
+    @property
+    def n_faces(self) -> int:
+        """The faces drawn: the mesh's, once per instance."""
+        return self.mesh.n_faces * self.n_instances
+
+    @cached_property
+    def extent(self) -> "Extent":
+        """Where the object lies in the world: its mesh's box and sphere, or every instance's."""
+        m = self.mesh
+        if self.instances is None:
+            return Extent(m.bounds, m.center, m.radius)
+        return instanced_extent(m, self.instances)
+
+    @property
+    def bounds(self) -> "Bounds":
+        return Bounds(self.extent.center, self.extent.radius)
+
+    @cached_property
+    def world_mesh(self) -> Mesh:
+        """The mesh as the world sees it: itself, or a copy per instance merged into one (overlays, counts)."""
+        if self.instances is None:
+            return self.mesh
+        return instanced_mesh(self.mesh, self.instances, self.mesh.source)
 
 
 @functools.lru_cache(maxsize=256)
@@ -153,6 +185,30 @@ class Bounds(NamedTuple):
 
     center: np.ndarray
     radius: float
+
+
+class Extent(NamedTuple):
+    """An object's box (2, 3) and a sphere about the box's centre that holds it, in the world."""
+
+    box: np.ndarray
+    center: np.ndarray
+    radius: float
+
+
+def instanced_extent(mesh: Mesh, instances: np.ndarray) -> Extent:
+    """The box of every instance's transformed box, and a sphere about its centre: the smaller of one
+    reaching round each instance's sphere (the mesh's, moved and grown by the matrix's largest stretch)
+    and one reaching the box's farthest corner. No pass over the vertices."""
+    lo, hi = mesh.bounds
+    corners = np.array(np.meshgrid(*zip(lo, hi), indexing="ij")).reshape(3, -1).T  # (8, 3)
+    linear, shift = instances[:, :3, :3], instances[:, :3, 3]
+    moved = np.einsum("nij,kj->nki", linear, corners) + shift[:, None]
+    box = np.array([moved.min(axis=(0, 1)), moved.max(axis=(0, 1))])
+    center = box.mean(axis=0)
+    stretch = np.linalg.norm(linear, ord=2, axis=(1, 2))
+    around = np.linalg.norm(linear @ mesh.center + shift - center, axis=1) + stretch * mesh.radius
+    corner = float(np.linalg.norm(np.maximum(np.abs(box[0] - center), np.abs(box[1] - center))))
+    return Extent(box, center, max(min(float(around.max()), corner), 1e-300))
 
 
 @dataclass(frozen=True, eq=False)
@@ -211,6 +267,11 @@ class Scene:
                                          "texture coordinates (uv_set 1), and the mesh has none")
             if not (isinstance(obj.normal_scale, (int, float)) and math.isfinite(obj.normal_scale)):
                 raise SceneError(f"{self.source}: {where}: normal_scale: expected a finite number")
+            if obj.instances is not None:
+                try:
+                    obj = dataclasses.replace(obj, instances=checked_instances(obj.instances, obj.mesh.n_faces, ""))
+                except MeshError as exc:
+                    raise SceneError(f"{self.source}: {where}.instances: {str(exc).removeprefix(': ')}") from None
             if obj.material is not None:
                 try:
                     obj = dataclasses.replace(obj, material=Material(
@@ -292,13 +353,14 @@ class Scene:
 
     @property
     def n_faces(self) -> int:
-        return sum(o.mesh.n_faces for o in self.objects)
+        """The faces drawn, every instance counted."""
+        return sum(o.n_faces for o in self.objects)
 
     @cached_property
     def merged_mesh(self) -> Mesh:
-        """Every object's mesh as one (the mesh itself for one object): for overlays, picking and
-        counts, which see the scene as one surface; drawing keeps the objects apart."""
-        return merge_meshes([o.mesh for o in self.objects], self.source)
+        """Every object's mesh as one, instances expanded (the mesh itself for one uninstanced object):
+        for overlays, picking and counts, which see the scene as one surface; drawing keeps the objects apart."""
+        return merge_meshes([o.world_mesh for o in self.objects], self.source)
 
     def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
         """The command line's overrides (None keeps the scene's): a ``replace`` of the render settings."""
@@ -330,23 +392,23 @@ def lights_by_type(lights) -> LightsByType:
 
 
 def bounds_of(objects) -> Bounds:
-    """The bounding sphere of the objects: the one mesh's own for a single object."""
+    """The bounding sphere of the objects, in the world (instances counted): the one object's own for one."""
     if len(objects) == 1:
-        m = objects[0].mesh
-        return Bounds(m.center, m.radius)
-    return merged_bounds([o.mesh for o in objects])
+        return objects[0].bounds
+    return merged_bounds([o.extent for o in objects])
 
 
-def merged_bounds(meshes) -> Bounds:
-    """A sphere about the meshes' joint bounding box centre that holds every one of them.
+def merged_bounds(extents) -> Bounds:
+    """A sphere about the joint bounding box centre of ``extents`` (meshes, or objects' ``Extent``) that
+    holds every one of them.
 
-    Each mesh is held by two spheres about that centre, both without a pass over
+    Each is held by two spheres about that centre, both without a pass over
     its vertices: one reaching round its own bounding sphere, one reaching its
     box's farthest corner; the smaller counts. The corner one is exact for the
     six faces of a box stored as six parts, where the first is 1.4 times too big."""
-    boxes = np.array([m.bounds for m in meshes])  # (M, 2, 3)
+    boxes = np.array([e.box if isinstance(e, Extent) else e.bounds for e in extents])  # (M, 2, 3)
     center = (boxes[:, 0].min(axis=0) + boxes[:, 1].max(axis=0)) / 2
-    around = np.array([np.linalg.norm(m.center - center) + m.radius for m in meshes])
+    around = np.array([np.linalg.norm(e.center - center) + e.radius for e in extents])
     far = np.maximum(np.abs(boxes[:, 0] - center), np.abs(boxes[:, 1] - center))  # the farthest corner, per axis
     corner = np.sqrt((far**2).sum(axis=1))
     return Bounds(center, float(np.minimum(around, corner).max()))

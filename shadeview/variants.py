@@ -59,6 +59,7 @@ class VariantKey:
     emission_map: bool = False  # the emission is ke times the object's emission map (a_uv, a sampler)
     texture_uv2: bool = False  # the diffuse texture reads the mesh's second texture coordinates (a_uv2)
     emission_map_uv2: bool = False  # the emission map does
+    instanced: bool = False  # the object is drawn once per instance: per-instance model and normal matrices
 
     @property
     def lit(self) -> bool:
@@ -66,6 +67,8 @@ class VariantKey:
 
     def defines(self) -> dict[str, int]:
         d = {"FLIP_Y": int(self.flip_y), "OBJECT_OFFSET": int(self.offset)}
+        if self.instanced:  # absent otherwise, so an uninstanced program is the same text as before
+            d["INSTANCED"] = 1
         if self.stage in ("buffers", "face_id"):
             d["FACE_NORMALS"] = int(self.face_normals)
         if self.lit:
@@ -106,10 +109,12 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     offset = len(scene.objects) > 1
     lights = scene.lights
     m = scene.material_of(obj)
+    instanced = obj.instances is not None
     if shading_models.model(stage) is None:
-        # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several.
-        offset = offset and stage in ("buffers", "face_id")
-        return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset)
+        # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several, and instances.
+        buffers = stage in ("buffers", "face_id")
+        return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset and buffers,
+                          instanced=instanced and buffers)
     by = lights_by_type(lights)
     if m.unlit:
         # I = E + C·kd: the ambient term's program with kd for ka·ΣIa, and no light at all.
@@ -136,7 +141,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         srgb=scene.srgb,
         flip_y=flip_y,
         nonfinite_flag=nonfinite_flag,
-        two_sided=lit_from_behind(scene, m) and shows_back_faces(scene, obj.mesh),
+        two_sided=lit_from_behind(scene, m) and shows_back_faces(scene, obj),
         offset=offset,
         vertex_color=obj.mesh.colors is not None,
         decode_vertex_color=obj.mesh.colors is not None and scene.srgb and obj.mesh.color_space == "srgb",
@@ -148,6 +153,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         emission_map=obj.emission_map is not None and any(m.ke),
         texture_uv2=obj.texture is not None and obj.texture.uv_set == 1,
         emission_map_uv2=obj.emission_map is not None and any(m.ke) and obj.emission_map.uv_set == 1,
+        instanced=instanced,
     )
 
 
@@ -162,15 +168,24 @@ def culls_back_faces(material: Material) -> bool:
     return material.double_sided is False
 
 
-def shows_back_faces(scene: Scene, mesh) -> bool:
-    """Whether a back face of ``mesh`` can be seen: always for an open mesh; for a
-    closed, consistently wound one (inside-out files are re-wound when they load)
-    only when the eye, or the near plane, reaches inside its bounding sphere."""
+def shows_back_faces(scene: Scene, obj) -> bool:
+    """Whether a back face of ``obj`` (an Object, or a bare Mesh) can be seen: always for an open mesh;
+    for a closed, consistently wound one (inside-out files are re-wound when they load) only when the
+    eye, or the near plane, reaches inside its bounding sphere, or any instance's (a mirroring
+    instance reverses its winding, and the renderer its front face with it)."""
     cam = scene.camera
+    mesh = obj.mesh if isinstance(obj, Object) else obj
     if not mesh.is_closed:
         return True
-    reach = float(np.linalg.norm(np.subtract(cam.eye, mesh.center))) - (cam.near or 0.0)
-    return reach <= mesh.radius
+    instances = obj.instances if isinstance(obj, Object) else None
+    if instances is None:
+        centers, radii = mesh.center[None], np.array([mesh.radius])
+    else:
+        linear = instances[:, :3, :3]
+        centers = linear @ mesh.center + instances[:, :3, 3]
+        radii = np.linalg.norm(linear, ord=2, axis=(1, 2)) * mesh.radius
+    reach = np.linalg.norm(np.subtract(cam.eye, centers), axis=1) - (cam.near or 0.0)
+    return bool((reach <= radii).any())
 
 
 def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.ndarray,
