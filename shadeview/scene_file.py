@@ -14,11 +14,13 @@ import json
 import os
 import tomllib
 
+import numpy as np
+
 from . import schema as S
 from .errors import MeshError, SceneError
 from .files import allowing, read_regular
 from .loaders import file_cameras, load_parts
-from .mesh import NORMAL_MODES, Mesh, Part
+from .mesh import NORMAL_MODES, Mesh, Part, checked_instances
 from .primitives import MIN_INT, PARAMETERS, make_primitive
 from .scene import (CAMERA_FIELDS, MATERIAL_FIELDS, RENDER_FIELDS, Camera, Material, Object, RenderSettings, Scene,
                     bounds_of, check_camera, default_camera, default_lights, light_from_table)
@@ -65,7 +67,8 @@ def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = 
         material = Material(**{**dataclasses.asdict(Material()), **keys}) if (part.material or table) else None
         label = name if len(parts) == 1 else (f"{name}/{part.name}" if name else part.name)
         out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture,
-                          part.normal_map, part.normal_scale, part.emission_map, part.linear_workflow))
+                          part.normal_map, part.normal_scale, part.emission_map, part.linear_workflow,
+                          instances=part.instances))
     return tuple(out)
 
 
@@ -196,14 +199,43 @@ def _build_parts(table, base_dir: str, source: str, where: str = "mesh") -> list
     if ("path" in table) == ("primitive" in table):
         raise S.Invalid(where, "give exactly one of path = ... or primitive = ...")
     transform = S.matrix4(table["transform"], f"{where}.transform") if "transform" in table else None
-    table = {k: v for k, v in table.items() if k != "transform"}
+    instances = _instances(table["instances"], f"{where}.instances") if "instances" in table else None
+    table = {k: v for k, v in table.items() if k not in ("transform", "instances")}
     parts = _load_mesh_table(table, base_dir, where)
-    if transform is None:
+    if transform is not None:
+        try:
+            # A part the file instances keeps its mesh in its own frame: the transform goes on its instances.
+            parts = [dataclasses.replace(p, mesh=p.mesh.transformed(transform)) if p.instances is None
+                     else dataclasses.replace(p, instances=np.asarray(transform) @ p.instances) for p in parts]
+        except MeshError as exc:
+            raise S.Invalid(f"{where}.transform", str(exc).split(": ", 1)[-1]) from None
+    if instances is None:
         return parts
-    try:
-        return [dataclasses.replace(p, mesh=p.mesh.transformed(transform)) for p in parts]
-    except MeshError as exc:
-        raise S.Invalid(f"{where}.transform", str(exc).split(": ", 1)[-1]) from None
+    out = []
+    for p in parts:  # each of the scene's instances places every instance the file gives
+        own = p.instances if p.instances is not None else np.eye(4)[None]
+        placed = (instances[:, None] @ own[None]).reshape(-1, 4, 4)
+        try:
+            out.append(dataclasses.replace(p, instances=checked_instances(placed, p.mesh.n_faces, "")))
+        except MeshError as exc:
+            raise S.Invalid(f"{where}.instances", str(exc).removeprefix(": ")) from None
+    return out
+
+
+def _instances(value, path: str) -> np.ndarray:
+    """A mesh table's ``instances``: a non-empty list whose items are translations [x, y, z] or 4×4
+    model matrices (four rows of four numbers), as (N, 4, 4) float64."""
+    if not isinstance(value, list) or not value:
+        raise S.Invalid(path, "expected a non-empty list of translations [x, y, z] or 4x4 matrices")
+    out = np.tile(np.eye(4), (len(value), 1, 1))
+    for i, item in enumerate(value):
+        if isinstance(item, (list, tuple)) and len(item) == 3:
+            out[i, :3, 3] = S.vec3()(item, f"{path}[{i}]")
+        elif isinstance(item, (list, tuple)) and len(item) == 4:
+            out[i] = S.matrix4(item, f"{path}[{i}]")
+        else:
+            raise S.Invalid(f"{path}[{i}]", "expected a translation [x, y, z] or a 4x4 matrix (4 rows of 4 numbers)")
+    return out
 
 
 def _load_mesh_table(table: dict, base_dir: str, where: str = "mesh") -> list[Part]:

@@ -206,7 +206,7 @@ MUTANTS = (
     Mutant("triangle strips not alternated", "shadeview/loaders/gltf_scene.py",
            (("odd = i % 2", "odd = i * 0"),), tests=GLTF_READER),
     Mutant("glTF instances placed at their node alone", "shadeview/loaders/gltf_scene.py",
-           (("return list(world @ m)", "return [world] * n"),), tests=GLTF_READER),
+           (("return world @ m", "return np.repeat(world[None], n, axis=0)"),), tests=GLTF_READER),
     Mutant("KHR_texture_transform rotation sign flipped", "shadeview/loaders/gltf_materials.py",
            (("[c * u + s * v + ox, -s * u + c * v + oy]", "[c * u - s * v + ox, s * u + c * v + oy]"),),
            tests=GLTF_READER),

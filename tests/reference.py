@@ -168,11 +168,13 @@ def srgb_encode(c):
 
 def _parts(scene):
     """(mesh, material, texture) of each object, in order; a one-mesh scene is one part. A material whose
-    colours are sRGB-coded (MTL's) has them decoded where the scene manages colour."""
+    colours are sRGB-coded (MTL's) has them decoded where the scene manages colour. An object's instances
+    are expanded here (``expand_instances``), so the ray cast sees every copy."""
     objects = getattr(scene, "objects", None) or ()
     if not objects:
         return [(scene.mesh, _lighting_material(scene.material, managed(scene)), None)]
-    return [(o.mesh, _lighting_material(o.material if o.material is not None else scene.material, managed(scene)),
+    return [(expand_instances(o.mesh, getattr(o, "instances", None)),
+             _lighting_material(o.material if o.material is not None else scene.material, managed(scene)),
              getattr(o, "texture", None)) for o in objects]
 
 
@@ -181,6 +183,35 @@ def _lighting_material(m, manage):
         return m
     colours = {k: tuple(srgb_decode(getattr(m, k))) for k in ("ka", "kd", "ks", "ke")}
     return dataclasses.replace(m, color_space="linear", **colours)
+
+
+class _Copies:
+    """A mesh's arrays copied once per instance: what the reference reads of a mesh."""
+
+    def __init__(self, positions, faces, vertex_normals, colors, uvs, uvs2, color_space):
+        self.positions, self.faces, self.vertex_normals, self.colors, self.uvs = (
+            positions, faces, vertex_normals, colors, uvs)
+        self.uvs2, self.color_space = uvs2, color_space
+
+
+def expand_instances(mesh, instances):
+    """The mesh once per (4, 4) model matrix M = [A | t], in float64: positions A·p + t, normals
+    inv(A)^T·n made unit, and the winding of a copy whose A mirrors (det A < 0) reversed, as glTF
+    says of a mirroring node, so that its faces keep facing out. The mesh itself without instances."""
+    if instances is None:
+        return mesh
+    copies = []
+    for k, m in enumerate(np.asarray(instances, float)):
+        a, t = m[:3, :3], m[:3, 3]
+        p = mesh.positions @ a.T + t
+        n = _unit(mesh.vertex_normals @ np.linalg.inv(a))  # rows: (inv(A)^T n)^T = n^T inv(A)
+        f = mesh.faces[:, [0, 2, 1]] if np.linalg.det(a) < 0 else mesh.faces
+        copies.append((p, f + k * len(mesh.positions), n))
+    tile = lambda a: None if a is None else np.concatenate([a] * len(copies))  # noqa: E731
+    return _Copies(np.concatenate([c[0] for c in copies]), np.concatenate([c[1] for c in copies]),
+                   np.concatenate([c[2] for c in copies]), tile(getattr(mesh, "colors", None)),
+                   tile(getattr(mesh, "uvs", None)), tile(getattr(mesh, "uvs2", None)),
+                   getattr(mesh, "color_space", "linear"))
 
 
 def render_reference(scene, shading, width=None, height=None, clamp=True):

@@ -187,3 +187,18 @@ def plane(mirrored=False) -> Mesh:
     if mirrored:
         uvs[:, 0] = 1.0 - uvs[:, 0]
     return Mesh.from_arrays(p.positions, p.faces, normals="file", file_normals=p.vertex_normals, uvs=uvs)
+
+
+# Instanced objects (EXT_mesh_gpu_instancing): one mesh drawn at several model matrices.
+
+def instance_matrices(mirrored=True) -> np.ndarray:
+    """Four model matrices about the origin: a plain move, a rotation, a non-uniform scale with a shear
+    (normals must follow its inverse transpose) and, when ``mirrored``, a mirror (det < 0: the winding
+    reverses, and so must the front face)."""
+    shear = np.array([[0.7, 0.25, 0.0], [0.0, 1.2, 0.0], [0.0, 0.0, 0.5]])
+    last = np.diag([-0.8, 0.8, 0.8]) @ rotation((0, 1, 0), 0.6) if mirrored else rotation((1, 1, 0), 0.9) * 0.8
+    return np.array([affine(np.eye(3) * 0.7, (-1.1, 0.55, 0.0)), affine(rotation((0, 0, 1), 0.8) * 0.6, (0.9, 0.6, -0.3)),
+                     affine(shear, (-0.9, -0.7, 0.2)), affine(last, (1.0, -0.6, 0.0))])
+
+
+INSTANCE_CAMERA = Camera(eye=(0.7, 1.6, 4.6), target=(0.0, 0.0, 0.0), fov=45)

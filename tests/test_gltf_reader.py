@@ -157,7 +157,7 @@ def test_the_default_scene_else_scene_zero_else_every_root(tmp_path):
     assert [p.name for p in _parts(g.write_gltf(tmp_path / "c.gltf"))] == ["first", "second"]
 
 
-def test_gpu_instancing_gives_one_part_per_instance_within_the_face_limit(tmp_path, monkeypatch):
+def test_gpu_instancing_gives_one_part_with_its_instances_within_the_face_limit(tmp_path, monkeypatch):
     g = Gltf()
     t = np.array([[0, 0, 0], [3, 0, 0], [0, 4, 0]], float)
     r = np.array([[0, 0, 0, 1], _rotation_quaternion((0, 0, 1), math.pi / 2), [0, 0, 0, 1]], float)
@@ -167,11 +167,12 @@ def test_gpu_instancing_gives_one_part_per_instance_within_the_face_limit(tmp_pa
     g.node(mesh=g.mesh(g.primitive(SQUARE, SQUARE_FACES)), translation=[0, 0, 1],
            extensions={"EXT_mesh_gpu_instancing": inst})
     path = g.write_glb(tmp_path / "inst.glb")
-    parts = _parts(path)
-    assert len(parts) == 3
-    np.testing.assert_allclose(parts[0].mesh.positions, SQUARE + [0, 0, 1], atol=1e-12)
-    np.testing.assert_allclose(parts[1].mesh.positions, SQUARE[:, [1, 0, 2]] * [-1, 1, 1] + [3, 0, 1], atol=1e-12)
-    np.testing.assert_allclose(parts[2].mesh.positions, SQUARE * 2 + [0, 4, 1], atol=1e-12)
+    (part,) = _parts(path)
+    np.testing.assert_allclose(part.mesh.positions, SQUARE, atol=1e-12)  # in the mesh's own frame
+    placed = [SQUARE @ m[:3, :3].T + m[:3, 3] for m in part.instances]
+    np.testing.assert_allclose(placed[0], SQUARE + [0, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(placed[1], SQUARE[:, [1, 0, 2]] * [-1, 1, 1] + [3, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(placed[2], SQUARE * 2 + [0, 4, 1], atol=1e-12)
     monkeypatch.setenv("SHADEVIEW_MAX_FACES", "5")
     with pytest.raises(MeshError, match="6 triangles exceed the limit of 5"):
         load_parts(path)

@@ -16,7 +16,7 @@ import os
 
 from ..errors import MeshError
 from ..files import check_regular
-from ..mesh import Mesh, Part, limit, merge_meshes
+from ..mesh import Mesh, Part, checked_instances, instanced_mesh, limit, merge_meshes
 from ..normals import small_pages
 
 SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -42,7 +42,8 @@ def load_mesh(path: str | os.PathLike, normals: str = "auto", crease="auto") -> 
     ``normals = "auto"``: the file's own normals when it has them, else corner-angle
     normals split at ``crease`` degrees (``"auto"``: DEFAULT_CREASE; None: smooth)."""
     parts = load_parts(path, normals, crease)
-    return merge_meshes([p.mesh for p in parts], os.fspath(path))
+    return merge_meshes([p.mesh if p.instances is None else instanced_mesh(p.mesh, p.instances, os.fspath(path))
+                         for p in parts], os.fspath(path))
 
 
 def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") -> list[Part]:
@@ -65,13 +66,17 @@ def load_parts(path: str | os.PathLike, normals: str = "auto", crease="auto") ->
     # glTF defines linear lighting, linear COLOR_0 and sRGB output; PLY, OFF and OBJ colours are sRGB-coded.
     gltf = src.lower().endswith((".gltf", ".glb"))
     parts = []
-    for p, f, n, c, uv, material, texture, name, normal, tangents in read_parts(src):
+    for p, f, n, c, uv, material, texture, name, normal, tangents, *instances in read_parts(src):
         # The pictures: (normal map, scale, emission map), and glTF's second texture coordinates.
         normal_map, scale, emission_map, uv2 = (*normal, None)[:4] if normal is not None else (None, 1.0, None, None)
         mesh = Mesh.from_arrays(p, f, normals=normals, file_normals=n, source=src, colors=c, uvs=uv,
                                 crease=crease_for(len(f), crease), tangents=tangents,
                                 color_space="linear" if gltf else "srgb", uvs2=uv2)
-        parts.append(Part(mesh, material, texture, name, normal_map, scale, emission_map, linear_workflow=gltf))
+        instances = instances[0] if instances else None  # glTF's instanced nodes (trimesh's parts have none)
+        if instances is not None:
+            instances = checked_instances(instances, mesh.n_faces, src)
+        parts.append(Part(mesh, material, texture, name, normal_map, scale, emission_map, linear_workflow=gltf,
+                          instances=instances))
     _refuse_empty(parts, src)
     return parts
 
@@ -134,5 +139,5 @@ def _check_file(src: str) -> None:
 
 def _refuse_empty(parts: list[Part], src: str) -> None:
     if not any(p.mesh.face_ok.any() for p in parts):
-        n = sum(p.mesh.n_faces for p in parts)
+        n = sum(p.mesh.n_faces * (1 if p.instances is None else len(p.instances)) for p in parts)
         raise MeshError(f"{src}: all {n:,} faces have zero area, so there is nothing to show")

@@ -34,7 +34,8 @@ EXTENSIONS = {
                               "the base colour texture's offset, rotation, scale and texCoord applied to its UVs"),
     "KHR_materials_emissive_strength": ("implemented", "emission above 1", "multiplies emissiveFactor into ke"),
     "KHR_materials_unlit": ("implemented", "unlit materials", "unlit = true"),
-    "EXT_mesh_gpu_instancing": ("implemented", "instanced nodes", "one object per instance"),
+    "EXT_mesh_gpu_instancing": ("implemented", "instanced nodes",
+                                "one object drawn instanced: one upload, one draw call"),
     "KHR_materials_pbrSpecularGlossiness": ("implemented", "specular-glossiness materials",
                                             "diffuse as a base colour of metalness 0, specular as ks, "
                                             "1 − glossiness as the roughness"),

@@ -25,8 +25,10 @@ MALFORMED = (TypeError, ValueError, KeyError, AttributeError, IndexError, Overfl
 
 def read_parts(src: str):
     """(positions, faces, stored normals or None, colours, uvs, material keys, texture, node name,
-    (normal map, scale, emission map) or None, tangents or None) of every triangle primitive of ``src`` under every node
-    of its scene, in world coordinates."""
+    (normal map, scale, emission map) or None, tangents or None, instances or None) of every triangle
+    primitive of ``src`` under every node of its scene, in world coordinates; a node with
+    EXT_mesh_gpu_instancing gives its primitives in the mesh's own coordinates with an (N, 4, 4) world
+    matrix per instance."""
     text, binary = read_container(src)
     doc = parse_json(text, src)
     try:
@@ -56,12 +58,16 @@ class _Reader:
             if "mesh" not in node:
                 continue
             name = node.get("name") if isinstance(node.get("name"), str) else f"node{node_index}"
-            transforms = instance_transforms(self.buffers, node, node_index, world)
-            for k, transform in enumerate(transforms):
-                for geom in self._mesh(node["mesh"], node_index):
-                    faces += len(geom[1])
-                    check_face_count(faces, self.src)  # instances multiply faces: bounded before they are built
-                    parts.append(self._placed(geom, transform, name if len(transforms) == 1 else f"{name}#{k}"))
+            instances = instance_transforms(self.buffers, node, node_index, world)
+            for geom in self._mesh(node["mesh"], node_index):
+                faces += len(geom[1]) * (1 if instances is None else len(instances))
+                check_face_count(faces, self.src)  # instances multiply faces: bounded before they are drawn
+                if instances is None:
+                    parts.append(self._placed(geom, world, name))
+                else:  # the mesh in its own frame, drawn once per instance
+                    positions, faces_, normals, colors, uvs, material, texture, normal_map, tangents = geom
+                    parts.append((positions, faces_, normals, colors, uvs, material, texture, name, normal_map,
+                                  tangents, instances))
         if not parts and self.skipped:
             what, where = next(iter(self.skipped.items()))
             raise MeshError(f"{self.src}: {where} draws {what}, and nothing in the file draws triangles")
@@ -76,7 +82,7 @@ class _Reader:
         positions, faces, normals, colors, uvs, material, texture, normal_map, tangents = geom
         positions, faces, normals = node_to_world(positions, faces, normals, transform)
         tangents = transformed_tangents(tangents, np.asarray(transform, dtype=np.float64)[:3, :3])
-        return positions, faces, normals, colors, uvs, material, texture, name, normal_map, tangents
+        return positions, faces, normals, colors, uvs, material, texture, name, normal_map, tangents, None
 
     def _mesh(self, index, node_index: int) -> list:
         """The triangle primitives of meshes[index], each (positions, faces, normals, colours, uvs,
@@ -245,14 +251,14 @@ def trs(t: np.ndarray, r: np.ndarray, s: np.ndarray, where: str, src: str) -> np
     return m
 
 
-def instance_transforms(buffers: Buffers, node: dict, index: int, world: np.ndarray) -> list[np.ndarray]:
-    """The node's world matrix, or one for each instance of its EXT_mesh_gpu_instancing (world · TRS_i).
-
-    One part per instance for now: drawing the mesh once with per-instance matrices is a later step."""
+def instance_transforms(buffers: Buffers, node: dict, index: int, world: np.ndarray) -> np.ndarray | None:
+    """(N, 4, 4) world matrices, one for each instance of the node's EXT_mesh_gpu_instancing: world · T·R·S
+    of its TRANSLATION, ROTATION and SCALE (the extension's rule: the instance's transform in the node's
+    frame); None where the node has none. The renderer draws them from one copy of the mesh."""
     ext = (node.get("extensions") or {}).get("EXT_mesh_gpu_instancing")
     attrs = ext.get("attributes") if isinstance(ext, dict) else None
     if not isinstance(attrs, dict) or not attrs:
-        return [world]
+        return None
     where = f"nodes[{index}].extensions.EXT_mesh_gpu_instancing"
     arrays = {k: buffers.accessor(attrs[k], f"{where}.{k}") for k in ("TRANSLATION", "ROTATION", "SCALE") if k in attrs}
     counts = {len(a) for a in arrays.values()}
@@ -267,7 +273,7 @@ def instance_transforms(buffers: Buffers, node: dict, index: int, world: np.ndar
     m = trs(t.astype(np.float64), r.astype(np.float64), s.astype(np.float64), where, buffers.src)
     if not np.isfinite(m).all():
         raise MeshError(f"{buffers.src}: NaN or Inf in {where}")
-    return list(world @ m)
+    return world @ m
 
 
 def read_cameras(src: str) -> list[tuple]:
