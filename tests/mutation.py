@@ -51,6 +51,7 @@ GLTF_READER = ("tests/test_gltf_reader.py",)
 GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
 INPUT_GUARDS, SERVE_GUARDS = "tests/test_input_guards.py", "tests/test_serve_guards.py"
 BATCH_BOUNDS = "tests/test_batch_bounds.py"
+INSTANCING = ("tests/test_instancing.py",)
 
 
 MUTANTS = (
@@ -310,6 +311,14 @@ MUTANTS = (
     Mutant("a batch's job limit not checked", "shadeview/batch/run.py",
            (("    if n > max_jobs:\n", "    if False:\n"),),
            tests=(f"{BATCH_BOUNDS}::test_max_jobs_raises_the_limit_and_lowers_it",)),
+    Mutant("instance normals under the model matrix, not its inverse transpose", "shaders/transform.glsl",
+           (("return normalize(a_normal_matrix * n);", "return normalize(mat3(a_model) * n);"),), tests=INSTANCING),
+    Mutant("a mirroring instance drawn with the frame's front face", "shadeview/renderer.py",
+           (('self.ctx.front_face = "ccw" if self._front_face == "cw" else "cw"', "pass"),), tests=INSTANCING),
+    Mutant("a mirroring instance's tangents keep their w", "shaders/transform.glsl",
+           (("determinant(a) < 0.0 ? -t.w : t.w", "t.w"),), tests=INSTANCING),
+    Mutant("every instance's facets numbered from 0", "shaders/face_id.frag",
+           (("    face += v_face_base;\n", ""),), tests=INSTANCING),
 )
 
 

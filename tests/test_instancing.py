@@ -11,13 +11,18 @@ import dataclasses
 import numpy as np
 import pytest
 
-from checks import compare_with_reference, render_checked
+from checks import TEX_P99, TEX_RMSE, compare_with_reference, render_checked
 from gltf_files import Gltf
 from reference import expand_instances, render_reference
-from scenes import (BOWL_CAMERA, INSTANCE_CAMERA, LIGHT_SETS, MATERIAL, SHADINGS, affine, instance_matrices,
-                    objects_scene, open_bowl, rotation)
+from scenes import (BOWL_CAMERA, BUMP_VIEW, INSTANCE_CAMERA, LIGHT_SETS, MATERIAL, SHADINGS, affine, bump_map,
+                    instance_matrices, objects_scene, open_bowl, plane, rotation)
 from shadeview import Material, Object, RenderSettings, Scene, SceneError, make_primitive
 from shadeview.variants import key_for, shows_back_faces
+
+# Near the worst measured over this module's reference cases on EGL and OSMesa (Mesa 22.3 llvmpipe,
+# 2026-12-16): p99 0.00032/255, RMSE 0.00009/255; the suite's own bounds (checks.py) are six times wider.
+P99 = 0.0007 / 255
+RMSE = 0.0002 / 255
 
 
 def _instanced(mesh, lights="mixed", mirrored=True, material=None, size=(120, 96), camera=INSTANCE_CAMERA,
@@ -32,7 +37,7 @@ def test_instances_match_the_reference(renderer, shading, lights):
     """A sphere at four matrices (moved, rotated, sheared, mirrored) beside a plain torus."""
     torus = make_primitive("torus", segments=24, rings=12).transformed(affine(np.eye(3) * 0.5, (0.0, 0.1, -1.2)))
     scene = _instanced(make_primitive("icosphere", subdivisions=2), lights, more=(Object(torus, None, "torus"),))
-    stats, frame, _ = compare_with_reference(renderer, scene, shading, min_covered=3000)
+    stats, frame, _ = compare_with_reference(renderer, scene, shading, p99=P99, rmse=RMSE, min_covered=3000)
     assert renderer.draw_calls == 3  # the instances that keep their winding, the mirrored one, the torus
     # Every instance shows: facet indices k·F + f of the instanced object, then the torus's.
     f = scene.objects[0].mesh.n_faces
@@ -51,7 +56,17 @@ def test_a_mirrored_open_bowl_is_lit_on_both_sides_and_culled_where_single_sided
         material = dataclasses.replace(MATERIAL, double_sided=double_sided)
         scene = _instanced(bowl, "mixed", material=material, camera=camera)
         assert key_for(scene, shading, obj=scene.objects[0]).two_sided == (double_sided is None)
-        compare_with_reference(renderer, scene, shading, min_covered=1500)
+        compare_with_reference(renderer, scene, shading, p99=P99, rmse=RMSE, min_covered=1500)
+
+
+def test_a_normal_map_on_mirrored_and_turned_instances(renderer):
+    """The tangent follows each instance's linear part and its handedness turns where the instance mirrors
+    (B = w·(N × T) must keep pointing along +v): against the reference's own frame per copy."""
+    copies = np.array([affine(rotation((0, 0, 1), 0.5) * 0.5, (-0.55, 0.1, 0.0)),
+                       affine(np.diag([-0.5, 0.5, 0.5]), (0.55, -0.1, 0.0))])
+    obj = Object(plane(), normal_map=bump_map(), instances=copies)
+    scene = objects_scene([obj], "mixed", BUMP_VIEW)
+    compare_with_reference(renderer, scene, "phong", p99=TEX_P99, rmse=TEX_RMSE, min_covered=2000)
 
 
 def test_one_draw_call_per_instanced_object_and_one_upload_of_its_mesh(renderer):
@@ -141,7 +156,7 @@ def test_a_gltf_ext_mesh_gpu_instancing_node_is_one_object_drawn_once(renderer, 
     scene = Scene.from_mesh(path)
     assert len(scene.objects) == 1 and scene.objects[0].n_instances == 3
     scene = scene.replace(lights=LIGHT_SETS["mixed"], render=RenderSettings(width=110, height=90))
-    compare_with_reference(renderer, scene, shading, min_covered=1200)
+    compare_with_reference(renderer, scene, shading, p99=P99, rmse=RMSE, min_covered=1200)
     assert renderer.draw_calls == 2  # two keep their winding, one mirrors
 
 
