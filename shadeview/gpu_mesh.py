@@ -32,6 +32,7 @@ LAYOUTS = {
 FORMATS = {"a_uv": "2f", "a_uv2": "2f", "a_tangent": "4f"}  # every other attribute is a vec3
 # The per-instance attributes, in the order of one instance's record, with their float counts.
 INSTANCE_ATTRIBUTES = (("a_model", 16), ("a_normal_matrix", 9), ("a_face_base", 1))
+MAX_BATCHES = 8  # instance buffers kept for objects drawn together, per mesh (a viewer's changing visible sets)
 
 
 def instance_records(instances: np.ndarray, mesh_center: np.ndarray, center: np.ndarray,
@@ -93,7 +94,10 @@ class GpuMesh:
         self.origin = mesh.center.copy()
         self._buffers: dict[str, moderngl.Buffer] = {}
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
-        self._instances: dict[int, tuple] = {}  # id(instances) -> (weakref to them, their groups)
+        # (id of each object's instances, ...) -> (weakrefs to them, their groups): one entry per object
+        # drawn alone, and the last few batches of objects drawn together (their visible set changes).
+        self._instances: dict[tuple, tuple] = {}
+        self._batches: list[tuple] = []  # the batches' keys, least recently used first
         self.uploads = 0  # for tests: buffers sent to the GPU
 
     @property
@@ -149,23 +153,35 @@ class GpuMesh:
             return data
         raise KeyError(name)
 
-    def instance_groups(self, instances: np.ndarray, center: np.ndarray) -> list[InstanceGroup]:
-        """The per-instance buffers of an object that draws this mesh at ``instances`` (its centre ``center``),
-        uploaded once: one group of the instances that keep the winding, one of those that mirror it."""
-        entry = self._instances.get(id(instances))
-        if entry is not None and entry[0]() is instances:
+    def instance_groups(self, instances: tuple[np.ndarray, ...], center: np.ndarray) -> list[InstanceGroup]:
+        """The per-instance buffers of the objects that draw this mesh at ``instances`` (one array of
+        matrices per object, their records relative to ``center``), uploaded once: one group of the
+        instances that keep the winding, one of those that mirror it."""
+        key = tuple(id(a) for a in instances)
+        entry = self._instances.get(key)
+        if entry is not None and all(ref() is a for ref, a in zip(entry[0], instances)):
+            if len(key) > 1:
+                self._batches.remove(key)
+                self._batches.append(key)
             return entry[1]
-        for key in [k for k, (ref, _) in self._instances.items() if ref() is None or k == id(instances)]:
-            self._drop_instances(key)  # instances gone, or their id reused by new ones
-        records = instance_records(instances, self.origin, center, self.n_faces)
-        mirrored = np.linalg.det(instances[:, :3, :3]) < 0
+        stale = [k for k, (refs, _) in self._instances.items() if k == key or any(r() is None for r in refs)]
+        for k in stale:
+            self._drop_instances(k)  # instances gone, or their ids reused by new ones
+        records = np.concatenate([instance_records(a, self.origin, center, self.n_faces) for a in instances])
+        mirrored = np.concatenate([np.linalg.det(a[:, :3, :3]) < 0 for a in instances])
         groups = [InstanceGroup(self.ctx, records[mirrored == side], bool(side))
                   for side in (False, True) if (mirrored == side).any()]
         self.uploads += len(groups)
-        self._instances[id(instances)] = (weakref.ref(instances), groups)
+        self._instances[key] = (tuple(weakref.ref(a) for a in instances), groups)
+        if len(key) > 1:
+            self._batches.append(key)
+            while len(self._batches) > MAX_BATCHES:
+                self._drop_instances(self._batches[0])
         return groups
 
-    def _drop_instances(self, key: int) -> None:
+    def _drop_instances(self, key: tuple) -> None:
+        if key in self._batches:
+            self._batches.remove(key)
         _, groups = self._instances.pop(key)
         names = {("instances", g.buffer.glo) for g in groups}
         for k in [k for k in self._vaos if len(k) > 3 and k[3] in names]:
@@ -228,3 +244,4 @@ class GpuMesh:
         self._vaos.clear()
         self._buffers.clear()
         self._instances.clear()
+        self._batches.clear()

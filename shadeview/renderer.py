@@ -459,9 +459,9 @@ class Renderer:
                 prog.set_sampler("u_emission_map", 2)
             offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
             self._cull(self._cull_all or culls_back_faces(material))
-            for i, (gpu, obj) in enumerate(gpus):
+            for i, (gpu, batch) in enumerate(_batched(gpus)):
                 # The object's centre: its mesh's, or its instances' (their matrices are relative to it).
-                origin = obj.extent.center
+                origin = batch[0].extent.center
                 if offset:
                     shared["u_offset"] = origin - view.origin
                 elif np.any(origin != view.origin):
@@ -470,16 +470,17 @@ class Renderer:
                     prog.set_uniforms(shared)
                 elif offset:
                     prog.write("u_offset", shared["u_offset"])
-                self.draw_calls += self._render(prog, gpu, obj, technique.attributes, technique.layout)
+                self.draw_calls += self._render(prog, gpu, batch, technique.attributes, technique.layout)
         self._cull(self._cull_all)
 
-    def _render(self, prog, gpu: GpuMesh, obj: Object, attributes: tuple[str, ...], layout: str) -> int:
-        """Draw the object's mesh, once per instance where it has instances, and return the draw calls:
-        one, or one per group of instances (those that mirror are drawn with the front face turned)."""
-        if obj.instances is None:
+    def _render(self, prog, gpu: GpuMesh, batch: list[Object], attributes: tuple[str, ...], layout: str) -> int:
+        """Draw the mesh of the objects of ``batch`` (one uninstanced object, or objects with instances that
+        share the mesh, placed relative to the first one's centre), once per instance, and return the draw
+        calls: one, or one per group of instances (those that mirror are drawn with the front face turned)."""
+        if batch[0].instances is None:
             gpu.vao(prog.program, attributes, layout).render(moderngl.TRIANGLES)
             return 1
-        groups = gpu.instance_groups(obj.instances, obj.extent.center)
+        groups = gpu.instance_groups(tuple(o.instances for o in batch), batch[0].extent.center)
         for group in groups:
             if group.mirrored:  # its winding is reversed, so what faces the eye winds the other way
                 self.ctx.front_face = "ccw" if self._front_face == "cw" else "cw"
@@ -552,7 +553,7 @@ class Renderer:
                 if stage == "face_id":  # facets numbered across the objects, in their order
                     uniforms["u_face_base"] = np.array(float(bases[index]))
             prog.set_uniforms(uniforms)
-            self._render(prog, gpu, obj, attributes, "flat" if flat else "smooth")
+            self._render(prog, gpu, [obj], attributes, "flat" if flat else "smooth")
         self._cull(self._cull_all)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:
@@ -587,6 +588,23 @@ def available_memory() -> int | None:
     except (OSError, ValueError, IndexError):
         pass
     return None
+
+
+def _batched(members: list[tuple[GpuMesh, Object]]) -> list[tuple[GpuMesh, list[Object]]]:
+    """The objects of one group (one variant, material and set of pictures) as draws: each uninstanced one
+    alone, as always; those with instances that share a mesh together, one draw for all their instances
+    (so 1,000 objects of one mesh cost what one object of 1,000 instances does), in the order they came."""
+    out: list[tuple[GpuMesh, list[Object]]] = []
+    shared: dict[int, list[Object]] = {}
+    for gpu, obj in members:
+        if obj.instances is None:
+            out.append((gpu, [obj]))
+        elif id(gpu) in shared:
+            shared[id(gpu)].append(obj)
+        else:
+            shared[id(gpu)] = [obj]
+            out.append((gpu, shared[id(gpu)]))
+    return out
 
 
 def wire_color(background) -> tuple[float, float, float]:

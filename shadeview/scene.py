@@ -164,6 +164,16 @@ class Object:
         return Bounds(self.extent.center, self.extent.radius)
 
     @cached_property
+    def spheres(self) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 3) centres and (N,) radii of a sphere round each instance (the mesh's own for none): the
+        mesh's sphere moved by the matrix and grown by its largest stretch."""
+        m = self.mesh
+        if self.instances is None:
+            return m.center[None], np.array([m.radius])
+        linear = self.instances[:, :3, :3]
+        return linear @ m.center + self.instances[:, :3, 3], np.linalg.norm(linear, ord=2, axis=(1, 2)) * m.radius
+
+    @cached_property
     def world_mesh(self) -> Mesh:
         """The mesh as the world sees it: itself, or a copy per instance merged into one (overlays, counts)."""
         if self.instances is None:
@@ -205,7 +215,7 @@ def instanced_extent(mesh: Mesh, instances: np.ndarray) -> Extent:
     moved = np.einsum("nij,kj->nki", linear, corners) + shift[:, None]
     box = np.array([moved.min(axis=(0, 1)), moved.max(axis=(0, 1))])
     center = box.mean(axis=0)
-    stretch = np.linalg.norm(linear, ord=2, axis=(1, 2))
+    stretch = np.linalg.norm(linear, ord=2, axis=(1, 2))  # as Object.spheres
     around = np.linalg.norm(linear @ mesh.center + shift - center, axis=1) + stretch * mesh.radius
     corner = float(np.linalg.norm(np.maximum(np.abs(box[0] - center), np.abs(box[1] - center))))
     return Extent(box, center, max(min(float(around.max()), corner), 1e-300))

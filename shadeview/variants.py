@@ -177,14 +177,11 @@ def shows_back_faces(scene: Scene, obj) -> bool:
     mesh = obj.mesh if isinstance(obj, Object) else obj
     if not mesh.is_closed:
         return True
-    instances = obj.instances if isinstance(obj, Object) else None
-    if instances is None:
-        centers, radii = mesh.center[None], np.array([mesh.radius])
-    else:
-        linear = instances[:, :3, :3]
-        centers = linear @ mesh.center + instances[:, :3, 3]
-        radii = np.linalg.norm(linear, ord=2, axis=(1, 2)) * mesh.radius
-    reach = np.linalg.norm(np.subtract(cam.eye, centers), axis=1) - (cam.near or 0.0)
+    if not isinstance(obj, Object) or obj.instances is None:
+        reach = float(np.linalg.norm(np.subtract(cam.eye, mesh.center))) - (cam.near or 0.0)
+        return reach <= mesh.radius
+    centers, radii = obj.spheres
+    reach = np.sqrt(((np.asarray(cam.eye) - centers) ** 2).sum(axis=1)) - (cam.near or 0.0)
     return bool((reach <= radii).any())
 
 

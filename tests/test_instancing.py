@@ -81,11 +81,26 @@ def test_one_draw_call_per_instanced_object_and_one_upload_of_its_mesh(renderer)
         assert renderer.draw_calls == 2, shading
     # Both objects draw the one GpuMesh of their shared mesh, each with its instance buffer.
     gpu = renderer.gpu_mesh(mesh)
-    assert [g.count for o in scene.objects for g in gpu.instance_groups(o.instances, o.extent.center)] == [40, 3]
+    assert [g.count for o in scene.objects for g in gpu.instance_groups((o.instances,), o.extent.center)] == [40, 3]
     # Drawn again, nothing new is uploaded: neither the mesh nor the instances.
     before = gpu.uploads
     render_checked(renderer, scene, "phong")
     assert gpu.uploads == before
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_objects_that_share_a_mesh_are_drawn_together(renderer, shading):
+    """Objects with instances that share a mesh, a variant and a material are one draw (two where some
+    mirror), placed relative to the first one's centre; an uninstanced object of that mesh is drawn alone."""
+    mesh = make_primitive("icosphere", subdivisions=2)
+    m = instance_matrices()
+    red = Material(ka=(0.2, 0.05, 0.05), kd=(0.8, 0.2, 0.15), ks=(0.6, 0.6, 0.6), shininess=40)
+    objects = [Object(mesh, None, f"o{k}", instances=m[k:k + 1]) for k in range(4)]
+    objects.insert(2, Object(mesh, red, "red", instances=m[1:2] @ affine(np.eye(3), (0.0, 0.0, -2.0))))
+    objects.append(Object(mesh.transformed(affine(np.eye(3) * 0.4, (0.0, 1.2, -1.0))), None, "alone"))
+    scene = objects_scene(objects, "several_each", INSTANCE_CAMERA, (120, 96))
+    compare_with_reference(renderer, scene, shading, p99=P99, rmse=RMSE, min_covered=3000)
+    assert renderer.draw_calls == 4  # the four sharing a material (kept, mirrored), the red one, the alone one
 
 
 def test_instances_equal_their_copies_merged_in_every_buffer(renderer):
