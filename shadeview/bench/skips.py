@@ -67,7 +67,7 @@ GENERIC = techniques.Technique(
     "generic_phong", lambda scene, obj, *, clamp=True, flip_y=True, nonfinite=False: GenericKey(flip_y),
     ("a_pos", "a_normal"), "smooth", _generic_uniforms, strict=False)  # a light-free scene leaves some unused
 
-FLAT_LIT = "light_vertex(scene_position(a_centroid), a_face_normal);"
+FLAT_LIT = "light_vertex(scene_position(a_centroid), model_normal(a_face_normal));"
 
 
 @dataclass(frozen=True)
