@@ -279,7 +279,9 @@ class Scene:
                 raise SceneError(f"{self.source}: {where}: normal_scale: expected a finite number")
             if obj.instances is not None:
                 try:
-                    obj = dataclasses.replace(obj, instances=checked_instances(obj.instances, obj.mesh.n_faces, ""))
+                    checked_matrices = checked_instances(obj.instances, obj.mesh.n_faces, "")
+                    if checked_matrices is not obj.instances:  # else a copied scene keeps its object and extent
+                        obj = dataclasses.replace(obj, instances=checked_matrices)
                 except MeshError as exc:
                     raise SceneError(f"{self.source}: {where}.instances: {str(exc).removeprefix(': ')}") from None
             if obj.material is not None:
