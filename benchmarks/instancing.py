@@ -8,8 +8,11 @@ float32:
 
 - ``instanced``: one Object with 1,000 instances (what EXT_mesh_gpu_instancing becomes): one upload of
   the mesh, one per-instance buffer, one draw call;
-- ``objects``: 1,000 Objects that share the one mesh, one instance each: one draw call per object, so
-  the per-object Python cost shows;
+- ``objects``: 1,000 Objects that share the one mesh, one instance each: the renderer draws objects with
+  instances that share a mesh, a variant and a material together, so what is left is the per-object
+  Python cost (the variant key, grouping, the frustum test);
+- ``distinct``: 1,000 Objects each with its own copy of the mesh moved into place and no instances (as
+  ``many_objects.py`` draws them): one draw call each, as before instancing;
 - ``merged``: one Mesh holding the same 320,000 triangles (``Object.world_mesh``).
 
 At 1920 x 1080 and 256 x 256, in flat, Gouraud and Phong shading. Every frame of the three scenes at one
@@ -55,9 +58,10 @@ def scenes(w: int, h: int) -> dict[str, Scene]:
     camera = default_camera(instanced.bounds, render)
     instanced = instanced.replace(camera=camera)
     objects = instanced.replace(objects=tuple(Object(mesh, instances=m[None]) for m in matrices))
+    distinct = instanced.replace(objects=tuple(Object(mesh.transformed(m)) for m in matrices))
     merged = instanced.replace(objects=(Object(instanced.objects[0].world_mesh),))
-    assert instanced.n_faces == objects.n_faces == merged.n_faces == 320_000
-    return {"instanced": instanced, "objects": objects, "merged": merged}
+    assert instanced.n_faces == objects.n_faces == distinct.n_faces == merged.n_faces == 320_000
+    return {"instanced": instanced, "objects": objects, "distinct": distinct, "merged": merged}
 
 
 def measure(frames: int) -> tuple[dict, dict]:
@@ -83,7 +87,7 @@ def ratios(timings: dict) -> dict:
     out = {}
     for key, t in timings.items():
         merged = t["merged"]["median_ms"]
-        out[key] = {name: t[name]["median_ms"] / merged for name in ("instanced", "objects")}
+        out[key] = {name: t[name]["median_ms"] / merged for name in ("instanced", "objects", "distinct")}
     return out
 
 
@@ -94,12 +98,12 @@ def chart(result: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(SIZES), figsize=(9, 3.2), dpi=110)
-    colours = {"instanced": "#4c78a8", "objects": "#f58518"}
+    colours = {"instanced": "#4c78a8", "objects": "#f58518", "distinct": "#9d9da1"}
     for ax, (w, h) in zip(axes, SIZES):
         x = np.arange(len(NAMES))
         for k, (name, c) in enumerate(colours.items()):
             values = [result["ratios"][f"{w}x{h}/{s}"][name] for s in NAMES]
-            ax.bar(x + (k - 0.5) * 0.38, values, 0.38, color=c, label=name)
+            ax.bar(x + (k - 1) * 0.27, values, 0.27, color=c, label=name)
         goal = [g for (n, gw), g in GOALS.items() if gw == w]
         ax.axhline(1.0, color="#555", lw=0.8)
         for g in goal:
@@ -108,7 +112,7 @@ def chart(result: dict, path: Path) -> None:
         ax.set_title(f"{w}x{h}", fontsize=10)
         ax.set_ylabel("frame time / merged mesh")
         ax.legend(fontsize=7, loc="upper left")
-    fig.suptitle("1,000 icospheres of 320 faces: instanced, 1,000 objects, one merged mesh (medians)", fontsize=10)
+    fig.suptitle("1,000 icospheres of 320 faces against one merged mesh (medians)", fontsize=10)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
@@ -120,16 +124,18 @@ def report(result: dict) -> str:
           f"`python benchmarks/instancing.py -o benchmarks` on {result['gl'].get('renderer', '?')}, "
           f"median of {result['frames']} interleaved frames per scene ({result['when']}). 1,000 icospheres of "
           "320 faces on a grid: one object with 1,000 instances, 1,000 objects sharing the mesh, and the same "
-          "320,000 triangles merged into one mesh; one material, float32 readback.", "",
-          "| size | shading | instanced ms | objects ms | merged ms | instanced / merged | objects / merged |"
-          " draw calls (instanced, objects, merged) |",
-          "|---|---|---:|---:|---:|---:|---:|---|"]
+          "320,000 triangles merged into one mesh, and 1,000 objects each with its own moved copy (distinct, "
+          "uninstanced); one material, float32 readback.", "",
+          "| size | shading | instanced ms | objects ms | distinct ms | merged ms | instanced / merged |"
+          " objects / merged | distinct / merged | draw calls (instanced, objects, distinct, merged) |",
+          "|---|---|---:|---:|---:|---:|---:|---:|---:|---|"]
     for key, t in result["timings"].items():
         size, shading = key.split("/")
         r, c = result["ratios"][key], result["calls"]
-        md.append(f"| {size} | {shading} | {t['instanced']['median_ms']:.1f} | {t['objects']['median_ms']:.1f} | "
-                  f"{t['merged']['median_ms']:.1f} | {r['instanced']:.2f} | {r['objects']:.2f} | "
-                  f"{c[key + '/instanced']}, {c[key + '/objects']}, {c[key + '/merged']} |")
+        names = ("instanced", "objects", "distinct", "merged")
+        md.append(f"| {size} | {shading} | " + " | ".join(f"{t[n]['median_ms']:.1f}" for n in names) + " | "
+                  + " | ".join(f"{r[n]:.2f}" for n in names[:3]) + " | "
+                  + ", ".join(str(c[f"{key}/{n}"]) for n in names) + " |")
     md.append("")
     for (name, w), goal in GOALS.items():
         worst = max(result["ratios"][k][name] for k in result["ratios"] if k.startswith(f"{w}x"))
