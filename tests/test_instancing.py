@@ -59,6 +59,27 @@ def test_a_mirrored_open_bowl_is_lit_on_both_sides_and_culled_where_single_sided
         compare_with_reference(renderer, scene, shading, p99=P99, rmse=RMSE, min_covered=1500)
 
 
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_instances_a_million_units_away_render_as_at_the_origin(renderer, shading):
+    """The instance records are relative to the object's centre, made in float64: moving the instances, the
+    camera and the lights by 10⁶ changes the picture only by float32 rounding (as for a plain mesh)."""
+    scene = _instanced(make_primitive("icosphere", subdivisions=2), "point",
+                       more=(Object(make_primitive("cube").transformed(affine(np.eye(3) * 0.3, (0, 0, -1.0)))),))
+    far = np.array([1e6, -2e6, 5e5])
+    moved = affine(np.eye(3), far)
+    objects = (dataclasses.replace(scene.objects[0], instances=moved @ scene.objects[0].instances),
+               dataclasses.replace(scene.objects[1], mesh=scene.objects[1].mesh.transformed(moved)))
+    cam = scene.camera
+    lights = tuple(dataclasses.replace(l, position=tuple(np.add(l.position, far))) if hasattr(l, "position") else l
+                   for l in scene.lights)
+    away = scene.replace(objects=objects, lights=lights, camera=dataclasses.replace(
+        cam, eye=tuple(np.add(cam.eye, far)), target=tuple(np.add(cam.target, far))))
+    a, b = render_checked(renderer, scene, shading), render_checked(renderer, away, shading)
+    np.testing.assert_array_equal(a.mask, b.mask)
+    diff = np.abs(a.color - b.color)
+    assert np.percentile(diff, 99.5) < 2 / 255 and diff.mean() < 0.5 / 255, diff.max()
+
+
 def test_a_normal_map_on_mirrored_and_turned_instances(renderer):
     """The tangent follows each instance's linear part and its handedness turns where the instance mirrors
     (B = w·(N × T) must keep pointing along +v): against the reference's own frame per copy."""
