@@ -471,7 +471,7 @@ class Renderer:
                 elif offset:
                     prog.write("u_offset", shared["u_offset"])
                 self.draw_calls += self._render(prog, gpu, batch, technique.attributes, technique.layout)
-        self._cull(self._cull_all)
+        self._cull(self._cull_all)  # the buffers' passes and the overlays draw as the frame does
 
     def _render(self, prog, gpu: GpuMesh, batch: list[Object], attributes: tuple[str, ...], layout: str) -> int:
         """Draw the mesh of the objects of ``batch`` (one uninstanced object, or objects with instances that
@@ -486,7 +486,7 @@ class Renderer:
                 self.ctx.front_face = "ccw" if self._front_face == "cw" else "cw"
             gpu.vao(prog.program, attributes, layout, group).render(moderngl.TRIANGLES, instances=group.count)
             self.ctx.front_face = self._front_face
-        return len(groups)  # the buffers' passes and the overlays draw as the frame does
+        return len(groups)
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
         """Unlit line overlays on the shaded mesh: its edges, its vertex normals, or world segments."""
