@@ -78,6 +78,8 @@ class Renderer:
         self.band_bytes = limit("SHADEVIEW_BAND_BYTES", BAND_BYTES)
         self._band_viewport: tuple[int, int, int, int] | None = None  # the band being drawn, else None
         self.objects_drawn = 0
+        self.draw_calls = 0  # for tests and benchmarks: the picture's draw calls in the last frame
+        self._front_face = "ccw"  # the frame's front face, which a mirroring group of instances turns
         self._cull_all = False  # the frame's own culling, which a single-sided material adds to per object
 
     # --- public API ----------------------------------------------------------
@@ -335,7 +337,7 @@ class Renderer:
         ctx.depth_func = "<"
         ctx.provoking_vertex = moderngl.LAST_VERTEX_CONVENTION  # flat shading's facet owns its last vertex
         # The Y flip mirrors the winding: culling and gl_FrontFacing (two-sided lighting) both need this.
-        ctx.front_face = "cw" if flip_y else "ccw"
+        ctx.front_face = self._front_face = "cw" if flip_y else "ccw"
         ctx.cull_face = "back"
         self._cull_all = cull
         self._cull(cull)
@@ -410,8 +412,8 @@ class Renderer:
         objects = scene.objects
         if len(objects) == 1:  # nothing to gain: the one object is what the camera frames
             return [(0, objects[0], self.gpu_mesh(objects[0].mesh))]
-        centers = np.array([o.mesh.center for o in objects]) - view.origin
-        seen = spheres_visible(view.mvp, centers, [o.mesh.radius for o in objects])
+        centers = np.array([o.extent.center for o in objects]) - view.origin  # every instance's sphere within
+        seen = spheres_visible(view.mvp, centers, [o.extent.radius for o in objects])
         return [(i, o, self.gpu_mesh(o.mesh, len(objects))) for i, o in enumerate(objects) if seen[i]]
 
     def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
@@ -444,21 +446,25 @@ class Renderer:
             # A technique's own key (the benchmark's twins) need not know the pictures: none are bound then.
             bump = (obj.normal_map, obj.normal_scale) if getattr(key, "normal_map", False) else (None, 1.0)
             glow = obj.emission_map if getattr(key, "emission_map", False) else None
+            if obj.instances is not None and not getattr(key, "instanced", False):
+                raise ShadeviewError(f"technique {technique.name} draws no instances")
             group = (key, scene.material_of(obj), obj.texture, bump, glow)
             if blends(scene.material_of(obj)):
-                blended.append((float(np.linalg.norm(obj.mesh.center - eye)), group, gpu))
+                blended.append((float(np.linalg.norm(obj.extent.center - eye)), group, gpu, obj))
             else:
-                groups.setdefault(group, []).append(gpu)
-        for group, gpus in groups.items():
-            self._draw_group(technique, scene, view, eye, group, gpus)
+                groups.setdefault(group, []).append((gpu, obj))
+        self.draw_calls = 0
+        for group, members in groups.items():
+            self._draw_group(technique, scene, view, eye, group, members)
         if blended:
             # Blended objects last, back to front by the distance from the eye to their bounding sphere's
             # centre, depth-tested against the opaque ones but writing no depth; the faces within one
-            # object are drawn in their own order, unsorted (README, "Alpha").
+            # object are drawn in their own order, unsorted (README, "Alpha"). Each is drawn alone, never
+            # batched with others of its mesh, so that the order holds.
             blended.sort(key=lambda item: -item[0])
             with self._blending():
-                for _, group, gpu in blended:
-                    self._draw_group(technique, scene, view, eye, group, [gpu])
+                for _, group, gpu, obj in blended:
+                    self._draw_group(technique, scene, view, eye, group, [(gpu, obj)])
         self._cull(self._cull_all)  # the buffers' passes and the overlays draw as the frame does
 
     @contextmanager
@@ -479,8 +485,8 @@ class Renderer:
             ctx.blend_func = (moderngl.ONE, moderngl.ZERO)  # the GL's defaults
             ctx.disable(moderngl.BLEND)
 
-    def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, gpus: list) -> None:
-        """Objects that share a variant, material and pictures: the uniforms set once, then each one's offset."""
+    def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, members: list) -> None:
+        """Objects that share a variant, material and pictures: the uniforms set once, then each draw's offset."""
         key, material, texture, (normal_map, normal_scale), emission_map = group
         prog = self.programs.get(key)
         shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
@@ -498,16 +504,33 @@ class Renderer:
             prog.set_sampler("u_emission_map", 2)
         offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
         self._cull(self._cull_all or culls_back_faces(material))
-        for i, gpu in enumerate(gpus):
+        for i, (gpu, batch) in enumerate(_batched(members)):
+            # The object's centre: its mesh's, or its instances' (their matrices are relative to it).
+            origin = batch[0].extent.center
             if offset:
-                shared["u_offset"] = gpu.origin - view.origin
-            elif np.any(gpu.origin != view.origin):
+                shared["u_offset"] = origin - view.origin
+            elif np.any(origin != view.origin):
                 raise ShadeviewError(f"technique {technique.name} draws a scene of one object only")
             if i == 0:
                 prog.set_uniforms(shared)
             elif offset:
                 prog.write("u_offset", shared["u_offset"])
-            gpu.vao(prog.program, technique.attributes, technique.layout).render(moderngl.TRIANGLES)
+            self.draw_calls += self._render(prog, gpu, batch, technique.attributes, technique.layout)
+
+    def _render(self, prog, gpu: GpuMesh, batch: list[Object], attributes: tuple[str, ...], layout: str) -> int:
+        """Draw the mesh of the objects of ``batch`` (one uninstanced object, or objects with instances that
+        share the mesh, placed relative to the first one's centre), once per instance, and return the draw
+        calls: one, or one per group of instances (those that mirror are drawn with the front face turned)."""
+        if batch[0].instances is None:
+            gpu.vao(prog.program, attributes, layout).render(moderngl.TRIANGLES)
+            return 1
+        groups = gpu.instance_groups(tuple(o.instances for o in batch), batch[0].extent.center)
+        for group in groups:
+            if group.mirrored:  # its winding is reversed, so what faces the eye winds the other way
+                self.ctx.front_face = "ccw" if self._front_face == "cw" else "cw"
+            gpu.vao(prog.program, attributes, layout, group).render(moderngl.TRIANGLES, instances=group.count)
+            self.ctx.front_face = self._front_face
+        return len(groups)
 
     def _draw_lines(self, scene: Scene, gpu: GpuMesh, view: View, lines, color) -> None:
         """Unlit line overlays on the shaded mesh: its edges, its vertex normals, or world segments."""
@@ -565,14 +588,14 @@ class Renderer:
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = techniques.get(shading).layout == "flat"  # facet normals in the buffers, as the picture shows
         uniforms = {"u_mvp": view.mvp.T, **uniforms}
-        bases = np.concatenate([[0], np.cumsum([o.mesh.n_faces for o in scene.objects])])
+        bases = np.concatenate([[0], np.cumsum([o.n_faces for o in scene.objects])])  # every instance counted
         for index, obj, gpu in self._visible(scene, view):
             material = scene.material_of(obj)
             # One program for every opaque object; a masked one's has its cut-out (alpha_frag.glsl).
             prog = self.programs.get(key_for(scene, stage, face_normals=flat, obj=obj))
             self._cull(self._cull_all or culls_back_faces(material))  # as the picture drew it
             if prog.key.offset:
-                uniforms["u_offset"] = gpu.origin - view.origin
+                uniforms["u_offset"] = obj.extent.center - view.origin
                 if stage == "face_id":  # facets numbered across the objects, in their order
                     uniforms["u_face_base"] = np.array(float(bases[index]))
             if prog.key.texture:
@@ -580,7 +603,7 @@ class Renderer:
                 prog.set_sampler("u_texture", 0)
             prog.set_uniforms({**uniforms, **alpha_uniforms(prog.key, material)})
             names = (*attributes, "a_uv", "a_uv2") if prog.key.texture else attributes  # bound where it reads them
-            gpu.vao(prog.program, names, "flat" if flat else "smooth").render(moderngl.TRIANGLES)
+            self._render(prog, gpu, [obj], names, "flat" if flat else "smooth")
         self._cull(self._cull_all)
 
     def _read(self, fbo: moderngl.Framebuffer, w: int, h: int, components: int) -> np.ndarray:
@@ -615,6 +638,23 @@ def available_memory() -> int | None:
     except (OSError, ValueError, IndexError):
         pass
     return None
+
+
+def _batched(members: list[tuple[GpuMesh, Object]]) -> list[tuple[GpuMesh, list[Object]]]:
+    """The objects of one group (one variant, material and set of pictures) as draws: each uninstanced one
+    alone, as always; those with instances that share a mesh together, one draw for all their instances
+    (so 1,000 objects of one mesh cost what one object of 1,000 instances does), in the order they came."""
+    out: list[tuple[GpuMesh, list[Object]]] = []
+    shared: dict[int, list[Object]] = {}
+    for gpu, obj in members:
+        if obj.instances is None:
+            out.append((gpu, [obj]))
+        elif id(gpu) in shared:
+            shared[id(gpu)].append(obj)
+        else:
+            shared[id(gpu)] = [obj]
+            out.append((gpu, shared[id(gpu)]))
+    return out
 
 
 def wire_color(background) -> tuple[float, float, float]:

@@ -63,6 +63,7 @@ class VariantKey:
     alpha_mask: bool = False  # discard where opacity < the cut-off (also in the buffers and facet indices)
     alpha_blend: bool = False  # blended over what is behind, the opacity as the dual-source second colour
     texture_alpha: bool = False  # opacity reads the diffuse texture's alpha channel
+    instanced: bool = False  # the object is drawn once per instance: per-instance model and normal matrices
 
     @property
     def lit(self) -> bool:
@@ -70,6 +71,8 @@ class VariantKey:
 
     def defines(self) -> dict[str, int]:
         d = {"FLIP_Y": int(self.flip_y), "OBJECT_OFFSET": int(self.offset)}
+        if self.instanced:  # absent otherwise, so an uninstanced program is the same text as before
+            d["INSTANCED"] = 1
         if self.stage in ("buffers", "face_id"):
             d["FACE_NORMALS"] = int(self.face_normals)
             if self.alpha_mask and self.texture:  # the cut-out reads the texture: its coordinates and sampler
@@ -119,16 +122,18 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     offset = len(scene.objects) > 1
     lights = scene.lights
     m = scene.material_of(obj)
+    instanced = obj.instances is not None
     if shading_models.model(stage) is None:
-        # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several.
-        offset = offset and stage in ("buffers", "face_id")
-        if stage in ("buffers", "face_id") and m.alpha_mode == "mask":  # the buffers show the cut-out's holes
+        # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several, and instances.
+        buffers = stage in ("buffers", "face_id")
+        offset, instanced = offset and buffers, instanced and buffers
+        if buffers and m.alpha_mode == "mask":  # the buffers show the cut-out's holes
             alpha = texture_alpha(m, obj)
             return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset, alpha_mask=True,
                               texture=alpha, texture_alpha=alpha, texture_uv2=alpha and obj.texture.uv_set == 1,
                               mirror_u=alpha and obj.texture.wrap_u == "mirror",
-                              mirror_v=alpha and obj.texture.wrap_v == "mirror")
-        return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset)
+                              mirror_v=alpha and obj.texture.wrap_v == "mirror", instanced=instanced)
+        return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset, instanced=instanced)
     by = lights_by_type(lights)
     if m.unlit:
         # I = E + C·kd: the ambient term's program with kd for ka·ΣIa, and no light at all.
@@ -155,7 +160,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         srgb=scene.srgb,
         flip_y=flip_y,
         nonfinite_flag=nonfinite_flag,
-        two_sided=lit_from_behind(scene, m) and shows_back_faces(scene, obj.mesh),
+        two_sided=lit_from_behind(scene, m) and shows_back_faces(scene, obj),
         offset=offset,
         vertex_color=obj.mesh.colors is not None,
         decode_vertex_color=obj.mesh.colors is not None and scene.srgb and obj.mesh.color_space == "srgb",
@@ -170,6 +175,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         alpha_mask=m.alpha_mode == "mask",
         alpha_blend=m.alpha_mode == "blend",
         texture_alpha=texture_alpha(m, obj),
+        instanced=instanced,
     )
 
 
@@ -204,15 +210,21 @@ def culls_back_faces(material: Material) -> bool:
     return material.double_sided is False
 
 
-def shows_back_faces(scene: Scene, mesh) -> bool:
-    """Whether a back face of ``mesh`` can be seen: always for an open mesh; for a
-    closed, consistently wound one (inside-out files are re-wound when they load)
-    only when the eye, or the near plane, reaches inside its bounding sphere."""
+def shows_back_faces(scene: Scene, obj) -> bool:
+    """Whether a back face of ``obj`` (an Object, or a bare Mesh) can be seen: always for an open mesh;
+    for a closed, consistently wound one (inside-out files are re-wound when they load) only when the
+    eye, or the near plane, reaches inside its bounding sphere, or any instance's (a mirroring
+    instance reverses its winding, and the renderer its front face with it)."""
     cam = scene.camera
+    mesh = obj.mesh if isinstance(obj, Object) else obj
     if not mesh.is_closed:
         return True
-    reach = float(np.linalg.norm(np.subtract(cam.eye, mesh.center))) - (cam.near or 0.0)
-    return reach <= mesh.radius
+    if not isinstance(obj, Object) or obj.instances is None:
+        reach = float(np.linalg.norm(np.subtract(cam.eye, mesh.center))) - (cam.near or 0.0)
+        return reach <= mesh.radius
+    centers, radii = obj.spheres
+    reach = np.sqrt(((np.asarray(cam.eye) - centers) ** 2).sum(axis=1)) - (cam.near or 0.0)
+    return bool((reach <= radii).any())
 
 
 def light_uniforms(key: VariantKey, scene: Scene, origin: np.ndarray, eye: np.ndarray,

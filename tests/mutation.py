@@ -52,6 +52,7 @@ GLTF_READER = ("tests/test_gltf_reader.py",)
 GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
 INPUT_GUARDS, SERVE_GUARDS = "tests/test_input_guards.py", "tests/test_serve_guards.py"
 BATCH_BOUNDS = "tests/test_batch_bounds.py"
+INSTANCING = ("tests/test_instancing.py",)
 
 
 MUTANTS = (
@@ -92,8 +93,8 @@ MUTANTS = (
     Mutant("no renormalisation in Phong", "shaders/normals.glsl",
            (("return len > 0.0 ? n / len : vec3(0.0, 0.0, 1.0);", "return len > 0.0 ? n : vec3(0.0, 0.0, 1.0);"),)),
     Mutant("flat lit at a vertex, not the centroid", "shaders/flat.vert",
-           (("light_vertex(scene_position(a_centroid), a_face_normal);",
-             "light_vertex(scene_position(a_pos), a_face_normal);"),)),
+           (("light_vertex(scene_position(a_centroid), model_normal(a_face_normal));",
+             "light_vertex(scene_position(a_pos), model_normal(a_face_normal));"),)),
     Mutant("ambient term dropped", "shaders/illumination.glsl",
            # min(Ia, 0) is 0 for every valid scene, yet keeps the uniform alive: a value bug, not a link error.
            (("    D += u_ambient;", "    D += u_ambient * min(u_ambient.x, 0.0);"),)),
@@ -103,7 +104,8 @@ MUTANTS = (
            (("gl_FrontFacing ? v_intensity : v_intensity_back", "gl_FrontFacing ? v_intensity : v_intensity"),),
            tests=("tests/test_two_sided.py",)),
     Mutant("the winding not mirrored with the Y flip", "shadeview/renderer.py",
-           (('ctx.front_face = "cw" if flip_y else "ccw"', 'ctx.front_face = "ccw"'),), tests=("tests/test_two_sided.py",)),
+           (('ctx.front_face = self._front_face = "cw" if flip_y else "ccw"', 'ctx.front_face = self._front_face = "ccw"'),),
+           tests=("tests/test_two_sided.py",)),
     Mutant("every object drawn with the scene's material", "shadeview/renderer.py",
            (("group = (key, scene.material_of(obj), obj.texture, bump, glow)",
              "group = (key, scene.material, obj.texture, bump, glow)"),),
@@ -183,8 +185,8 @@ MUTANTS = (
            (('texts = (edit("vert", vert.text), edit("frag", frag.text)) if edit else (vert.text, frag.text)',
              "texts = (vert.text, frag.text)"),), tests=("tests/test_techniques.py",)),
     Mutant("every technique bound with the smooth attributes", "shadeview/renderer.py",
-           (("gpu.vao(prog.program, technique.attributes, technique.layout)",
-             'gpu.vao(prog.program, ("a_pos", "a_normal", "a_color", "a_uv"), technique.layout)'),)),
+           (("self._render(prog, gpu, batch, technique.attributes, technique.layout)",
+             'self._render(prog, gpu, batch, ("a_pos", "a_normal", "a_color", "a_uv"), technique.layout)'),)),
     Mutant("mirrored repeat sampled as repeat", "shaders/color_frag.glsl",
            (("uv.x = 1.0 - abs(mod(uv.x, 2.0) - 1.0);", "uv.x = fract(uv.x);"),), tests=("tests/test_file_textures.py",)),
     Mutant("a file's texture wrap modes ignored", "shadeview/loaders/materials.py",
@@ -206,7 +208,7 @@ MUTANTS = (
     Mutant("triangle strips not alternated", "shadeview/loaders/gltf_scene.py",
            (("odd = i % 2", "odd = i * 0"),), tests=GLTF_READER),
     Mutant("glTF instances placed at their node alone", "shadeview/loaders/gltf_scene.py",
-           (("return list(world @ m)", "return [world] * n"),), tests=GLTF_READER),
+           (("return world @ m", "return np.repeat(world[None], n, axis=0)"),), tests=GLTF_READER),
     Mutant("KHR_texture_transform rotation sign flipped", "shadeview/loaders/gltf_materials.py",
            (("[c * u + s * v + ox, -s * u + c * v + oy]", "[c * u - s * v + ox, s * u + c * v + oy]"),),
            tests=GLTF_READER),
@@ -326,6 +328,14 @@ MUTANTS = (
     Mutant("a batch's job limit not checked", "shadeview/batch/run.py",
            (("    if n > max_jobs:\n", "    if False:\n"),),
            tests=(f"{BATCH_BOUNDS}::test_max_jobs_raises_the_limit_and_lowers_it",)),
+    Mutant("instance normals under the model matrix, not its inverse transpose", "shaders/transform.glsl",
+           (("return normalize(a_normal_matrix * n);", "return normalize(mat3(a_model) * n);"),), tests=INSTANCING),
+    Mutant("a mirroring instance drawn with the frame's front face", "shadeview/renderer.py",
+           (('self.ctx.front_face = "ccw" if self._front_face == "cw" else "cw"', "pass"),), tests=INSTANCING),
+    Mutant("a mirroring instance's tangents keep their w", "shaders/transform.glsl",
+           (("determinant(a) < 0.0 ? -t.w : t.w", "t.w"),), tests=INSTANCING),
+    Mutant("every instance's facets numbered from 0", "shaders/face_id.frag",
+           (("    face += v_face_base;\n", ""),), tests=INSTANCING),
 )
 
 
