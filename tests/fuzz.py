@@ -286,7 +286,9 @@ def judge(seed_command: str, returncode: int, stderr: str, left: list[str], pict
 
 
 def _progress(line: str) -> bool:
-    return line.startswith("shadeview: batch") or "jobs" in line and "/" in line
+    """A progress line (a load past a second, a batch's jobs), which a slow machine may print: not an error."""
+    last = line.split("\r")[-1]
+    return last.startswith(("loading ", "shadeview: batch")) or ("jobs" in last and "/" in last)
 
 
 def _check_picture(path: Path, seconds: float) -> Outcome:

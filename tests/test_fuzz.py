@@ -37,6 +37,7 @@ def test_a_short_campaign_finds_nothing():
     (2, "something: odd\nshadeview: error: m.ply: broken\n", [], False, "2 error lines"),
     (2, "shadeview: error: m.ply: broken\n", [".shadeview-x.part"], False, "left .shadeview-x.part behind"),
     (2, "shadeview: error: m.ply: broken\n", [], True, "an error, and a picture written"),
+    (2, "loading m.stl (0 MB): 1 s\nshadeview: error: m.stl: no triangles\n", [], False, "refused"),
 ])
 def test_the_oracle_tells_a_finding_from_a_refusal(returncode, stderr, left, picture, verdict):
     assert fuzz.judge("render", returncode, stderr, left, picture).startswith(verdict)
