@@ -9,6 +9,7 @@ import os
 import struct
 import subprocess
 import sys
+import tempfile
 import zlib
 
 import numpy as np
@@ -75,9 +76,11 @@ def _filtered_rows(png: bytes) -> bytes:
     return zlib.decompress(data)
 
 
-def _cli(*args, env=None):
+def _cli(*args, env=None, cwd=None):
+    # Run from a folder of its own: python -m puts the working folder first on the path, and the mutation
+    # check's copy of the package (PYTHONPATH) must not be shadowed by the checkout's.
     return subprocess.run([sys.executable, "-m", "shadeview", *args], capture_output=True, text=True, timeout=300,
-                          env={**os.environ, **(env or {})})
+                          env={**os.environ, **(env or {})}, cwd=cwd or tempfile.gettempdir())
 
 
 @pytest.mark.parametrize("suffix", [".png", ".npy"])
