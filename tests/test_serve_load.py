@@ -23,7 +23,6 @@ NO_DISPLAY = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLA
 
 @pytest.fixture
 def bunny_server(tmp_path):
-    pytest.importorskip("aiohttp")
     log_path = tmp_path / "serve.log"
     with open(log_path, "w") as log:
         proc = subprocess.Popen([sys.executable, "-m", "shadeview", "serve", str(shared_mesh("stanford-bunny.obj")),
