@@ -286,7 +286,7 @@ MUTANTS = (
     Mutant("a mask's cut-off compared with <=, not <", "shaders/alpha_frag.glsl",
            (("if (opacity() < u_alpha_cutoff) discard;", "if (opacity() <= u_alpha_cutoff) discard;"),), tests=(ALPHA,)),
     Mutant("a mask cut out of the picture but not of the buffers", "shadeview/variants.py",
-           (('if stage in ("buffers", "face_id") and m.alpha_mode == "mask":',
+           (('if buffers and m.alpha_mode == "mask":',
              'if stage in ("buffers", "face_id") and False:'),), tests=(ALPHA,)),
     Mutant("a texture's alpha dropped from the opacity", "shaders/alpha_frag.glsl",
            (("    return u_alpha * diffuse_texel().a;", "    return u_alpha * max(diffuse_texel().a, 1.0);"),),

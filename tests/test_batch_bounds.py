@@ -105,7 +105,7 @@ def test_a_long_orbit_is_planned_in_seconds(tmp_path):
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, start_new_session=True)
     try:
         seen, deadline = b"", time.time() + 60
-        while b"batch: 100,000 jobs" not in seen and time.time() < deadline and proc.poll() is None:
+        while b"to render" not in seen and time.time() < deadline and proc.poll() is None:
             ready, _, _ = select.select([proc.stderr], [], [], 0.5)
             if ready:
                 seen += os.read(proc.stderr.fileno(), 4096)
