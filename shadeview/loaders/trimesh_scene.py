@@ -103,6 +103,8 @@ def _node_part(scene, node, src: str, hints: Hints):
     if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
         return None
     v = np.asarray(geom.vertices, dtype=np.float64)
+    if v.ndim != 2 or v.shape[1] != 3:  # a malformed file trimesh still parsed (vertices of one number: the fuzz)
+        raise MeshError(f"{src}: vertices must have 3 coordinates, the file gives them {v.shape[1:] or 'none'}")
     if not np.isfinite(v).all():
         raise MeshError(f"{src}: NaN or Inf in the vertex coordinates")
     faces = np.asarray(geom.faces, dtype=np.int64)
