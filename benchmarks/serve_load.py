@@ -226,6 +226,9 @@ def main() -> int:
         lines.append(f"| {name} | {a['p95_ms']:.0f} ms | {f['p95_ms']:.0f} ms | {r['ratio_p95']:.2f} | "
                      f"{a['median_ms']:.0f} / {f['median_ms']:.0f} ms | {f['flood_messages']:,} | "
                      f"{r['flood_log_lines']} | {k['median_ms']:.0f} ({k['p95_ms']:.0f}) ms |")
+    lines += ["", "Flood log lines: every line of the server's log that names the flood, over the whole run: one every two "
+              "seconds while the server reads the flooding tab's backlog at the rate (the kernel holds what its sends "
+              "wrote before they blocked), which goes on after the tab has gone; a frozen server logs little."]
     (HERE / "serve_load.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
