@@ -74,7 +74,7 @@ def test_a_host_that_names_another_site_gets_nothing(served):
                  "LOCALHOST", "[::1]:9000"):
         status, body = raw_request(served.port, page, host)
         assert status == 200 and b"<canvas" in body, host
-    assert "Traceback" not in served.log()
+    assert served.log().find("Traceback") < 0, served.log()[:2000]
     assert "another Host" in served.log()
 
 
@@ -103,7 +103,8 @@ def test_over_long_urls_and_headers_are_one_rate_limited_line_not_tracebacks(ser
     assert time.monotonic() - t0 < 60
     time.sleep(0.5)
     new = served.log()[len(before):]
-    assert "Traceback" not in new, new[:2000]
+    # find, not "in": pytest explains a failed "not in" on a long text with a quadratic diff (minutes here).
+    assert new.find("Traceback") < 0, new[:2000]
     lines = new.strip().splitlines()
     assert 1 <= len(lines) <= 20, new[:2000]  # 300 bad requests: a handful of lines, not 2,700
     assert all(line.startswith("shadeview serve: ") for line in lines), lines
@@ -148,7 +149,7 @@ def test_past_the_session_cap_a_tab_is_refused_with_a_reason_and_one_freed_is_ta
 
     asyncio.run(scenario())
     log = served.log()
-    assert "Traceback" not in log
+    assert log.find("Traceback") < 0, log[:2000]
     assert f"the limit of {MAX_SESSIONS} sessions" in log
 
 
