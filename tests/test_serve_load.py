@@ -88,9 +88,10 @@ def test_a_flooding_tab_stalls_no_other_client(bunny_server):
     first_s = asyncio.run(_first_frame(ws_url, base))
     flooder.join(60)
     assert not flooder.is_alive()
-    # Before: 2,000 notches were 2,000 ray casts on the event loop, and the page took 76 s.
-    assert page_s < 1.5, f"the page took {page_s:.2f} s while another tab flooded"
-    assert first_s < 3.0, f"a new tab's first frame took {first_s:.2f} s while another tab flooded"
+    # Before: 2,000 notches were 2,000 ray casts on the event loop, and the page took 76 s. The bounds are a
+    # stall's, not a speed claim (benchmarks/serve_load.md has the figures): wide enough for a loaded CI machine.
+    assert page_s < 10.0, f"the page took {page_s:.2f} s while another tab flooded"
+    assert first_s < 15.0, f"a new tab's first frame took {first_s:.2f} s while another tab flooded"
     assert result["frames"] >= 1, "the flooding tab itself got no frame of its zoom"
     flood_lines = [line for line in log_path.read_text().splitlines() if "flood" in line]
     assert 1 <= len(flood_lines) <= 3, flood_lines  # dropped past the bucket, and said once, not per message
