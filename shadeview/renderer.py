@@ -81,6 +81,7 @@ class Renderer:
         self.draw_calls = 0  # for tests and benchmarks: the picture's draw calls in the last frame
         self._front_face = "ccw"  # the frame's front face, which a mirroring group of instances turns
         self._cull_all = False  # the frame's own culling, which a single-sided material adds to per object
+        self._pick_key: tuple | None = None  # what the "pick" target's facet numbers were drawn for
 
     # --- public API ----------------------------------------------------------
 
@@ -229,6 +230,44 @@ class Renderer:
             self._line_batch(prog, np.asarray(segments, dtype=np.float64))
             self.ctx.enable(moderngl.DEPTH_TEST)
 
+    # --- the pixel inspector's pick ---------------------------------------------
+
+    def pick(self, scene: Scene, x: int, y: int, shading: str | None = None, *, size: tuple[int, int] | None = None,
+             ortho: bool = False, cull: bool = False) -> int:
+        """The scene's facet number at pixel (x, y) of a frame of ``size`` (default the frame's), row 0 at the
+        top; -1 off the surface. The facet buffer is drawn once per scene, size and projection, and kept on the
+        GPU: each pick reads back one pixel, not the frame, so a cursor moving over a still view costs a
+        read of 4 bytes (README, "Pixel inspector")."""
+        shading = self._check_shading(scene, shading)
+        w, h = size or self._frame_size(scene)
+        if not (0 <= x < w and 0 <= y < h):
+            return -1
+        if scene.n_faces >= 2**24:
+            raise ShadeviewError("face indices are exact only below 2^24 facets")
+        key = (w, h, ortho, cull, techniques.get(shading).layout)
+        with self.current():
+            # The scene itself is kept, not its id, which a new scene could take; compared by identity (a scene's
+            # equality would compare its arrays).
+            drawn = self._pick_key is not None and self._pick_key[0] is scene and self._pick_key[1] == key
+            if not drawn or ("pick", w, h) not in self._targets:
+                self._frame_state(flip_y=True, cull=cull)
+                self._draw_unlit(scene, shading, view_for(scene, w, h, ortho), "face_id", w, h, {}, ("a_pos",),
+                                 target="pick")
+                self._pick_key = (scene, key)
+            raw = self._targets[("pick", w, h)].read(viewport=(x, y, 1, 1), components=1, dtype="f4")
+        return int(np.frombuffer(raw, dtype="f4")[0]) - 1
+
+    def surface_at(self, scene: Scene, x: int, y: int, shading: str | None = None, *,
+                   size: tuple[int, int] | None = None, ortho: bool = False, cull: bool = False):
+        """The ``SurfacePoint`` under pixel (x, y)'s centre (``pick`` and the exact ray–facet point), or None."""
+        from .surface_point import surface_point
+
+        face = self.pick(scene, x, y, shading, size=size, ortho=ortho, cull=cull)
+        if face < 0:
+            return None
+        w, h = size or self._frame_size(scene)
+        return surface_point(scene, view_for(scene, w, h, ortho), w, h, x, y, face)
+
     # --- a target of its own for draw() (the browser's frames with overlays) ---
 
     def offscreen(self, w: int, h: int) -> moderngl.Framebuffer:
@@ -331,6 +370,18 @@ class Renderer:
     def _draw(self, scene: Scene, shading: str, view: View, *, clamp: bool, flip_y: bool,
               cull: bool, panel: tuple[int, int, int, int] | None = None, nonfinite: bool = False) -> None:
         ctx = self.ctx
+        self._frame_state(flip_y, cull)
+        bg = np.asarray(scene.render.background, dtype=np.float64)
+        if clamp:  # the background obeys the same single clamp as the shaded pixels
+            bg = np.clip(bg, 0.0, 1.0)
+            if scene.srgb:
+                bg = srgb.encode(bg)
+        ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
+        self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
+
+    def _frame_state(self, flip_y: bool, cull: bool) -> None:
+        """The GL state every pass of a frame starts from."""
+        ctx = self.ctx
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.BLEND)
         ctx.wireframe = False
@@ -341,13 +392,6 @@ class Renderer:
         ctx.cull_face = "back"
         self._cull_all = cull
         self._cull(cull)
-        bg = np.asarray(scene.render.background, dtype=np.float64)
-        if clamp:  # the background obeys the same single clamp as the shaded pixels
-            bg = np.clip(bg, 0.0, 1.0)
-            if scene.srgb:
-                bg = srgb.encode(bg)
-        ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
-        self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
 
     def _cull(self, on: bool) -> None:
         """Back faces culled or drawn: for the whole frame (``cull``), or for a single-sided material's objects."""
@@ -581,9 +625,10 @@ class Renderer:
         return self._read(self._targets[("face_id", w, h)], w, h, 1)[..., 0].astype(np.int32) - 1
 
     def _draw_unlit(self, scene: Scene, shading: str, view: View, stage: str, w: int, h: int, uniforms: dict,
-                    attributes: tuple) -> None:
-        """Every visible object into this stage's own target, with what each object adds to ``uniforms``."""
-        fbo = self._target(stage, w, h)
+                    attributes: tuple, target: str | None = None) -> None:
+        """Every visible object into this stage's own target (or ``target``), with what each object adds to
+        ``uniforms``."""
+        fbo = self._target(target or stage, w, h)
         self._use(fbo)
         self.ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         flat = techniques.get(shading).layout == "flat"  # facet normals in the buffers, as the picture shows

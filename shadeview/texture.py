@@ -132,3 +132,37 @@ def check_picture(path: str, name: str | None = None) -> None:
 def has_alpha(image) -> bool:
     """Whether a PIL image carries opacity: an alpha band, or a palette's or grey picture's transparency."""
     return "A" in image.getbands() or "transparency" in image.info
+
+
+def sample(texture: Texture, uv, *, decode: bool) -> np.ndarray:
+    """The GL's LINEAR filter on level 0 at coordinates uv (..., 2), RGB (..., 3) in float64: what a pixel of a
+    magnified picture reads, for the host's twin of a shader (the pixel inspector). ``decode``: the texels
+    decoded from sRGB before they are weighed (an sRGB texture); else as stored, through half floats, as the
+    renderer uploads them. Texel (i, j) has its centre at ((i + 0.5) / W, (j + 0.5) / H) from the bottom left."""
+    from . import srgb
+
+    img = texture.image[::-1].astype(np.float64) / 255.0  # row 0 = the bottom, v = 0
+    img = srgb.decode(img) if decode else img.astype(np.float16).astype(np.float64)
+    uv = np.asarray(uv, dtype=np.float64)
+    h, w = img.shape[:2]
+    (ix, fx), (iy, fy) = _taps(uv[..., 0], w, texture.wrap_u), _taps(uv[..., 1], h, texture.wrap_v)
+    fx, fy = fx[..., None], fy[..., None]
+    low = img[iy[0], ix[0]] * (1 - fx) + img[iy[0], ix[1]] * fx
+    high = img[iy[1], ix[0]] * (1 - fx) + img[iy[1], ix[1]] * fx
+    return low * (1 - fy) + high * fy
+
+
+def _taps(coord: np.ndarray, size: int, wrap: str) -> tuple[np.ndarray, np.ndarray]:
+    """The two texel indices along one axis and the weight of the second."""
+    x = np.nan_to_num(coord, nan=0.0, posinf=0.0, neginf=0.0) * size - 0.5
+    i0 = np.floor(x)
+    frac = x - i0
+    idx = np.stack([i0, i0 + 1]).astype(np.int64)
+    if wrap == "repeat":
+        idx = np.mod(idx, size)
+    elif wrap == "mirror":  # MIRRORED_REPEAT: every other copy reversed
+        idx = np.mod(idx, 2 * size)
+        idx = np.where(idx < size, idx, 2 * size - 1 - idx)
+    else:
+        idx = np.clip(idx, 0, size - 1)
+    return idx, frac
