@@ -97,6 +97,18 @@ def build_parser() -> argparse.ArgumentParser:
                     f"than N, before anything runs (default {MAX_JOBS:,})")
     bt.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend in each worker (default auto: "
                     "EGL, then OSMesa)")
+    ex = sub.add_parser("explain", help="why a pixel has its value: every term of the formula there, in all three "
+                        "models (the viewer's pixel inspector)")
+    ex.add_argument("input", help="a scene (.toml, .json) or a mesh file")
+    ex.add_argument("--pixel", type=_pixel, required=True, metavar="X,Y", help="the pixel, x from the left and y from "
+                    "the top of the frame, from 0")
+    ex.add_argument("--shading", choices=SHADINGS, help="the model shown first (default: the scene's); all three are "
+                    "listed")
+    ex.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size")
+    ex.add_argument("--camera", type=int, metavar="N", help="the mesh file's camera N")
+    ex.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    ex.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
+    _add_normals_options(ex)
     sub.add_parser("doctor", help="show which GL backends work and the package versions")
     return p
 
@@ -132,6 +144,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_bench(args)
         if args.command == "batch":
             return cmd_batch(args)
+        if args.command == "explain":
+            return cmd_explain(args)
         return cmd_doctor(args)
     except ShadeviewError as exc:
         print(f"shadeview: error: {exc}", file=sys.stderr)
@@ -169,6 +183,30 @@ def cmd_render(args) -> int:
             w, h = scene.render.width, scene.render.height
             write_bands(args.output, w, h, renderer.render_bands(scene, uint8=suffix == ".png"))
     print(os.path.abspath(args.output))
+    return 0
+
+
+def cmd_explain(args) -> int:
+    import json
+
+    from .explain import explain, lines
+    from .renderer import Renderer
+
+    scene = _load_input(args)
+    if args.camera is not None:
+        scene = scene.replace(camera=_file_camera(args))
+    w, h = args.size or (None, None)
+    scene = scene.with_overrides(shading=args.shading, width=w, height=h)
+    x, y = args.pixel
+    w, h = scene.render.width, scene.render.height
+    if not (x < w and y < h):
+        raise ShadeviewError(f"--pixel {x},{y} is outside the {w}x{h} frame")
+    with Renderer(backend=args.backend) as renderer:
+        point = renderer.surface_at(scene, x, y)
+    if point is None:
+        raise ShadeviewError(f"pixel {x},{y} shows the background, not the surface")
+    e = explain(scene, point, scene.render.shading)
+    print(json.dumps(e.to_dict(), indent=1) if args.json else "\n".join(lines(e)))
     return 0
 
 
@@ -294,6 +332,16 @@ def _add_normals_options(parser) -> None:
     parser.add_argument("--crease", type=_crease, metavar="DEG",
                         help="split vertices where faces bend by more than DEG degrees (default 60 up to "
                         "500,000 faces)")
+
+
+def _pixel(text: str) -> tuple[int, int]:
+    try:
+        x, y = (int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y in pixels, got {text!r}") from None
+    if x < 0 or y < 0:
+        raise argparse.ArgumentTypeError(f"a pixel's coordinates are 0 or more, got {text}")
+    return x, y
 
 
 def _crease(text: str) -> float:

@@ -53,6 +53,7 @@ GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
 INPUT_GUARDS, SERVE_GUARDS = "tests/test_input_guards.py", "tests/test_serve_guards.py"
 BATCH_BOUNDS = "tests/test_batch_bounds.py"
 INSTANCING = ("tests/test_instancing.py",)
+EXPLAIN = ("tests/test_explain.py",)
 
 
 MUTANTS = (
@@ -337,6 +338,14 @@ MUTANTS = (
            (("determinant(a) < 0.0 ? -t.w : t.w", "t.w"),), tests=INSTANCING),
     Mutant("every instance's facets numbered from 0", "shaders/face_id.frag",
            (("    face += v_face_base;\n", ""),), tests=INSTANCING),
+    Mutant("the inspector's ray through the pixel's corner, not its centre", "shadeview/surface_point.py",
+           (("ndc_x = 2.0 * (x + 0.5) / width - 1.0", "ndc_x = 2.0 * x / width - 1.0"),), tests=EXPLAIN),
+    Mutant("the inspector forgets the surface colour", "shadeview/explain.py",
+           (("unclamped = emission + C * D + S", "unclamped = emission + D + S"),), tests=EXPLAIN),
+    Mutant("the inspector lights a back face with its front's normal", "shadeview/explain.py",
+           (("sign = -1.0 if (two_sided and point.back) else 1.0", "sign = 1.0"),), tests=EXPLAIN),
+    Mutant("the pick reads its row from the bottom", "shadeview/renderer.py",
+           (("read(viewport=(x, y, 1, 1)", "read(viewport=(x, h - 1 - y, 1, 1)"),), tests=EXPLAIN),
 )
 
 
