@@ -51,6 +51,16 @@ def pixel_ray(view: View, width: int, height: int, x: float, y: float) -> tuple[
     return near, d / np.linalg.norm(d)
 
 
+def project(view: View, width: int, height: int, point) -> tuple[float, float] | None:
+    """Where a world point falls in the frame, in pixels from the top left (``pixel_ray``'s inverse); None
+    behind the eye."""
+    clip = view.mvp @ np.append(np.asarray(point, dtype=np.float64) - view.origin, 1.0)
+    if clip[3] <= 1e-12:
+        return None
+    x, y = clip[:2] / clip[3]
+    return (x + 1.0) / 2.0 * width, (1.0 - y) / 2.0 * height
+
+
 def locate(scene: Scene, face: int) -> tuple[int, Object, int, int]:
     """(object index, object, instance, facet of its mesh) of the scene's facet number ``face``."""
     bases = np.concatenate([[0], np.cumsum([o.n_faces for o in scene.objects])])

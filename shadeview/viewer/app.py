@@ -18,6 +18,7 @@ from ..shading_models import LABELS, NAMES as SHADINGS
 from ..shaderlib import shader_dir
 from ..writers import write_image
 from .bindings import help_rows
+from . import inspector
 from .drawing import DIVIDER, GIZMO, gizmo_parts, normal_lines, panels, scroll, world_lines
 from .overlay import Overlay, help_layout, wrap
 from .state import ERROR_S, MESSAGE_S, ViewerState, is_default_scene
@@ -42,6 +43,7 @@ class Viewer:
         self.dirty = True
         self.draws = 0  # for tests: frames actually drawn
         self.frame_ms: float | None = None
+        self.inspection: inspector.Pick | None = None  # the inspector's pick in the last frame drawn
         self.watch_shaders = watch_shaders
         self._shader_stamp = self._stamp()
         self._normals: tuple[int, float, int] | None = None  # (id of the mesh, length, count) of the overlay
@@ -62,6 +64,12 @@ class Viewer:
             w, h = self.fb_size
             self.state.camera.pan(p1[0] - p0[0], p1[1] - p0[1], aspect=w / max(h, 1))
         self.dirty = True
+
+    def on_hover(self, cursor) -> None:
+        """The cursor moved with no button held (or a button went down): the inspector's pixel follows it."""
+        if self.state.inspect and self.state.probe != tuple(cursor):
+            self.state.probe = tuple(cursor)
+            self.dirty = True
 
     def on_scroll(self, notches: float, cursor=None) -> None:
         scroll(self.state, notches, cursor, self.fb_size)
@@ -152,12 +160,20 @@ class Viewer:
         shadings = SHADINGS if st.compare else (st.shading,)
         lines = self._world_lines()
         length, count = self.normal_lines_shown() if st.normals else (0.0, None)
-        for i, (x, pw) in enumerate(panels(w, len(shadings))):
+        tiles = panels(w, len(shadings))
+        scenes = [(st.scene(max(pw, 1), h), s) for (_, pw), s in zip(tiles, shadings)]
+        self.inspection = inspector.pick(self.renderer, st, w, h, scenes) if st.inspect else None
+        found = self.inspection.explanation if self.inspection is not None else None
+        labels = []
+        for i, (x, pw) in enumerate(tiles):
             if pw < 1:  # a window narrower than three pixels in compare mode
                 continue
-            scene = st.scene(pw, h)
+            scene, extra = scenes[i][0], ()
+            if found is not None:
+                extra, marks = inspector.arrows(found, shadings[i], st.base.bounds.radius)
+                labels += inspector.screen_labels(marks, scene, pw, h, st.ortho, x)
             self.renderer.draw(scene, shadings[i], screen, (x, 0, pw, h), cull=st.cull, wireframe=st.wireframe,
-                               normals=length, max_normals=count, ortho=st.ortho, lines=lines)
+                               normals=length, max_normals=count, ortho=st.ortho, lines=lines + extra)
         scene = st.scene(w, h)
         if st.show_axes and w > 2 * GIZMO and h > GIZMO:
             self._draw_gizmo(scene, w, h)
@@ -167,6 +183,13 @@ class Viewer:
                     self.renderer.ctx.clear(*DIVIDER, 1.0, viewport=(x, 0, 1, h))
                 for (x, _), name in zip(panels(w, 3), SHADINGS):
                     self.overlay.draw_text([LABELS[name]], x + 8, 8, (w, h))
+            for text, lx, ly, rgb in labels:
+                self.overlay.draw_text([text], lx, ly, (w, h), size=12, color=rgb, box=(0, 0, 0, 0))
+            if self.inspection is not None:
+                shown = shadings[self.inspection.panel]
+                rows = inspector.panel_lines(self.inspection, shown)
+                th = self.overlay.text_size(rows, **inspector.PANEL_TEXT)[1]
+                self.overlay.draw_text(rows, 8, max(40, h - th - 40), (w, h), **inspector.PANEL_TEXT)
             if st.show_help:
                 size, pages = help_layout(help_rows(), w - 16, h - 80)  # room below for a message line
                 st.help_pages = len(pages)

@@ -27,6 +27,8 @@ MAX_SHININESS = 4096.0
 MESSAGE_S = 6.0  # how long a notice stays on screen
 ERROR_S = 20.0  # an error stays longer: it is read, not glanced at
 BACKGROUNDS = (None, (0.18, 0.18, 0.2), (1.0, 1.0, 1.0))  # None: the scene's own
+TERM_VIEWS = ("the picture", "the ambient term", "the diffuse term", "the specular term", "the emission",
+              "the sum of the terms")
 BACKGROUND_NAMES = ("the scene's background", "dark grey background", "white background")
 
 
@@ -55,6 +57,10 @@ class ViewerState:
     show_markers: bool = False
     background: int = 0  # index into BACKGROUNDS
     running: bool = True
+    inspect: bool = False  # the pixel inspector (I)
+    probe: tuple[float, float] | None = None  # the cursor, in normalised window coordinates, for the inspector
+    term_view: int = 0  # V: 0 the picture, else the TERM_VIEWS[term_view] term alone
+    profile: bool = False  # J: the intensity along the cursor's row, under the compare panels
     screenshot_requested: bool = False
     lights_requested: bool = False  # print the lights as TOML (the window's owner does the printing)
     message: str = ""  # a notice for the HUD (a load, a save, a shader error)
@@ -63,6 +69,9 @@ class ViewerState:
     camera: OrbitCamera = field(init=False)
     follow: bool = field(init=False)  # lights ride with the camera
     _lights: tuple = field(init=False, repr=False)  # in world or camera-local terms, as ``follow`` says
+    # The last scene made for each size, and what it was made of: a frame that changes nothing gets the same
+    # Scene object, so what the renderer keeps for a scene (the inspector's facet buffer) stays valid.
+    _scenes: dict = field(init=False, repr=False, default_factory=dict)
 
     def __post_init__(self):
         self.shininess = self.base.material.shininess
@@ -109,6 +118,20 @@ class ViewerState:
 
     def toggle_compare(self):
         self.compare = not self.compare
+
+    def toggle_inspector(self):
+        self.inspect = not self.inspect
+        self.notify("inspector on: point at the surface" if self.inspect else "inspector off")
+
+    def cycle_terms(self):
+        self.term_view = (self.term_view + 1) % len(TERM_VIEWS)
+        self.notify(f"showing {TERM_VIEWS[self.term_view]}")
+
+    def toggle_profile(self):
+        self.profile = not self.profile
+        if self.profile and not self.compare:
+            self.compare = True
+        self.notify("profile of the cursor's row" if self.profile else "profile off")
 
     def toggle_wireframe(self):
         self.wireframe = not self.wireframe
@@ -275,8 +298,16 @@ class ViewerState:
         background = BACKGROUNDS[self.background] or self.base.render.background
         render = dataclasses.replace(self.base.render, width=width, height=height, shading=self.shading,
                                      background=background)
-        return self.base.replace(material=material, lights=self.lights(),
-                                 camera=self.camera.to_camera(self.base.camera), render=render)
+        lights, camera = self.lights(), self.camera.to_camera(self.base.camera)
+        made = (self.base, material, lights, camera, render)
+        cached = self._scenes.get((width, height))
+        if cached is not None and cached[0][0] is self.base and cached[0][1:] == made[1:]:
+            return cached[1]
+        scene = self.base.replace(material=material, lights=lights, camera=camera, render=render)
+        if len(self._scenes) > 8:
+            self._scenes.clear()
+        self._scenes[(width, height)] = (made, scene)
+        return scene
 
     def replace_scene(self, scene: Scene) -> None:
         """A new mesh dropped on the window: keep the toggles, frame the new mesh."""

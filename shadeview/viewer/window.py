@@ -3,7 +3,8 @@
 The listener gets ``on_key(name)``, ``on_drag(kind, p0, p1)`` with kind
 "orbit", "pan" or "light" (ctrl+left-drag) and points in normalised
 coordinates, ``on_scroll(notches, cursor)``,
-``on_resize(fb_width, fb_height)``, ``on_drop(paths)`` and ``on_refresh()``.
+``on_hover(cursor)`` (a move with no button held, or a click), ``on_resize(fb_width, fb_height)``,
+``on_drop(paths)`` and ``on_refresh()``.
 Nothing else in the viewer imports glfw.
 """
 
@@ -95,12 +96,14 @@ class Window:
                 kind = "light"
             if button in (glfw.MOUSE_BUTTON_LEFT, glfw.MOUSE_BUTTON_RIGHT):
                 self._drag = (kind, self._cursor)
+            self.listener.on_hover(self._cursor)  # a click picks the inspector's pixel
         elif action == glfw.RELEASE:
             self._drag = None
 
     def on_glfw_cursor(self, _window, x, y):
         p1 = self._cursor = self._normalised(x, y)
         if self._drag is None:
+            self.listener.on_hover(p1)
             return
         kind, p0 = self._drag
         if p1 != p0:
