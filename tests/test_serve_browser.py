@@ -597,3 +597,45 @@ def test_through_a_tunnel_the_page_works_as_on_the_server(browser, server, egl_r
         np.testing.assert_array_equal(_shown(browser), _core(egl_renderer, scene_path, header))
     finally:
         tunnel.close()
+
+
+def _inspected(driver, after: int) -> dict:
+    """The newest exact frame's header once it holds the inspector's panel of a surface point."""
+    def found():
+        h = _at_rest(driver, after)
+        return h if h.get("inspector") and h["inspector"]["explanation"] else None
+
+    return _wait(found, "a frame with the inspector's panel")
+
+
+def test_the_inspector_in_the_page_shows_the_terms_of_the_pixel_under_the_cursor(page, egl_renderer, scene_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    plain_header = _at_rest(page, _press(page, "h"))
+    plain = _shown(page)
+    header = _at_rest(page, _press(page, "i"))
+    assert header["inspect"] is True
+    canvas = page.find_element("id", "view")
+    seq = _frames(page)[-1]["seq"]
+    ActionChains(page).move_to_element_with_offset(canvas, 20, -15).perform()  # from the centre
+    header = _inspected(page, seq)
+    panel = header["inspector"]
+    x, y = panel["x"], panel["y"]
+    assert abs(x - (SIZE[0] // 2 + 20)) <= 1 and abs(y - (SIZE[1] // 2 - 15)) <= 1
+    e = panel["explanation"]
+    assert [r["type"] for r in e["models"]["phong"]["lights"]] == ["ambient", "point"]
+    # The panel's sum is the pixel of the core renderer's picture of this view (8-bit: within half a step).
+    core = _core(egl_renderer, scene_path, plain_header)
+    assert np.abs(np.array(e["models"]["phong"]["output_255"]) - core[y, x]).max() <= 0.5 + 1e-6
+    text = page.find_element("id", "inspector").text
+    assert page.find_element("id", "inspector").is_displayed() and "1 point" in text and "N·L" in text
+    # The arrows are drawn at the point, into the frame.
+    changed = np.abs(_shown(page).astype(int) - plain.astype(int)).max(axis=-1) > 40
+    assert changed[max(0, y - 40):y + 40, max(0, x - 40):x + 40].sum() > 20
+    # Compare: the one point in the three panels, each with its own model's arrows.
+    seq = _press(page, "c")
+    ActionChains(page).move_to_element_with_offset(canvas, -110, 0).perform()
+    header = _inspected(page, seq)
+    assert header["shading"] == "compare" and header["inspector"]["panel"] == 0
+    models = header["inspector"]["explanation"]["models"]
+    assert {"flat", "gouraud", "phong"} == set(models)

@@ -96,7 +96,7 @@ def test_screenshot_quit_and_unbound_keys():
     s = _state()
     s.press("S")
     assert s.screenshot_requested
-    assert not s.press("J") and not s.press("F12")
+    assert not s.press("Y") and not s.press("F12")
     s.press("ESCAPE")
     assert not s.running
     s = _state()

@@ -162,7 +162,8 @@ class Viewer:
         length, count = self.normal_lines_shown() if st.normals else (0.0, None)
         tiles = panels(w, len(shadings))
         scenes = [(st.scene(max(pw, 1), h), s) for (_, pw), s in zip(tiles, shadings)]
-        self.inspection = inspector.pick(self.renderer, st, w, h, scenes) if st.inspect else None
+        self.inspection = (inspector.pick(self.renderer, st.probe, w, h, scenes, ortho=st.ortho, cull=st.cull)
+                           if st.inspect else None)
         found = self.inspection.explanation if self.inspection is not None else None
         labels = []
         for i, (x, pw) in enumerate(tiles):

@@ -17,7 +17,6 @@ from ..shading_models import LABELS
 from ..surface_point import project
 from ..view import view_for
 from .drawing import panels
-from .state import ViewerState
 
 ARROW_SHARE = 0.22  # an arrow's length, of the object's radius
 N_COLOR, L_COLOR, R_COLOR, V_COLOR = (1.0, 0.95, 0.3), (1.0, 0.6, 0.2), (0.95, 0.35, 0.95), (0.35, 0.85, 1.0)
@@ -35,30 +34,30 @@ class Pick:
     explanation: Explanation | None
 
 
-def cursor_pixel(state: ViewerState, width: int, height: int) -> tuple[int, int, int] | None:
-    """(panel, x, y) of the pixel under the state's probe (normalised window coordinates), or None."""
-    if state.probe is None:
+def cursor_pixel(probe, width: int, height: int, count: int) -> tuple[int, int, int] | None:
+    """(panel, x, y) of the pixel under ``probe`` (normalised window coordinates) among ``count`` panels."""
+    if probe is None:
         return None
-    u, v = state.probe
+    u, v = probe
     px, py = (u + 1.0) / 2.0 * width, (1.0 - v) / 2.0 * height
     if not (0.0 <= px < width and 0.0 <= py < height):
         return None
-    tiles = panels(width, 3 if state.compare else 1)
-    for i, (x0, pw) in enumerate(tiles):
+    for i, (x0, pw) in enumerate(panels(width, count)):
         if x0 <= px < x0 + pw:
             return i, int(px - x0), int(py)
     return None
 
 
-def pick(renderer, state: ViewerState, width: int, height: int, scenes) -> Pick | None:
-    """The inspector's pick in a frame whose panels show ``scenes`` (one per panel, as drawn)."""
-    where = cursor_pixel(state, width, height)
+def pick(renderer, probe, width: int, height: int, scenes, *, ortho: bool = False, cull: bool = False) -> Pick | None:
+    """The inspector's pick under ``probe`` in a frame whose panels show ``scenes`` ((scene, shading) each, as
+    drawn); None off the frame."""
+    where = cursor_pixel(probe, width, height, len(scenes))
     if where is None:
         return None
     i, x, y = where
     scene, shading = scenes[i]
     pw = panels(width, len(scenes))[i][1]
-    point = renderer.surface_at(scene, x, y, shading, size=(pw, height), ortho=state.ortho, cull=state.cull)
+    point = renderer.surface_at(scene, x, y, shading, size=(pw, height), ortho=ortho, cull=cull)
     return Pick(i, x, y, None if point is None else explain(scene, point, shading))
 
 

@@ -13,12 +13,13 @@ into the desktop viewer's window, from the same descriptions the window uses
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..scene import Scene
 from ..shading_models import LABELS, NAMES as SHADINGS
+from ..viewer import inspector
 from ..viewer.drawing import DIVIDER, GIZMO, gizmo_parts, normal_lines, panels, world_lines
 from ..viewer.overlay import text_image
 from ..viewer.state import ViewerState
@@ -44,6 +45,9 @@ class Snapshot:
     ortho: bool
     lines: tuple  # world-space line overlays: bounding box, light markers
     gizmo: tuple | None  # gizmo_parts() of this frame, None when off
+    probe: tuple[float, float] | None = None  # the inspector's cursor, None when the inspector is off
+    # What the render thread found under the probe, for the frame's header: {"panel": {...}} (filled by compose).
+    inspection: dict = field(default_factory=dict, compare=False)
 
     @property
     def exact(self) -> bool:
@@ -61,7 +65,7 @@ def snapshot(state: ViewerState, width: int, height: int) -> Snapshot:
     if state.show_axes and width > 2 * GIZMO and height > GIZMO:
         gizmo = (gizmo_parts(state, width, height), state.scene(width, height))
     return Snapshot(width, height, tiles, state.compare, state.cull, state.wireframe, normals, state.ortho,
-                    world_lines(state), gizmo)
+                    world_lines(state), gizmo, state.probe if state.inspect else None)
 
 
 class Composer:
@@ -71,8 +75,9 @@ class Composer:
         self.renderer = renderer
 
     def compose(self, snap: Snapshot) -> np.ndarray:
-        if not snap.exact:
-            image = self._drawn(snap)
+        extra, labels = self._inspect(snap)
+        if not snap.exact or extra:
+            image = self._drawn(snap, extra)
         elif len(snap.panels) == 1:  # the common case: the quantised frame is the picture, no copy
             _, _, scene, shading = snap.panels[0]
             image = self.renderer.render_image(scene, shading, cull=snap.cull)
@@ -80,6 +85,8 @@ class Composer:
             image = np.zeros((snap.height, snap.width, 3), np.uint8)
             for x, pw, scene, shading in snap.panels:
                 image[:, x:x + pw] = self.renderer.render_image(scene, shading, cull=snap.cull)
+        for text, x, y, rgb in labels:
+            blend_text(image, [text], x, y, color=rgb, size=12, box=(0, 0, 0, 0))
         if snap.gizmo is not None:
             for text, x, y, rgb in snap.gizmo[0][2]:
                 blend_text(image, [text], x, y, color=rgb, **GIZMO_TEXT)
@@ -90,14 +97,41 @@ class Composer:
                 blend_text(image, [LABELS[shading]], x + 8, 8)
         return image
 
-    def _drawn(self, snap: Snapshot) -> np.ndarray:
+    def _inspect(self, snap: Snapshot) -> tuple[dict, list]:
+        """The inspector's pick under the snapshot's probe: each panel's arrows (by panel index) and their
+        labels; the panel's text and numbers go into ``snap.inspection`` for the frame's header."""
+        if snap.probe is None:
+            return {}, []
+        scenes = [(scene, shading) for _, _, scene, shading in snap.panels]
+        found = inspector.pick(self.renderer, snap.probe, snap.width, snap.height, scenes, ortho=snap.ortho,
+                               cull=snap.cull)
+        if found is None:
+            return {}, []
+        e = found.explanation
+        shown = snap.panels[found.panel][3]
+        snap.inspection["panel"] = {"lines": [list(r) if isinstance(r, tuple) else r
+                                              for r in inspector.panel_lines(found, shown)],
+                                    "panel": found.panel, "x": found.x, "y": found.y,
+                                    "explanation": None if e is None else e.to_dict()}
+        if e is None:
+            return {}, []
+        extra, labels = {}, []
+        radius = snap.panels[0][2].bounds.radius
+        for i, (x, pw, scene, shading) in enumerate(snap.panels):
+            extra[i], marks = inspector.arrows(e, shading, radius)
+            labels += inspector.screen_labels(marks, scene, pw, snap.height, snap.ortho, x)
+        return extra, labels
+
+    def _drawn(self, snap: Snapshot, extra: dict | None = None) -> np.ndarray:
         w, h = snap.width, snap.height
         length, count = snap.normals or (0.0, None)
+        extra = extra or {}
         with self.renderer.current():
             fbo = self.renderer.offscreen(w, h)
-            for x, pw, scene, shading in snap.panels:
+            for i, (x, pw, scene, shading) in enumerate(snap.panels):
                 self.renderer.draw(scene, shading, fbo, (x, 0, pw, h), cull=snap.cull, wireframe=snap.wireframe,
-                                   normals=length, max_normals=count, ortho=snap.ortho, lines=snap.lines)
+                                   normals=length, max_normals=count, ortho=snap.ortho,
+                                   lines=snap.lines + extra.get(i, ()))
             if snap.gizmo is not None:
                 (viewport, segments, _), scene = snap.gizmo
                 for segment, color in segments:

@@ -47,15 +47,21 @@ class Zoom:
 
 
 @dataclass(frozen=True)
+class Probe:
+    at: tuple[float, float]  # the cursor, for the pixel inspector: the latest one wins
+    n: int
+
+
+@dataclass(frozen=True)
 class Ack:
     seq: int  # the frame the page has drawn
     decode_ms: float
 
 
-Message = Key | Drag | Zoom | Ack
+Message = Key | Drag | Zoom | Probe | Ack
 
 _FIELDS = {"key": {"key", "n"}, "drag": {"mode", "from", "to", "n"}, "zoom": {"notches", "at", "n"},
-           "ack": {"seq", "decode_ms"}}
+           "probe": {"at", "n"}, "ack": {"seq", "decode_ms"}}
 
 
 def parse(data) -> Message:
@@ -90,6 +96,8 @@ def parse(data) -> Message:
         return Drag(obj["mode"], _point(obj, "from"), _point(obj, "to"), _count(obj, "n"))
     if kind == "zoom":
         return Zoom(_number(obj, "notches", MAX_NOTCHES), _point(obj, "at"), _count(obj, "n"))
+    if kind == "probe":
+        return Probe(_point(obj, "at"), _count(obj, "n"))
     return Ack(_count(obj, "seq"), max(0.0, _number(obj, "decode_ms", MAX_MS)))
 
 

@@ -24,7 +24,7 @@ from ..errors import ShadeviewError
 from ..viewer.drawing import scroll
 from ..viewer.state import ViewerState
 from .frames import Snapshot, snapshot
-from .protocol import Ack, Drag, Key, Message, Zoom
+from .protocol import Ack, Drag, Key, Message, Probe, Zoom
 
 REST_S = 0.15  # no pointer move for this long: the view is at rest, send the exact frame
 MOTION_BUDGET_S = 0.040  # the round trip a moving frame should fit in (25 frames a second)
@@ -58,6 +58,7 @@ class Session:
         self.lights_text: str | None = None  # T's TOML, for the next frame's header
         self._pending: list[Message] = []  # keys and drags not yet applied to the state: the loop only queues them
         self._zoom: Zoom | None = None  # and the frame's zoom, its notches summed
+        self._probe: Probe | None = None  # and the latest cursor position for the inspector
         self.dropped = 0  # inputs past MAX_PENDING in one frame
         self._wake = asyncio.Event()
 
@@ -72,6 +73,10 @@ class Session:
                 if self.exact_due:  # a moving frame: steer the scale by its round trip
                     self._adapt(now - self.waiting_since)
                 self.waiting_since = None
+        elif isinstance(msg, Probe):  # the inspector's cursor: only the latest matters, and only while it is on
+            self._probe = msg
+            self.input_n = max(self.input_n, msg.n)
+            self.dirty = self.dirty or self.state.inspect
         elif isinstance(msg, (Key, Drag, Zoom)):
             if isinstance(msg, Zoom):  # one ray cast for a frame's notches, applied after its other input
                 before = self._zoom.notches if self._zoom is not None else 0.0
@@ -112,6 +117,8 @@ class Session:
                 scroll(self.state, msg.notches, msg.at, self.size)
 
     async def _apply_pending(self) -> None:
+        if self._probe is not None:
+            self.state.probe, self._probe = self._probe.at, None
         batch, self._pending = self._pending + ([self._zoom] if self._zoom is not None else []), []
         self._zoom = None
         if batch:
@@ -134,7 +141,7 @@ class Session:
         """Send frames until the tab quits (Q) or the socket closes; sleeps while nothing changes."""
         while self.state.running:
             timeout = None
-            if self.waiting_since is None and (self._pending or self._zoom is not None):
+            if self.waiting_since is None and (self._pending or self._zoom is not None or self._probe is not None):
                 # Then straight on to the frame: input that arrives meanwhile waits for the next one, so a
                 # steady stream of it cannot keep the tab applying and never drawing.
                 await self._apply_pending()
@@ -183,7 +190,7 @@ class Session:
         self.frames += 1
         status = f"{os.path.basename(self.state.base.source)} | {self.state.status(render_ms)}"
         header.update(seq=self.seq, bytes=len(data), render_ms=round(render_ms, 3), encode_ms=round(encode_ms, 3),
-                      download=download, status=status)
+                      download=download, status=status, inspector=snap.inspection.get("panel"))
         await self._send_json(header)
         await self._send_bytes(data)
 
@@ -197,7 +204,7 @@ class Session:
         lights, self.lights_text = self.lights_text, None
         return {"type": "frame", "format": fmt, "width": w, "height": h, "full": list(self.size),
                 "input": self.input_n, "help": st.show_help, "message": st.message, "message_s": message_s,
-                "lights": lights,
+                "lights": lights, "inspect": st.inspect,
                 "camera": {"eye": [float(v) for v in cam.eye], "target": [float(v) for v in cam.target],
                            "up": [float(v) for v in cam.up], "fov": float(cam.fov), "framing": bool(cam.framing)},
                 "shading": "compare" if self.state.compare else self.state.shading}
