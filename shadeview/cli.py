@@ -47,7 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"shadeview {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     r = sub.add_parser("render", help="render a scene or mesh file to PNG or NPY")
-    r.add_argument("input", help="a scene (.toml, .json) or a mesh file (.obj .ply .stl .off .glb .gltf)")
+    r.add_argument("input", help="a scene (.toml, .json), a mesh file (.obj .ply .stl .off .glb .gltf) or slide:NAME")
     r.add_argument("-o", "--output", required=True, help="OUT.png (8-bit) or OUT.npy (float32 H×W×3)")
     r.add_argument("--shading", choices=SHADINGS, help="override the scene's shading model (default: the "
                    "scene's render.shading; phong for a mesh file)")
@@ -61,13 +61,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--camera", type=int, metavar="N", help="render from the mesh file's camera N (glTF cameras on "
                    "nodes, from 0; a scene file says camera.from_file = N)")
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
-    v.add_argument("input", help="a scene (.toml, .json) or a mesh file")
+    v.add_argument("input", help="a scene (.toml, .json), a mesh file or slide:NAME")
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                    "phong for a mesh file)")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
     _add_normals_options(v)
     sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
-    sv.add_argument("input", help="a scene (.toml, .json) or a mesh file")
+    sv.add_argument("input", help="a scene (.toml, .json), a mesh file or slide:NAME")
     sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     sv.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
     sv.add_argument("--size", type=_size, metavar="WxH", help="frame size (default 960x540)")
@@ -322,7 +322,9 @@ def _file_camera(args):
 
 def _load_input(args):
     from .scene import Scene
+    from .slides import resolve
 
+    args.input = resolve(args.input)  # slide:NAME is the slide's file from here on, --camera's check included
     suffix = os.path.splitext(args.input)[1].lower()
     if suffix in (".toml", ".json"):
         if args.normals or getattr(args, "crease", None) is not None:
