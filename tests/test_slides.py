@@ -154,6 +154,8 @@ def test_the_lobe_shrinks_as_n_grows(egl_renderer):
     scene = load("lobe")
     ns = [scene.material_of(o).shininess for o in scene.objects]
     assert ns == [1, 8, 64, 1024]
+    # n alone differs, so the areas compare the exponents and nothing else
+    assert len({dataclasses.replace(scene.material_of(o), shininess=0) for o in scene.objects}) == 1
     frame = render_checked(egl_renderer, scene, clamp=False, face=True)
     matte = render_checked(egl_renderer, scene.replace(objects=tuple(
         dataclasses.replace(o, material=_matte(scene.material_of(o))) for o in scene.objects)), clamp=False)
