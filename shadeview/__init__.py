@@ -21,18 +21,24 @@ __all__ = [
 ]
 
 _NEEDS_GL = {"Frame": "renderer", "Renderer": "renderer"}  # name: the module that holds it
+# Submodules a notebook reaches as shadeview.notebook.view(...) after a bare `import shadeview`.
+_SUBMODULES = ("notebook", "slides")
 
 
 def __getattr__(name: str):
+    from importlib import import_module
+
+    if name in _SUBMODULES:
+        value = import_module(f".{name}", __name__)
+        globals()[name] = value
+        return value
     module = _NEEDS_GL.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    from importlib import import_module
-
     value = getattr(import_module(f".{module}", __name__), name)
     globals()[name] = value  # loaded once: later lookups never come back here
     return value
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    return sorted(set(globals()) | set(__all__) | set(_SUBMODULES))

@@ -381,6 +381,13 @@ class Scene:
         for overlays, picking and counts, which see the scene as one surface; drawing keeps the objects apart."""
         return merge_meshes([o.world_mesh for o in self.objects], self.source)
 
+    def _repr_png_(self) -> bytes:
+        """Jupyter's inline picture of the scene: rendered headless, its longer side at most 320 pixels,
+        through one renderer the kernel keeps (``shadeview.notebook.inline_png``)."""
+        from .notebook import inline_png  # GL is loaded by the first picture, never by `import shadeview`
+
+        return inline_png(self)
+
     def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
         """The command line's overrides (None keeps the scene's): a ``replace`` of the render settings."""
         r = self.render

@@ -91,8 +91,11 @@ def page_config(scene: Scene, size: tuple[int, int]) -> dict:
 
 class Server:
     def __init__(self, scene: Scene, *, size: tuple[int, int], shading: str | None, render: RenderThread,
-                 token: str | None = None, err=sys.stderr, host: str = "127.0.0.1"):
+                 token: str | None = None, err=sys.stderr, host: str = "127.0.0.1", frame_ancestors: str = "'none'"):
         self.scene, self.size, self.shading, self.render = scene, size, shading, render
+        # The pages that may show this one in a frame: none for `shadeview serve`; a notebook's, for a notebook's
+        # iframe (shadeview.notebook), where the token in the iframe's URL still guards every request.
+        self.frame_ancestors = frame_ancestors
         self.token = token or secrets.token_urlsafe(TOKEN_BYTES)
         self.names = host_names(host)
         self.err = err
@@ -146,7 +149,7 @@ class Server:
     async def page(self, request: web.Request) -> web.Response:
         nonce = secrets.token_urlsafe(16)
         csp = (f"default-src 'none'; script-src 'nonce-{nonce}'; style-src 'nonce-{nonce}'; img-src blob:; "
-               "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'")
+               f"connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors {self.frame_ancestors}")
         return web.Response(text=self._page.replace("{{NONCE}}", nonce), content_type="text/html", headers={
             "Content-Security-Policy": csp, "Referrer-Policy": "no-referrer", "Cache-Control": "no-store",
             "X-Content-Type-Options": "nosniff"})
