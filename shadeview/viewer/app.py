@@ -44,6 +44,8 @@ class Viewer:
         self.draws = 0  # for tests: frames actually drawn
         self.frame_ms: float | None = None
         self.inspection: inspector.Pick | None = None  # the inspector's pick in the last frame drawn
+        self.terms = inspector.TermPictures()
+        self.profiles = inspector.Profiles()
         self.watch_shaders = watch_shaders
         self._shader_stamp = self._stamp()
         self._normals: tuple[int, float, int] | None = None  # (id of the mesh, length, count) of the overlay
@@ -165,11 +167,15 @@ class Viewer:
         self.inspection = (inspector.pick(self.renderer, st.probe, w, h, scenes, ortho=st.ortho, cull=st.cull)
                            if st.inspect else None)
         found = self.inspection.explanation if self.inspection is not None else None
-        labels = []
+        labels, pictures = [], []
         for i, (x, pw) in enumerate(tiles):
             if pw < 1:  # a window narrower than three pixels in compare mode
                 continue
             scene, extra = scenes[i][0], ()
+            picture = self.terms.get(self.renderer, scene, shadings[i], st.term_view) if st.term_view else None
+            if picture is not None:  # V: one term alone, in place of the picture
+                pictures.append((picture, x))
+                continue
             if found is not None:
                 extra, marks = inspector.arrows(found, shadings[i], st.base.bounds.radius)
                 labels += inspector.screen_labels(marks, scene, pw, h, st.ortho, x)
@@ -179,6 +185,18 @@ class Viewer:
         if st.show_axes and w > 2 * GIZMO and h > GIZMO:
             self._draw_gizmo(scene, w, h)
         with self.renderer.current():
+            for picture, x in pictures:
+                self.overlay.draw_image(picture, x, 0, (w, h))
+            if st.term_view:
+                self.overlay.draw_text([f"{inspector.TERM_KEYS[st.term_view]} (V: next)"], 8, 34 if st.compare else 8,
+                                       (w, h))
+            plot_top = h
+            if st.profile and st.compare and h >= 120:  # J: the cursor's row, in the three models, under the panels
+                row = inspector.profile_row(st.probe, h)
+                self.renderer.ctx.clear(*inspector.N_COLOR, 1.0, viewport=(0, h - 1 - row, w, 1))
+                plot_top = h - h // 3
+                plot = self.profiles.plot(self.renderer, scenes[0][0], row, (w, h // 3))
+                self.overlay.draw_image(plot, 0, plot_top, (w, h))
             if st.compare:
                 for x, _ in panels(w, 3)[1:]:  # thin dividers between the panels
                     self.renderer.ctx.clear(*DIVIDER, 1.0, viewport=(x, 0, 1, h))
@@ -190,7 +208,7 @@ class Viewer:
                 shown = shadings[self.inspection.panel]
                 rows = inspector.panel_lines(self.inspection, shown)
                 th = self.overlay.text_size(rows, **inspector.PANEL_TEXT)[1]
-                self.overlay.draw_text(rows, 8, max(40, h - th - 40), (w, h), **inspector.PANEL_TEXT)
+                self.overlay.draw_text(rows, 8, max(40, plot_top - th - 40), (w, h), **inspector.PANEL_TEXT)
             if st.show_help:
                 size, pages = help_layout(help_rows(), w - 16, h - 80)  # room below for a message line
                 st.help_pages = len(pages)

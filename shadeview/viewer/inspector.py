@@ -117,6 +117,62 @@ def screen_labels(labels, scene, width: int, height: int, ortho: bool, x0: int =
     return out
 
 
+TERM_KEYS = (None, "ambient", "diffuse", "specular", "emission", "sum")  # per ViewerState.term_view (TERM_VIEWS)
+
+
+class TermPictures:
+    """The V key's pictures: one term of a panel's scene alone (``terms.render_terms``, clamped for display),
+    made once per scene and model and kept while the view is still; None for the plain picture. A scene with
+    no emission shows black for it."""
+
+    def __init__(self):
+        self._kept: dict = {}
+
+    def get(self, renderer, scene, shading: str, view: int) -> np.ndarray | None:
+        name = TERM_KEYS[view]
+        if name is None:
+            return None
+        key = (id(scene), shading)
+        entry = self._kept.get(key)
+        if entry is None or entry[0] is not scene:
+            from ..terms import render_terms
+            from ..writers import to_uint8
+
+            if len(self._kept) >= 6:
+                self._kept.clear()
+            entry = self._kept[key] = (scene, {k: to_uint8(v) for k, v in
+                                               render_terms(renderer, scene, shading, clamp=True).items()})
+        pictures = entry[1]
+        if name not in pictures:  # no emission in this scene: nothing emits
+            return np.zeros_like(pictures["sum"])
+        return pictures[name]
+
+
+class Profiles:
+    """The J key's plot: the three models' pictures of a panel's scene (``profile.profile_images``), made once per
+    scene and kept while the view is still, so following the cursor's row costs only the plot."""
+
+    def __init__(self):
+        self._kept = None
+
+    def plot(self, renderer, scene, row: int, size: tuple[int, int]) -> np.ndarray:
+        from ..profile import plot_profile, profile_images, profile_rows
+
+        if self._kept is None or self._kept[0] is not scene:
+            self._kept = (scene, *profile_images(renderer, scene))
+        _, images, masks = self._kept
+        row = min(max(row, 0), scene.render.height - 1)
+        return plot_profile(profile_rows(images, row, masks), size=size,
+                            title=f"row {row}: flat, Gouraud and Phong along the cursor's row")
+
+
+def profile_row(probe, height: int) -> int:
+    """The row the profile follows: the cursor's, else the middle of the frame."""
+    if probe is None:
+        return height // 2
+    return int(min(max((1.0 - probe[1]) / 2.0 * height, 0), height - 1))
+
+
 def _v(v, digits=3) -> str:
     return "(" + ", ".join(f"{float(c):.{digits}f}" for c in np.ravel(v)) + ")"
 

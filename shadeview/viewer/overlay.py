@@ -1,4 +1,4 @@
-"""Text on top of the viewer's frame, drawn with Pillow into a texture."""
+"""Text and pictures on top of the viewer's frame, drawn with Pillow into a texture."""
 
 from __future__ import annotations
 
@@ -139,6 +139,9 @@ class Overlay:
                     old.release()
                 self._cache.clear()
             self._cache[key] = tex
+        return self._blit(tex, x, y_top, screen)
+
+    def _blit(self, tex, x: int, y_top: int, screen: tuple[int, int]) -> tuple[int, int]:
         w, h = screen
         tw, th = tex.size
         x0, x1 = 2 * x / w - 1, 2 * (x + tw) / w - 1
@@ -157,6 +160,18 @@ class Overlay:
         vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
         self.ctx.disable(moderngl.BLEND)
         return tw, th
+
+    def draw_image(self, image: np.ndarray, x: int, y_top: int, screen: tuple[int, int]) -> None:
+        """Draw a uint8 (H, W, 3 or 4) picture, row 0 at the top, with its top-left corner at pixel (x, y_top):
+        a term of the formula in place of a panel's picture, the profile's plot. Made for this draw and freed."""
+        img = np.ascontiguousarray(image if image.shape[2] == 4 else
+                                   np.concatenate([image, np.full(image.shape[:2] + (1,), 255, np.uint8)], axis=2))
+        tex = self.ctx.texture((img.shape[1], img.shape[0]), 4, np.ascontiguousarray(img[::-1]).tobytes())
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        try:
+            self._blit(tex, x, y_top, screen)
+        finally:
+            tex.release()
 
     def text_size(self, lines: list, **style) -> tuple[int, int]:
         img = text_image(lines, **style)

@@ -46,13 +46,16 @@ class Snapshot:
     lines: tuple  # world-space line overlays: bounding box, light markers
     gizmo: tuple | None  # gizmo_parts() of this frame, None when off
     probe: tuple[float, float] | None = None  # the inspector's cursor, None when the inspector is off
+    term_view: int = 0  # V: 0 the picture, else one term alone (viewer.inspector.TERM_KEYS)
+    profile_row: int | None = None  # J in compare mode: the row whose profile is plotted under the panels
     # What the render thread found under the probe, for the frame's header: {"panel": {...}} (filled by compose).
     inspection: dict = field(default_factory=dict, compare=False)
 
     @property
     def exact(self) -> bool:
         """Whether the frame is the core renderer's picture (plus compare labels), as `shadeview render` makes it."""
-        return not (self.wireframe or self.normals or self.ortho or self.lines or self.gizmo)
+        return not (self.wireframe or self.normals or self.ortho or self.lines or self.gizmo or self.term_view
+                    or self.profile_row is not None)
 
 
 def snapshot(state: ViewerState, width: int, height: int) -> Snapshot:
@@ -64,8 +67,9 @@ def snapshot(state: ViewerState, width: int, height: int) -> Snapshot:
     gizmo = None
     if state.show_axes and width > 2 * GIZMO and height > GIZMO:
         gizmo = (gizmo_parts(state, width, height), state.scene(width, height))
+    row = inspector.profile_row(state.probe, height) if state.profile and state.compare and height >= 120 else None
     return Snapshot(width, height, tiles, state.compare, state.cull, state.wireframe, normals, state.ortho,
-                    world_lines(state), gizmo, state.probe if state.inspect else None)
+                    world_lines(state), gizmo, state.probe if state.inspect else None, state.term_view, row)
 
 
 class Composer:
@@ -73,10 +77,18 @@ class Composer:
 
     def __init__(self, renderer):
         self.renderer = renderer
+        self.terms = inspector.TermPictures()
+        self.profiles = inspector.Profiles()
 
     def compose(self, snap: Snapshot) -> np.ndarray:
         extra, labels = self._inspect(snap)
-        if not snap.exact or extra:
+        if snap.term_view:  # V: each panel shows one term alone, as the window does (no overlays drawn on it)
+            extra, labels = {}, []
+            image = np.zeros((snap.height, snap.width, 3), np.uint8)
+            for x, pw, scene, shading in snap.panels:
+                image[:, x:x + pw] = self.terms.get(self.renderer, scene, shading, snap.term_view)
+            blend_text(image, [f"{inspector.TERM_KEYS[snap.term_view]} (V: next)"], 8, 34 if snap.compare else 8)
+        elif not snap.exact or extra:
             image = self._drawn(snap, extra)
         elif len(snap.panels) == 1:  # the common case: the quantised frame is the picture, no copy
             _, _, scene, shading = snap.panels[0]
@@ -90,6 +102,11 @@ class Composer:
         if snap.gizmo is not None:
             for text, x, y, rgb in snap.gizmo[0][2]:
                 blend_text(image, [text], x, y, color=rgb, **GIZMO_TEXT)
+        if snap.profile_row is not None:  # J: the plot of the row under the panels, the row marked across them
+            image[snap.profile_row] = to_uint8(np.asarray(inspector.N_COLOR))
+            tall = snap.height // 3
+            image[snap.height - tall:] = self.profiles.plot(self.renderer, snap.panels[0][2], snap.profile_row,
+                                                            (snap.width, tall))
         if snap.compare:
             for x, _, _, _ in snap.panels[1:]:  # thin dividers between the panels, as in the window
                 image[:, x] = to_uint8(np.asarray(DIVIDER))
