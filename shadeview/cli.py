@@ -54,6 +54,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--compare", action="store_true", help="flat | Gouraud | Phong side by side (PNG only)")
     r.add_argument("--turntable", type=int, metavar="N", help="an orbit of N frames as an animated .gif, .webp or "
                    ".png (APNG)")
+    r.add_argument("--terms", action="store_true", help="ambient | diffuse | specular | emission (where there is "
+                   "any) | sum, labelled, for the chosen --shading; .npy: the linear terms and the sum stacked, "
+                   "float32 (K, H, W, 3)")
+    r.add_argument("--profile", type=int, metavar="ROW", help="plot the intensity along pixel row ROW (0 the top) "
+                   "in the three models, and its derivative (PNG only)")
     r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size (default: the scene's "
                    "render.width x height; 512x512 for a mesh file)")
     _add_normals_options(r)
@@ -160,23 +165,38 @@ def main(argv: list[str] | None = None) -> int:
 
 def cmd_render(args) -> int:
     from .renderer import Renderer
-    from .writers import check_output_path, write_bands, write_pil
+    from .writers import check_output_path, write_bands, write_image, write_pil
 
+    _check_modes(args)
     if args.turntable is not None:
         return cmd_turntable(args)
     suffix = check_output_path(args.output)
-    if args.compare and suffix != ".png":
-        raise ShadeviewError(f"{args.output}: --compare writes a PNG picture")
+    if (args.compare or args.profile is not None) and suffix != ".png":
+        raise ShadeviewError(f"{args.output}: --{'compare' if args.compare else 'profile'} writes a PNG picture")
     scene = _load_input(args)
     if args.camera is not None:
         scene = scene.replace(camera=_file_camera(args))
     w, h = args.size or (None, None)
     scene = scene.with_overrides(shading=args.shading, width=w, height=h)
+    if args.profile is not None and not 0 <= args.profile < scene.render.height:
+        raise ShadeviewError(f"--profile: row {args.profile} is outside the picture's rows 0 to "
+                             f"{scene.render.height - 1}")
     with Renderer(backend=args.backend) as renderer:
         if args.compare:
             from .compare import compare_strip
 
             write_pil(args.output, compare_strip(renderer, scene))
+        elif args.terms:
+            from .terms import stacked_terms, terms_strip
+
+            if suffix == ".png":
+                write_pil(args.output, terms_strip(renderer, scene))
+            else:
+                write_image(args.output, stacked_terms(renderer, scene))
+        elif args.profile is not None:
+            from .profile import profile_picture
+
+            write_image(args.output, profile_picture(renderer, scene, args.profile))
         else:
             # A PNG holds 8 bits a channel: the 8-bit target gives those bytes for less work than floats. The
             # frame is streamed to the file band by band, so the host holds one band of it, whatever its size.
@@ -208,6 +228,14 @@ def cmd_explain(args) -> int:
     e = explain(scene, point, scene.render.shading)
     print(json.dumps(e.to_dict(), indent=1) if args.json else "\n".join(lines(e)))
     return 0
+
+
+def _check_modes(args) -> None:
+    """--compare, --turntable, --terms and --profile each make their own picture: one at a time."""
+    given = [name for name, on in (("--compare", args.compare), ("--turntable", args.turntable is not None),
+                                   ("--terms", args.terms), ("--profile", args.profile is not None)) if on]
+    if len(given) > 1:
+        raise ShadeviewError(f"{' and '.join(given)} cannot be combined")
 
 
 TURNTABLE_SUFFIXES = {".gif": "GIF", ".webp": "WEBP", ".png": "PNG"}
