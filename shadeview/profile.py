@@ -4,7 +4,7 @@ Gouraud's intensity is continuous across a facet edge but its slope is not: the
 derivative along the row jumps at every edge, which the eye sees as bright and
 dark bands (Mach bands). Flat's intensity is constant within a facet and jumps
 at the edges; Phong's follows the exact sphere's curve. The plot shows the three
-curves (and the exact sphere's, dashed, where the scene is one) above, their
+curves (and the exact sphere's, thin and black, where the scene is one) above, their
 finite differences below.
 
 The intensity is the relative luminance Y = 0.2126 R + 0.7152 G + 0.0722 B of
@@ -28,6 +28,7 @@ from .shading_models import LABELS, NAMES
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])  # Rec. 709 / sRGB primaries, on linear values
 EXACT = "exact"  # the profiles' key of the exact sphere
 SPHERE_TOL = 1e-9  # relative: how far a vertex may lie from the fitted sphere for the mesh to be one
+NORMAL_COS = math.cos(math.radians(1.0))  # and how far its vertex normals may turn from the radial direction
 # tab:blue, tab:orange, tab:green (the benchmark chart's colours, from the models' table), as RGB
 _TAB = {"tab:blue": (31, 119, 180), "tab:orange": (255, 127, 14), "tab:green": (44, 160, 44)}
 
@@ -41,8 +42,10 @@ def exact_sphere(scene) -> tuple[np.ndarray, float] | None:
     """(centre, radius) where the scene is one sphere that ``truth.sphere_image`` draws exactly, else None.
 
     The rule: one object, no instances, a closed mesh whose every vertex lies on the sphere fitted to them
-    (least squares) within 1e-9 of its radius; a plain surface (no vertex colours, texture, normal map,
-    emission or unlit material, which the exact sphere does not have); the eye outside it. Whatever
+    (least squares) within 1e-9 of its radius, with vertex normals within 1° of the radial direction (a
+    cube's corners lie on a sphere too, its normals do not point out of it); a plain surface (no vertex
+    colours, texture, normal map, emission or unlit material, which the exact sphere does not have); the eye
+    outside it. Whatever
     primitive or file made the mesh, and however it was moved, this holds for a tessellated sphere alone."""
     if len(scene.objects) != 1:
         return None
@@ -59,6 +62,9 @@ def exact_sphere(scene) -> tuple[np.ndarray, float] | None:
     center = sol[:3]
     radius = math.sqrt(max(sol[3] + center @ center, 0.0))
     if not radius > 0 or np.abs(np.linalg.norm(p - center, axis=1) - radius).max() > SPHERE_TOL * radius:
+        return None
+    # A cube's corners lie on a sphere too: the normals must be the sphere's (radial), as its shading assumes.
+    if np.einsum("ij,ij->i", mesh.vertex_normals, (p - center) / radius).min() < NORMAL_COS:
         return None
     if np.linalg.norm(np.asarray(scene.camera.eye, dtype=np.float64) - center) <= radius:
         return None
@@ -104,7 +110,7 @@ def derivative(profile: np.ndarray) -> np.ndarray:
 # --- the plot ------------------------------------------------------------------------------------------------------
 
 def _style(name: str) -> tuple[tuple[int, int, int], str, bool]:
-    """(colour, legend label, dashed) of a curve."""
+    """(colour, legend label, thin) of a curve: the exact sphere's thin and black, drawn over the models'."""
     if name == EXACT:
         return (0, 0, 0), "exact sphere", True
     from .shading_models import model
@@ -118,6 +124,36 @@ def _font():
     from PIL import ImageFont
 
     return ImageFont.load_default()
+
+
+@functools.lru_cache(maxsize=512)
+def _glyphs(text: str) -> tuple[np.ndarray, int, int]:
+    """The text's coverage (h, w) in [0, 1] and its box's offset from the drawing point: rendered once a string,
+    since FreeType's rendering was a quarter of a plot's time."""
+    from PIL import Image, ImageDraw
+
+    left, top, right, bottom = _font().getbbox(text)
+    mask = Image.new("L", (max(right - left, 1), max(bottom - top, 1)), 0)
+    ImageDraw.Draw(mask).text((-left, -top), text, fill=255, font=_font())
+    return np.asarray(mask, dtype=np.float32) / 255.0, left, top
+
+
+def _blit_text(canvas: np.ndarray, xy, text: str, anchor: str = "la", ink=(60, 60, 60)) -> None:
+    """Text onto an (H, W, 3) uint8 picture at ``xy``: anchor "la" (left, top), "rm" (right, middle) or "mt"
+    (middle, top)."""
+    if not text:
+        return
+    cover, left, top = _glyphs(text)
+    h, w = cover.shape
+    x, y = xy
+    x = x - w if anchor[0] == "r" else x - w / 2 if anchor[0] == "m" else x + left
+    y = y - h / 2 if anchor[1] == "m" else y + top
+    x0, y0 = int(round(x)), int(round(y))
+    ys, xs = slice(max(y0, 0), min(y0 + h, canvas.shape[0])), slice(max(x0, 0), min(x0 + w, canvas.shape[1]))
+    a = cover[ys.start - y0:ys.stop - y0, xs.start - x0:xs.stop - x0, None]
+    if a.size:
+        region = canvas[ys, xs]
+        canvas[ys, xs] = (region * (1.0 - a) + np.asarray(ink, np.float32) * a + 0.5).astype(np.uint8)
 
 
 def _nice_step(span: float, count: int = 5) -> float:
@@ -134,36 +170,33 @@ def _runs(valid: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2], edges[1::2]))
 
 
-def _curve(draw, xs, ys, color, dashed, width):
-    """A polyline through the finite points, broken where a value is NaN; dashed: every other 6 points."""
+def _curve(draw, xs, ys, color, thin, width):
+    """A polyline through the finite points, broken where a value is NaN; ``thin``: one pixel wide."""
     valid = np.isfinite(ys)
     for start, end in _runs(valid):
         pts = np.stack([xs[start:end], ys[start:end]], axis=1)
         if end - start == 1:
             draw.point([tuple(pts[0])], fill=color)
             continue
-        if not dashed:
-            draw.line(pts.ravel().tolist(), fill=color, width=width)
-            continue
-        for k in range(0, end - start - 1, 12):
-            draw.line(pts[k:k + 7].ravel().tolist(), fill=color, width=1)
+        draw.line(pts.ravel().tolist(), fill=color, width=1 if thin else width)
 
 
-def _panel(draw, box, curves, lo, hi, xmax, ticks_y, label, width):
-    """One panel: frame, y ticks and grid, the curves (x in pixel columns 0..xmax), clipped to the box."""
+def _panel(draw, texts, box, curves, lo, hi, xmax, ticks_y, label, width):
+    """One panel: frame, y ticks and grid, the curves (x in pixel columns 0..xmax), clipped to the box; its text
+    queued on ``texts``."""
     x0, y0, x1, y1 = box
-    grey, ink, font = (225, 225, 225), (60, 60, 60), _font()
+    grey, ink = (225, 225, 225), (60, 60, 60)
     scale_y = (y1 - y0) / (hi - lo)
     for t in ticks_y:
         y = y1 - (t - lo) * scale_y
         draw.line([(x0, y), (x1, y)], fill=grey)
-        draw.text((x0 - 4, y), f"{t:g}", fill=ink, font=font, anchor="rm")
-    draw.text((x0 + 4, y0 + 2), label, fill=ink, font=font)
+        texts.append(((x0 - 4, y), f"{t:g}", "rm"))
+    texts.append(((x0 + 4, y0 + 2), label, "la"))
     sx = (x1 - x0) / max(xmax, 1)
-    for xs, ys, color, dashed in curves:
+    for xs, ys, color, thin in curves:
         px = x0 + np.asarray(xs, dtype=np.float64) * sx
         py = y1 - (np.clip(ys, lo, hi) - lo) * scale_y  # past the panel (flat's jumps below): drawn at its edge
-        _curve(draw, px, py, color, dashed, width)
+        _curve(draw, px, py, color, thin, width)
     draw.rectangle(box, outline=ink)
 
 
@@ -187,7 +220,7 @@ def plot_profile(profiles: dict[str, np.ndarray], size=(960, 480), title: str = 
     w, h = size
     img = Image.new("RGB", (w, h), (255, 255, 255))
     draw = ImageDraw.Draw(img)
-    font, ink = _font(), (60, 60, 60)
+    font, ink, texts = _font(), (60, 60, 60), []
     left, right, top, bottom, gap = 52, 12, 30, 26, 22
     split = top + int((h - top - bottom - gap) * 0.6)
     upper, lower = (left, top, w - right, split), (left, split + gap, w - right, h - bottom)
@@ -196,28 +229,31 @@ def plot_profile(profiles: dict[str, np.ndarray], size=(960, 480), title: str = 
     width = 2 if w >= 600 else 1
     order = sorted(profiles, key=lambda k: k == EXACT)  # the exact curve drawn last, over the models
     curves = [(np.arange(n), profiles[k], styles[k][0], styles[k][2]) for k in order]
-    _panel(draw, upper, curves, 0.0, 1.0, n - 1, (0.0, 0.25, 0.5, 0.75, 1.0), "intensity (luminance)", width)
+    _panel(draw, texts, upper, curves, 0.0, 1.0, n - 1, (0.0, 0.25, 0.5, 0.75, 1.0), "intensity (luminance)", width)
     slopes = {k: derivative(p) for k, p in profiles.items()}
     s = 1.15 * max(_slope_scale(slopes.values()), 1e-6)
     step = _nice_step(s, 2)
     ticks = [k * step for k in range(-int(s // step), int(s // step) + 1)]
     dcurves = [(np.arange(len(slopes[k])) + 0.5, slopes[k], styles[k][0], styles[k][2]) for k in order]
-    _panel(draw, lower, dcurves, -s, s, n - 1, ticks, "derivative along the row (per pixel)", width)
+    _panel(draw, texts, lower, dcurves, -s, s, n - 1, ticks, "derivative along the row (per pixel)", width)
     sx = (upper[2] - upper[0]) / max(n - 1, 1)
     for t in np.arange(0, n, _nice_step(n - 1, 6)):
         x = left + t * sx
         draw.line([(x, h - bottom), (x, h - bottom + 4)], fill=ink)
-        draw.text((x, h - bottom + 5), f"{t:g}", fill=ink, font=font, anchor="mt")
-    draw.text((4, 8), title, fill=ink, font=font)
+        texts.append(((x, h - bottom + 5), f"{t:g}", "mt"))
+    texts.append(((4, 8), title, "la"))
     x = w - right
     for name in reversed(order):  # the legend, right-aligned along the top
-        color, label, dashed = styles[name]
+        color, label, thin = styles[name]
         x -= int(draw.textlength(label, font=font)) + 4
-        draw.text((x, 8), label, fill=ink, font=font)
+        texts.append(((x, 8), label, "la"))
         x -= 22
-        _curve(draw, np.arange(x, x + 18, 1.0), np.full(18, 14.0), color, dashed, width)
+        _curve(draw, np.arange(x, x + 18, 1.0), np.full(18, 14.0), color, thin, width)
         x -= 12
-    return np.asarray(img)
+    canvas = np.array(img)
+    for xy, text, anchor in texts:
+        _blit_text(canvas, xy, text, anchor, ink)
+    return canvas
 
 
 def profile_picture(renderer, scene, row: int, size=None) -> np.ndarray:

@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (105 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (110 mutants).
 """
 
 from __future__ import annotations
@@ -54,6 +54,7 @@ INPUT_GUARDS, SERVE_GUARDS = "tests/test_input_guards.py", "tests/test_serve_gua
 BATCH_BOUNDS = "tests/test_batch_bounds.py"
 INSTANCING = ("tests/test_instancing.py",)
 EXPLAIN = ("tests/test_explain.py",)
+TERMS = ("tests/test_terms.py",)
 
 
 MUTANTS = (
@@ -346,6 +347,8 @@ MUTANTS = (
            (("sign = -1.0 if (two_sided and point.back) else 1.0", "sign = 1.0"),), tests=EXPLAIN),
     Mutant("the pick reads its row from the bottom", "shadeview/renderer.py",
            (("read(viewport=(x, y, 1, 1)", "read(viewport=(x, h - 1 - y, 1, 1)"),), tests=EXPLAIN),
+    Mutant("the specular term put into the diffuse one", "shadeview/terms.py",
+           (('"diffuse": ("kd",)', '"diffuse": ("kd", "ks")'),), tests=TERMS),
 )
 
 
