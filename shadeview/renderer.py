@@ -536,14 +536,16 @@ class Renderer:
         shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
         if not technique.strict:
             shared = {k: v for k, v in shared.items() if k in prog.uniforms}
-        if texture is not None:
+        # A picture the compiler dropped (the surface colour multiplies 0: no light, an unlit kd of 0) has no
+        # sampler to bind: binding it anyway was a ShaderError.
+        if texture is not None and "u_texture" in prog.uniforms:
             self._gpu_texture(texture, scene.srgb, alpha=getattr(key, "texture_alpha", False)).use(0)
             prog.set_sampler("u_texture", 0)
-        if normal_map is not None:
+        if normal_map is not None and "u_normal_map" in prog.uniforms:
             self._gpu_texture(normal_map, srgb=False).use(1)
             prog.set_sampler("u_normal_map", 1)
             shared["u_normal_scale"] = np.array(float(normal_scale))
-        if emission_map is not None:
+        if emission_map is not None and "u_emission_map" in prog.uniforms:
             self._gpu_texture(emission_map, scene.srgb).use(2)
             prog.set_sampler("u_emission_map", 2)
         offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's

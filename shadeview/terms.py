@@ -72,8 +72,8 @@ def term_scene(scene, term: str):
         material = _term_material(scene.material_of(o), term)
         changes = {"material": material}
         if o.texture is not None and not _colour_shows(material, lights) and not texture_alpha(material, o):
-            # The surface colour multiplies 0 here, and the renderer would still bind the picture to a program
-            # whose compiler dropped it (a ShaderError): the copy goes without it, which changes no pixel.
+            # The surface colour multiplies 0 here: the copy goes without the picture, which changes no pixel
+            # and saves its upload.
             changes["texture"] = None
         objects.append(dataclasses.replace(o, **changes))
     return scene.replace(objects=tuple(objects), lights=lights,

@@ -17,7 +17,7 @@ SIZE = (240, 180)
 
 
 @pytest.fixture
-def viewer(osmesa_renderer):
+def viewer(osmesa_renderer, request):
     from shadeview.viewer.app import Viewer
 
     scene = Scene(mesh=make_primitive("icosphere", subdivisions=2),
@@ -25,7 +25,7 @@ def viewer(osmesa_renderer):
                   lights=(AmbientLight(0.2), PointLight((0.7, 1.9, 4.0), 0.8), DirectionalLight((1, -0.5, -1), 0.3),
                           SpotLight((0, 3, 1), (0, -1, -0.3), 0.6, cutoff=40, inner=25)),
                   camera=Camera(eye=(0, 0, 3.5), fov=40), render=RenderSettings(width=200, height=200))
-    v = Viewer(scene, size=SIZE, headless=True, out=io.StringIO())
+    v = Viewer(scene, size=getattr(request, "param", SIZE), headless=True, out=io.StringIO())
     v.state.show_axes = False
     v.state.dismiss_message()
     yield v
@@ -97,3 +97,55 @@ def test_compare_shows_the_one_point_in_all_three_panels(viewer):
     # Each panel's value at its own pixel: the flat panel's pixel is flat's value.
     core = v.renderer.render(v.state.scene(panels(SIZE[0], 3)[0][1], SIZE[1]), "flat")[90, 40]
     assert np.abs(pick.explanation.models["flat"].output - core).max() < 1e-5
+
+
+def test_v_cycles_the_terms_each_alone_then_their_sum(viewer):
+    from shadeview.terms import render_terms
+    from shadeview.writers import to_uint8
+
+    v = viewer
+    plain = _hover(v, 120, 90)
+    scene = v.state.scene(*SIZE)
+    want = {k: to_uint8(p) for k, p in render_terms(v.renderer, scene, "phong", clamp=True).items()}
+    label = np.zeros(plain.shape[:2], bool)
+    label[:44, :200] = True  # the term's name, top left
+    seen = []
+    for name in ("ambient", "diffuse", "specular", "emission", "sum"):
+        _key(v, glfw.KEY_V)
+        v.state.dismiss_message()
+        shown = _hover(v, 120, 90)
+        expect = want.get(name, np.zeros_like(plain))  # this scene emits nothing: its emission is black
+        assert np.abs(shown.astype(int) - expect.astype(int))[~label].max() <= 1, name
+        seen.append(shown)
+    assert np.abs(seen[-1].astype(int) - plain.astype(int))[~label].max() <= 1  # the sum is the picture
+    _key(v, glfw.KEY_V)
+    v.state.dismiss_message()
+    np.testing.assert_array_equal(_hover(v, 120, 90), plain)  # and round to the picture again
+
+
+TALL = (240, 300)
+
+
+@pytest.mark.parametrize("viewer", [TALL], indirect=True)
+def test_j_plots_the_cursors_row_under_the_compare_panels(viewer):
+    from shadeview.profile import plot_profile, profile_images, profile_rows
+    from shadeview.viewer.drawing import panels
+    from shadeview.viewer.inspector import profile_height
+
+    v = viewer
+    _key(v, glfw.KEY_C)
+    plain = _hover(v, 60, 70)
+    _key(v, glfw.KEY_J)
+    v.state.dismiss_message()
+    shown = _hover(v, 60, 70)
+    tall = profile_height(TALL[1])
+    scene = v.state.scene(panels(TALL[0], 3)[0][1], TALL[1])
+    images, masks = profile_images(v.renderer, scene)
+    plot = plot_profile(profile_rows(images, 70, masks), size=(TALL[0], tall),
+                        title="row 70")
+    np.testing.assert_array_equal(shown[TALL[1] - tall:], plot)
+    marked = shown[70].astype(int)
+    assert (np.abs(marked - np.array([255, 242, 76])).max(axis=1) <= 1).mean() > 0.9  # the row, marked across
+    assert np.abs(shown[:60].astype(int) - plain[:60].astype(int)).max() <= 1  # the panels above are the picture
+    shown = _hover(v, 60, 40)  # the plot follows the cursor's row
+    assert (np.abs(shown[40].astype(int) - np.array([255, 242, 76])).max(axis=1) <= 1).mean() > 0.9

@@ -155,3 +155,23 @@ def test_a_scene_file_puts_an_emission_map_on_an_object(tmp_path):
     (tmp_path / "bad.toml").write_text('[[objects]]\nmesh = { primitive = "icosphere" }\nemission_map = "glow.png"\n')
     with pytest.raises(SceneError, match=r"objects\[0\]\.emission_map: the mesh has no texture coordinates"):
         Scene.load(tmp_path / "bad.toml")
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_textured_object_whose_colour_multiplies_nothing_still_renders(renderer, shading):
+    """No light at all (darkness), or an unlit kd of 0 beside an emission: the compiler drops the picture, and
+    the renderer must not bind a sampler the program no longer has (it did: a ShaderError)."""
+    from scenes import CAMERA, pattern, textured_sheet
+    from shadeview import Material, Object, RenderSettings, Scene
+    from shadeview.texture import Texture
+
+    render = RenderSettings(width=32, height=32, background=(0.1, 0.2, 0.3))
+    dark = Scene(objects=(Object(textured_sheet(), texture=Texture(pattern())),), lights=(), camera=CAMERA,
+                 render=render)
+    frame = renderer.render_frame(dark, shading, mask=True)
+    assert frame.mask.any() and np.abs(frame.color[frame.mask]).max() == 0.0
+    glow = Material(unlit=True, kd=(0.0, 0.0, 0.0), ke=(0.2, 0.1, 0.0))
+    lit = dark.replace(objects=(Object(textured_sheet(), texture=Texture(pattern()), material=glow),))
+    frame = renderer.render_frame(lit, shading, mask=True)
+    np.testing.assert_allclose(frame.color[frame.mask], np.broadcast_to((0.2, 0.1, 0.0), frame.color[frame.mask].shape),
+                               atol=1e-7)

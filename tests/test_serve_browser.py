@@ -639,3 +639,49 @@ def test_the_inspector_in_the_page_shows_the_terms_of_the_pixel_under_the_cursor
     assert header["shading"] == "compare" and header["inspector"]["panel"] == 0
     models = header["inspector"]["explanation"]["models"]
     assert {"flat", "gouraud", "phong"} == set(models)
+
+
+def _scene_of(scene_path, header, width):
+    """The scene a panel ``width`` wide shows, with the camera the frame's header reports."""
+    from shadeview import Camera, Scene
+    from shadeview.viewer.state import ViewerState
+
+    scene = ViewerState.for_scene(Scene.load(scene_path)).scene(width, header["height"])
+    cam = header["camera"]
+    return scene.replace(camera=Camera(eye=tuple(cam["eye"]), target=tuple(cam["target"]), up=tuple(cam["up"]),
+                                       fov=cam["fov"], framing=cam["framing"]))
+
+
+def test_v_shows_each_term_and_j_the_profile_of_the_cursors_row_in_the_page(page, egl_renderer, scene_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    from shadeview.profile import plot_profile, profile_images, profile_rows
+    from shadeview.terms import render_terms
+    from shadeview.viewer.drawing import panels
+    from shadeview.viewer.inspector import profile_height
+    from shadeview.writers import to_uint8
+
+    header = _at_rest(page, _press(page, "h"))
+    header = _at_rest(page, _press(page, "v"))
+    want = to_uint8(render_terms(egl_renderer, _scene_of(scene_path, header, SIZE[0]), "phong", clamp=True)["ambient"])
+    shown = _shown(page)
+    label = np.zeros(shown.shape[:2], bool)
+    label[:44, :200] = True  # the term's name
+    assert np.abs(shown.astype(int) - want.astype(int))[~label].max() <= 1
+    for _ in range(5):  # round to the picture again
+        header = _at_rest(page, _press(page, "v"))
+    np.testing.assert_array_equal(_shown(page), _core(egl_renderer, scene_path, header))
+    _at_rest(page, _press(page, "c"))
+    header = _at_rest(page, _press(page, "j"))
+    assert header["follow"] is True
+    canvas = page.find_element("id", "view")
+    seq = _frames(page)[-1]["seq"]
+    ActionChains(page).move_to_element_with_offset(canvas, 0, -40).perform()
+    header = _at_rest(page, seq)
+    row = SIZE[1] // 2 - 40
+    tall = profile_height(SIZE[1])
+    images, masks = profile_images(egl_renderer, _scene_of(scene_path, header, panels(SIZE[0], 3)[0][1]))
+    plot = plot_profile(profile_rows(images, row, masks), size=(SIZE[0], tall), title=f"row {row}")
+    got = _shown(page)
+    assert np.abs(got[SIZE[1] - tall:].astype(int) - plot.astype(int)).max() <= 1
+    assert (np.abs(got[row].astype(int) - np.array([255, 242, 76])).max(axis=1) <= 1).mean() > 0.9

@@ -68,8 +68,9 @@ class Viewer:
         self.dirty = True
 
     def on_hover(self, cursor) -> None:
-        """The cursor moved with no button held (or a button went down): the inspector's pixel follows it."""
-        if self.state.inspect and self.state.probe != tuple(cursor):
+        """The cursor moved with no button held (or a button went down): the inspector's pixel and the profile's
+        row follow it."""
+        if self.state.follows_cursor and self.state.probe != tuple(cursor):
             self.state.probe = tuple(cursor)
             self.dirty = True
 
@@ -185,21 +186,23 @@ class Viewer:
         if st.show_axes and w > 2 * GIZMO and h > GIZMO:
             self._draw_gizmo(scene, w, h)
         with self.renderer.current():
+            screen.use()  # a term's pictures and the profile's were rendered into the renderer's own targets
             for picture, x in pictures:
                 self.overlay.draw_image(picture, x, 0, (w, h))
             if st.term_view:
                 self.overlay.draw_text([f"{inspector.TERM_KEYS[st.term_view]} (V: next)"], 8, 34 if st.compare else 8,
                                        (w, h))
             plot_top = h
-            if st.profile and st.compare and h >= 120:  # J: the cursor's row, in the three models, under the panels
+            if st.profile and st.compare and h >= inspector.PROFILE_MIN_HEIGHT:  # J: the row, under the panels
                 row = inspector.profile_row(st.probe, h)
                 self.renderer.ctx.clear(*inspector.N_COLOR, 1.0, viewport=(0, h - 1 - row, w, 1))
-                plot_top = h - h // 3
-                plot = self.profiles.plot(self.renderer, scenes[0][0], row, (w, h // 3))
+                plot_top = h - inspector.profile_height(h)
+                plot = self.profiles.plot(self.renderer, scenes[0][0], row, (w, h - plot_top))
+                screen.use()  # the three models' pictures were rendered into the renderer's own target
                 self.overlay.draw_image(plot, 0, plot_top, (w, h))
             if st.compare:
-                for x, _ in panels(w, 3)[1:]:  # thin dividers between the panels
-                    self.renderer.ctx.clear(*DIVIDER, 1.0, viewport=(x, 0, 1, h))
+                for x, _ in panels(w, 3)[1:]:  # thin dividers between the panels (above the profile)
+                    self.renderer.ctx.clear(*DIVIDER, 1.0, viewport=(x, h - plot_top, 1, plot_top))
                 for (x, _), name in zip(panels(w, 3), SHADINGS):
                     self.overlay.draw_text([LABELS[name]], x + 8, 8, (w, h))
             for text, lx, ly, rgb in labels:

@@ -163,7 +163,15 @@ class Profiles:
         _, images, masks = self._kept
         row = min(max(row, 0), scene.render.height - 1)
         return plot_profile(profile_rows(images, row, masks), size=size,
-                            title=f"row {row}: flat, Gouraud and Phong along the cursor's row")
+                            title=f"row {row}")
+
+
+PROFILE_MIN_HEIGHT = 200  # below it the plot has no room for its two panels
+
+
+def profile_height(height: int) -> int:
+    """The plot's height in a frame ``height`` tall: a third of it, at least 100 pixels, at most half."""
+    return max(height // 3, min(140, height // 2))
 
 
 def profile_row(probe, height: int) -> int:

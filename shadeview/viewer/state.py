@@ -119,6 +119,11 @@ class ViewerState:
     def toggle_compare(self):
         self.compare = not self.compare
 
+    @property
+    def follows_cursor(self) -> bool:
+        """Whether the picture depends on where the cursor is: the inspector, or the profile of its row."""
+        return self.inspect or (self.profile and self.compare)
+
     def toggle_inspector(self):
         self.inspect = not self.inspect
         self.notify("inspector on: point at the surface" if self.inspect else "inspector off")
@@ -131,7 +136,7 @@ class ViewerState:
         self.profile = not self.profile
         if self.profile and not self.compare:
             self.compare = True
-        self.notify("profile of the cursor's row" if self.profile else "profile off")
+        self.notify("profile of the cursor's row (a window at least 200 pixels tall)" if self.profile else "profile off")
 
     def toggle_wireframe(self):
         self.wireframe = not self.wireframe

@@ -67,7 +67,8 @@ def snapshot(state: ViewerState, width: int, height: int) -> Snapshot:
     gizmo = None
     if state.show_axes and width > 2 * GIZMO and height > GIZMO:
         gizmo = (gizmo_parts(state, width, height), state.scene(width, height))
-    row = inspector.profile_row(state.probe, height) if state.profile and state.compare and height >= 120 else None
+    row = (inspector.profile_row(state.probe, height)
+           if state.profile and state.compare and height >= inspector.PROFILE_MIN_HEIGHT else None)
     return Snapshot(width, height, tiles, state.compare, state.cull, state.wireframe, normals, state.ortho,
                     world_lines(state), gizmo, state.probe if state.inspect else None, state.term_view, row)
 
@@ -104,12 +105,13 @@ class Composer:
                 blend_text(image, [text], x, y, color=rgb, **GIZMO_TEXT)
         if snap.profile_row is not None:  # J: the plot of the row under the panels, the row marked across them
             image[snap.profile_row] = to_uint8(np.asarray(inspector.N_COLOR))
-            tall = snap.height // 3
+            tall = inspector.profile_height(snap.height)
             image[snap.height - tall:] = self.profiles.plot(self.renderer, snap.panels[0][2], snap.profile_row,
                                                             (snap.width, tall))
         if snap.compare:
-            for x, _, _, _ in snap.panels[1:]:  # thin dividers between the panels, as in the window
-                image[:, x] = to_uint8(np.asarray(DIVIDER))
+            below = snap.height - (inspector.profile_height(snap.height) if snap.profile_row is not None else 0)
+            for x, _, _, _ in snap.panels[1:]:  # thin dividers between the panels (above the profile), as in the window
+                image[:below, x] = to_uint8(np.asarray(DIVIDER))
             for x, _, _, shading in snap.panels:
                 blend_text(image, [LABELS[shading]], x + 8, 8)
         return image

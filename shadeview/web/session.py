@@ -76,7 +76,7 @@ class Session:
         elif isinstance(msg, Probe):  # the inspector's cursor: only the latest matters, and only while it is on
             self._probe = msg
             self.input_n = max(self.input_n, msg.n)
-            self.dirty = self.dirty or self.state.inspect
+            self.dirty = self.dirty or self.state.follows_cursor
         elif isinstance(msg, (Key, Drag, Zoom)):
             if isinstance(msg, Zoom):  # one ray cast for a frame's notches, applied after its other input
                 before = self._zoom.notches if self._zoom is not None else 0.0
@@ -204,7 +204,7 @@ class Session:
         lights, self.lights_text = self.lights_text, None
         return {"type": "frame", "format": fmt, "width": w, "height": h, "full": list(self.size),
                 "input": self.input_n, "help": st.show_help, "message": st.message, "message_s": message_s,
-                "lights": lights, "inspect": st.inspect,
+                "lights": lights, "inspect": st.inspect, "follow": st.follows_cursor,
                 "camera": {"eye": [float(v) for v in cam.eye], "target": [float(v) for v in cam.target],
                            "up": [float(v) for v in cam.up], "fov": float(cam.fov), "framing": bool(cam.framing)},
                 "shading": "compare" if self.state.compare else self.state.shading}
