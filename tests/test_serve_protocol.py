@@ -14,19 +14,21 @@ from shadeview.web.protocol import (
     Drag,
     DropLog,
     Key,
+    Probe,
     RateLimit,
     Zoom,
     parse,
 )
 
 
-def test_the_four_message_types_parse():
+def test_the_five_message_types_parse():
     assert parse('{"type": "key", "key": "TAB", "n": 3}') == Key("TAB", 3)
     assert parse('{"type": "key", "key": "+", "n": 0}') == Key("+", 0)
     assert parse('{"type": "drag", "mode": "pan", "from": [0, 0.5], "to": [-1, 7.9], "n": 9}') == \
         Drag("pan", (0.0, 0.5), (-1.0, 7.9), 9)
     assert parse('{"type": "zoom", "notches": -1.5, "at": [0.25, -1], "n": 2}') == Zoom(-1.5, (0.25, -1.0), 2)
     assert parse('{"type": "ack", "seq": 12, "decode_ms": 3.25}') == Ack(12, 3.25)
+    assert parse('{"type": "probe", "at": [0.5, -0.25], "n": 4}') == Probe((0.5, -0.25), 4)
 
 
 @pytest.mark.parametrize("data, reason", [
@@ -58,6 +60,9 @@ def test_the_four_message_types_parse():
     ('{"type": "drag", "mode": "orbit", "from": [0, "1"], "to": [0, 0], "n": 1}', "from: expected a number"),
     ('{"type": "drag", "mode": "orbit", "from": [0, 0], "to": [0, 8.5], "n": 1}', "to: 8.5 is outside [-8, 8]"),
     ('{"type": "ack", "seq": 1, "decode_ms": 1e7}', "decode_ms: "),
+    ('{"type": "probe", "at": [0, NaN], "n": 1}', "NaN is not a number JSON allows"),
+    ('{"type": "probe", "at": [9, 0], "n": 1}', "at: 9.0 is outside [-8, 8]"),
+    ('{"type": "probe", "at": [0, 0], "n": 1, "face": 3}', "probe: unexpected 'face'"),
     ('{"type": "key", "key": "G", "n": 1, "pad": "' + "x" * MAX_MESSAGE_BYTES + '"}', "at most 4096"),
 ])
 def test_bad_messages_are_refused_with_a_reason(data, reason):

@@ -168,3 +168,43 @@ def test_the_headlight_follows_a_real_orbit_and_the_top_view_key(display, tmp_pa
         if viewer.poll() is None:
             viewer.kill()
             viewer.wait()
+
+
+def test_the_inspector_follows_a_real_pointer(display, tmp_path):
+    """I, then the X server's pointer over the sphere: the arrows at the point and the panel of terms appear in
+    the screenshot; V shows a term alone in place of the picture."""
+    env = {**os.environ, "DISPLAY": display}
+    viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "icosphere-3.obj"),
+                               "--size", "480x360"], cwd=tmp_path, env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        found = _xdotool(display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
+        assert found.returncode == 0, found.stderr
+        window = found.stdout.split()[0]
+        shots = []
+
+        def shot(*keys):
+            _xdotool(display, "key", "--window", window, *keys, "d", "s")  # no notice in the picture
+            assert _wait_for(lambda: len(list(tmp_path.glob("shadeview-*.png"))) > len(shots)), viewer.stderr
+            newest = sorted(set(tmp_path.glob("shadeview-*.png")) - set(shots), key=os.path.getmtime)[-1]
+            shots.append(newest)
+            time.sleep(0.3)
+            return np.asarray(Image.open(newest)).astype(int)
+
+        _xdotool(display, "mousemove", "--window", window, "250", "150")
+        plain = shot("z")
+        inspected = shot("i")
+        changed = np.abs(inspected - plain).max(axis=-1) > 40
+        assert changed[100:200, 200:300].sum() > 30, "no arrows at the pointer"
+        assert changed[240:, :].sum() > 2000, "no panel of terms at the bottom"
+        _xdotool(display, "mousemove", "--window", window, "200", "120")
+        moved = shot()
+        assert np.abs(moved - inspected).max() > 40  # the inspector followed the pointer
+        ambient = shot("i", "v")
+        assert ambient.mean() < plain.mean()  # the ambient term alone is darker than the picture
+        _xdotool(display, "key", "--window", window, "q")
+        assert viewer.wait(20) == 0, viewer.stderr.read()
+    finally:
+        if viewer.poll() is None:
+            viewer.kill()
+            viewer.wait()

@@ -46,6 +46,7 @@ class Viewer:
         self.inspection: inspector.Pick | None = None  # the inspector's pick in the last frame drawn
         self.terms = inspector.TermPictures()
         self.profiles = inspector.Profiles()
+        self._cursor: tuple[float, float] | None = None  # the last cursor position the window reported
         self.watch_shaders = watch_shaders
         self._shader_stamp = self._stamp()
         self._normals: tuple[int, float, int] | None = None  # (id of the mesh, length, count) of the overlay
@@ -56,6 +57,8 @@ class Viewer:
     def on_key(self, name: str) -> None:
         if self.state.press(name):
             self.dirty = True
+            if self.state.follows_cursor and self._cursor is not None:  # I or J: pick where the cursor already is
+                self.state.probe = self._cursor
 
     def on_drag(self, kind: str, p0, p1) -> None:
         if kind == "orbit":
@@ -70,8 +73,9 @@ class Viewer:
     def on_hover(self, cursor) -> None:
         """The cursor moved with no button held (or a button went down): the inspector's pixel and the profile's
         row follow it."""
-        if self.state.follows_cursor and self.state.probe != tuple(cursor):
-            self.state.probe = tuple(cursor)
+        self._cursor = tuple(cursor)
+        if self.state.follows_cursor and self.state.probe != self._cursor:
+            self.state.probe = self._cursor
             self.dirty = True
 
     def on_scroll(self, notches: float, cursor=None) -> None:
