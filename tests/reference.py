@@ -473,19 +473,24 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + (D if color is None else color * D) + S
 
 
-def sphere_truth(scene, width=None, height=None, center=(0, 0, 0), radius=1.0):
-    """The exact sphere ray-cast with analytic normals and Phong's formula per pixel."""
-    width = width or scene.render.width
-    height = height or scene.render.height
-    eye, dirs, _ = camera_rays(scene.camera, width, height)
+def sphere_hits(camera, width, height, center=(0, 0, 0), radius=1.0):
+    """The pixel centres' nearest hits on the exact sphere: covered mask (H, W), points and unit normals (H, W, 3)."""
+    eye, dirs, _ = camera_rays(camera, width, height)
     oc = eye - np.asarray(center, float)
     b = np.einsum("hwk,k->hw", dirs, oc)
     disc = b * b - (oc @ oc - radius * radius)
     covered = disc >= 0
     t = -b - np.sqrt(np.maximum(disc, 0))
     P = eye + t[..., None] * dirs
-    N = (P - np.asarray(center, float)) / radius
-    img = np.clip(illuminate(P, N, eye, scene.material, scene.lights), 0, 1)
+    return covered, P, (P - np.asarray(center, float)) / radius
+
+
+def sphere_truth(scene, width=None, height=None, center=(0, 0, 0), radius=1.0):
+    """The exact sphere ray-cast with analytic normals and Phong's formula per pixel."""
+    width = width or scene.render.width
+    height = height or scene.render.height
+    covered, P, N = sphere_hits(scene.camera, width, height, center, radius)
+    img = np.clip(illuminate(P, N, np.asarray(scene.camera.eye, float), scene.material, scene.lights), 0, 1)
     return np.where(covered[..., None], img, 0.0), covered
 
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from checks import compare_with_reference, render_checked
-from reference import camera_rays, illuminate, sphere_truth
+from reference import camera_rays, illuminate, sphere_hits, sphere_truth
 
 from shadeview import slides
 from shadeview.scene import Scene
@@ -104,14 +104,7 @@ def test_ambient_alone_is_one_flat_colour_ka_ia(egl_renderer):
 
 def _exact_sphere(scene, center=(0.0, 0.0, 0.0), radius=1.0):
     """Pixel centres' hits on the exact sphere: covered mask, points and unit normals."""
-    eye, dirs, _ = camera_rays(scene.camera, scene.render.width, scene.render.height)
-    oc = eye - np.asarray(center, float)
-    b = np.einsum("hwk,k->hw", dirs, oc)
-    disc = b * b - (oc @ oc - radius * radius)
-    covered = disc >= 0
-    t = -b - np.sqrt(np.maximum(disc, 0))
-    P = eye + t[..., None] * dirs
-    return covered, P, (P - np.asarray(center, float)) / radius
+    return sphere_hits(scene.camera, scene.render.width, scene.render.height, center, radius)
 
 
 def _inside(mask, margin=2):

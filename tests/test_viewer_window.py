@@ -58,6 +58,30 @@ def _wait_for(predicate, timeout=20.0):
     return False
 
 
+def _launch(display, tmp_path, mesh: str, size: str):
+    """`shadeview view` on a project mesh in a real window: (process, window id, screenshot), where
+    ``screenshot(*keys)`` presses the keys, then D (no notice in the picture) and S, and returns the saved PNG."""
+    env = {**os.environ, "DISPLAY": display}
+    viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / mesh), "--size", size],
+                              cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    found = _xdotool(display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
+    if found.returncode != 0:
+        viewer.kill()
+        raise AssertionError(found.stderr)
+    window = found.stdout.split()[0]
+    shots = []
+
+    def screenshot(*keys):
+        _xdotool(display, "key", "--window", window, *keys, "d", "s")
+        assert _wait_for(lambda: len(list(tmp_path.glob("shadeview-*.png"))) > len(shots)), viewer.stderr
+        newest = sorted(set(tmp_path.glob("shadeview-*.png")) - set(shots), key=os.path.getmtime)[-1]
+        shots.append(newest)
+        time.sleep(0.3)
+        return np.asarray(Image.open(newest))
+
+    return viewer, window, screenshot
+
+
 def test_keys_through_the_x_server_change_the_screenshot_and_q_quits(display, tmp_path):
     env = {**os.environ, "DISPLAY": display}
     viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "icosphere-3.obj"),
@@ -116,24 +140,12 @@ def test_a_bad_file_fails_before_any_window(tmp_path):
 def test_the_headlight_follows_a_real_orbit_and_the_top_view_key(display, tmp_path):
     """A torus is the same from behind, so under the headlight the half-turned view is as bright as the
     first; with the lights left in the world (E) it goes dark. From the top (8) it is a round ring."""
-    env = {**os.environ, "DISPLAY": display}
-    viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "torus-48x24.obj"),
-                               "--size", "320x240"], cwd=tmp_path, env=env,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    viewer, window, screenshot = _launch(display, tmp_path, "torus-48x24.obj", "320x240")
     try:
-        found = _xdotool(display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
-        assert found.returncode == 0, found.stderr
-        window = found.stdout.split()[0]
         _xdotool(display, "key", "--window", window, "z")  # no gizmo in the pictures
-        shots = []
 
         def shot():
-            _xdotool(display, "key", "--window", window, "d", "s")  # no notice in the picture either
-            assert _wait_for(lambda: len(list(tmp_path.glob("shadeview-*.png"))) > len(shots)), viewer.stderr
-            newest = sorted(set(tmp_path.glob("shadeview-*.png")) - set(shots), key=os.path.getmtime)[-1]
-            shots.append(newest)
-            time.sleep(0.3)
-            return np.asarray(Image.open(newest)).astype(float).mean(axis=-1)
+            return screenshot().astype(float).mean(axis=-1)
 
         def half_turn():
             for _ in range(2):  # centre to the right edge: a quarter turn each
@@ -173,23 +185,10 @@ def test_the_headlight_follows_a_real_orbit_and_the_top_view_key(display, tmp_pa
 def test_the_inspector_follows_a_real_pointer(display, tmp_path):
     """I, then the X server's pointer over the sphere: the arrows at the point and the panel of terms appear in
     the screenshot; V shows a term alone in place of the picture."""
-    env = {**os.environ, "DISPLAY": display}
-    viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "icosphere-3.obj"),
-                               "--size", "480x360"], cwd=tmp_path, env=env,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    viewer, window, screenshot = _launch(display, tmp_path, "icosphere-3.obj", "480x360")
     try:
-        found = _xdotool(display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
-        assert found.returncode == 0, found.stderr
-        window = found.stdout.split()[0]
-        shots = []
-
         def shot(*keys):
-            _xdotool(display, "key", "--window", window, *keys, "d", "s")  # no notice in the picture
-            assert _wait_for(lambda: len(list(tmp_path.glob("shadeview-*.png"))) > len(shots)), viewer.stderr
-            newest = sorted(set(tmp_path.glob("shadeview-*.png")) - set(shots), key=os.path.getmtime)[-1]
-            shots.append(newest)
-            time.sleep(0.3)
-            return np.asarray(Image.open(newest)).astype(int)
+            return screenshot(*keys).astype(int)
 
         _xdotool(display, "mousemove", "--window", window, "250", "150")
         plain = shot("z")
