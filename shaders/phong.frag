@@ -12,8 +12,23 @@
 in vec3 v_pos;
 in vec3 v_normal;
 
+// PROBE_INPUTS (default 0): the pixel inspector's pass writes what the pictures gave this fragment, filtered
+// as the GL filters them (mipmaps, anisotropy), which no host twin can reproduce exactly: 0 the surface
+// colour C, 1 the emission E, 2 the normal as the normal map bent it (before the two-sided turn).
+#ifndef PROBE_INPUTS
+#define PROBE_INPUTS 0
+#endif
+#if PROBE_INPUTS
+uniform int u_probe;
+#endif
+
 void main() {
     apply_alpha();
+#if PROBE_INPUTS
+    vec3 given = u_probe == 0 ? surface_color() : (u_probe == 1 ? emitted() : mapped_normal(unit_normal(v_normal)));
+    f_color = vec4(given, 1.0);
+    return;
+#endif
     vec3 N = mapped_normal(unit_normal(v_normal));
 #if TWO_SIDED
     if (!gl_FrontFacing) N = -N;

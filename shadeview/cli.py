@@ -223,9 +223,10 @@ def cmd_explain(args) -> int:
         raise ShadeviewError(f"--pixel {x},{y} is outside the {w}x{h} frame")
     with Renderer(backend=args.backend) as renderer:
         point = renderer.surface_at(scene, x, y)
+        sampled = None if point is None else renderer.sampled_inputs(scene, point)
     if point is None:
         raise ShadeviewError(f"pixel {x},{y} shows the background, not the surface")
-    e = explain(scene, point, scene.render.shading)
+    e = explain(scene, point, scene.render.shading, sampled)
     print(json.dumps(e.to_dict(), indent=1) if args.json else "\n".join(lines(e)))
     return 0
 

@@ -98,15 +98,24 @@ class Explanation:
         })
 
 
-def explain(scene: Scene, point: SurfacePoint, shading: str | None = None) -> Explanation:
-    """Every term at ``point`` in the three models; ``shading`` (default the scene's) is the one shown."""
+def explain(scene: Scene, point: SurfacePoint, shading: str | None = None, sampled: dict | None = None) -> Explanation:
+    """Every term at ``point`` in the three models; ``shading`` (default the scene's) is the one shown.
+
+    ``sampled`` (``Renderer.sampled_inputs``): what the object's pictures gave the GPU's fragment at this pixel,
+    filtered as the GL filters them (mipmaps, anisotropy): then C, E and the normal map's normal are those,
+    and the formula is the host's; without it they are read on the host, bilinearly at level 0."""
     shading = shading or scene.render.shading
     obj = scene.objects[point.object_index]
     material = scene.material_of(obj)
     two_sided = scene.render.two_sided if material.double_sided is None else material.double_sided
     sign = -1.0 if (two_sided and point.back) else 1.0
-    color, notes = _surface_color(scene, obj, point)
-    emission = _emission(scene, obj, point, material)
+    if sampled is not None:
+        notes = ["the pictures' values as the GPU filtered them at this pixel"]
+        color = sampled["color"] if (obj.mesh.colors is not None or obj.texture is not None) else None
+        emission = sampled["emission"] if obj.emission_map is not None else np.asarray(material.ke, dtype=np.float64)
+    else:
+        color, notes = _surface_color(scene, obj, point)
+        emission = _emission(scene, obj, point, material)
     ambient = ambient_term(material, scene.lights)
     eye = np.asarray(scene.camera.eye, dtype=np.float64)
     b = point.barycentric
@@ -121,7 +130,10 @@ def explain(scene: Scene, point: SurfacePoint, shading: str | None = None) -> Ex
             P = point.point
             N = b @ point.vertex_normals
             N = N / max(float(np.linalg.norm(N)), 1e-300)
-            if obj.normal_map is not None:
+            if obj.normal_map is not None and sampled is not None:
+                bent = np.asarray(sampled["normal"], dtype=np.float64)
+                N = bent / max(float(np.linalg.norm(bent)), 1e-300)
+            elif obj.normal_map is not None:
                 N = _bent(obj, point, N)
             N = sign * N
         models[name] = _model(name, scene, material, P, N, eye, b, ambient, color, emission)

@@ -268,6 +268,54 @@ class Renderer:
         w, h = size or self._frame_size(scene)
         return surface_point(scene, view_for(scene, w, h, ortho), w, h, x, y, face)
 
+    def sampled_inputs(self, scene: Scene, point, *, size: tuple[int, int] | None = None, ortho: bool = False,
+                       cull: bool = False) -> dict[str, np.ndarray] | None:
+        """What the picked object's pictures give the fragment at ``point``'s pixel, as the GL filtered them:
+        {"color": C, "emission": E, "normal": the normal map's bent normal}, float32; None for an object with
+        no picture. The object is drawn alone into a 2 × 2 target whose quad is the frame's (x and y rounded
+        down to even), so the texture derivatives, and with them the mip level, are the frame's."""
+        obj = scene.objects[point.object_index]
+        if obj.texture is None and obj.normal_map is None and obj.emission_map is None:
+            return None
+        w, h = size or self._frame_size(scene)
+        x, y = point.pixel
+        view = view_for(scene, w, h, ortho)
+        technique = techniques.get("phong")
+        key = dataclasses.replace(technique.key(scene, obj, clamp=False, flip_y=True), probe=True)
+        material = scene.material_of(obj)
+        eye = np.asarray(scene.camera.eye, dtype=np.float64)
+        out = {}
+        with self.current():
+            self._frame_state(flip_y=True, cull=cull)
+            prog = self.programs.get(key)
+            shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material),
+                      "u_offset": obj.extent.center - view.origin}
+            shared = {k: v for k, v in shared.items() if k in prog.uniforms}  # the lighting is compiled out
+            if obj.texture is not None and "u_texture" in prog.uniforms:
+                self._gpu_texture(obj.texture, scene.srgb, alpha=key.texture_alpha).use(0)
+                prog.set_sampler("u_texture", 0)
+            if obj.normal_map is not None and "u_normal_map" in prog.uniforms:
+                self._gpu_texture(obj.normal_map, srgb=False).use(1)
+                prog.set_sampler("u_normal_map", 1)
+                shared["u_normal_scale"] = np.array(float(obj.normal_scale))
+            if obj.emission_map is not None and "u_emission_map" in prog.uniforms:
+                self._gpu_texture(obj.emission_map, scene.srgb).use(2)
+                prog.set_sampler("u_emission_map", 2)
+            fbo = self._target("probe", 2, 2)
+            fbo.use()
+            x0, y0 = x - x % 2, y - y % 2
+            self.ctx.viewport = (-x0, -y0, w, h)
+            self._cull(cull or culls_back_faces(material))
+            gpu = self.gpu_mesh(obj.mesh, len(scene.objects))
+            for i, name in enumerate(("color", "emission", "normal")):
+                fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+                prog.set_uniforms({**shared, "u_probe": np.array(i)})
+                self._render(prog, gpu, [obj], technique.attributes, technique.layout)
+                px = self._read(fbo, 2, 2, 4)[y - y0, x - x0]
+                out[name] = px[:3].astype(np.float64) if px[3] > 0 else None
+            self._cull(self._cull_all)
+        return None if out["color"] is None else out
+
     # --- a target of its own for draw() (the browser's frames with overlays) ---
 
     def offscreen(self, w: int, h: int) -> moderngl.Framebuffer:

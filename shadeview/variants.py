@@ -64,6 +64,9 @@ class VariantKey:
     alpha_blend: bool = False  # blended over what is behind, the opacity as the dual-source second colour
     texture_alpha: bool = False  # opacity reads the diffuse texture's alpha channel
     instanced: bool = False  # the object is drawn once per instance: per-instance model and normal matrices
+    # The pixel inspector's pass (phong.frag): the fragment writes what the pictures gave it instead of its
+    # colour: C, E or the normal map's bent normal, as u_probe says (Renderer.sampled_inputs).
+    probe: bool = False
 
     @property
     def lit(self) -> bool:
@@ -104,6 +107,8 @@ class VariantKey:
                 d.update(TEXTURE_UV2=int(self.texture_uv2), EMISSION_MAP_UV2=int(self.emission_map_uv2))
             if self.mirror_u or self.mirror_v:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
+            if self.probe:
+                d["PROBE_INPUTS"] = 1
         if self.alpha_mask or self.alpha_blend:
             d.update(ALPHA_MASK=int(self.alpha_mask), ALPHA_BLEND=int(self.alpha_blend),
                      HAS_TEXTURE_ALPHA=int(self.texture_alpha))

@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (110 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (113 mutants).
 """
 
 from __future__ import annotations
@@ -345,6 +345,13 @@ MUTANTS = (
            (("unclamped = emission + C * D + S", "unclamped = emission + D + S"),), tests=EXPLAIN),
     Mutant("the inspector lights a back face with its front's normal", "shadeview/explain.py",
            (("sign = -1.0 if (two_sided and point.back) else 1.0", "sign = 1.0"),), tests=EXPLAIN),
+    Mutant("the inspector's pictures read from the quad's first pixel", "shadeview/renderer.py",
+           (("px = self._read(fbo, 2, 2, 4)[y - y0, x - x0]", "px = self._read(fbo, 2, 2, 4)[0, 0]"),), tests=EXPLAIN),
+    Mutant("the inspector's pictures read in a quad of their own", "shadeview/renderer.py",
+           (("x0, y0 = x - x % 2, y - y % 2", "x0, y0 = x, y"),
+            ("px = self._read(fbo, 2, 2, 4)[y - y0, x - x0]", "px = self._read(fbo, 2, 2, 4)[0, 0]")), tests=EXPLAIN),
+    Mutant("the inspector ignores the GPU's bent normal", "shadeview/explain.py",
+           (("if obj.normal_map is not None and sampled is not None:", "if False:"),), tests=EXPLAIN),
     Mutant("the pick reads its row from the bottom", "shadeview/renderer.py",
            (("read(viewport=(x, y, 1, 1)", "read(viewport=(x, h - 1 - y, 1, 1)"),), tests=EXPLAIN),
     Mutant("the specular term put into the diffuse one", "shadeview/terms.py",

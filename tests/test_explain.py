@@ -114,6 +114,39 @@ def test_each_lights_term_is_the_references(egl_renderer, name):
                 np.testing.assert_allclose(r.contribution, C * D + S, atol=1e-12, err_msg=f"{shading} light {r.index}")
 
 
+def _minified():
+    """Pictures seen small (a 256² pattern over a sheet 30 pixels wide, a normal map, an emission map): the GL
+    reads their mipmaps, which the host's bilinear reading of level 0 does not reproduce."""
+    from scenes import bump_map
+
+    rng = np.random.default_rng(5)
+    noise = Texture(rng.integers(0, 256, (256, 256, 3), dtype=np.uint8))
+    glow = Texture(rng.integers(0, 256, (128, 128, 3), dtype=np.uint8))
+    sheet = Object(plane(), texture=noise, normal_map=bump_map(), emission_map=glow,
+                   material=dataclasses.replace(MATERIAL, ke=(0.3, 0.2, 0.1)))
+    far = Camera(eye=(0.4, 0.9, 7.5), target=(0, 0, 0), up=(0, 1, 0), fov=30)
+    return _scene([sheet], "mixed", far)
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_minified_pictures_are_read_as_the_gpu_filtered_them(renderer, shading):
+    scene = _minified()
+    frame = renderer.render_frame(scene, shading, face=True)
+    errors, host_only = [], []
+    for x, y in _pixels(frame.face >= 0, 60, seed=3):
+        point = renderer.surface_at(scene, x, y, shading)
+        sampled = renderer.sampled_inputs(scene, point)
+        assert sampled is not None
+        errors.append(np.abs(explain(scene, point, shading, sampled).shown.output - frame.color[y, x]).max())
+        host_only.append(np.abs(explain(scene, point, shading).shown.output - frame.color[y, x]).max())
+    assert np.percentile(errors, 99) <= P99_TOL and max(errors) <= MAX_TOL, (np.percentile(errors, 99) * 255,
+                                                                             max(errors) * 255)
+    assert max(host_only) > 2 / 255  # the case does need the GPU's reading: level 0 alone is off
+    plain = CASES[0][1]
+    point = renderer.surface_at(plain, *_pixels(renderer.render_frame(plain, face=True).face >= 0, 1, seed=1)[0])
+    assert renderer.sampled_inputs(plain, point) is None  # no picture, nothing to read
+
+
 def test_flat_is_the_facets_value_at_its_centroid(egl_renderer):
     """Flat's panel evaluates at the facet's centroid with its normal, whatever pixel of the facet is picked."""
     scene = CASES[0][1]

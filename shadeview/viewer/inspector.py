@@ -58,7 +58,10 @@ def pick(renderer, probe, width: int, height: int, scenes, *, ortho: bool = Fals
     scene, shading = scenes[i]
     pw = panels(width, len(scenes))[i][1]
     point = renderer.surface_at(scene, x, y, shading, size=(pw, height), ortho=ortho, cull=cull)
-    return Pick(i, x, y, None if point is None else explain(scene, point, shading))
+    if point is None:
+        return Pick(i, x, y, None)
+    sampled = renderer.sampled_inputs(scene, point, size=(pw, height), ortho=ortho, cull=cull)
+    return Pick(i, x, y, explain(scene, point, shading, sampled))
 
 
 def arrows(e: Explanation, shading: str, radius: float):
