@@ -78,6 +78,7 @@ class Explanation:
     srgb: bool
     unlit: bool
     notes: list[str]
+    normal_mapped: bool = False  # Phong's normal is the normal map's (flat and Gouraud keep their own)
 
     @property
     def shown(self) -> ModelReport:
@@ -93,7 +94,7 @@ class Explanation:
             "pixel": list(self.point.pixel), "face": self.point.face, "object": self.point.object_index,
             "object_name": self.object_name, "instance": self.point.instance, "facet": self.point.facet,
             "barycentric": self.point.barycentric, "point": self.point.point, "shading": self.shading,
-            "srgb_output": self.srgb, "unlit": self.unlit, "notes": self.notes,
+            "srgb_output": self.srgb, "unlit": self.unlit, "normal_mapped": self.normal_mapped, "notes": self.notes,
             "models": {name: _model_dict(m) for name, m in self.models.items()},
         })
 
@@ -141,7 +142,7 @@ def explain(scene: Scene, point: SurfacePoint, shading: str | None = None, sampl
         notes.append("Phong's normal is bent by the normal map; flat and Gouraud keep their own")
     if material.alpha_mode == "blend":
         notes.append(f"blended (opacity {material.alpha:g}): the pixel mixes this surface with what lies behind it")
-    return Explanation(point, obj.name, shading, models, scene.srgb, material.unlit, notes)
+    return Explanation(point, obj.name, shading, models, scene.srgb, material.unlit, notes, obj.normal_map is not None)
 
 
 def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> ModelReport:
@@ -297,7 +298,8 @@ def lines(e: Explanation) -> list[str]:
             f"{LABELS[m.shading]}: " + {
                 "flat": f"at the centroid {_v(m.position)}, the facet's normal N {_v(m.normal)}",
                 "gouraud": "at the three corners, with their normals, then weighed by the barycentric coordinates",
-                "phong": f"at the point, N interpolated and made unit {_v(m.normal)}"}[m.shading]]
+                "phong": "at the point, N interpolated and made unit"
+                         + (", then bent by the normal map" if e.normal_mapped else "") + f" {_v(m.normal)}"}[m.shading]]
     if m.shading == "gouraud":
         head += [f"  corner {k}: N {_v(n)}" for k, n in enumerate(m.normal)]
     body = [f"  V {_v(m.view if m.shading != 'gouraud' else p.barycentric @ m.view)}"]
