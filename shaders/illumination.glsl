@@ -7,7 +7,10 @@
 // programs differ only in where they call it. Reads the defines of lights_pars.glsl, and
 // GENERIC_LIGHT_LOOP (0): the benchmark's run-time loop (generic.frag) then
 // gets the per-light pieces (phong_term, attenuation, spot_cone) to call.
+// A light that casts shadows (shadows_pars.glsl) has its weight f multiplied by its
+// visibility at P, 0 or 1: a hidden point loses that light's diffuse and specular terms.
 #include "lights_pars.glsl"
+#include "shadows_pars.glsl"
 
 // 0^0 is 1 by the formula's convention; GLSL leaves pow(0, 0) undefined.
 float phong_power(float x, float n) {
@@ -109,7 +112,12 @@ void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
 #endif
 #if NUM_DIR_LIGHTS > 0
     for (int i = 0; i < NUM_DIR_LIGHTS; ++i) {
+#if DIR_SHADOWS
+        vec3 L = u_dir_L[i];
+        direct_light(N, L, V, u_dir_I[i], visibility_dir(i, P, dot(N, L)), D, S);
+#else
         direct_light(N, u_dir_L[i], V, u_dir_I[i], 1.0, D, S);
+#endif
     }
 #endif
 #if NUM_POINT_LIGHTS > 0
@@ -119,6 +127,9 @@ void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
         float f = 1.0;
 #if HAS_ATTENUATION
         f = attenuation(u_point_att[i], d);
+#endif
+#if POINT_SHADOWS
+        f *= visibility_point(i, P, dot(N, L));
 #endif
         direct_light(N, L, V, u_point_I[i], f, D, S);
     }
@@ -132,6 +143,9 @@ void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
         float f = spot_cone(cos_g, u_spot_cos_cutoff[i], SPOT_COS_INNER(i), SPOT_EXPONENT_OF(i));
 #if HAS_ATTENUATION
         f *= attenuation(u_spot_att[i], d);
+#endif
+#if SPOT_SHADOWS
+        f *= visibility_spot(i, P, dot(N, L));
 #endif
         direct_light(N, L, V, u_spot_I[i], f, D, S);
     }

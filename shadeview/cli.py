@@ -7,6 +7,7 @@ argument; no traceback, and no output file is created or replaced.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import sys
@@ -65,6 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     r.add_argument("--camera", type=int, metavar="N", help="render from the mesh file's camera N (glTF cameras on "
                    "nodes, from 0; a scene file says camera.from_file = N)")
+    r.add_argument("--shadows", action="store_true", help="every directional, point and spot light casts shadows "
+                   "(a scene file says shadows = true per light)")
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
     v.add_argument("input", help="a scene (.toml, .json), a mesh file or slide:NAME")
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
@@ -398,6 +401,14 @@ def _file_camera(args):
 
 
 def _load_input(args):
+    scene = _load_scene(args)
+    if getattr(args, "shadows", False):
+        scene = scene.replace(lights=tuple(dataclasses.replace(light, shadows=True) if light.type != "ambient" else light
+                                           for light in scene.lights))
+    return scene
+
+
+def _load_scene(args):
     from .scene import Scene
     from .slides import resolve
 

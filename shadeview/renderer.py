@@ -21,7 +21,7 @@ from .gpu_mesh import GpuMesh
 from .mesh import Mesh, limit
 from .programs import ProgramCache
 from .frustum import spheres_visible
-from . import srgb, techniques
+from . import shadows, srgb, techniques
 from .scene import Object, Scene
 from .texture import Texture
 from .view import View, view_for  # noqa: F401  (view_for: re-exported where it always was)
@@ -82,6 +82,8 @@ class Renderer:
         self._front_face = "ccw"  # the frame's front face, which a mirroring group of instances turns
         self._cull_all = False  # the frame's own culling, which a single-sided material adds to per object
         self._pick_key: tuple | None = None  # what the "pick" target's facet numbers were drawn for
+        self._shadow: _ShadowAtlas | None = None  # the shadow maps of the last scene with shadows
+        self.shadow_passes = 0  # for tests and benchmarks: shadow views drawn, ever (a camera move draws none)
 
     # --- public API ----------------------------------------------------------
 
@@ -368,6 +370,9 @@ class Renderer:
                 _release_fbo(fbo)
             for _, tex in self._textures.values():
                 tex.release()
+            if self._shadow is not None:
+                self._shadow.release()
+                self._shadow = None
             self.programs.clear()
         self._textures.clear()
         self._meshes.clear()
@@ -418,6 +423,7 @@ class Renderer:
     def _draw(self, scene: Scene, shading: str, view: View, *, clamp: bool, flip_y: bool,
               cull: bool, panel: tuple[int, int, int, int] | None = None, nonfinite: bool = False) -> None:
         ctx = self.ctx
+        self._shadow_maps(scene, view)
         self._frame_state(flip_y, cull)
         bg = np.asarray(scene.render.background, dtype=np.float64)
         if clamp:  # the background obeys the same single clamp as the shaded pixels
@@ -426,6 +432,53 @@ class Renderer:
                 bg = srgb.encode(bg)
         ctx.clear(*bg, 0.0, depth=1.0, viewport=panel)  # a panel clears only itself
         self._draw_shaded(scene, shading, view, clamp, flip_y, nonfinite)
+
+    def _shadow_maps(self, scene: Scene, view: View) -> None:
+        """Draw the shadow maps of the scene's shadowed lights into their atlas, unless the kept atlas was
+        drawn for the same lights, meshes, instances and tile sizes: the camera is not in the key, so a
+        camera move redraws nothing. The framebuffer and viewport bound before are bound again after."""
+        if not shadows.any_shadows(scene):
+            return
+        w, h = self._frame_size(scene)
+        views, first = shadows.views_for(scene)
+        size, tiles = shadows.atlas(views, w, h, self.max_size)
+        casters = tuple((o.mesh, o.instances) for o in scene.objects)
+        kept = self._shadow
+        if kept is not None and kept.same(scene.lights, casters, size, tiles):
+            return
+        ctx = self.ctx
+        bound, viewport = ctx.fbo, ctx.viewport
+        if kept is None or kept.size != size:
+            if kept is not None:
+                kept.release()
+            texture = ctx.texture(size, 1, dtype="f4")
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            fbo = ctx.framebuffer([texture], ctx.depth_renderbuffer(size))
+            kept = _ShadowAtlas(texture, fbo, size)
+        self._shadow = kept
+        kept.fbo.use()
+        far = 3.4e38  # nothing drawn there: no occluder, whatever the depth
+        kept.fbo.clear(far, far, far, far, depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.BLEND)
+        ctx.disable(moderngl.CULL_FACE)  # every face casts, whichever way it winds
+        ctx.wireframe = False
+        ctx.depth_func = "<"
+        for shadow_view, (x0, y0, tile) in zip(views, tiles):
+            ctx.viewport = (x0, y0, tile, tile)
+            for obj in scene.objects:
+                gpu = self.gpu_mesh(obj.mesh, len(scene.objects))
+                prog = self.programs.get(key_for(scene, "shadow", flip_y=False, obj=obj))
+                values = {"u_mvp": shadow_view.mvp.T, "u_depth_plane": shadow_view.plane}
+                if prog.key.offset:
+                    values["u_offset"] = obj.extent.center - view.origin
+                prog.set_uniforms(values)
+                self._render(prog, gpu, [obj], ("a_pos",), "smooth")
+            self.shadow_passes += 1
+        kept.views, kept.first, kept.tiles = views, first, tiles
+        kept.lights, kept.casters = scene.lights, casters
+        bound.use()
+        ctx.viewport = viewport
 
     def _frame_state(self, flip_y: bool, cull: bool) -> None:
         """The GL state every pass of a frame starts from."""
@@ -596,6 +649,11 @@ class Renderer:
         if emission_map is not None and "u_emission_map" in prog.uniforms:
             self._gpu_texture(emission_map, scene.srgb).use(2)
             prog.set_sampler("u_emission_map", 2)
+        if "u_shadow_map" in prog.uniforms:
+            atlas = self._shadow
+            atlas.texture.use(3)
+            prog.set_sampler("u_shadow_map", 3)
+            shared.update(shadows.uniforms(key, atlas.views, atlas.first, atlas.tiles))
         offset = "u_offset" in prog.uniforms  # the program moves each object from its centre to the scene's
         self._cull(self._cull_all or culls_back_faces(material))
         for i, (gpu, batch) in enumerate(_batched(members)):
@@ -709,6 +767,26 @@ class Renderer:
 
 
 GL_DEPTH_CLAMP = 0x864F
+
+
+class _ShadowAtlas:
+    """The shadow maps on the GPU (one R32F texture and its depth buffer) and what they were drawn for."""
+
+    def __init__(self, texture, fbo, size):
+        self.texture, self.fbo, self.size = texture, fbo, size
+        self.views, self.first, self.tiles = [], {}, []
+        self.lights, self.casters = None, ()
+
+    def same(self, lights, casters, size, tiles) -> bool:
+        # Meshes and instance arrays by identity (a scene copied for a camera move keeps them); lights by value.
+        return (self.size == size and self.tiles == tiles and self.lights == lights
+                and len(self.casters) == len(casters)
+                and all(a[0] is b[0] and a[1] is b[1] for a, b in zip(self.casters, casters)))
+
+    def release(self) -> None:
+        self.fbo.depth_attachment.release()
+        self.fbo.release()
+        self.texture.release()
 
 
 def check_host_memory(w: int, h: int, *, uint8: bool, mask: bool, depth: bool, normal: bool, face: bool,

@@ -71,6 +71,7 @@ class AmbientLight:
 class DirectionalLight:
     direction: tuple[float, float, float] = (-1.0, -1.0, -1.0)  # the way the light travels
     intensity: RGB = (1.0, 1.0, 1.0)
+    shadows: bool = False  # cast shadows: a point this light cannot see gets neither its diffuse nor its specular term
     type: str = field(default="directional", init=False)
 
 
@@ -79,6 +80,7 @@ class PointLight:
     position: tuple[float, float, float] = (3.0, 3.0, 5.0)
     intensity: RGB = (1.0, 1.0, 1.0)
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)  # f_att = 1/(c + l d + q d²)
+    shadows: bool = False
     type: str = field(default="point", init=False)
 
 
@@ -91,6 +93,7 @@ class SpotLight:
     inner: float | None = None  # None: equal to cutoff, a hard edge
     exponent: float = 0.0
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    shadows: bool = False
     type: str = field(default="spot", init=False)
 
     @property
@@ -471,11 +474,13 @@ MATERIAL_FIELDS = {
 _ATTENUATION = S.vec3()
 _LIGHT_FIELDS = {
     "ambient": {"intensity": (S.rgb(), S.REQUIRED)},
-    "directional": {"direction": (S.vec3(nonzero=True), S.REQUIRED), "intensity": (S.rgb(), S.REQUIRED)},
+    "directional": {"direction": (S.vec3(nonzero=True), S.REQUIRED), "intensity": (S.rgb(), S.REQUIRED),
+                    "shadows": (S.boolean, False)},
     "point": {
         "position": (S.vec3(position=True), S.REQUIRED),
         "intensity": (S.rgb(), S.REQUIRED),
         "attenuation": (_ATTENUATION, (1.0, 0.0, 0.0)),
+        "shadows": (S.boolean, False),
     },
     "spot": {
         "position": (S.vec3(position=True), S.REQUIRED),
@@ -485,6 +490,7 @@ _LIGHT_FIELDS = {
         "inner": (S.number(0.0, 180.0), None),
         "exponent": (S.number(0.0), 0.0),
         "attenuation": (_ATTENUATION, (1.0, 0.0, 0.0)),
+        "shadows": (S.boolean, False),
     },
 }
 _LIGHT_CLASSES = {"ambient": AmbientLight, "directional": DirectionalLight, "point": PointLight, "spot": SpotLight}

@@ -16,6 +16,7 @@ import numpy as np
 
 from . import shading_models
 from .scene import LightsByType, Material, Object, Scene, lights_by_type
+from .shadows import spot_faces
 from .vectors import unit as _unit
 
 # The unlit programs' entry files by stage (the lit ones are shading_models' rows): auxiliary
@@ -26,6 +27,7 @@ UNLIT_PROGRAMS = {
     "face_id": ("buffers.vert", "face_id.frag"),
     "unlit": ("unlit.vert", "unlit.frag"),
     "hud": ("hud.vert", "hud.frag"),
+    "shadow": ("shadow.vert", "shadow.frag"),
 }
 
 @dataclass(frozen=True)
@@ -67,6 +69,12 @@ class VariantKey:
     # The pixel inspector's pass (phong.frag): the fragment writes what the pictures gave it instead of its
     # colour: C, E or the normal map's bent normal, as u_probe says (Renderer.sampled_inputs).
     probe: bool = False
+    # Cast shadows (shadows_pars.glsl): bitmasks of the lights, by index within their type, whose visibility
+    # is read from a shadow map, and the views of all of them; all 0 compiles no shadow code and no sampler.
+    dir_shadows: int = 0
+    point_shadows: int = 0
+    spot_shadows: int = 0
+    shadow_views: int = 0
 
     @property
     def lit(self) -> bool:
@@ -109,6 +117,9 @@ class VariantKey:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
             if self.probe:
                 d["PROBE_INPUTS"] = 1
+            if self.shadow_views:  # absent otherwise, so a program without shadows is the same text as before
+                d.update(DIR_SHADOWS=self.dir_shadows, POINT_SHADOWS=self.point_shadows,
+                         SPOT_SHADOWS=self.spot_shadows, NUM_SHADOW_VIEWS=self.shadow_views)
         if self.alpha_mask or self.alpha_blend:
             d.update(ALPHA_MASK=int(self.alpha_mask), ALPHA_BLEND=int(self.alpha_blend),
                      HAS_TEXTURE_ALPHA=int(self.texture_alpha))
@@ -129,9 +140,10 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     m = scene.material_of(obj)
     instanced = obj.instances is not None
     if shading_models.model(stage) is None:
-        # The viewer's overlays (unlit, hud) draw one mesh: only the buffers know several, and instances.
+        # The viewer's overlays (unlit, hud) draw one mesh: only the buffers and the shadow pass know several,
+        # and instances.
         buffers = stage in ("buffers", "face_id")
-        offset, instanced = offset and buffers, instanced and buffers
+        offset, instanced = offset and (buffers or stage == "shadow"), instanced and (buffers or stage == "shadow")
         if buffers and m.alpha_mode == "mask":  # the buffers show the cut-out's holes
             alpha = texture_alpha(m, obj)
             return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset, alpha_mask=True,
@@ -149,6 +161,9 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     attenuated = by.point + by.spot
     spots = by.spot
     direct = len(by.direct)
+    masks = [sum(1 << i for i, light in enumerate(kind) if light.shadows) for kind in (by.directional, by.point, by.spot)]
+    views = (bin(masks[0]).count("1") + 6 * bin(masks[1]).count("1")
+             + sum(spot_faces(light) for light in spots if light.shadows))
     return VariantKey(
         stage=stage,
         num_dir=len(by.directional),
@@ -181,6 +196,10 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         alpha_blend=m.alpha_mode == "blend",
         texture_alpha=texture_alpha(m, obj),
         instanced=instanced,
+        dir_shadows=masks[0],
+        point_shadows=masks[1],
+        spot_shadows=masks[2],
+        shadow_views=views,
     )
 
 

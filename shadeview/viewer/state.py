@@ -327,7 +327,7 @@ class ViewerState:
         for light in self.world_lights():
             out += ["[[lights]]", f'type = "{light.type}"']
             out += [f"{name} = {_toml_value(value)}" for name, value in dataclasses.asdict(light).items()
-                    if name != "type" and value is not None]
+                    if name != "type" and value is not None and not (name == "shadows" and value is False)]
             out.append("")
         return "\n".join(out)
 
