@@ -21,6 +21,7 @@ are next to each bound below.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 
@@ -82,6 +83,68 @@ def compare_with_reference(renderer, scene, shading, *, clamp=True, p99=None, rm
     assert stats["p99"] <= p99_tol * scale, stats
     assert stats["rmse"] <= rmse_tol * scale, stats
     return stats, frame, ref
+
+
+# Cast shadows (tests/test_shadows.py): a pixel whose colour is more than this off the reference is one where
+# the renderer and the shadow rays disagree about a light's visibility (a light's whole diffuse and specular
+# term: above this wherever N·L passes 10⁻⁴, and twice the worst error of any unshadowed case, 0.0094/255);
+# those pixels are counted and must lie near a boundary of the shadow.
+SHADOW_DISAGREE = 0.02 / 255
+
+
+def compare_shadowed(renderer, scene, shading, *, min_covered=1):
+    """Render a scene whose lights cast shadows, and its reference (shadow rays); return the figures.
+
+    Coverage and facets as ``compare_with_reference``; the pixels that disagree about visibility are
+    returned (``disagree``) with the reference's shadowed pixels (``shadowed``: where its shadows change
+    the picture), for the caller's bounds; on the other pixels the usual p99 and RMSE bounds hold."""
+    frame = render_checked(renderer, scene, shading, face=True)
+    ref, covered, ref_face, _ = render_reference(scene, shading)
+    lit = scene.replace(lights=tuple(dataclasses.replace(light, shadows=False) if light.type != "ambient" else light
+                                     for light in scene.lights))
+    unshadowed, *_ = render_reference(lit, shading)
+    assert covered.sum() >= min_covered, "the reference covers too few pixels: the case tests nothing"
+    differ = float((frame.mask != covered).mean())
+    assert differ <= COVERAGE_TOL, f"{differ:.2%} of pixels differ in coverage"
+    both = frame.mask & covered
+    other_facet = both & (frame.face != ref_face)
+    assert float(other_facet.sum() / max(both.sum(), 1)) <= FACET_TOL
+    both &= ~other_facet
+    disagree = both & (np.abs(frame.color - ref).max(axis=-1) > SHADOW_DISAGREE)
+    if shading != "phong":  # a vertex's or a centroid's visibility colours whole facets: those facets disagree
+        disagree = both & np.isin(frame.face, np.unique(frame.face[disagree]))
+    shadowed = both & (np.abs(ref - unshadowed).max(axis=-1) > 1e-9)
+    stats = error_stats(frame.color, ref, both & ~disagree)
+    stats.update(disagree=int(disagree.sum()), shadowed=int(shadowed.sum()), judged=int(both.sum()), clamp=True,
+                 scale=1.0, coverage_differ=differ, other_facet=int(other_facet.sum()), shading=shading,
+                 backend=renderer.backend)
+    _record(stats)
+    assert stats["p99"] <= P99_TOL, stats
+    assert stats["rmse"] <= RMSE_TOL, stats
+    return stats, frame, ref, disagree, shadowed, both
+
+
+def dilate(mask, square=False):
+    """The mask grown by one pixel: its 4-neighbours, or its 8 (``square``)."""
+    out = mask.copy()
+    out[1:] |= mask[:-1]
+    out[:-1] |= mask[1:]
+    out[:, 1:] |= mask[:, :-1]
+    out[:, :-1] |= mask[:, 1:]
+    if square:
+        out[1:, 1:] |= mask[:-1, :-1]
+        out[:-1, :-1] |= mask[1:, 1:]
+        out[1:, :-1] |= mask[:-1, 1:]
+        out[:-1, 1:] |= mask[1:, :-1]
+    return out
+
+
+def distance_to(target, points, limit=64, square=False):
+    """How many pixels (4- or 8-connected steps) the farthest of ``points`` lies from ``target``; limit if more."""
+    grown, steps = target.copy(), 0
+    while (points & ~grown).any() and steps < limit:
+        grown, steps = dilate(grown, square), steps + 1
+    return steps
 
 
 def _record(stats):

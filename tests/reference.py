@@ -19,6 +19,12 @@ sides lit at the vertices), the interpolated normal for Phong. A material's
 ``double_sided`` overrides the scene's choice for its object, and False there
 means single-sided: a ray passes through the object's back faces, as if they
 were not there.
+
+Cast shadows (a light's ``shadows``): a shadow ray goes from each point at which
+the model evaluates the formula (the facet's centroid for flat, each vertex for
+Gouraud, the pixel's point for Phong) towards the light, against every face of
+every object; a hit between the point and the light (any distance for a
+directional light) takes that light's diffuse and specular terms from the point.
 """
 
 from __future__ import annotations
@@ -99,14 +105,54 @@ def _unit(v):
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
-def illuminate(P, N, eye, material, lights):
+def illuminate(P, N, eye, material, lights, occluders=None):
     """The illumination formula at points P (.., 3) with unit normals N, in float64."""
-    D, S = illuminate_parts(P, N, eye, material, lights)
+    D, S = illuminate_parts(P, N, eye, material, lights, occluders)
     return D + S
 
 
-def illuminate_parts(P, N, eye, material, lights):
-    """The ambient + diffuse sum (which a surface colour multiplies) and the specular sum."""
+def occluded(positions, faces, origins, dirs, t_max, budget=400_000):
+    """Whether each ray (origins, unit dirs, (N, 3)) meets a face at a distance in (eps, t_max): any hit.
+
+    eps (10⁻⁹ of the faces' extent) keeps the point's own facet, and those meeting at its vertex, from
+    hiding it; t_max is the distance to the light (inf for a directional one)."""
+    tri = positions[faces]
+    v0, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    eps = 1e-9 * max(float(np.ptp(positions, axis=0).max()), 1e-300)
+    out = np.zeros(len(origins), bool)
+    chunk = max(1, budget // max(len(faces), 1))
+    for start in range(0, len(origins), chunk):
+        o, d, tm = origins[start:start + chunk], dirs[start:start + chunk], t_max[start:start + chunk]
+        p = np.cross(d[:, None, :], e2[None])
+        det = np.einsum("fk,rfk->rf", e1, p)
+        tvec = o[:, None, :] - v0[None]
+        q = np.cross(tvec, e1[None])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / det
+            uu = np.einsum("rfk,rfk->rf", tvec, p) * inv
+            vv = np.einsum("rk,rfk->rf", d, q) * inv
+            tt = np.einsum("fk,rfk->rf", e2, q) * inv
+        hit = (np.abs(det) > 1e-300) & (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > eps) & (tt < tm[:, None])
+        out[start:start + chunk] = hit.any(axis=1)
+    return out
+
+
+def _visible(P, L, dist, need, occluders):
+    """1 where the point sees the light along L (within dist), for the points in ``need``; 1 elsewhere."""
+    positions, faces, *where = occluders  # where: the points to trace from (a Phong frame's covered pixels)
+    if where:
+        need = need & where[0]
+    vis = np.ones(P.shape[:-1], bool)
+    idx = np.nonzero(need)
+    if len(idx[0]):
+        vis[idx] = ~occluded(positions, faces, P[idx], L[idx], dist[idx])
+    return vis
+
+
+def illuminate_parts(P, N, eye, material, lights, occluders=None):
+    """The ambient + diffuse sum (which a surface colour multiplies) and the specular sum.
+
+    ``occluders`` (positions, faces): the faces that cast the shadows of lights with ``shadows``."""
     P = np.asarray(P, float)
     ka, kd, ks = (np.asarray(getattr(material, k), float) for k in ("ka", "kd", "ks"))
     if getattr(material, "unlit", False):
@@ -124,6 +170,7 @@ def illuminate_parts(P, N, eye, material, lights):
             d = np.asarray(light.direction, float)
             L = np.broadcast_to(-d / np.linalg.norm(d), P.shape)
             f = np.ones(P.shape[:-1])
+            dist = np.full(P.shape[:-1], np.inf)
         else:
             D = np.asarray(light.position, float) - P
             dist = np.linalg.norm(D, axis=-1)
@@ -145,6 +192,8 @@ def illuminate_parts(P, N, eye, material, lights):
                 f = f * spot
         ndotl = np.sum(N * L, axis=-1)
         lit = ndotl > 0
+        if occluders is not None and getattr(light, "shadows", False):
+            lit = lit & _visible(P, np.ascontiguousarray(L), dist, lit & (f > 0), occluders)
         R = 2 * ndotl[..., None] * N - L
         rv = np.maximum(np.sum(R * V, axis=-1), 0)
         spec = np.ones_like(rv) if n == 0 else rv**n
@@ -332,7 +381,9 @@ def _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, f
         if mine.any() or k == 0:
             color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary, managed(scene))
             bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k][:2], uvs)
-            shaded = _shade(p, faces, normals, face, bary, dirs, eye, material, scene, shading, color, bump)
+            # Other objects' pixels are dropped below: shading them as misses spares their shadow rays.
+            shaded = _shade(p, faces, normals, np.where(mine, face, -1), bary, dirs, eye, material, scene, shading,
+                            color, bump)
             if bumps[k][2] is not None:  # E = ke · the emission map's texel, where _shade added ke alone
                 ke = np.asarray(material.ke, float)
                 read = uvs2 if getattr(bumps[k][2], "uv_set", 0) == 1 else uvs
@@ -444,6 +495,7 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     lights = scene.lights
     hit = np.maximum(face, 0)
     tri = faces[hit]
+    occluders = (p, faces) if any(getattr(light, "shadows", False) for light in lights) else None
     fn = _unit(np.cross(p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]))
     two_sided = getattr(scene.render, "two_sided", False)
     if getattr(mat, "double_sided", None) is not None:
@@ -451,13 +503,13 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     back = (two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0))[..., None]  # the ray meets the facet from behind
     if shading == "flat":
         centroid = p[faces].mean(axis=1)
-        D, S = (x[hit] for x in illuminate_parts(centroid, fn, eye, mat, lights))
+        D, S = (x[hit] for x in illuminate_parts(centroid, fn, eye, mat, lights, occluders))
         if two_sided:
-            Db, Sb = (x[hit] for x in illuminate_parts(centroid, -fn, eye, mat, lights))
+            Db, Sb = (x[hit] for x in illuminate_parts(centroid, -fn, eye, mat, lights, occluders))
             D, S = np.where(back, Db, D), np.where(back, Sb, S)
     elif shading == "gouraud":
         def at_pixels(normals):
-            d, s = illuminate_parts(p, normals, eye, mat, lights)
+            d, s = illuminate_parts(p, normals, eye, mat, lights, occluders)
             return (np.einsum("hwk,hwkc->hwc", bary, x[tri]) for x in (d, s))
         D, S = at_pixels(vertex_normals)
         if two_sided:
@@ -469,7 +521,10 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
         if bump is not None:
             normal_map, scale, uvs = bump
             N = bent_normals(N, p, uvs, faces, hit, bary, normal_map, scale)
-        D, S = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights)
+        covered = face >= 0  # shadow rays only from the points a pixel shows
+        P = np.where(covered[..., None], P, 0.0)
+        D, S = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights,
+                                None if occluders is None else (*occluders, covered))
     return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + (D if color is None else color * D) + S
 
 
