@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (113 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (116 mutants).
 """
 
 from __future__ import annotations
@@ -55,6 +55,7 @@ BATCH_BOUNDS = "tests/test_batch_bounds.py"
 INSTANCING = ("tests/test_instancing.py",)
 EXPLAIN = ("tests/test_explain.py",)
 TERMS = ("tests/test_terms.py",)
+SHADOWS = ("tests/test_shadows.py",)
 
 
 MUTANTS = (
@@ -356,6 +357,17 @@ MUTANTS = (
            (("read(viewport=(x, y, 1, 1)", "read(viewport=(x, h - 1 - y, 1, 1)"),), tests=EXPLAIN),
     Mutant("the specular term put into the diffuse one", "shadeview/terms.py",
            (('"diffuse": ("kd",)', '"diffuse": ("kd", "ks")'),), tests=TERMS),
+    Mutant("a shadow map's depth comparison flipped", "shaders/shadows_pars.glsl",
+           (("return depth - bias > stored ? 0.0 : 1.0;", "return depth - bias < stored ? 0.0 : 1.0;"),),
+           tests=SHADOWS),
+    # A millionth of a texel, not 0: the program keeps its uniforms, so the picture, not the uniform check, fails.
+    Mutant("a shadow map compared without its bias", "shaders/shadows_pars.glsl",
+           (("float bias = texel * (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * tan_theta);",
+             "float bias = 1e-6 * texel + 0.0 * tan_theta;"),),
+           tests=SHADOWS),
+    Mutant("shadow maps fitted to the first object's sphere, not the scene's", "shadeview/shadows.py",
+           (("    radius = max(float(radius), 1e-12)", "    radius = max(float(scene.objects[0].extent.radius), 1e-12)"),),
+           tests=SHADOWS),
 )
 
 
