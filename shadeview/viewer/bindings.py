@@ -31,6 +31,7 @@ BINDINGS: tuple[Binding, ...] = (
     Binding(("L",), "cycle_lights", "select the lights: all, each alone, none"),
     Binding(("E",), "toggle_follow", "lights follow the camera (headlight) or stay in the world"),
     Binding(("M",), "toggle_markers", "light markers"),
+    Binding(("Y",), "toggle_shadows", "cast shadows of the selected lights"),
     Binding(("T",), "request_lights", "print the lights as TOML to stdout"),
     Binding(("A",), "toggle_ambient", "ambient light on or off"),
     Binding(("+",), "shininess_up", "raise shininess n"),

@@ -124,6 +124,17 @@ class ViewerState:
         """Whether the picture depends on where the cursor is: the inspector, or the profile of its row."""
         return self.inspect or (self.profile and self.compare)
 
+    def toggle_shadows(self):
+        """Cast shadows on or off for the lights L has selected: on for all of them unless all have them already."""
+        chosen = self._selected()
+        if not chosen:
+            self.notify("no direct light selected: no shadow to cast")
+            return
+        on = not all(self._lights[i].shadows for i in chosen)
+        self._lights = tuple(dataclasses.replace(l, shadows=on) if i in chosen else l for i, l in enumerate(self._lights))
+        which = "the lights" if self.light_index is None else self.lights_label()
+        self.notify(f"cast shadows {'on' if on else 'off'} for {which}")
+
     def toggle_inspector(self):
         self.inspect = not self.inspect
         self.notify("inspector on: point at the surface" if self.inspect else "inspector off")
@@ -348,6 +359,9 @@ class ViewerState:
                  # README "Colour management": which of the two rules the picture follows, and why
                  ("sRGB output" if self.base.srgb else "linear output")
                  + (" (glTF's default)" if self.base.render.srgb is None and self.base.srgb else "")]
+        shadowed = sum(1 for l in self._lights if getattr(l, "shadows", False))
+        if shadowed:
+            parts.append(f"shadows: {shadowed} light{'s' if shadowed > 1 else ''}")
         if self.ortho:
             parts.append("orthographic")
         if self.cull:
