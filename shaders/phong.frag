@@ -24,6 +24,16 @@ uniform int u_probe;
 
 void main() {
     apply_alpha();
+#if SHADOW_MASK
+    {
+        vec3 Nm = mapped_normal(unit_normal(v_normal));
+#if TWO_SIDED
+        if (!gl_FrontFacing) Nm = -Nm;
+#endif
+        f_color = vec4(shadow_code(v_pos, Nm), 0.0, 0.0, 1.0);
+        return;
+    }
+#endif
 #if PROBE_INPUTS
     vec3 given = u_probe == 0 ? surface_color() : (u_probe == 1 ? emitted() : mapped_normal(unit_normal(v_normal)));
     f_color = vec4(given, 1.0);

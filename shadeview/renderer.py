@@ -52,6 +52,9 @@ class Frame:
     normal: np.ndarray | None = None  # (H, W, 3) float32 unit world normal, 0 off the mesh
     nonfinite: np.ndarray | None = None  # (H, W) bool: the unclamped intensity was NaN or Inf there
     face: np.ndarray | None = None  # (H, W) int32 index into mesh.faces of the facet drawn, -1 off the mesh
+    # Per light with cast shadows, by its index in scene.lights: (H, W) int8, 0 the light reaches the pixel's
+    # point, 1 attached shadow (N·L <= 0), 2 cast shadow, 3 outside a spot's cone; -1 off the mesh.
+    shadow: dict | None = None
 
 
 class Renderer:
@@ -102,13 +105,14 @@ class Renderer:
 
     def render_frame(self, scene: Scene, shading: str | None = None, *, clamp: bool = True,
                      mask: bool = False, depth: bool = False, normal: bool = False, cull: bool = False,
-                     nonfinite: bool = False, face: bool = False, uint8: bool = False) -> Frame:
+                     nonfinite: bool = False, face: bool = False, uint8: bool = False, shadow: bool = False) -> Frame:
         """Colour plus, on request, the coverage mask, depth and normal buffers.
 
         ``cull`` drops back faces; only safe for closed meshes (``Mesh.is_closed``).
         ``nonfinite`` flags pixels whose intensity was NaN or Inf before the clamp
         hid it (a separate variant; the tests' finiteness check). ``face`` gives
-        the facet each pixel shows (at most 2^24 facets). ``uint8`` draws the
+        the facet each pixel shows (at most 2^24 facets). ``shadow``: per light with cast shadows, where it
+        reaches the surface (``Frame.shadow``, README "Shadows"). ``uint8`` draws the
         colour into an 8-bit target and returns it as uint8 (see ``render_image``).
         """
         shading = self._check_shading(scene, shading)
@@ -118,14 +122,19 @@ class Renderer:
         if face and scene.n_faces >= 2**24:
             raise ShadeviewError("face indices are exact only below 2^24 facets")
         wants = dict(clamp=clamp, mask=mask, depth=depth, normal=normal, cull=cull, nonfinite=nonfinite, face=face,
-                     uint8=uint8)
+                     uint8=uint8, shadow=shadow)
         bands = self.bands(w, h)
         if len(bands) == 1:
             return self._render_band(scene, shading, w, h, 0, h, **wants)
         check_host_memory(w, h, **wants)
-        frame = None
+        frame, masks = None, None
         for y0, rows in bands:
             part = self._render_band(scene, shading, w, h, y0, rows, **wants)
+            if shadow:  # a dict of arrays, one per shadowed light: each band's rows into the whole frame's
+                masks = masks or {i: np.empty((h, w), np.int8) for i in part.shadow}
+                for i, band in part.shadow.items():
+                    masks[i][y0:y0 + rows] = band
+                part.shadow = None
             if frame is None:  # the whole frame's arrays, of each band's kinds
                 frame = Frame(**{f.name: None if getattr(part, f.name) is None else
                                  np.empty((h, *getattr(part, f.name).shape[1:]), getattr(part, f.name).dtype)
@@ -133,6 +142,7 @@ class Renderer:
             for f in dataclasses.fields(part):
                 if getattr(part, f.name) is not None:
                     getattr(frame, f.name)[y0:y0 + rows] = getattr(part, f.name)
+        frame.shadow = masks
         return frame
 
     def render_bands(self, scene: Scene, shading: str | None = None, *, uint8: bool = False, clamp: bool = True):
@@ -151,7 +161,7 @@ class Renderer:
 
     def _render_band(self, scene: Scene, shading: str, w: int, h: int, y0: int, rows: int, *, clamp: bool,
                      mask: bool = False, depth: bool = False, normal: bool = False, cull: bool = False,
-                     nonfinite: bool = False, face: bool = False, uint8: bool = False) -> Frame:
+                     nonfinite: bool = False, face: bool = False, uint8: bool = False, shadow: bool = False) -> Frame:
         """Rows y0 … y0 + rows of the w × h frame (all of it when y0 = 0 and rows = h), into targets that size."""
         view = view_for(scene, w, h)
         # Flipped (flip_y), the target's row r is the picture's row r: the band's rows sit at the bottom of
@@ -178,6 +188,8 @@ class Renderer:
                         frame.normal = np.where(covered[..., None], buf[..., :3], 0.0).astype("f4")
                 if face:
                     frame.face = self._draw_face_ids(scene, shading, view, w, rows)
+                if shadow:
+                    frame.shadow = self._draw_shadow_masks(scene, view, w, rows, cull)
         finally:
             self._band_viewport = None
         return frame
@@ -577,7 +589,9 @@ class Renderer:
         return fbo
 
     def _draw_shaded(self, scene: Scene, shading: str, view: View, clamp: bool, flip_y: bool,
-                     nonfinite: bool = False) -> None:
+                     nonfinite: bool = False, mask: dict | None = None) -> None:
+        """``mask``: the shadow-mask pass's int uniforms (u_mask_type, u_mask_index): each program's
+        shadow_mask variant writes the light's code instead of a colour, every object opaque."""
         eye = np.asarray(scene.camera.eye, dtype=np.float64)
         technique = techniques.get(shading)
         # Opaque and masked objects grouped by variant, material and texture: each group's uniforms
@@ -588,19 +602,21 @@ class Renderer:
         self.objects_drawn = len(visible)  # for tests and benchmarks: what the frustum test left
         for _, obj, gpu in visible:
             key = technique.key(scene, obj, clamp=clamp, flip_y=flip_y, nonfinite=nonfinite)
+            if mask is not None:
+                key = dataclasses.replace(key, shadow_mask=True, alpha_blend=False)
             # A technique's own key (the benchmark's twins) need not know the pictures: none are bound then.
             bump = (obj.normal_map, obj.normal_scale) if getattr(key, "normal_map", False) else (None, 1.0)
             glow = obj.emission_map if getattr(key, "emission_map", False) else None
             if obj.instances is not None and not getattr(key, "instanced", False):
                 raise ShadeviewError(f"technique {technique.name} draws no instances")
             group = (key, scene.material_of(obj), obj.texture, bump, glow)
-            if blends(scene.material_of(obj)):
+            if blends(scene.material_of(obj)) and mask is None:
                 blended.append((float(np.linalg.norm(obj.extent.center - eye)), group, gpu, obj))
             else:
                 groups.setdefault(group, []).append((gpu, obj))
         self.draw_calls = 0
         for group, members in groups.items():
-            self._draw_group(technique, scene, view, eye, group, members)
+            self._draw_group(technique, scene, view, eye, group, members, mask)
         if blended:
             # Blended objects last, back to front by the distance from the eye to their bounding sphere's
             # centre, depth-tested against the opaque ones but writing no depth; the faces within one
@@ -630,13 +646,16 @@ class Renderer:
             ctx.blend_func = (moderngl.ONE, moderngl.ZERO)  # the GL's defaults
             ctx.disable(moderngl.BLEND)
 
-    def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, members: list) -> None:
+    def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, members: list,
+                    mask: dict | None = None) -> None:
         """Objects that share a variant, material and pictures: the uniforms set once, then each draw's offset."""
         key, material, texture, (normal_map, normal_scale), emission_map = group
         prog = self.programs.get(key)
         shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material)}
-        if not technique.strict:
+        if not technique.strict or mask is not None:  # the mask pass reads one light: the rest is compiled out
             shared = {k: v for k, v in shared.items() if k in prog.uniforms}
+        if mask is not None:
+            shared.update(mask)
         # A picture the compiler dropped (the surface colour multiplies 0: no light, an unlit kd of 0) has no
         # sampler to bind: binding it anyway was a ShaderError.
         if texture is not None and "u_texture" in prog.uniforms:
@@ -725,6 +744,22 @@ class Renderer:
     def _draw_buffers(self, scene: Scene, shading: str, view: View, w: int, h: int) -> np.ndarray:
         self._draw_unlit(scene, shading, view, "buffers", w, h, {"u_view_z": view.view[2]}, ("a_pos", "a_normal"))
         return self._read(self._targets[("buffers", w, h)], w, h, 4)
+
+    def _draw_shadow_masks(self, scene: Scene, view: View, w: int, h: int, cull: bool) -> dict[int, np.ndarray]:
+        """Per light with cast shadows (by its index in scene.lights), an int8 (H, W) code of each pixel: what
+        Phong's point there gets of that light (SHADOW_LIT, SHADOW_ATTACHED, SHADOW_CAST, SHADOW_OUTSIDE the
+        cone), -1 off the surface; from the same maps and the same test as the picture's."""
+        out = {}
+        fbo = self._target("shadow_mask", w, h)
+        for index, kind, nth in shadows.numbered(scene.lights):
+            self._use(fbo)
+            self._frame_state(flip_y=True, cull=cull)
+            fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            mask = {"u_mask_type": np.array(shadows.MASK_TYPES[kind]), "u_mask_index": np.array(nth)}
+            self._draw_shaded(scene, "phong", view, clamp=False, flip_y=True, mask=mask)
+            rgba = self._read(fbo, w, h, 4)
+            out[index] = np.where(rgba[..., 3] > 0.5, np.rint(rgba[..., 0]), -1).astype(np.int8)
+        return out
 
     def _draw_face_ids(self, scene: Scene, shading: str, view: View, w: int, h: int) -> np.ndarray:
         # The depth varying is dead here, and so is u_view_z. Both layouts list

@@ -55,6 +55,23 @@ def shadowed(scene: Scene) -> tuple[tuple, tuple, tuple]:
                  for kind in (by.directional, by.point, by.spot))
 
 
+# Frame.shadow's codes, and the mask pass's light types (phong.frag's SHADOW_MASK).
+SHADOW_LIT, SHADOW_ATTACHED, SHADOW_CAST, SHADOW_OUTSIDE = 0, 1, 2, 3
+MASK_TYPES = {"directional": 0, "point": 1, "spot": 2}
+
+
+def numbered(lights) -> list[tuple[int, str, int]]:
+    """(index in the scene's lights, type, index among the lights of its type) of each light with shadows."""
+    seen = {kind: 0 for kind in MASK_TYPES}
+    out = []
+    for index, light in enumerate(lights):
+        if light.type in seen:
+            if getattr(light, "shadows", False):
+                out.append((index, light.type, seen[light.type]))
+            seen[light.type] += 1
+    return out
+
+
 def any_shadows(scene: Scene) -> bool:
     return any(getattr(light, "shadows", False) for light in scene.lights)
 

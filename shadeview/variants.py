@@ -69,6 +69,9 @@ class VariantKey:
     # The pixel inspector's pass (phong.frag): the fragment writes what the pictures gave it instead of its
     # colour: C, E or the normal map's bent normal, as u_probe says (Renderer.sampled_inputs).
     probe: bool = False
+    # The shadow-mask pass (phong.frag): the fragment writes what one light gives its point, lit, attached,
+    # cast shadow or outside the cone, as u_mask_type and u_mask_index say (Renderer.render_frame(shadow=True)).
+    shadow_mask: bool = False
     # Cast shadows (shadows_pars.glsl): bitmasks of the lights, by index within their type, whose visibility
     # is read from a shadow map, and the views of all of them; all 0 compiles no shadow code and no sampler.
     dir_shadows: int = 0
@@ -117,6 +120,8 @@ class VariantKey:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
             if self.probe:
                 d["PROBE_INPUTS"] = 1
+            if self.shadow_mask:
+                d["SHADOW_MASK"] = 1
             if self.shadow_views:  # absent otherwise, so a program without shadows is the same text as before
                 d.update(DIR_SHADOWS=self.dir_shadows, POINT_SHADOWS=self.point_shadows,
                          SPOT_SHADOWS=self.spot_shadows, NUM_SHADOW_VIEWS=self.shadow_views)

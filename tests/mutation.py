@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (116 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (118 mutants).
 """
 
 from __future__ import annotations
@@ -353,6 +353,12 @@ MUTANTS = (
             ("px = self._read(fbo, 2, 2, 4)[y - y0, x - x0]", "px = self._read(fbo, 2, 2, 4)[0, 0]")), tests=EXPLAIN),
     Mutant("the inspector ignores the GPU's bent normal", "shadeview/explain.py",
            (("if obj.normal_map is not None and sampled is not None:", "if False:"),), tests=EXPLAIN),
+    Mutant("a shadow mask calls a cast shadow lit", "shaders/illumination.glsl",
+           (("visibility_point(i, P, ndotl) > 0.0 ? 0.0 : 2.0", "visibility_point(i, P, ndotl) > 0.0 ? 0.0 : 0.0"),),
+           tests=("tests/test_shadows.py::test_the_shadow_masks_are_the_shadow_rays",)),
+    Mutant("shadow masks of several bands keep the last band's", "shadeview/renderer.py",
+           (("masks[i][y0:y0 + rows] = band", "masks[i][:rows] = band"),),
+           tests=("tests/test_shadows.py::test_the_shadow_masks_in_bands_are_the_whole_frames",)),
     Mutant("the pick reads its row from the bottom", "shadeview/renderer.py",
            (("read(viewport=(x, y, 1, 1)", "read(viewport=(x, h - 1 - y, 1, 1)"),), tests=EXPLAIN),
     Mutant("the specular term put into the diffuse one", "shadeview/terms.py",

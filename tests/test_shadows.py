@@ -180,3 +180,136 @@ def test_the_shadow_map_is_kept_across_camera_moves(renderer):
     moved = dataclasses.replace(scene.lights[1], position=(1.0, 0.5, 2.4))
     renderer.render(scene.replace(lights=(scene.lights[0], moved)), "phong")
     assert renderer.shadow_passes == before + 6  # a point light's six cube faces
+
+
+def _reference_codes(scene):
+    """The reference's code per pixel for the scene's one shadowed light, at Phong's point: its ray cast finds
+    the point and the interpolated normal; 3 outside a spot's cone, 1 where N·L <= 0, 2 where a shadow ray
+    meets a face, 0 where the light reaches it; -1 off the surface."""
+    import math
+
+    from reference import camera_rays, occluded, raycast
+
+    eye, dirs, _ = camera_rays(scene.camera, scene.render.width, scene.render.height)
+    meshes = [o.mesh for o in scene.objects]
+    offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
+    p = np.concatenate([m.positions for m in meshes])
+    faces = np.concatenate([m.faces + off for m, off in zip(meshes, offsets)])
+    normals = np.concatenate([m.vertex_normals for m in meshes])
+    face, bary, _ = raycast(p, faces, eye, dirs)
+    hit = face >= 0
+    tri = faces[np.maximum(face, 0)]
+    P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
+    N = np.einsum("hwk,hwkc->hwc", bary, normals[tri])
+    N /= np.maximum(np.linalg.norm(N, axis=-1, keepdims=True), 1e-300)
+    back = np.sum(np.cross(p[tri[..., 1]] - p[tri[..., 0]], p[tri[..., 2]] - p[tri[..., 0]]) * dirs, axis=-1) > 0
+    N = np.where(back[..., None], -N, N)  # two-sided: a back face's normal turned round
+    light = next(l for l in scene.lights if getattr(l, "shadows", False))
+    if light.type == "directional":
+        L = np.broadcast_to(-np.asarray(light.direction) / np.linalg.norm(light.direction), P.shape)
+        dist = np.full(P.shape[:-1], np.inf)
+    else:
+        D = np.asarray(light.position, float) - P
+        dist = np.linalg.norm(D, axis=-1)
+        L = D / dist[..., None]
+    codes = np.where(hit, 0, -1).astype(np.int8)
+    ndotl = np.sum(N * L, axis=-1)
+    codes[hit & (ndotl <= 0)] = 1
+    if light.type == "spot":
+        axis = np.asarray(light.direction, float) / np.linalg.norm(light.direction)
+        outside = np.sum(-L * axis, axis=-1) < math.cos(math.radians(light.cutoff))
+        codes[hit & outside] = 3
+    trace = codes == 0
+    idx = np.nonzero(trace)
+    blocked = occluded(p, faces, P[idx], np.ascontiguousarray(L[idx]), dist[idx])
+    codes[tuple(i[blocked] for i in idx)] = 2
+    return codes
+
+
+@pytest.mark.parametrize("kind", ["directional", "point", "spot", "wide_spot"])
+def test_the_shadow_masks_are_the_shadow_rays(renderer, kind):
+    """Frame.shadow, per shadowed light: lit, attached, cast and outside the cone, against the reference's
+    own ray cast; they may disagree only on the band the picture's shadows may (PHONG_BAND of a boundary)."""
+    scene = _shadowed_scene(kind)
+    frame = renderer.render_frame(scene, "phong", shadow=True, mask=True)
+    assert list(frame.shadow) == [1]  # the one shadowed light, by its index in scene.lights
+    got, want = frame.shadow[1], _reference_codes(scene)
+    both = (got >= 0) & (want >= 0)
+    assert ((got >= 0) != frame.mask).sum() == 0  # coded exactly where the picture covers
+    assert (got[both] == 2).sum() > 500 and (got[both] == 1).sum() > 100, np.bincount(got[both] + 1)
+    differ = both & (got != want)
+    assert differ.sum() <= PHONG_DISAGREE_SHARE * both.sum(), (differ.sum(), both.sum())
+    cast = want == 2
+    assert distance_to(_boundary(cast, both), differ & ((got == 2) | (want == 2))) <= PHONG_BAND
+    # lit pixels are those whose Phong picture has the light's terms: the shadow mask and the picture agree
+    unshadowed = renderer.render_frame(_without_shadows(scene), "phong").color
+    darker = np.abs(unshadowed - frame.color).max(axis=-1) > 1e-4
+    assert not (darker & (got == 0)).any()
+    assert (darker[got == 2]).mean() > 0.99
+
+
+def test_the_shadow_masks_in_bands_are_the_whole_frames(egl_renderer):
+    scene = _shadowed_scene("point", 96)
+    whole = egl_renderer.render_frame(scene, "phong", shadow=True).shadow
+    saved = egl_renderer.band_bytes
+    egl_renderer.band_bytes = 96 * 20 * 17  # bands of 17 rows
+    try:
+        banded = egl_renderer.render_frame(scene, "phong", shadow=True).shadow
+    finally:
+        egl_renderer.band_bytes = saved
+    assert list(banded) == list(whole)
+    np.testing.assert_array_equal(banded[1], whole[1])
+
+
+SHADOW_SCENE = """
+[[objects]]
+mesh = { primitive = "icosphere", subdivisions = 2, transform = [[0.8, 0, 0, 0], [0, 0.8, 0, 0], [0, 0, 0.8, 0], [0, 0, 0, 1]] }
+[[objects]]
+mesh = { primitive = "plane", subdivisions = 8, size = 5.0, transform = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, -0.8],
+                                                                         [0, 0, 0, 1]] }
+[camera]
+eye = [0.0, -4.5, 3.2]
+target = [0.0, 0.0, -0.4]
+up = [0, 0, 1]
+[render]
+width = 96
+height = 96
+"""
+SHADOW_MANIFEST = """
+scene = "scene.toml"
+out = "renders/"
+outputs = ["color", "shadow"]
+[sweep]
+lights = [
+  [ { type = "ambient", intensity = 0.15 }, { type = "point", position = [1.2, 0.8, 2.2], intensity = 1, shadows = true } ],
+  [ { type = "ambient", intensity = 0.15 }, SPOT, { type = "directional", direction = [0.5, 0.3, -1.0], intensity = 0.5 } ],
+]
+""".replace("SPOT", '{ type = "spot", position = [-1.0, -0.8, 2.5], direction = [0.3, 0.25, -1.0], intensity = 1, '
+                    'cutoff = 40, shadows = true }')
+
+
+def test_a_batch_sweep_of_lights_writes_shadow_masks_the_shadow_rays_agree_with(tmp_path, egl_renderer):
+    import json
+    import subprocess
+    import sys
+
+    from shadeview import Scene
+    from shadeview.scene import light_from_table
+
+    (tmp_path / "scene.toml").write_text(SHADOW_SCENE)
+    (tmp_path / "batch.toml").write_text(SHADOW_MANIFEST)
+    run = subprocess.run([sys.executable, "-m", "shadeview", "batch", "batch.toml", "--workers", "1", "--backend", "egl"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    base = Scene.load(tmp_path / "scene.toml")
+    records = {r["index"]: r for r in map(json.loads, (tmp_path / "renders" / "index.jsonl").read_text().splitlines())}
+    for k in range(2):
+        stem = f"{k:05d}_phong_lights{k:02d}"
+        masks = np.load(tmp_path / "renders" / f"{stem}_shadow.npy")
+        record = records[k]
+        assert record["shadow_lights"] == [1] and masks.shape == (1, 96, 96) and masks.dtype == np.int8
+        lights = tuple(light_from_table({k: v for k, v in t.items() if v is not None}, "l") for t in record["lights"])
+        want = _reference_codes(base.replace(lights=lights))
+        both = (masks[0] >= 0) & (want >= 0)
+        assert (masks[0][both] == 2).sum() > 100
+        assert (masks[0] != want)[both].mean() <= PHONG_DISAGREE_SHARE, k

@@ -179,4 +179,8 @@ def metadata(manifest: Manifest, scene: Scene, job: Job) -> dict:
         "lights": [dataclasses.asdict(l) for l in scene.lights],
         "depth": "eye-space z along the optical axis (OpenCV's Z), 0 off the mesh",
         "normal": "unit world-space shading normal, 0 off the mesh",
+        "shadow": "int8 (K, H, W): per light with cast shadows (shadow_lights, indices into lights), 0 it reaches the "
+                  "pixel's point, 1 attached shadow (N·L <= 0), 2 cast shadow, 3 outside a spot's cone, -1 off the mesh",
+        "shadow_lights": [i for i, light in enumerate(scene.lights) if getattr(light, "shadows", False)
+                          and light.type != "ambient"],
     }

@@ -11,7 +11,7 @@ from ..scene import Scene, light_from_table
 from ..shading_models import NAMES as SHADINGS
 from ..scene_file import read_document
 
-OUTPUTS = ("color", "depth", "normal")
+OUTPUTS = ("color", "depth", "normal", "shadow")
 FORMATS = ("png", "npy")
 
 

@@ -68,9 +68,9 @@ def _manifest(path: str):
     return _cache[path]
 
 
-def _npy(data) -> bytes:
+def _npy(data, dtype=np.float32) -> bytes:
     buf = io.BytesIO()
-    np.save(buf, np.asarray(data, dtype=np.float32))
+    np.save(buf, np.asarray(data, dtype=dtype))
     return buf.getvalue()
 
 
@@ -86,12 +86,16 @@ def render_files(manifest, base, job: Job, backend: str, timing: dict | None = N
     scene = job_scene(manifest, base, job)
     # A PNG's colour comes from the 8-bit target; an NPY's stays float.
     frame = _renderer(backend).render_frame(scene, job.shading, depth="depth" in manifest.outputs,
-                                            normal="normal" in manifest.outputs, uint8=manifest.format == "png")
+                                            normal="normal" in manifest.outputs, uint8=manifest.format == "png",
+                                            shadow="shadow" in manifest.outputs)
     t1 = time.perf_counter()
     files = {}
     for kind, name in job.files(manifest).items():
         if kind == "color":
             files[name] = _png(frame.color) if manifest.format == "png" else _npy(frame.color)
+        elif kind == "shadow":  # (K, H, W) int8, one plane per shadowed light, in the record's shadow_lights order
+            planes = [frame.shadow[i] for i in sorted(frame.shadow)]
+            files[name] = _npy(np.stack(planes) if planes else np.zeros((0, *frame.color.shape[:2])), np.int8)
         else:
             files[name] = _npy(frame.depth if kind == "depth" else frame.normal)
     if timing is not None:
