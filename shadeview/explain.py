@@ -23,7 +23,7 @@ from .illumination import ambient_term, light_terms, towards_eye
 from .mesh import transformed_tangents
 from .scene import AmbientLight, Scene
 from .shading_models import LABELS, NAMES
-from .surface_point import SurfacePoint
+from .surface_point import SurfacePoint, occluded
 from .texture import sample
 
 
@@ -44,6 +44,7 @@ class LightReport:
     specular: np.ndarray = field(default_factory=lambda: np.zeros(3))  # ks·Ip·max(R·V, 0)^n
     contribution: np.ndarray = field(default_factory=lambda: np.zeros(3))  # f·(C·diffuse + specular), or C·ka·Ia
     vertices: list | None = None  # Gouraud: the same terms at each of the three corners
+    visible: float = 1.0  # 1 where the light reaches the point, 0 in its cast shadow (Gouraud: weighed)
 
 
 @dataclass
@@ -161,13 +162,15 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
                                           contribution=C * np.asarray(material.ka) * np.asarray(light.intensity)))
                 continue
             t = light_terms(light, P, N, V, material)
+            if getattr(light, "shadows", False):  # a hidden point loses this light's terms: its f is 0 there
+                t = _shadowed(scene, light, P, t)
             if gouraud:  # each term at the corners, then the pixel's weights of them, as the varyings are
                 at = [_report(i, light, t, k, C) for k in range(3)]
                 report = _report_weighted(i, light, at, b)
                 D, S = D + _weighted(at, b, "fd"), S + _weighted(at, b, "fs")
             else:
                 report = _report(i, light, t, None, C)
-                f = report.f_att * report.f_spot
+                f = report.visible * report.f_att * report.f_spot
                 D, S = D + f * report.diffuse, S + f * report.specular
             lights.append(report)
         unclamped = emission + C * D + S
@@ -177,18 +180,33 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
     return ModelReport(name, pos, N, V, lights, ambient, color, emission, D, S, unclamped, clamped, output)
 
 
+def _shadowed(scene: Scene, light, P, t):
+    """The light's terms with its visibility, 0 or 1, by a shadow ray from each point on the host (the shadow map
+    the GPU reads may differ within a texel of a shadow's edge)."""
+    mesh = scene.merged_mesh
+    points = np.atleast_2d(P)
+    L = np.atleast_2d(t.L)
+    lit = np.atleast_1d(t.ndotl) > 0.0
+    far = (np.full(len(points), np.inf) if light.type == "directional"
+           else np.linalg.norm(np.asarray(light.position, dtype=np.float64) - points, axis=1))
+    seen = np.array([not (lit[k] and occluded(mesh.positions, mesh.faces, points[k], L[k], far[k]))
+                     for k in range(len(points))], dtype=np.float64)
+    return t._replace(visible=seen if np.ndim(P) > 1 else seen[0])
+
+
 def _report(i, light, t, k, C) -> LightReport:
     pick = (lambda a: a) if k is None else (lambda a: a[k])
     f_att, f_spot = float(pick(t.f_att)), float(pick(t.f_spot))
+    visible = float(t.visible if np.ndim(t.visible) == 0 else pick(t.visible))
     diffuse, specular = pick(t.diffuse), pick(t.specular)
     return LightReport(i, light.type, tuple(light.intensity), pick(t.L), pick(t.R), f_att, f_spot,
                        float(pick(t.ndotl)), float(pick(t.rdotv)), diffuse, specular,
-                       f_att * f_spot * (C * diffuse + specular))
+                       visible * f_att * f_spot * (C * diffuse + specular), visible=visible)
 
 
 def _weighted(at: list[LightReport], b: np.ndarray, what: str) -> np.ndarray:
     """The pixel's weights of a corner term: f·diffuse ("fd") or f·specular ("fs")."""
-    return sum(w * r.f_att * r.f_spot * (r.diffuse if what == "fd" else r.specular) for w, r in zip(b, at))
+    return sum(w * r.visible * r.f_att * r.f_spot * (r.diffuse if what == "fd" else r.specular) for w, r in zip(b, at))
 
 
 def _report_weighted(i, light, at: list[LightReport], b) -> LightReport:
@@ -197,7 +215,7 @@ def _report_weighted(i, light, at: list[LightReport], b) -> LightReport:
     mix = lambda name: sum(w * getattr(r, name) for w, r in zip(b, at))  # noqa: E731
     return LightReport(i, light.type, tuple(light.intensity), mix("L"), mix("R"), float(mix("f_att")),
                        float(mix("f_spot")), float(mix("ndotl")), float(mix("rdotv")), mix("diffuse"), mix("specular"),
-                       mix("contribution"), vertices=at)
+                       mix("contribution"), vertices=at, visible=float(mix("visible")))
 
 
 def _surface_color(scene: Scene, obj, point: SurfacePoint) -> tuple[np.ndarray | None, list[str]]:
@@ -286,7 +304,8 @@ def _light_line(r: LightReport, gouraud: bool) -> str:
     att = f"  f_att {r.f_att:.4f}" if r.type != "directional" else ""
     return (f"  {r.index} {r.type:<12} Ip {_v(r.intensity, 3)}{att}{cone}  N·L {r.ndotl:+.4f}  "
             f"kd·Ip·max(N·L,0) {_v(r.diffuse)}  R·V {r.rdotv:+.4f}  ks·Ip·max(R·V,0)^n {_v(r.specular)}  "
-            f"→ {_v(r.contribution)}" + ("  (weighed from the corners)" if gouraud else ""))
+            f"→ {_v(r.contribution)}" + ("" if r.visible == 1.0 else f"  in its shadow (visible {r.visible:g})")
+            + ("  (weighed from the corners)" if gouraud else ""))
 
 
 def lines(e: Explanation) -> list[str]:

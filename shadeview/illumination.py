@@ -31,10 +31,11 @@ class LightTerms(NamedTuple):
     rdotv: np.ndarray
     diffuse: np.ndarray  # kd·Ip·max(N·L, 0)
     specular: np.ndarray  # ks·Ip·max(R·V, 0)^n where N·L > 0
+    visible: np.ndarray | float = 1.0  # 1 where the light reaches P, 0 in its cast shadow (lights with shadows)
 
     @property
     def f(self) -> np.ndarray:
-        return self.f_att * self.f_spot
+        return self.f_att * self.f_spot * self.visible
 
 
 def _unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -108,3 +108,30 @@ def _hit(corners: np.ndarray, origin: np.ndarray, d: np.ndarray) -> tuple[np.nda
     v = float(np.dot(d, q)) / det
     bary = np.array([1.0 - u - v, u, v])
     return bary, bary @ corners
+
+
+OCCLUSION_CHUNK = 65536  # faces per step of a shadow ray: a few MB of temporaries
+
+
+def occluded(positions: np.ndarray, faces: np.ndarray, origin, direction, t_max: float) -> bool:
+    """Whether the ray from ``origin`` along the unit ``direction`` meets a face at a distance in (eps, t_max):
+    the inspector's shadow ray. eps (10⁻⁹ of the mesh's extent) keeps the point's own facet, and those at its
+    vertex, from hiding it; t_max is the distance to the light (inf for a directional one)."""
+    o, d = np.asarray(origin, np.float64), np.asarray(direction, np.float64)
+    eps = 1e-9 * max(float(np.ptp(positions, axis=0).max()), 1e-300)
+    for start in range(0, len(faces), OCCLUSION_CHUNK):
+        f = faces[start:start + OCCLUSION_CHUNK]
+        v0 = positions[f[:, 0]]
+        e1, e2 = positions[f[:, 1]] - v0, positions[f[:, 2]] - v0
+        p = np.cross(d, e2)
+        det = np.einsum("ij,ij->i", e1, p)
+        ok = np.abs(det) > 1e-300
+        inv = np.divide(1.0, det, out=np.zeros_like(det), where=ok)
+        s = o - v0
+        u = np.einsum("ij,ij->i", s, p) * inv
+        q = np.cross(s, e1)
+        v = (q @ d) * inv
+        t = np.einsum("ij,ij->i", e2, q) * inv
+        if (ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > eps) & (t < t_max)).any():
+            return True
+    return False

@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (118 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (119 mutants).
 """
 
 from __future__ import annotations
@@ -359,6 +359,9 @@ MUTANTS = (
     Mutant("shadow masks of several bands keep the last band's", "shadeview/renderer.py",
            (("masks[i][y0:y0 + rows] = band", "masks[i][:rows] = band"),),
            tests=("tests/test_shadows.py::test_the_shadow_masks_in_bands_are_the_whole_frames",)),
+    Mutant("the inspector ignores cast shadows", "shadeview/explain.py",
+           (('if getattr(light, "shadows", False):  # a hidden point', 'if False:  # a hidden point'),),
+           tests=("tests/test_explain.py::test_the_panel_knows_the_cast_shadows",)),
     Mutant("the pick reads its row from the bottom", "shadeview/renderer.py",
            (("read(viewport=(x, y, 1, 1)", "read(viewport=(x, h - 1 - y, 1, 1)"),), tests=EXPLAIN),
     Mutant("the specular term put into the diffuse one", "shadeview/terms.py",

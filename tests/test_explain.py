@@ -227,3 +227,29 @@ def test_explain_refuses_in_one_line(tmp_path, pixel, says):
     out = _explain_cli(tmp_path, f"--pixel={pixel}")
     assert out.returncode == 2 and out.stdout == ""
     assert len(out.stderr.strip().splitlines()) == 1 and says in out.stderr, out.stderr
+
+
+@pytest.mark.parametrize("kind", ["directional", "point", "spot"])
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_the_panel_knows_the_cast_shadows(egl_renderer, shading, kind):
+    """With a shadowed light, the panel's shadow ray from each point the model lights: a panel in the shadow
+    loses that light's terms, and its sum is the pixel but on the band along a shadow's edge, where the GPU's
+    map and the exact ray may disagree (a texel for Phong, a vertex's facets for Gouraud)."""
+    from test_shadows import _shadowed_scene
+
+    scene = _shadowed_scene(kind, 96)
+    frame = egl_renderer.render_frame(scene, shading, face=True, shadow=True)
+    errors, hidden = [], 0
+    # Half of them where Phong's point is in the cast shadow, so that the shadow is tested at all.
+    for x, y in _pixels(frame.face >= 0, 50, seed=11) + _pixels(frame.shadow[1] == 2, 50, seed=12):
+        e = explain(scene, egl_renderer.surface_at(scene, x, y, shading), shading)
+        light = e.shown.lights[1]
+        hidden += light.visible < 1.0
+        if light.visible == 0.0:
+            assert not light.contribution.any()
+        errors.append(float(np.abs(e.shown.output - frame.color[y, x]).max()))
+    errors = np.array(errors)
+    assert hidden >= 20, "too few panels in the shadow to test anything"
+    off = errors > MAX_TOL
+    assert off.mean() <= (0.05 if shading == "gouraud" else 0.03), (off.sum(), np.sort(errors)[-5:] * 255)
+    assert np.percentile(errors[~off], 99) <= P99_TOL

@@ -206,7 +206,8 @@ def panel_lines(p: Pick, shading: str) -> list:
         if r.type == "ambient":
             rows.append((f"{r.index} ambient", _v(r.intensity, 2), "", "", "", "", "", _v(r.contribution)))
         else:
-            rows.append((f"{r.index} {r.type}", _v(r.intensity, 2), f"{r.f_att:.3f}·{r.f_spot:.3f}",
+            rows.append((f"{r.index} {r.type}" + ("" if r.visible == 1.0 else " (shadow)"), _v(r.intensity, 2),
+                         f"{r.f_att:.3f}·{r.f_spot:.3f}",
                          f"{r.ndotl:+.3f}", _v(r.diffuse), f"{r.rdotv:+.3f}", _v(r.specular), _v(r.contribution)))
     out += rows
     out.append(f"ka·sum Ia {_v(m.ambient)}" + (f"   E {_v(m.emission)}" if np.any(m.emission) else ""))
