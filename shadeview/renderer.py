@@ -33,13 +33,17 @@ GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear befor
 GL_SRGB8_ALPHA8 = 0x8C43  # the same with a linear alpha channel (the opacity of a mask or blend material)
 # Dual-source blending's factors (GL 3.3 core): the fragment's second colour (alpha_frag.glsl's f_opacity).
 GL_SRC1_ALPHA, GL_ONE_MINUS_SRC1_ALPHA = 0x8589, 0x88FB
-EIGHT_BIT_TARGETS = ("color8", "offscreen")  # the targets drawn in RGBA8; the others are RGBA32F
+EIGHT_BIT_TARGETS = ("color8", "offscreen", "msaa8")  # the targets drawn in RGBA8; the others are RGBA32F
 # A frame is drawn in horizontal bands of at most this many bytes of GPU target (RGBA32F and depth: 20 a
 # pixel, so a 3,660² float frame is one band): llvmpipe refuses an RGBA32F target of 12,000² outright
 # ("framebuffer is not complete"), and a real GPU's memory ends somewhere too. Each band is drawn with
 # the whole frame's viewport moved up by the band's first row, so its pixels are the whole frame's.
 BAND_BYTES = 256 << 20
 TARGET_BYTES_PER_PIXEL = 20
+# README, "Anti-aliasing": on a software rasterizer every sample is shaded and stored in software (4x costs
+# about 3x on llvmpipe), so an unset render.samples is 1 there and 4 on a GPU.
+SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "software")
+GPU_DEFAULT_SAMPLES = 4
 
 
 @dataclass
@@ -117,7 +121,7 @@ class Renderer:
             raise ShadeviewError("face indices are exact only below 2^24 facets")
         wants = dict(clamp=clamp, mask=mask, depth=depth, normal=normal, cull=cull, nonfinite=nonfinite, face=face,
                      uint8=uint8)
-        bands = self.bands(w, h)
+        bands = self.bands(w, h, self.samples_for(scene))
         if len(bands) == 1:
             return self._render_band(scene, shading, w, h, 0, h, **wants)
         check_host_memory(w, h, **wants)
@@ -138,13 +142,15 @@ class Renderer:
         holds one band at a time, however large the frame (up to the GL's size limit)."""
         shading = self._check_shading(scene, shading)
         w, h = self._frame_size(scene)
-        for y0, rows in self.bands(w, h):
+        for y0, rows in self.bands(w, h, self.samples_for(scene)):
             yield y0, self._render_band(scene, shading, w, h, y0, rows, clamp=clamp, uint8=uint8).color
 
-    def bands(self, w: int, h: int) -> list[tuple[int, int]]:
+    def bands(self, w: int, h: int, samples: int = 1) -> list[tuple[int, int]]:
         """(first row, rows) of each band a w × h frame is drawn in: one band unless its targets pass
-        ``band_bytes``."""
-        rows = max(1, min(h, self.band_bytes // (w * TARGET_BYTES_PER_PIXEL)))
+        ``band_bytes``. With MSAA the multisample target (``samples`` times the bytes) sits beside the
+        single-sample one it is resolved into."""
+        per_pixel = TARGET_BYTES_PER_PIXEL * (1 + samples if samples > 1 else 1)
+        rows = max(1, min(h, self.band_bytes // (w * per_pixel)))
         return [(y0, min(rows, h - y0)) for y0 in range(0, h, rows)]
 
     def _render_band(self, scene: Scene, shading: str, w: int, h: int, y0: int, rows: int, *, clamp: bool,
@@ -158,14 +164,23 @@ class Renderer:
         try:
             with self.current():
                 fbo = self._target("color8" if uint8 else "color", w, rows)
-                self._use(fbo)
-                self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
+                samples = self.samples_for(scene)
+                if samples == 1 or mask or nonfinite:
+                    self._use(fbo)
+                    self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
                 if mask or nonfinite:  # one read of all four channels: alpha is the coverage (and the flag)
                     rgba = self._read(fbo, w, rows, 4)
                     frame = Frame(np.ascontiguousarray(rgba[..., :3]), mask=rgba[..., 3] > (127 if uint8 else 0.5))
                     if nonfinite:
                         frame.nonfinite = rgba[..., 3] > 1.5
-                else:
+                if samples > 1:
+                    # The mask and the flag above came from the single-sample pass: a resolved alpha is
+                    # a coverage fraction (and a flag averaged away), not the pixel centre's coverage.
+                    self._draw_resolved(scene, shading, view, fbo, samples, w, rows, clamp=clamp, cull=cull,
+                                        nonfinite=nonfinite)
+                    color = self._read(fbo, w, rows, 3)
+                    frame = Frame(color) if not (mask or nonfinite) else dataclasses.replace(frame, color=color)
+                elif not (mask or nonfinite):
                     frame = Frame(self._read(fbo, w, rows, 3))
                 if depth or normal:
                     buf = self._draw_buffers(scene, shading, view, w, rows)
@@ -179,6 +194,26 @@ class Renderer:
         finally:
             self._band_viewport = None
         return frame
+
+    def samples_for(self, scene: Scene) -> int:
+        """The MSAA samples the scene's picture is drawn with: ``render.samples``, else 1 on a software
+        rasterizer and 4 on a GPU; never more than this GL has (llvmpipe: 4)."""
+        want = scene.render.samples
+        if want is None:
+            software = any(name in self._gl.info.get("renderer", "").lower() for name in SOFTWARE_RENDERERS)
+            want = 1 if software else GPU_DEFAULT_SAMPLES
+        return max(1, min(want, self.ctx.max_samples))
+
+    def _draw_resolved(self, scene: Scene, shading: str, view: View, fbo: moderngl.Framebuffer, samples: int,
+                       w: int, h: int, *, clamp: bool, cull: bool, nonfinite: bool = False) -> None:
+        """The picture drawn into a multisample target and resolved (each pixel the mean of its samples)
+        into ``fbo``. Fragments are still shaded once, at the pixel centre (no centroid, no sample shading),
+        so a pixel one facet covers gets exactly the single-sample value."""
+        eight = fbo.color_attachments[0].dtype == "f1"
+        ms = self._target("msaa8" if eight else "msaa", w, h, samples)
+        self._use(ms)
+        self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
+        self.ctx.copy_framebuffer(fbo, ms)
 
     def _use(self, fbo: moderngl.Framebuffer) -> None:
         """Bind one of the renderer's targets, with the viewport of the band being drawn, if any."""
@@ -508,13 +543,18 @@ class Renderer:
         seen = spheres_visible(view.mvp, centers, [o.extent.radius for o in objects])
         return [(i, o, self.gpu_mesh(o.mesh, len(objects))) for i, o in enumerate(objects) if seen[i]]
 
-    def _target(self, kind: str, w: int, h: int) -> moderngl.Framebuffer:
+    def _target(self, kind: str, w: int, h: int, samples: int = 0) -> moderngl.Framebuffer:
         # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.
         # "color8" and "offscreen" are RGBA8 for 8-bit outputs: a quarter of the bytes to write and read back.
+        # "msaa" and "msaa8" are multisample (``samples``), resolved into "color" and "color8".
         fbo = self._targets.get((kind, w, h))
+        if fbo is not None and fbo.samples != samples:
+            self.ctx.detect_framebuffer(0).use()  # a deleted name must not stay bound (see release_offscreen)
+            _release_fbo(self._targets.pop((kind, w, h)))
+            fbo = None
         if fbo is None:
-            color = self.ctx.renderbuffer((w, h), 4, dtype="f1" if kind in EIGHT_BIT_TARGETS else "f4")
-            fbo = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h)))
+            color = self.ctx.renderbuffer((w, h), 4, samples=samples, dtype="f1" if kind in EIGHT_BIT_TARGETS else "f4")
+            fbo = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h), samples=samples))
             # Bind the new target before deleting the old: moderngl re-binds the
             # previous framebuffer after creating one, and a deleted name is an error.
             fbo.use()

@@ -125,6 +125,9 @@ class RenderSettings:
     # True when an object comes from a format that defines it (glTF), else False. ``Scene.srgb`` resolves it.
     srgb: bool | None = None
     two_sided: bool = True  # a back face is lit with its normal negated, not left dark
+    # MSAA samples of the colour picture (1, 2, 4 or 8); None: the GL's default (Renderer.samples_for):
+    # 1 on a software rasterizer, where every sample costs, 4 on a GPU. The buffers stay single-sample.
+    samples: int | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -503,6 +506,7 @@ RENDER_FIELDS = {
     "background": (S.rgb(), RenderSettings.background),
     "srgb": (S.optional(S.boolean), RenderSettings.srgb),
     "two_sided": (S.boolean, RenderSettings.two_sided),
+    "samples": (S.optional(S.integer_of(1, 2, 4, 8)), RenderSettings.samples),
 }
 
 

@@ -60,6 +60,16 @@ def integer(lo: int, hi: int) -> Field:
     return check
 
 
+def integer_of(*options: int) -> Field:
+    """One of a few integers (MSAA sample counts)."""
+    def check(value, path):
+        if not isinstance(value, int) or isinstance(value, bool) or value not in options:
+            raise Invalid(path, f"expected one of {', '.join(map(str, options))}, got {_describe(value)}")
+        return value
+
+    return check
+
+
 def choice(*options: str) -> Field:
     def check(value, path):
         if not isinstance(value, str):
