@@ -62,6 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--size", type=_size, metavar="WxH", help="override the scene's size (default: the scene's "
                    "render.width x height; 512x512 for a mesh file)")
     _add_normals_options(r)
+    _add_samples_option(r)
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     r.add_argument("--camera", type=int, metavar="N", help="render from the mesh file's camera N (glTF cameras on "
                    "nodes, from 0; a scene file says camera.from_file = N)")
@@ -70,12 +71,14 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                    "phong for a mesh file)")
     v.add_argument("--size", type=_size, metavar="WxH", help="window size (default 960x720)")
+    _add_samples_option(v)
     _add_normals_options(v)
     sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
     sv.add_argument("input", help="a scene (.toml, .json), a mesh file or slide:NAME")
     sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     sv.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
     sv.add_argument("--size", type=_size, metavar="WxH", help="frame size (default 960x540)")
+    _add_samples_option(sv)
     sv.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                     "phong for a mesh file)")
     _add_normals_options(sv)
@@ -177,11 +180,12 @@ def cmd_render(args) -> int:
     if args.camera is not None:
         scene = scene.replace(camera=_file_camera(args))
     w, h = args.size or (None, None)
-    scene = scene.with_overrides(shading=args.shading, width=w, height=h)
+    scene = scene.with_overrides(shading=args.shading, width=w, height=h, samples=args.samples)
     if args.profile is not None and not 0 <= args.profile < scene.render.height:
         raise ShadeviewError(f"--profile: row {args.profile} is outside the picture's rows 0 to "
                              f"{scene.render.height - 1}")
     with Renderer(backend=args.backend) as renderer:
+        _note_samples(renderer, scene)
         if args.compare:
             from .compare import compare_strip
 
@@ -258,7 +262,7 @@ def cmd_turntable(args) -> int:
         raise ShadeviewError("--turntable and --compare cannot be combined")
     scene = _load_input(args)
     w, h = args.size or (None, None)
-    scene = scene.with_overrides(shading=args.shading, width=w, height=h)
+    scene = scene.with_overrides(shading=args.shading, width=w, height=h, samples=args.samples)
     frames = []
     progress = Progress("turntable", args.turntable, unit="frames", bar=True)
     with Renderer(backend=args.backend) as renderer:
@@ -302,7 +306,7 @@ def turntable_scene(scene, angle: float):
 
 
 def cmd_view(args) -> int:
-    scene = _load_input(args)  # a bad file fails here, before any window opens
+    scene = _load_input(args).with_overrides(samples=args.samples)  # a bad file fails here, before any window opens
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise ShadeviewError("shadeview view needs a display and none is set (DISPLAY); "
                              "use shadeview serve INPUT to view it in a browser, "
@@ -316,7 +320,7 @@ def cmd_view(args) -> int:
 def cmd_serve(args) -> int:
     if not 0 <= args.port <= 65535:
         raise ShadeviewError(f"--port must be between 0 and 65535, got {args.port}")
-    scene = _load_input(args)  # a bad file fails here, before any socket opens
+    scene = _load_input(args).with_overrides(samples=args.samples)  # a bad file fails here, before any socket opens
     try:
         from .web.server import serve
     except ImportError as exc:
@@ -349,6 +353,19 @@ def cmd_bench(args) -> int:
     bench(args.output, quick=args.quick, sizes=args.size, frames=args.frames, backend=args.backend,
           bunny=args.bunny, command=command)
     return 0
+
+
+def _add_samples_option(parser) -> None:
+    parser.add_argument("--samples", type=int, choices=(1, 2, 4, 8), metavar="N",
+                        help="MSAA samples of the picture: 1, 2, 4 or 8 (default: the scene's render.samples, "
+                             "else 1 on a software GL, 4 on a GPU)")
+
+
+def _note_samples(renderer, scene) -> None:
+    """A request past this GL's samples is drawn with what it has: say so, once, on stderr."""
+    want, got = scene.render.samples, renderer.samples_for(scene)
+    if want is not None and got < want:
+        print(f"shadeview: note: {want} samples asked, this GL draws at most {got}", file=sys.stderr)
 
 
 def _add_normals_options(parser) -> None:

@@ -391,11 +391,12 @@ class Scene:
 
         return inline_png(self)
 
-    def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
+    def with_overrides(self, *, shading=None, width=None, height=None, samples=None) -> "Scene":
         """The command line's overrides (None keeps the scene's): a ``replace`` of the render settings."""
         r = self.render
         return self.replace(render=dataclasses.replace(
-            r, shading=shading or r.shading, width=width or r.width, height=height or r.height))
+            r, shading=shading or r.shading, width=width or r.width, height=height or r.height,
+            samples=samples or r.samples))
 
 
 DEFAULT_VIEW = (0.35, 0.25, 1.0)  # a three-quarter view from +Z, slightly right and above
