@@ -55,6 +55,7 @@ BATCH_BOUNDS = "tests/test_batch_bounds.py"
 INSTANCING = ("tests/test_instancing.py",)
 EXPLAIN = ("tests/test_explain.py",)
 TERMS = ("tests/test_terms.py",)
+MSAA = "tests/test_msaa.py"
 
 
 MUTANTS = (
@@ -135,6 +136,16 @@ MUTANTS = (
     Mutant("a band drawn without the whole frame's viewport", "shadeview/renderer.py",
            (("            self.ctx.viewport = self._band_viewport", "            pass"),),
            tests=("tests/test_bands.py",)),
+    Mutant("the multisample picture never resolved", "shadeview/renderer.py",
+           (("        self.ctx.copy_framebuffer(fbo, ms)", "        pass"),),
+           tests=(MSAA,)),
+    Mutant("the mask taken from the resolved alpha", "shadeview/renderer.py",
+           (("                if samples == 1 or mask or nonfinite:", "                if samples == 1:"),
+            ("                if mask or nonfinite:  # one read of all four channels: alpha is the coverage (and the flag)",
+             "                if samples > 1:\n"
+             "                    self._draw_resolved(scene, shading, view, fbo, samples, w, rows, clamp=clamp, cull=cull)\n"
+             "                if mask or nonfinite:")),
+           tests=(MSAA,)),
     Mutant("the PNG's Up filter restarted in each band", "shadeview/writers.py",
            (("            above, done = rows[-1].copy(), done + len(rows)", "            done = done + len(rows)"),),
            tests=("tests/test_bands.py",)),

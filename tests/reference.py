@@ -29,8 +29,9 @@ import math
 import numpy as np
 
 
-def camera_rays(camera, width, height):
-    """Ray origins (3,) and unit directions (H, W, 3) through the pixel centres."""
+def camera_rays(camera, width, height, offset=(0.5, 0.5)):
+    """Ray origins (3,) and unit directions (H, W, 3) through the pixel centres, or through the point
+    ``offset`` (x right, y down, in pixels) from each pixel's top-left corner."""
     eye = np.asarray(camera.eye, float)
     f = np.asarray(camera.target, float) - eye
     f /= np.linalg.norm(f)
@@ -38,8 +39,8 @@ def camera_rays(camera, width, height):
     s /= np.linalg.norm(s)
     u = np.cross(s, f)
     t = math.tan(math.radians(camera.fov) / 2)
-    x = (2 * (np.arange(width) + 0.5) / width - 1) * t * width / height
-    y = (1 - 2 * (np.arange(height) + 0.5) / height) * t
+    x = (2 * (np.arange(width) + offset[0]) / width - 1) * t * width / height
+    y = (1 - 2 * (np.arange(height) + offset[1]) / height) * t
     d = x[None, :, None] * s + y[:, None, None] * u + f
     return eye, d / np.linalg.norm(d, axis=-1, keepdims=True), f
 
@@ -291,6 +292,70 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
         covered = covered | in_front
     depth = np.where(covered, t * np.sum(dirs * forward, axis=-1), 0.0)
     return img, covered, face, depth
+
+
+def render_supersampled(scene, shading, positions, width=None, height=None):
+    """The multisampled picture of an opaque scene, as the GL defines it: each sample (``positions``, (x, y)
+    in pixels from the pixel's top-left corner, y down) takes the nearest facet along its own ray, and that
+    facet's colour as shaded at the pixel centre (the facet's plane met by the centre's ray: barycentrics
+    outside [0, 1] are the GL's extrapolation; no centroid, no per-sample shading); the pixel is the mean
+    of its samples, the background where a sample meets nothing. Returns (image, samples covered (H, W))."""
+    parts = _parts(scene)
+    width = width or scene.render.width
+    height = height or scene.render.height
+    eye, centre, forward = camera_rays(scene.camera, width, height)
+    offsets = np.cumsum([0] + [len(m.positions) for m, _, _ in parts])
+    p = np.concatenate([m.positions for m, _, _ in parts])
+    faces = np.concatenate([m.faces + off for (m, _, _), off in zip(parts, offsets)])
+    normals = np.concatenate([m.vertex_normals for m, _, _ in parts])
+    owner = np.concatenate([np.full(len(m.faces), k) for k, (m, _, _) in enumerate(parts)])
+    uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.positions), 2)) for m, _, _ in parts])
+    near = _in_view(p, faces, scene.camera, width, height)  # the faces no ray of the frame can meet are left out of the cast
+    bg = np.clip(np.asarray(scene.render.background, float), 0, 1)
+    if managed(scene):
+        bg = srgb_encode(bg)
+    img = np.zeros((height, width, 3))
+    count = np.zeros((height, width), int)
+    for offset in positions:
+        _, dirs, _ = camera_rays(scene.camera, width, height, offset)
+        hit, _, _ = raycast(p, faces[near], eye, dirs)
+        face = np.where(hit >= 0, np.flatnonzero(near)[np.maximum(hit, 0)], -1)
+        bary = _plane_bary(p, faces, face, eye, centre)
+        shaded = _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, face, bary, centre, eye,
+                             True)
+        img += np.where((face >= 0)[..., None], shaded, bg)
+        count += face >= 0
+    return img / len(positions), count
+
+
+def _in_view(p, faces, camera, width, height):
+    """Faces not wholly outside one side plane of the frame's frustum (its corners, not its pixel centres)."""
+    eye = np.asarray(camera.eye, float)
+    corner = lambda x, y, row, col: camera_rays(camera, width, height, (x, y))[1][row, col]  # noqa: E731
+    tl, tr, br, bl = corner(0, 0, 0, 0), corner(1, 0, 0, -1), corner(1, 1, -1, -1), corner(0, 1, -1, 0)
+    middle = _unit(tl + tr + br + bl)
+    keep = np.ones(len(faces), bool)
+    for a, b in ((tl, tr), (tr, br), (br, bl), (bl, tl)):
+        n = np.cross(a, b)
+        n = n if np.dot(n, middle) > 0 else -n
+        side = (p - eye) @ _unit(n)  # > 0 inside
+        keep &= ~np.all(side[faces] < 0, axis=1)
+    return keep
+
+
+def _plane_bary(p, faces, face, eye, dirs):
+    """Barycentrics of each ray's meeting with its facet's plane (0 where ``face`` is -1), unbounded."""
+    tri = p[faces[np.maximum(face, 0)]]
+    v0, e1, e2 = tri[..., 0, :], tri[..., 1, :] - tri[..., 0, :], tri[..., 2, :] - tri[..., 0, :]
+    q = np.cross(dirs, e2)
+    det = np.sum(e1 * q, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(np.abs(det) > 1e-300, 1.0 / det, 0.0)
+    tvec = eye - v0
+    u = np.sum(tvec * q, axis=-1) * inv
+    v = np.sum(dirs * np.cross(tvec, e1), axis=-1) * inv
+    bary = np.stack([1 - u - v, u, v], axis=-1)
+    return np.where((face >= 0)[..., None], bary, 0.0)
 
 
 def _opacity(part, tri, bary):
