@@ -33,7 +33,7 @@ GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear befor
 GL_SRGB8_ALPHA8 = 0x8C43  # the same with a linear alpha channel (the opacity of a mask or blend material)
 # Dual-source blending's factors (GL 3.3 core): the fragment's second colour (alpha_frag.glsl's f_opacity).
 GL_SRC1_ALPHA, GL_ONE_MINUS_SRC1_ALPHA = 0x8589, 0x88FB
-EIGHT_BIT_TARGETS = ("color8", "offscreen", "msaa8")  # the targets drawn in RGBA8; the others are RGBA32F
+EIGHT_BIT_TARGETS = ("color8", "offscreen")  # the targets drawn in RGBA8; the others are RGBA32F
 # A frame is drawn in horizontal bands of at most this many bytes of GPU target (RGBA32F and depth: 20 a
 # pixel, so a 3,660² float frame is one band): llvmpipe refuses an RGBA32F target of 12,000² outright
 # ("framebuffer is not complete"), and a real GPU's memory ends somewhere too. Each band is drawn with
@@ -209,8 +209,9 @@ class Renderer:
         """The picture drawn into a multisample target and resolved (each pixel the mean of its samples)
         into ``fbo``. Fragments are still shaded once, at the pixel centre (no centroid, no sample shading),
         so a pixel one facet covers gets exactly the single-sample value."""
-        eight = fbo.color_attachments[0].dtype == "f1"
-        ms = self._target("msaa8" if eight else "msaa", w, h, samples)
+        # One target per sample count, so that frames alternating between counts do not remake it each time.
+        ms = self._target(f"msaa{samples}:" + ("color8" if fbo.color_attachments[0].dtype == "f1" else "color"),
+                          w, h, samples)
         self._use(ms)
         self._draw(scene, shading, view, clamp=clamp, flip_y=True, cull=cull, nonfinite=nonfinite)
         self.ctx.copy_framebuffer(fbo, ms)
@@ -546,14 +547,11 @@ class Renderer:
     def _target(self, kind: str, w: int, h: int, samples: int = 0) -> moderngl.Framebuffer:
         # RGBA32F: exact float output, HDR values when unclamped, alpha = coverage.
         # "color8" and "offscreen" are RGBA8 for 8-bit outputs: a quarter of the bytes to write and read back.
-        # "msaa" and "msaa8" are multisample (``samples``), resolved into "color" and "color8".
+        # "msaaN:color" and "msaaN:color8" are multisample (N = ``samples``), resolved into "color" and "color8".
         fbo = self._targets.get((kind, w, h))
-        if fbo is not None and fbo.samples != samples:
-            self.ctx.detect_framebuffer(0).use()  # a deleted name must not stay bound (see release_offscreen)
-            _release_fbo(self._targets.pop((kind, w, h)))
-            fbo = None
         if fbo is None:
-            color = self.ctx.renderbuffer((w, h), 4, samples=samples, dtype="f1" if kind in EIGHT_BIT_TARGETS else "f4")
+            eight = kind.split(":")[-1] in EIGHT_BIT_TARGETS
+            color = self.ctx.renderbuffer((w, h), 4, samples=samples, dtype="f1" if eight else "f4")
             fbo = self.ctx.framebuffer([color], self.ctx.depth_renderbuffer((w, h), samples=samples))
             # Bind the new target before deleting the old: moderngl re-binds the
             # previous framebuffer after creating one, and a deleted name is an error.
