@@ -78,6 +78,10 @@ class Renderer:
         self._targets: dict[tuple, moderngl.Framebuffer] = {}
         self._textures: OrderedDict[tuple, tuple] = OrderedDict()  # (id, sRGB or linear) -> (weakref, texture)
         self.max_size = self._gl.max_size
+        self.max_samples = max(1, self.ctx.max_samples)
+        # Read once, here: samples_for then makes no GL call (the browser's server asks from its event loop).
+        software = any(name in self._gl.info.get("renderer", "").lower() for name in SOFTWARE_RENDERERS)
+        self._default_samples = 1 if software else GPU_DEFAULT_SAMPLES
         # SHADEVIEW_BAND_BYTES bands smaller frames (the tests: frames small enough to draw whole too).
         self.band_bytes = limit("SHADEVIEW_BAND_BYTES", BAND_BYTES)
         self._band_viewport: tuple[int, int, int, int] | None = None  # the band being drawn, else None
@@ -198,11 +202,8 @@ class Renderer:
     def samples_for(self, scene: Scene) -> int:
         """The MSAA samples the scene's picture is drawn with: ``render.samples``, else 1 on a software
         rasterizer and 4 on a GPU; never more than this GL has (llvmpipe: 4)."""
-        want = scene.render.samples
-        if want is None:
-            software = any(name in self._gl.info.get("renderer", "").lower() for name in SOFTWARE_RENDERERS)
-            want = 1 if software else GPU_DEFAULT_SAMPLES
-        return max(1, min(want, self.ctx.max_samples))
+        want = scene.render.samples if scene.render.samples is not None else self._default_samples
+        return max(1, min(want, self.max_samples))
 
     def _draw_resolved(self, scene: Scene, shading: str, view: View, fbo: moderngl.Framebuffer, samples: int,
                        w: int, h: int, *, clamp: bool, cull: bool, nonfinite: bool = False) -> None:
@@ -354,16 +355,23 @@ class Renderer:
 
     # --- a target of its own for draw() (the browser's frames with overlays) ---
 
-    def offscreen(self, w: int, h: int) -> moderngl.Framebuffer:
+    def offscreen(self, w: int, h: int, samples: int = 1) -> moderngl.Framebuffer:
         """An RGBA8 target with a depth buffer for ``draw``, made and kept as the renderer's own targets
         are: one size at a time (asking for another releases it), apart from ``render``'s, and freed by
-        ``release_offscreen`` or ``close``."""
+        ``release_offscreen`` or ``close``. ``samples`` > 1 makes it multisample (one per count), for
+        ``resolve`` onto a window's framebuffer, whose own samples were fixed when it was made."""
         with self.current():
-            return self._target("offscreen", w, h)
+            return self._target("offscreen" if samples <= 1 else f"msaa{samples}:offscreen", w, h,
+                                samples if samples > 1 else 0)
+
+    def resolve(self, source: moderngl.Framebuffer, target: moderngl.Framebuffer) -> None:
+        """``source`` (multisample) onto ``target`` of the same size, each pixel the mean of its samples."""
+        with self.current():
+            self.ctx.copy_framebuffer(target, source)
 
     def release_offscreen(self) -> None:
         """Free the ``offscreen`` target now, if there is one; the next call makes a new one."""
-        keys = [k for k in self._targets if k[0] == "offscreen"]
+        keys = [k for k in self._targets if k[0].endswith("offscreen")]
         if not keys:
             return
         with self.current():

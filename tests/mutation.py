@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (113 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (115 mutants).
 """
 
 from __future__ import annotations

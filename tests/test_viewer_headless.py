@@ -613,3 +613,43 @@ def test_a_scene_of_several_objects_in_the_viewer(make_viewer):
         _shown(v)
     assert len(v.state.base.objects) == 2
     assert f"{v.state.base.n_faces:,} triangles" in v.state.status()
+
+
+def test_u_cycles_the_samples_and_the_window_shows_the_resolved_picture(make_viewer):
+    v = make_viewer()
+    assert v.state.samples == v.renderer.samples_for(v.state.base) == 1  # llvmpipe's default
+    single = _shown(v)
+    counts = [n for n in (1, 2, 4, 8) if n <= v.renderer.ctx.max_samples]
+    seen = []
+    for _ in counts:
+        v.on_key("U")
+        seen.append(v.state.samples)
+    assert seen == counts[1:] + [1]
+    while v.state.samples != 4:
+        v.on_key("U")
+    assert "4× MSAA" in v.state.status()
+    shown = _shown(v)
+    w, h = v.fb_size
+    core = v.renderer.render_image(v.state.scene(w, h))
+    one = v.renderer.render_image(dataclasses_replace_samples(v.state.scene(w, h), 1))
+    changed = np.abs(shown.astype(int) - single).max(axis=-1) > 2
+    edges = (core != one).any(axis=-1)
+    assert changed.sum() > 50, "U changed nothing on the screen"
+    # The window draws bottom-up, so its sample pattern is the render's mirrored: the pixels along the same
+    # edges change (a pixel beside one of the render's, at most), by mixes alike but not equal; everywhere
+    # else the screen is the single-sample picture.
+    near = np.zeros_like(edges)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            near |= np.roll(np.roll(edges, dy, axis=0), dx, axis=1)
+    assert not (changed & ~near).any()
+    assert np.abs(shown.astype(int) - single)[~near].max() <= 1
+    v.on_key("U")
+    assert v.state.samples == 1 and "MSAA" not in v.state.status()
+    np.testing.assert_array_equal(_shown(v), single)
+
+
+def dataclasses_replace_samples(scene, samples):
+    import dataclasses
+
+    return scene.replace(render=dataclasses.replace(scene.render, samples=samples))

@@ -37,6 +37,8 @@ class Viewer:
         # shaders/ in an editable install, site-packages otherwise.
         self.shader_root = Path(shader_root) if shader_root else shader_dir()
         self.renderer = Renderer(context=self.window.gl, shader_root=self.shader_root)
+        self.state.max_samples = self.renderer.max_samples
+        self.state.samples = self.state.samples or self.renderer.samples_for(scene)  # U cycles from here
         self.overlay = Overlay(self.renderer)
         self.out = out
         self.fb_size = self.window.framebuffer_size
@@ -172,6 +174,9 @@ class Viewer:
         self.inspection = (inspector.pick(self.renderer, st.probe, w, h, scenes, ortho=st.ortho, cull=st.cull)
                            if st.inspect else None)
         found = self.inspection.explanation if self.inspection is not None else None
+        # U: the window's own samples were fixed when it was made, so MSAA draws off-screen and resolves.
+        samples = self.renderer.samples_for(scenes[0][0])
+        target = self.renderer.offscreen(w, h, samples) if samples > 1 else screen
         labels, pictures = [], []
         for i, (x, pw) in enumerate(tiles):
             if pw < 1:  # a window narrower than three pixels in compare mode
@@ -184,8 +189,10 @@ class Viewer:
             if found is not None:
                 extra, marks = inspector.arrows(found, shadings[i], st.base.bounds.radius)
                 labels += inspector.screen_labels(marks, scene, pw, h, st.ortho, x)
-            self.renderer.draw(scene, shadings[i], screen, (x, 0, pw, h), cull=st.cull, wireframe=st.wireframe,
+            self.renderer.draw(scene, shadings[i], target, (x, 0, pw, h), cull=st.cull, wireframe=st.wireframe,
                                normals=length, max_normals=count, ortho=st.ortho, lines=lines + extra)
+        if target is not screen:
+            self.renderer.resolve(target, screen)
         scene = st.scene(w, h)
         if st.show_axes and w > 2 * GIZMO and h > GIZMO:
             self._draw_gizmo(scene, w, h)

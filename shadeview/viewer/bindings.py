@@ -35,6 +35,7 @@ BINDINGS: tuple[Binding, ...] = (
     Binding(("A",), "toggle_ambient", "ambient light on or off"),
     Binding(("+",), "shininess_up", "raise shininess n"),
     Binding(("-",), "shininess_down", "lower shininess n"),
+    Binding(("U",), "cycle_samples", "anti-aliasing: 1, 2, 4, 8 samples (MSAA)"),
     Binding(("O",), "toggle_ortho", "orthographic or perspective projection"),
     Binding(("4",), "view_front", "front view (from +Z)"),
     Binding(("5",), "view_back", "back view (from -Z)"),

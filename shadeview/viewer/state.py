@@ -26,6 +26,7 @@ from .views import PRESETS
 MAX_SHININESS = 4096.0
 MESSAGE_S = 6.0  # how long a notice stays on screen
 ERROR_S = 20.0  # an error stays longer: it is read, not glanced at
+SAMPLE_COUNTS = (1, 2, 4, 8)  # U's MSAA counts, those past the GL's own left out
 BACKGROUNDS = (None, (0.18, 0.18, 0.2), (1.0, 1.0, 1.0))  # None: the scene's own
 TERM_VIEWS = ("the picture", "the ambient term", "the diffuse term", "the specular term", "the emission",
               "the sum of the terms")
@@ -56,6 +57,8 @@ class ViewerState:
     show_axes: bool = True
     show_markers: bool = False
     background: int = 0  # index into BACKGROUNDS
+    samples: int | None = None  # MSAA samples (U); None: the scene's render.samples, else the GL's default
+    max_samples: int = 8  # what the GL has (the window's owner says): U cycles the counts up to it
     running: bool = True
     inspect: bool = False  # the pixel inspector (I)
     probe: tuple[float, float] | None = None  # the cursor, in normalised window coordinates, for the inspector
@@ -187,6 +190,11 @@ class ViewerState:
         if not quiet:
             self.notify("lights follow the camera" if self.follow else "lights stay in the world")
 
+    def cycle_samples(self):
+        counts = [n for n in SAMPLE_COUNTS if n <= self.max_samples] or [1]
+        now = self.samples or self.base.render.samples or 1
+        self.samples = counts[(counts.index(now) + 1) % len(counts)] if now in counts else counts[0]
+
     def toggle_ortho(self):
         self.ortho = not self.ortho
 
@@ -302,7 +310,7 @@ class ViewerState:
         material = dataclasses.replace(self.base.material, shininess=self.shininess)
         background = BACKGROUNDS[self.background] or self.base.render.background
         render = dataclasses.replace(self.base.render, width=width, height=height, shading=self.shading,
-                                     background=background)
+                                     background=background, samples=self.samples or self.base.render.samples)
         lights, camera = self.lights(), self.camera.to_camera(self.base.camera)
         made = (self.base, material, lights, camera, render)
         cached = self._scenes.get((width, height))
@@ -348,6 +356,9 @@ class ViewerState:
                  # README "Colour management": which of the two rules the picture follows, and why
                  ("sRGB output" if self.base.srgb else "linear output")
                  + (" (glTF's default)" if self.base.render.srgb is None and self.base.srgb else "")]
+        samples = self.samples or self.base.render.samples or 1
+        if samples > 1:
+            parts.append(f"{samples}× MSAA")
         if self.ortho:
             parts.append("orthographic")
         if self.cull:

@@ -174,6 +174,8 @@ class Server:
             return ws
         name = f"tab {next(self._ids)} ({request.remote})"
         state = ViewerState.for_scene(self.scene, self.shading)
+        state.max_samples = self.render.renderer.max_samples  # U cycles the counts this GL has, from its default
+        state.samples = self.render.renderer.samples_for(self.scene)
         session = Session(state, self.size, name, self.render.render, ws.send_json, ws.send_bytes, log=self.log)
         self.sockets.add(ws)
         self.log(f"{name} connected")
