@@ -365,9 +365,13 @@ class Renderer:
                                 samples if samples > 1 else 0)
 
     def resolve(self, source: moderngl.Framebuffer, target: moderngl.Framebuffer) -> None:
-        """``source`` (multisample) onto ``target`` of the same size, each pixel the mean of its samples."""
+        """``source`` (a multisample ``offscreen``) onto ``target`` of the same size (a window's), each pixel
+        the mean of its samples. GL refuses a multisample blit between formats that differ, and a window's
+        format is its platform's, so the samples are resolved into a single-sample twin first."""
         with self.current():
-            self.ctx.copy_framebuffer(target, source)
+            twin = self._target("resolve:offscreen", source.width, source.height)
+            self.ctx.copy_framebuffer(twin, source)
+            self.ctx.copy_framebuffer(target, twin)
 
     def release_offscreen(self) -> None:
         """Free the ``offscreen`` target now, if there is one; the next call makes a new one."""
