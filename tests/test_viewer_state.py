@@ -448,3 +448,19 @@ def test_a_shader_log_becomes_file_line_and_reason():
     two = shader_error_text("a.glsl:3(5): error: x undeclared b.vert:7: warning: unused b.vert:9: error: bad")
     assert two == "shader error: a.glsl line 3: x undeclared; b.vert line 9: bad (the last good program stays in use)"
     assert "=====" not in text and "Compiler failed" not in text
+
+
+def test_u_cycles_the_samples_the_gl_has_and_the_scene_and_status_follow():
+    s = _state()
+    assert s.samples is None and s.scene(64, 48).render.samples is None and "MSAA" not in s.status()
+    s.max_samples = 4  # llvmpipe's
+    seen = []
+    for _ in range(4):
+        s.press("u")
+        seen.append(s.samples)
+    assert seen == [2, 4, 1, 2]
+    s.press("U")
+    assert s.scene(64, 48).render.samples == 4 and s.status().endswith("4× MSAA")
+    s.max_samples = 8
+    s.press("U")
+    assert s.samples == 8 and "8× MSAA" in s.status()
