@@ -128,6 +128,9 @@ class RenderSettings:
     # True when an object comes from a format that defines it (glTF), else False. ``Scene.srgb`` resolves it.
     srgb: bool | None = None
     two_sided: bool = True  # a back face is lit with its normal negated, not left dark
+    # MSAA samples of the colour picture (1, 2, 4 or 8); None: the GL's default (Renderer.samples_for):
+    # 1 on a software rasterizer, where every sample costs, 4 on a GPU. The buffers stay single-sample.
+    samples: int | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -391,11 +394,12 @@ class Scene:
 
         return inline_png(self)
 
-    def with_overrides(self, *, shading=None, width=None, height=None) -> "Scene":
+    def with_overrides(self, *, shading=None, width=None, height=None, samples=None) -> "Scene":
         """The command line's overrides (None keeps the scene's): a ``replace`` of the render settings."""
         r = self.render
         return self.replace(render=dataclasses.replace(
-            r, shading=shading or r.shading, width=width or r.width, height=height or r.height))
+            r, shading=shading or r.shading, width=width or r.width, height=height or r.height,
+            samples=samples or r.samples))
 
 
 DEFAULT_VIEW = (0.35, 0.25, 1.0)  # a three-quarter view from +Z, slightly right and above
@@ -509,6 +513,7 @@ RENDER_FIELDS = {
     "background": (S.rgb(), RenderSettings.background),
     "srgb": (S.optional(S.boolean), RenderSettings.srgb),
     "two_sided": (S.boolean, RenderSettings.two_sided),
+    "samples": (S.optional(S.integer_of(1, 2, 4, 8)), RenderSettings.samples),
 }
 
 
