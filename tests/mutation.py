@@ -309,7 +309,7 @@ MUTANTS = (
            (("blended.sort(key=lambda item: -item[0])", "blended.sort(key=lambda item: item[0])"),),
            tests=(ALPHA + "::test_blended_objects_are_drawn_back_to_front",)),
     Mutant("blended objects drawn in the scene's order, among the opaque ones", "shadeview/renderer.py",
-           (("            if blends(scene.material_of(obj)):", "            if False:"),), tests=(ALPHA,)),
+           (("            if blends(scene.material_of(obj)) and mask is None:", "            if False:"),), tests=(ALPHA,)),
     Mutant("blended objects write depth", "shadeview/renderer.py",
            (("        ctx.fbo.depth_mask = False\n", "        ctx.fbo.depth_mask = True\n"),),
            tests=(ALPHA + "::test_the_faces_of_one_blended_object_are_not_sorted_and_write_no_depth",)),
