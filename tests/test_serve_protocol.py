@@ -229,3 +229,23 @@ def test_releasing_the_composer_leaves_the_renderer_clean(egl_renderer):
     egl_renderer.render(state.scene(33, 21))  # a new target size: the renderer re-binds what was bound
     with egl_renderer.current() as ctx:
         assert ctx.error == "GL_NO_ERROR"
+
+
+def test_a_drawn_frame_with_msaa_is_resolved_as_the_exact_one_is(composer, egl_renderer):
+    """U in the page: a frame with overlays (here the box) drawn with 4 samples, resolved before it is read;
+    away from the edges it is the single-sample frame, and the sphere's edge is smoothed like the exact frame's."""
+    from shadeview.web.frames import snapshot
+
+    state = _state()
+    state.press("X")  # the bounding box: the drawn path
+    one = composer.compose(snapshot(state, 160, 120))
+    state.samples = 4
+    four = composer.compose(snapshot(state, 160, 120))
+    differ = np.abs(four.astype(int) - one.astype(int)).max(axis=-1) > 2
+    assert 20 < differ.sum() < 0.1 * differ.size, differ.sum()  # the edges, and only the edges
+    state.press("X")  # the exact path with 4 samples: the same edge pixels smoothed the same way
+    exact = composer.compose(snapshot(state, 160, 120))
+    core = egl_renderer.render_image(state.scene(160, 120), state.shading)
+    np.testing.assert_array_equal(exact, core)
+    box = np.abs(four.astype(int) - exact.astype(int)).max(axis=-1) > 2
+    assert (differ & ~box).sum() > 10  # edges of the sphere, not only the box, were smoothed

@@ -145,12 +145,17 @@ class Composer:
         w, h = snap.width, snap.height
         length, count = snap.normals or (0.0, None)
         extra = extra or {}
+        # MSAA (U) as in the window: drawn into a multisample target, then resolved into the 8-bit one read back.
+        samples = self.renderer.samples_for(snap.panels[0][2])
         with self.renderer.current():
             fbo = self.renderer.offscreen(w, h)
+            target = self.renderer.offscreen(w, h, samples) if samples > 1 else fbo
             for i, (x, pw, scene, shading) in enumerate(snap.panels):
-                self.renderer.draw(scene, shading, fbo, (x, 0, pw, h), cull=snap.cull, wireframe=snap.wireframe,
+                self.renderer.draw(scene, shading, target, (x, 0, pw, h), cull=snap.cull, wireframe=snap.wireframe,
                                    normals=length, max_normals=count, ortho=snap.ortho,
                                    lines=snap.lines + extra.get(i, ()))
+            if target is not fbo:
+                self.renderer.resolve(target, fbo)
             if snap.gizmo is not None:
                 (viewport, segments, _), scene = snap.gizmo
                 for segment, color in segments:
