@@ -110,17 +110,17 @@ def _hit(corners: np.ndarray, origin: np.ndarray, d: np.ndarray) -> tuple[np.nda
     return bary, bary @ corners
 
 
-OCCLUSION_CHUNK = 65536  # faces per step of a shadow ray: a few MB of temporaries
+RAY_CHUNK = 65536  # faces per step of a host ray cast: a few MB of temporaries
 
 
-def occluded(positions: np.ndarray, faces: np.ndarray, origin, direction, t_max: float) -> bool:
-    """Whether the ray from ``origin`` along the unit ``direction`` meets a face at a distance in (eps, t_max):
-    the inspector's shadow ray. eps (10⁻⁹ of the mesh's extent) keeps the point's own facet, and those at its
-    vertex, from hiding it; t_max is the distance to the light (inf for a directional one)."""
+def ray_distances(positions: np.ndarray, faces: np.ndarray, origin, direction):
+    """The host's one ray–triangle test (Möller–Trumbore, either side of a facet): for each chunk of faces,
+    the distance along the unit ``direction`` from ``origin`` to each face's plane, inf where the ray misses
+    the face. The viewer's zoom (the nearest hit) and the inspector's shadow rays (any hit before the light)
+    both read it."""
     o, d = np.asarray(origin, np.float64), np.asarray(direction, np.float64)
-    eps = 1e-9 * max(float(np.ptp(positions, axis=0).max()), 1e-300)
-    for start in range(0, len(faces), OCCLUSION_CHUNK):
-        f = faces[start:start + OCCLUSION_CHUNK]
+    for start in range(0, len(faces), RAY_CHUNK):
+        f = faces[start:start + RAY_CHUNK]
         v0 = positions[f[:, 0]]
         e1, e2 = positions[f[:, 1]] - v0, positions[f[:, 2]] - v0
         p = np.cross(d, e2)
@@ -132,6 +132,12 @@ def occluded(positions: np.ndarray, faces: np.ndarray, origin, direction, t_max:
         q = np.cross(s, e1)
         v = (q @ d) * inv
         t = np.einsum("ij,ij->i", e2, q) * inv
-        if (ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > eps) & (t < t_max)).any():
-            return True
-    return False
+        yield np.where(ok & (u >= 0) & (v >= 0) & (u + v <= 1), t, np.inf)
+
+
+def occluded(positions: np.ndarray, faces: np.ndarray, origin, direction, t_max: float) -> bool:
+    """Whether the ray from ``origin`` along the unit ``direction`` meets a face at a distance in (eps, t_max):
+    the inspector's shadow ray. eps (10⁻⁹ of the mesh's extent) keeps the point's own facet, and those at its
+    vertex, from hiding it; t_max is the distance to the light (inf for a directional one)."""
+    eps = 1e-9 * max(float(np.ptp(positions, axis=0).max()), 1e-300)
+    return any(((t > eps) & (t < t_max)).any() for t in ray_distances(positions, faces, origin, direction))

@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from ..surface_point import ray_distances
+
 # name -> (the direction from the target to the eye, the screen's up), world axes, +Y up.
 PRESETS: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]] = {
     "front": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
@@ -21,7 +23,6 @@ PRESETS: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]
     "bottom": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
 }
 
-RAY_CHUNK = 65536  # faces per step of the ray cast: a few MB of temporaries
 RAY_MAX_FACES = 500_000  # about 90 ms a notch here (60 ms at 327,680 faces); past it the zoom keeps only its radius bound
 MAX_NORMALS = 3000  # the normals overlay thins a dense mesh to this many
 
@@ -31,24 +32,11 @@ def first_hit(positions: np.ndarray, faces: np.ndarray, origin, direction) -> fl
     either side of the facet; None when it meets none or the mesh is too large to cast against."""
     if len(faces) > RAY_MAX_FACES:
         return None
-    o, d = np.asarray(origin, np.float64), np.asarray(direction, np.float64)
     best = math.inf
-    for start in range(0, len(faces), RAY_CHUNK):
-        f = faces[start:start + RAY_CHUNK]
-        v0 = positions[f[:, 0]]
-        e1, e2 = positions[f[:, 1]] - v0, positions[f[:, 2]] - v0
-        p = np.cross(d, e2)
-        det = np.einsum("ij,ij->i", e1, p)
-        ok = np.abs(det) > 1e-300
-        inv = np.divide(1.0, det, out=np.zeros_like(det), where=ok)
-        s = o - v0
-        u = np.einsum("ij,ij->i", s, p) * inv
-        q = np.cross(s, e1)
-        v = (q @ d) * inv
-        t = np.einsum("ij,ij->i", e2, q) * inv
-        hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-        if hit.any():
-            best = min(best, float(t[hit].min()))
+    for t in ray_distances(positions, faces, origin, direction):
+        ahead = t[t > 0]
+        if ahead.size:
+            best = min(best, float(ahead.min()))
     return best if best < math.inf else None
 
 
