@@ -26,6 +26,8 @@ from .shading_models import LABELS, NAMES
 from .surface_point import SurfacePoint, occluded
 from .texture import sample
 
+SHADOW_RAY_MAX_FACES = 500_000  # past it the panel casts no shadow ray and says so (``traceable``)
+
 
 @dataclass
 class LightReport:
@@ -141,6 +143,8 @@ def explain(scene: Scene, point: SurfacePoint, shading: str | None = None, sampl
         models[name] = _model(name, scene, material, P, N, eye, b, ambient, color, emission)
     if obj.normal_map is not None:
         notes.append("Phong's normal is bent by the normal map; flat and Gouraud keep their own")
+    if any(getattr(light, "shadows", False) for light in scene.lights) and not traceable(scene):
+        notes.append(f"cast shadows not traced: more than {SHADOW_RAY_MAX_FACES:,} faces; the terms are the lit ones")
     if material.alpha_mode == "blend":
         notes.append(f"blended (opacity {material.alpha:g}): the pixel mixes this surface with what lies behind it")
     return Explanation(point, obj.name, shading, models, scene.srgb, material.unlit, notes, obj.normal_map is not None)
@@ -162,7 +166,7 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
                                           contribution=C * np.asarray(material.ka) * np.asarray(light.intensity)))
                 continue
             t = light_terms(light, P, N, V, material)
-            if getattr(light, "shadows", False):  # a hidden point loses this light's terms: its f is 0 there
+            if getattr(light, "shadows", False) and traceable(scene):  # a hidden point loses this light's terms
                 t = _shadowed(scene, light, P, t)
             if gouraud:  # each term at the corners, then the pixel's weights of them, as the varyings are
                 at = [_report(i, light, t, k, C) for k in range(3)]
@@ -178,6 +182,12 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
     output = srgb.encode(clamped) if scene.srgb else clamped
     pos = P if gouraud else np.asarray(P, dtype=np.float64)
     return ModelReport(name, pos, N, V, lights, ambient, color, emission, D, S, unclamped, clamped, output)
+
+
+def traceable(scene: Scene) -> bool:
+    """Whether the panel's shadow rays may be cast: a few rays of numpy over every face cost about 0.1 s per
+    million faces, which a pick must not pay on a huge scan (the render thread serves every tab)."""
+    return scene.n_faces <= SHADOW_RAY_MAX_FACES
 
 
 def _shadowed(scene: Scene, light, P, t):

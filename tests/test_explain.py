@@ -253,3 +253,17 @@ def test_the_panel_knows_the_cast_shadows(egl_renderer, shading, kind):
     off = errors > MAX_TOL
     assert off.mean() <= (0.05 if shading == "gouraud" else 0.03), (off.sum(), np.sort(errors)[-5:] * 255)
     assert np.percentile(errors[~off], 99) <= P99_TOL
+
+
+def test_past_the_ray_bound_the_panel_casts_no_shadow_ray_and_says_so(egl_renderer, monkeypatch):
+    import shadeview.explain as explaining
+    from test_shadows import _shadowed_scene
+
+    scene = _shadowed_scene("directional", 96)
+    frame = egl_renderer.render_frame(scene, "phong", shadow=True)
+    x, y = _pixels(frame.shadow[1] == 2, 1, seed=2)[0]
+    point = egl_renderer.surface_at(scene, x, y, "phong")
+    assert explain(scene, point).shown.lights[1].visible == 0.0
+    monkeypatch.setattr(explaining, "SHADOW_RAY_MAX_FACES", scene.n_faces - 1)
+    e = explain(scene, point)
+    assert e.shown.lights[1].visible == 1.0 and any("not traced" in n for n in e.notes)
