@@ -371,7 +371,7 @@ MUTANTS = (
            (("masks[i][y0:y0 + rows] = band", "masks[i][:rows] = band"),),
            tests=("tests/test_shadows.py::test_the_shadow_masks_in_bands_are_the_whole_frames",)),
     Mutant("the inspector ignores cast shadows", "shadeview/explain.py",
-           (('if getattr(light, "shadows", False):  # a hidden point', 'if False:  # a hidden point'),),
+           (('if getattr(light, "shadows", False) and traceable(scene):', 'if False:'),),
            tests=("tests/test_explain.py::test_the_panel_knows_the_cast_shadows",)),
     Mutant("the pick reads its row from the bottom", "shadeview/renderer.py",
            (("read(viewport=(x, y, 1, 1)", "read(viewport=(x, h - 1 - y, 1, 1)"),), tests=EXPLAIN),
