@@ -1,6 +1,7 @@
 #version 330 core
 // Phong shading: the interpolated normal is renormalised, then lit per pixel.
 // Two-sided, a back face is lit with its normal negated.
+#define SHADOW_COORDS_READ 1
 #include "illumination.glsl"
 #include "output.glsl"
 #include "color_frag.glsl"

@@ -1,8 +1,11 @@
 #version 330 core
 // Phong shading: position and normal are interpolated (perspective-correct)
 // and the illumination is evaluated per fragment in phong.frag.
+#define SHADOW_COORDS_WRITE 1
 #include "transform.glsl"
 #include "color_vert.glsl"
+#include "lights_pars.glsl"
+#include "shadows_pars.glsl"
 
 in vec3 a_pos;
 in vec3 a_normal;
@@ -21,4 +24,7 @@ void main() {
     v_tangent = model_tangent(a_tangent);
 #endif
     pass_color();
+#if INTERPOLATED_SHADOWS
+    pass_shadow_coords(v_pos);
+#endif
 }

@@ -24,9 +24,11 @@ from .camera import look_at, orthographic, perspective
 from .scene import Scene, lights_by_type
 from .vectors import unit as _unit
 
-# The tile size follows the frame: the next power of two of its larger side (one map texel per pixel or
-# finer where the light sees the scene as the camera does), capped: a 2048² tile is 16 MB of R32F and
-# as much of depth; a cube's six faces are capped lower, since there are six of them.
+# The tile size follows the frame: its smaller side, across which the default camera frames the scene's
+# bounding sphere, as the orthographic map does across its tile: about one map texel per pixel where the
+# light sees the scene as the camera does. Not finer: on a software GL each lookup's cost grows with the
+# map's size (cache misses, benchmarks/shadows.md), and the pass's with its texels. Capped: a 2048² tile is
+# 16 MB of R32F and as much of depth; a cube's six faces are capped lower, since there are six of them.
 MAX_TILE = 2048
 MAX_CUBE_TILE = 1024
 MIN_TILE = 64
@@ -150,9 +152,8 @@ def _up_for(d: np.ndarray) -> np.ndarray:
 
 
 def tile_size(width: int, height: int, cube: bool) -> int:
-    """A view's tile: the next power of two of the frame's larger side, between MIN_TILE and the cap."""
-    size = 1 << max(0, math.ceil(math.log2(max(width, height))))
-    return int(min(max(size, MIN_TILE), MAX_CUBE_TILE if cube else MAX_TILE))
+    """A view's tile: the frame's smaller side, between MIN_TILE and the cap."""
+    return int(min(max(min(width, height), MIN_TILE), MAX_CUBE_TILE if cube else MAX_TILE))
 
 
 def atlas(views: list[ShadowView], width: int, height: int, max_size: int) -> tuple[tuple[int, int], list[tuple]]:

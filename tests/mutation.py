@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (121 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (122 mutants).
 """
 
 from __future__ import annotations
@@ -385,6 +385,9 @@ MUTANTS = (
            (("float bias = texel * (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * tan_theta);",
              "float bias = 1e-6 * texel + 0.0 * tan_theta;"),),
            tests=SHADOWS),
+    Mutant("every light's interpolated shadow coordinates taken in the first view", "shaders/shadows_pars.glsl",
+           (("v_dir_shadow[i] = shadow_coords(max(u_dir_shadow_view[i], 0), P);", "v_dir_shadow[i] = shadow_coords(0, P);"),),
+           tests=("tests/test_shadows.py::test_several_lights_cast_their_own_shadows",)),
     Mutant("shadow maps fitted to the first object's sphere, not the scene's", "shadeview/shadows.py",
            (("    radius = max(float(radius), 1e-12)", "    radius = max(float(scene.objects[0].extent.radius), 1e-12)"),),
            tests=SHADOWS),

@@ -5,7 +5,7 @@ centroid; Gouraud: each vertex; Phong: the pixel's point) towards the light, aga
 from the shadows' boundaries the renderer must agree with it at the guarantees table's bounds; the
 pixels where the two disagree about visibility are counted, and must lie on a band around a boundary:
 a map texel wide for Phong, one vertex's facets for Gouraud (its visibility colours its whole fan).
-Figures measured on llvmpipe (EGL and OSMesa), 160², shadow tile 256².
+Figures measured on llvmpipe (EGL and OSMesa), 160², shadow tile 160² (the frame's smaller side).
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ import pytest
 from checks import compare_shadowed, dilate, distance_to
 from reference import render_reference, sphere_hits
 
-# Measured: Phong at most 56 disagreeing pixels of 17,108 (0.33 %), all within 1 pixel of the reference's
-# shadow boundary; flat none; Gouraud 0, or one vertex's fan (1,004 pixels, 6 facets) under the point light.
+# Measured: Phong at most 83 disagreeing pixels of 17,108 (0.49 %, the wide spot's cube), all within 1 pixel of
+# the reference's shadow boundary; flat one facet (directional, point), Gouraud none.
 PHONG_DISAGREE_SHARE = 0.008
 PHONG_BAND = 2
 FAN_FACETS = 8
@@ -68,6 +68,40 @@ def test_shadows_match_the_shadow_rays(renderer, shading, kind):
         assert len(facets) <= (2 if shading == "flat" else FAN_FACETS), (stats, facets)
         # each disagreeing facet touches the reference's shadow: its point lies on the boundary's band
         assert distance_to(shadowed, disagree) <= 40, stats
+
+
+def _several_lights(scene, extra_dir=0):
+    """The sphere on its floor under two shadowed directional lights from different sides and a shadowed spot,
+    with ``extra_dir`` dim directional lights without shadows after them."""
+    from shadeview import DirectionalLight, SpotLight
+
+    lights = (scene.lights[0], DirectionalLight((0.5, 0.3, -1.0), 0.45, shadows=True),
+              DirectionalLight((-0.7, 0.2, -1.0), 0.4, shadows=True),
+              SpotLight((-1.0, -0.8, 2.5), (0.3, 0.25, -1.0), 0.5, cutoff=40.0, shadows=True))
+    lights += tuple(DirectionalLight((0.1 * k, -0.2, -1.0), 0.02) for k in range(extra_dir))
+    return scene.replace(lights=lights)
+
+
+# Phong interpolates each one-view light's coordinates in its view while the program has at most
+# SHADOW_COORDS_MAX directional and spot lights (shadows_pars.glsl), and computes them per fragment past it:
+# both must cast each light's shadow from its own map.
+@pytest.mark.parametrize("extra_dir", [0, 5], ids=["interpolated", "per-fragment"])
+def test_several_lights_cast_their_own_shadows(renderer, extra_dir):
+    scene = _several_lights(_shadowed_scene("directional"), extra_dir)
+    stats, frame, ref, disagree, shadowed, judged = compare_shadowed(renderer, scene, "phong", min_covered=10000)
+    assert stats["shadowed"] > 1500, "the lights cast too little shadow to test anything"
+    # Each light's boundary, from the reference with that light's shadows alone: one light's boundary may
+    # run inside another's shadow, where the union of the shadows has none.
+    unshadowed = render_reference(_without_shadows(scene), "phong")[0]
+    boundaries = np.zeros_like(judged)
+    for k, light in enumerate(scene.lights):
+        if getattr(light, "shadows", False):
+            alone = _without_shadows(scene).lights[:k] + (light,) + _without_shadows(scene).lights[k + 1:]
+            own = np.abs(render_reference(scene.replace(lights=alone), "phong")[0] - unshadowed).max(axis=-1) > 1e-9
+            boundaries |= _boundary(own & judged, judged)
+    assert stats["disagree"] <= 3 * PHONG_DISAGREE_SHARE * stats["judged"], stats
+    band = distance_to(boundaries, disagree)
+    assert band <= PHONG_BAND, f"pixels {band} px from any shadow boundary disagree about visibility"
 
 
 def test_no_shadow_code_without_shadows(renderer):
