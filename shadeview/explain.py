@@ -23,8 +23,8 @@ from .illumination import ambient_term, light_terms, towards_eye
 from .mesh import transformed_tangents
 from .scene import AmbientLight, Scene
 from .shading_models import LABELS, NAMES
-from .surface_point import SurfacePoint, occluded
-from .texture import sample
+from .surface_point import SurfacePoint, barycentric, occluded
+from .texture import alpha_at, sample
 
 SHADOW_RAY_MAX_FACES = 500_000  # past it the panel casts no shadow ray and says so (``traceable``)
 
@@ -199,9 +199,41 @@ def _shadowed(scene: Scene, light, P, t):
     lit = np.atleast_1d(t.ndotl) > 0.0
     far = (np.full(len(points), np.inf) if light.type == "directional"
            else np.linalg.norm(np.asarray(light.position, dtype=np.float64) - points, axis=1))
-    seen = np.array([not (lit[k] and occluded(mesh.positions, mesh.faces, points[k], L[k], far[k]))
+    hole = _holes(scene)
+    seen = np.array([not (lit[k] and occluded(mesh.positions, mesh.faces, points[k], L[k], far[k], hole))
                      for k in range(len(points))], dtype=np.float64)
     return t._replace(visible=seen if np.ndim(P) > 1 else seen[0])
+
+
+def _holes(scene: Scene):
+    """The shadow rays' ``hole`` (surface_point.occluded) for a scene with masks: whether a face of the merged
+    mesh is met, at a point, where its mask's opacity is below the cut-off (the texture read as the GL's
+    LINEAR filter on level 0; the shadow pass may read a coarser level of a minified picture). None without."""
+    masks, start = [], 0
+    for obj in scene.objects:
+        n = obj.world_mesh.n_faces
+        if scene.material_of(obj).alpha_mode == "mask":
+            masks.append((start, start + n, obj))
+        start += n
+    if not masks:
+        return None
+
+    def hole(face: int, point: np.ndarray) -> bool:
+        owner = next((m for m in masks if m[0] <= face < m[1]), None)
+        if owner is None:
+            return False
+        obj, material = owner[2], scene.material_of(owner[2])
+        opacity = float(material.alpha)
+        texture = obj.texture
+        if texture is not None and texture.alpha is not None:
+            mesh = obj.world_mesh
+            vertices = mesh.faces[face - owner[0]]
+            uvs = mesh.uvs2 if texture.uv_set == 1 else mesh.uvs
+            uv = barycentric(mesh.positions[vertices].astype(np.float64), point) @ uvs[vertices]
+            opacity *= float(alpha_at(texture, uv))
+        return opacity < float(material.alpha_cutoff)
+
+    return hole
 
 
 def _report(i, light, t, k, C) -> LightReport:

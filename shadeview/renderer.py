@@ -502,7 +502,7 @@ class Renderer:
         w, h = self._frame_size(scene)
         views, first = shadows.views_for(scene)
         size, tiles = shadows.atlas(views, w, h, self.max_size)
-        casters = tuple((o.mesh, o.instances) for o in scene.objects)
+        casters = tuple((o.mesh, o.instances, *_cut_out(scene, o)) for o in scene.objects)
         kept = self._shadow
         if kept is not None and kept.same(scene.lights, casters, size, tiles):
             return
@@ -529,11 +529,15 @@ class Renderer:
             for obj in scene.objects:
                 gpu = self.gpu_mesh(obj.mesh, len(scene.objects))
                 prog = self.programs.get(key_for(scene, "shadow", flip_y=False, obj=obj))
-                values = {"u_mvp": shadow_view.mvp.T, "u_depth_plane": shadow_view.plane}
+                values = {"u_mvp": shadow_view.mvp.T, "u_depth_plane": shadow_view.plane,
+                          **alpha_uniforms(prog.key, scene.material_of(obj))}
                 if prog.key.offset:
                     values["u_offset"] = obj.extent.center - view.origin
+                if prog.key.texture:  # a cut-out's texture, for its holes
+                    self._gpu_texture(obj.texture, scene.srgb, alpha=True).use(0)
+                    prog.set_sampler("u_texture", 0)
                 prog.set_uniforms(values)
-                self._render(prog, gpu, [obj], ("a_pos",), "smooth")
+                self._render(prog, gpu, [obj], ("a_pos", "a_uv", "a_uv2") if prog.key.texture else ("a_pos",), "smooth")
             self.shadow_passes += 1
         kept.views, kept.first, kept.tiles = views, first, tiles
         kept.lights, kept.casters = scene.lights, casters
@@ -863,15 +867,25 @@ class _ShadowAtlas:
         self.lights, self.casters = None, ()
 
     def same(self, lights, casters, size, tiles) -> bool:
-        # Meshes and instance arrays by identity (a scene copied for a camera move keeps them); lights by value.
+        # Meshes, instance arrays and a cut-out's texture by identity (a scene copied for a camera move keeps
+        # them); lights and a cut-out's alpha and cut-off by value.
         return (self.size == size and self.tiles == tiles and self.lights == lights
                 and len(self.casters) == len(casters)
-                and all(a[0] is b[0] and a[1] is b[1] for a, b in zip(self.casters, casters)))
+                and all(a[0] is b[0] and a[1] is b[1] and a[2] is b[2] and a[3] == b[3]
+                        for a, b in zip(self.casters, casters)))
 
     def release(self) -> None:
         self.fbo.depth_attachment.release()
         self.fbo.release()
         self.texture.release()
+
+
+def _cut_out(scene: Scene, obj: Object) -> tuple:
+    """What of an object's material its shadow depends on: a mask's texture, alpha and cut-off (else nothing)."""
+    m = scene.material_of(obj)
+    if m.alpha_mode != "mask":
+        return None, None
+    return obj.texture, (float(m.alpha), float(m.alpha_cutoff))
 
 
 def check_host_memory(w: int, h: int, *, uint8: bool, mask: bool, depth: bool, normal: bool, face: bool,

@@ -135,9 +135,27 @@ def ray_distances(positions: np.ndarray, faces: np.ndarray, origin, direction):
         yield np.where(ok & (u >= 0) & (v >= 0) & (u + v <= 1), t, np.inf)
 
 
-def occluded(positions: np.ndarray, faces: np.ndarray, origin, direction, t_max: float) -> bool:
+def occluded(positions: np.ndarray, faces: np.ndarray, origin, direction, t_max: float, hole=None) -> bool:
     """Whether the ray from ``origin`` along the unit ``direction`` meets a face at a distance in (eps, t_max):
     the inspector's shadow ray. eps (10⁻⁹ of the mesh's extent) keeps the point's own facet, and those at its
-    vertex, from hiding it; t_max is the distance to the light (inf for a directional one)."""
+    vertex, from hiding it; t_max is the distance to the light (inf for a directional one). ``hole(face,
+    point)``: whether the ray meets that face at that point in a mask's hole, which hides nothing."""
     eps = 1e-9 * max(float(np.ptp(positions, axis=0).max()), 1e-300)
-    return any(((t > eps) & (t < t_max)).any() for t in ray_distances(positions, faces, origin, direction))
+    o, d = np.asarray(origin, np.float64), np.asarray(direction, np.float64)
+    start = 0
+    for t in ray_distances(positions, faces, o, d):
+        hits = np.flatnonzero((t > eps) & (t < t_max))
+        if hole is None and len(hits):
+            return True
+        if any(not hole(start + f, o + t[f] * d) for f in hits):
+            return True
+        start += len(t)
+    return False
+
+
+def barycentric(corners: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """The weights of a point in its triangle's plane (least squares: a point a little off the plane is
+    projected onto it)."""
+    e = np.stack([corners[1] - corners[0], corners[2] - corners[0]], axis=1)
+    uv = np.linalg.lstsq(e, np.asarray(point, np.float64) - corners[0], rcond=None)[0]
+    return np.array([1.0 - uv[0] - uv[1], uv[0], uv[1]])

@@ -143,6 +143,16 @@ def sample(texture: Texture, uv, *, decode: bool) -> np.ndarray:
 
     img = texture.image[::-1].astype(np.float64) / 255.0  # row 0 = the bottom, v = 0
     img = srgb.decode(img) if decode else img.astype(np.float16).astype(np.float64)
+    return _linear(texture, img, uv)
+
+
+def alpha_at(texture: Texture, uv) -> np.ndarray:
+    """The opacity (linear, as its 8 bits store it) under the GL's LINEAR filter on level 0 at uv (..., 2):
+    where the inspector's shadow ray meets a mask."""
+    return _linear(texture, texture.alpha[::-1, :, None].astype(np.float64) / 255.0, uv)[..., 0]
+
+
+def _linear(texture: Texture, img: np.ndarray, uv) -> np.ndarray:
     uv = np.asarray(uv, dtype=np.float64)
     h, w = img.shape[:2]
     (ix, fx), (iy, fy) = _taps(uv[..., 0], w, texture.wrap_u), _taps(uv[..., 1], h, texture.wrap_v)

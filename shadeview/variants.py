@@ -87,8 +87,9 @@ class VariantKey:
         d = {"FLIP_Y": int(self.flip_y), "OBJECT_OFFSET": int(self.offset)}
         if self.instanced:  # absent otherwise, so an uninstanced program is the same text as before
             d["INSTANCED"] = 1
-        if self.stage in ("buffers", "face_id"):
-            d["FACE_NORMALS"] = int(self.face_normals)
+        if self.stage in ("buffers", "face_id", "shadow"):
+            if self.stage != "shadow":
+                d["FACE_NORMALS"] = int(self.face_normals)
             if self.alpha_mask and self.texture:  # the cut-out reads the texture: its coordinates and sampler
                 d["HAS_TEXTURE"] = 1
             if self.texture_uv2:
@@ -149,7 +150,8 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         # and instances.
         buffers = stage in ("buffers", "face_id")
         offset, instanced = offset and (buffers or stage == "shadow"), instanced and (buffers or stage == "shadow")
-        if buffers and m.alpha_mode == "mask":  # the buffers show the cut-out's holes
+        # The buffers show the cut-out's holes, and light passes through them to what lies behind.
+        if (buffers or stage == "shadow") and m.alpha_mode == "mask":
             alpha = texture_alpha(m, obj)
             return VariantKey(stage, flip_y=flip_y, face_normals=face_normals, offset=offset, alpha_mask=True,
                               texture=alpha, texture_alpha=alpha, texture_uv2=alpha and obj.texture.uv_set == 1,

@@ -13,7 +13,7 @@ of this script, so a mutant cannot rot into a no-op when the code changes.
 First the same tests must pass on an unmutated copy: otherwise every mutant
 would be "caught" by a broken suite.
 
-Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (122 mutants).
+Run by .ci/run after the suite; about 9 minutes on two cores shared with other work (124 mutants).
 """
 
 from __future__ import annotations
@@ -388,6 +388,13 @@ MUTANTS = (
     Mutant("every light's interpolated shadow coordinates taken in the first view", "shaders/shadows_pars.glsl",
            (("v_dir_shadow[i] = shadow_coords(max(u_dir_shadow_view[i], 0), P);", "v_dir_shadow[i] = shadow_coords(0, P);"),),
            tests=("tests/test_shadows.py::test_several_lights_cast_their_own_shadows",)),
+    Mutant("a cut-out casts the shadow of its whole sheet", "shadeview/variants.py",
+           (('        if (buffers or stage == "shadow") and m.alpha_mode == "mask":',
+             '        if buffers and m.alpha_mode == "mask":'),),
+           tests=("tests/test_shadows.py::test_a_masks_holes_let_the_light_through",)),
+    Mutant("the inspector's shadow rays stop at a mask's holes", "shadeview/explain.py",
+           (('        if scene.material_of(obj).alpha_mode == "mask":', "        if False:"),),
+           tests=("tests/test_explain.py::test_the_panels_shadow_rays_pass_through_a_masks_holes",)),
     Mutant("shadow maps fitted to the first object's sphere, not the scene's", "shadeview/shadows.py",
            (("    radius = max(float(radius), 1e-12)", "    radius = max(float(scene.objects[0].extent.radius), 1e-12)"),),
            tests=SHADOWS),

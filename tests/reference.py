@@ -112,11 +112,12 @@ def illuminate(P, N, eye, material, lights, occluders=None):
     return D + S
 
 
-def occluded(positions, faces, origins, dirs, t_max, budget=400_000):
+def occluded(positions, faces, origins, dirs, t_max, budget=400_000, hole=None):
     """Whether each ray (origins, unit dirs, (N, 3)) meets a face at a distance in (eps, t_max): any hit.
 
     eps (10⁻⁹ of the faces' extent) keeps the point's own facet, and those meeting at its vertex, from
-    hiding it; t_max is the distance to the light (inf for a directional one)."""
+    hiding it; t_max is the distance to the light (inf for a directional one). ``hole(face, bary)`` (face
+    indices (K,), barycentrics (K, 3)) says which hits lie in a mask's holes: those hide nothing."""
     tri = positions[faces]
     v0, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
     eps = 1e-9 * max(float(np.ptp(positions, axis=0).max()), 1e-300)
@@ -134,19 +135,23 @@ def occluded(positions, faces, origins, dirs, t_max, budget=400_000):
             vv = np.einsum("rk,rfk->rf", d, q) * inv
             tt = np.einsum("fk,rfk->rf", e2, q) * inv
         hit = (np.abs(det) > 1e-300) & (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > eps) & (tt < tm[:, None])
+        if hole is not None and hit.any():
+            r, f = np.nonzero(hit)
+            hit[r, f] = ~hole(f, np.stack([1 - uu[r, f] - vv[r, f], uu[r, f], vv[r, f]], axis=1))
         out[start:start + chunk] = hit.any(axis=1)
     return out
 
 
 def _visible(P, L, dist, need, occluders):
     """1 where the point sees the light along L (within dist), for the points in ``need``; 1 elsewhere."""
-    positions, faces, *where = occluders  # where: the points to trace from (a Phong frame's covered pixels)
+    # hole: occluded's; where: the points to trace from (a Phong frame's covered pixels)
+    positions, faces, hole, *where = occluders
     if where:
         need = need & where[0]
     vis = np.ones(P.shape[:-1], bool)
     idx = np.nonzero(need)
     if len(idx[0]):
-        vis[idx] = ~occluded(positions, faces, P[idx], L[idx], dist[idx])
+        vis[idx] = ~occluded(positions, faces, P[idx], L[idx], dist[idx], hole=hole)
     return vis
 
 
@@ -420,6 +425,13 @@ def _opacity(part, tri, bary):
     return a
 
 
+def _holes(parts, owner, faces, offsets):
+    """occluded's ``hole`` for these parts: a hit in a mask's hole (None where no part is a mask)."""
+    if not any(getattr(m, "alpha_mode", "opaque") == "mask" for _, m, _ in parts):
+        return None
+    return lambda f, bary: _masked_out(parts, owner, faces, offsets, f[None], bary[None])[0]
+
+
 def _masked_out(parts, owner, faces, offsets, face, bary):
     """Rays whose hit lies on a mask material where its opacity is below the cut-off."""
     gone = np.zeros(face.shape, bool)
@@ -448,7 +460,7 @@ def _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, f
             bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k][:2], uvs)
             # Other objects' pixels are dropped below: shading them as misses spares their shadow rays.
             shaded = _shade(p, faces, normals, np.where(mine, face, -1), bary, dirs, eye, material, scene, shading,
-                            color, bump)
+                            color, bump, _holes(parts, owner, faces, offsets))
             if bumps[k][2] is not None:  # E = ke · the emission map's texel, where _shade added ke alone
                 ke = np.asarray(material.ke, float)
                 read = uvs2 if getattr(bumps[k][2], "uv_set", 0) == 1 else uvs
@@ -554,13 +566,14 @@ def sample_bilinear(texture, uv, decode=True, image=None):
     return top * (1 - fy) + bottom * fy
 
 
-def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading, color=None, bump=None):
+def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading, color=None, bump=None, hole=None):
     """Every pixel shaded with one material (the caller keeps those of its object):
-    I = C·D + S, with D the ambient + diffuse sum and S the specular sum."""
+    I = C·D + S, with D the ambient + diffuse sum and S the specular sum; ``hole``: occluded's, for the
+    shadow rays."""
     lights = scene.lights
     hit = np.maximum(face, 0)
     tri = faces[hit]
-    occluders = (p, faces) if any(getattr(light, "shadows", False) for light in lights) else None
+    occluders = (p, faces, hole) if any(getattr(light, "shadows", False) for light in lights) else None
     fn = _unit(np.cross(p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]]))
     two_sided = getattr(scene.render, "two_sided", False)
     if getattr(mat, "double_sided", None) is not None:

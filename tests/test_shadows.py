@@ -104,6 +104,43 @@ def test_several_lights_cast_their_own_shadows(renderer, extra_dir):
     assert band <= PHONG_BAND, f"pixels {band} px from any shadow boundary disagree about visibility"
 
 
+def _cut_out_scene(alpha_mode):
+    """A sheet with a checker of alpha 0 and 1 (a mask's holes and texels) over the floor, under the directional
+    light of _shadowed_scene, in ``alpha_mode``."""
+    from scenes import MATERIAL, affine
+    from shadeview import Object, make_primitive
+    from shadeview.texture import Texture
+
+    scene = _shadowed_scene("directional")
+    checker = (np.indices((4, 4)).sum(axis=0) % 2).astype(np.uint8) * 255
+    texture = Texture(np.dstack([np.full((4, 4, 3), 200, np.uint8), checker]))
+    # Turned over and single-sided, so the eye sees the floor through it and the test is of its shadow alone
+    # (where the eye sees the cut-out's edge, a pixel's facet hangs on the texture's 8-bit filtering).
+    sheet = make_primitive("plane", subdivisions=2, size=1.8).transformed(affine(np.diag([1.0, -1.0, -1.0]),
+                                                                                 (0.2, 0.3, 0.3)))
+    # The cut-off is not 0.5, which bilinear filtering of a 0-or-1 checker meets along whole texel edges.
+    material = dataclasses.replace(MATERIAL, alpha_mode=alpha_mode, alpha_cutoff=0.45, double_sided=False)
+    return scene.replace(objects=(Object(sheet, material=material, texture=texture), scene.objects[1]))
+
+
+def test_a_masks_holes_let_the_light_through(renderer):
+    """A cut-out casts the shadow of its texels, not of its sheet: the shadow pass discards the mask's holes as
+    the picture does, against the reference's shadow rays, which pass through them."""
+    cut = _cut_out_scene("mask")
+    stats, frame, ref, disagree, shadowed, judged = compare_shadowed(renderer, cut, "phong", min_covered=10000)
+    # Measured: 122 of 16,840 pixels (0.72 %: the holes' boundaries are long), at most 3 steps from a boundary,
+    # about two map texels (1.5 px each here), where the rounded holes' curves meet the map's texels.
+    assert stats["disagree"] <= 2 * PHONG_DISAGREE_SHARE * stats["judged"], stats
+    band = distance_to(_boundary(shadowed, judged), disagree)
+    assert band <= PHONG_BAND + 1, f"pixels {band} px from any shadow boundary disagree about visibility"
+    # the checker's shadow: about half the opaque sheet's, on the floor
+    full = renderer.render_frame(_cut_out_scene("opaque"), "phong", shadow=True).shadow[1]
+    holes = renderer.render_frame(cut, "phong", shadow=True).shadow[1]
+    floor = (frame.face >= 0) & (frame.face >= cut.objects[0].n_faces)
+    share = ((holes == 2) & floor).sum() / max(((full == 2) & floor).sum(), 1)
+    assert 0.2 < share < 0.8, share  # measured 0.66
+
+
 def test_no_shadow_code_without_shadows(renderer):
     """A light without shadows: the same key and picture as before shadows existed, and no shadow pass."""
     from shadeview.variants import key_for
