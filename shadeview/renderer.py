@@ -342,16 +342,8 @@ class Renderer:
             shared = {"u_mvp": view.mvp.T, **technique.uniforms(key, scene, view.origin, eye, material),
                       "u_offset": obj.extent.center - view.origin}
             shared = {k: v for k, v in shared.items() if k in prog.uniforms}  # the lighting is compiled out
-            if obj.texture is not None and "u_texture" in prog.uniforms:
-                self._gpu_texture(obj.texture, scene.srgb, alpha=key.texture_alpha).use(0)
-                prog.set_sampler("u_texture", 0)
-            if obj.normal_map is not None and "u_normal_map" in prog.uniforms:
-                self._gpu_texture(obj.normal_map, srgb=False).use(1)
-                prog.set_sampler("u_normal_map", 1)
-                shared["u_normal_scale"] = np.array(float(obj.normal_scale))
-            if obj.emission_map is not None and "u_emission_map" in prog.uniforms:
-                self._gpu_texture(obj.emission_map, scene.srgb).use(2)
-                prog.set_sampler("u_emission_map", 2)
+            self._bind_pictures(prog, scene, shared, obj.texture, key.texture_alpha, obj.normal_map,
+                                obj.normal_scale, obj.emission_map)
             fbo = self._target("probe", 2, 2)
             fbo.use()
             x0, y0 = x - x % 2, y - y % 2
@@ -533,9 +525,7 @@ class Renderer:
                           **alpha_uniforms(prog.key, scene.material_of(obj))}
                 if prog.key.offset:
                     values["u_offset"] = obj.extent.center - view.origin
-                if prog.key.texture:  # a cut-out's texture, for its holes
-                    self._gpu_texture(obj.texture, scene.srgb, alpha=True).use(0)
-                    prog.set_sampler("u_texture", 0)
+                self._bind_pictures(prog, scene, values, obj.texture, alpha=True)  # a cut-out's, for its holes
                 prog.set_uniforms(values)
                 self._render(prog, gpu, [obj], ("a_pos", "a_uv", "a_uv2") if prog.key.texture else ("a_pos",), "smooth")
             self.shadow_passes += 1
@@ -710,18 +700,8 @@ class Renderer:
             shared = {k: v for k, v in shared.items() if k in prog.uniforms}
         if mask is not None:
             shared.update(mask)
-        # A picture the compiler dropped (the surface colour multiplies 0: no light, an unlit kd of 0) has no
-        # sampler to bind: binding it anyway was a ShaderError.
-        if texture is not None and "u_texture" in prog.uniforms:
-            self._gpu_texture(texture, scene.srgb, alpha=getattr(key, "texture_alpha", False)).use(0)
-            prog.set_sampler("u_texture", 0)
-        if normal_map is not None and "u_normal_map" in prog.uniforms:
-            self._gpu_texture(normal_map, srgb=False).use(1)
-            prog.set_sampler("u_normal_map", 1)
-            shared["u_normal_scale"] = np.array(float(normal_scale))
-        if emission_map is not None and "u_emission_map" in prog.uniforms:
-            self._gpu_texture(emission_map, scene.srgb).use(2)
-            prog.set_sampler("u_emission_map", 2)
+        self._bind_pictures(prog, scene, shared, texture, getattr(key, "texture_alpha", False), normal_map,
+                            normal_scale, emission_map)
         if "u_shadow_map" in prog.uniforms:
             atlas = self._shadow
             atlas.texture.use(3)
@@ -741,6 +721,22 @@ class Renderer:
             elif offset:
                 prog.write("u_offset", shared["u_offset"])
             self.draw_calls += self._render(prog, gpu, batch, technique.attributes, technique.layout)
+
+    def _bind_pictures(self, prog, scene: Scene, shared: dict, texture, alpha: bool, normal_map=None,
+                       normal_scale: float = 1.0, emission_map=None) -> None:
+        """An object's pictures on their units, for the samplers ``prog`` has (the normal map's scale into
+        ``shared``). A picture the compiler dropped (the surface colour multiplies 0: no light, an unlit kd of
+        0) has no sampler to bind: binding it anyway was a ShaderError."""
+        if texture is not None and "u_texture" in prog.uniforms:
+            self._gpu_texture(texture, scene.srgb, alpha=alpha).use(0)
+            prog.set_sampler("u_texture", 0)
+        if normal_map is not None and "u_normal_map" in prog.uniforms:
+            self._gpu_texture(normal_map, srgb=False).use(1)
+            prog.set_sampler("u_normal_map", 1)
+            shared["u_normal_scale"] = np.array(float(normal_scale))
+        if emission_map is not None and "u_emission_map" in prog.uniforms:
+            self._gpu_texture(emission_map, scene.srgb).use(2)
+            prog.set_sampler("u_emission_map", 2)
 
     def _render(self, prog, gpu: GpuMesh, batch: list[Object], attributes: tuple[str, ...], layout: str) -> int:
         """Draw the mesh of the objects of ``batch`` (one uninstanced object, or objects with instances that
@@ -840,9 +836,7 @@ class Renderer:
                 uniforms["u_offset"] = obj.extent.center - view.origin
                 if stage == "face_id":  # facets numbered across the objects, in their order
                     uniforms["u_face_base"] = np.array(float(bases[index]))
-            if prog.key.texture:
-                self._gpu_texture(obj.texture, scene.srgb, alpha=True).use(0)
-                prog.set_sampler("u_texture", 0)
+            self._bind_pictures(prog, scene, uniforms, obj.texture, alpha=True)  # a cut-out's, for its holes
             prog.set_uniforms({**uniforms, **alpha_uniforms(prog.key, material)})
             names = (*attributes, "a_uv", "a_uv2") if prog.key.texture else attributes  # bound where it reads them
             self._render(prog, gpu, [obj], names, "flat" if flat else "smooth")
