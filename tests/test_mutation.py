@@ -1,5 +1,5 @@
 """The mutation check as part of the suite: every planted bug of tests/mutation.py
-must fail the repository's tests. About two and a half minutes on two cores;
+must fail the repository's tests. About nine minutes on two cores;
 SHADEVIEW_SKIP_MUTATION=1 skips it for a quick local run, except under
 SHADEVIEW_TEST_STRICT=1 (CI), where it always runs."""
 
