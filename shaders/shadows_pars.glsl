@@ -140,14 +140,16 @@ float visibility_spot(int i, vec3 P, float ndotl) {
 #endif
 
 #if INTERPOLATED_SHADOWS && defined(SHADOW_COORDS_WRITE)
-// The vertex stage's half (phong.vert): each one-view light's coordinates of P. A light without shadows,
-// or a spot drawn as a cube, gets view 0's, which its fragments never read.
+// The vertex stage's half (phong.vert): each one-view light's coordinates of P. A light without shadows
+// gets none (its fragments never read them); a spot drawn as a cube gets its first face's, also unread.
 void pass_shadow_coords(vec3 P) {
 #if DIR_SHADOWS
-    for (int i = 0; i < NUM_DIR_LIGHTS; i++) v_dir_shadow[i] = shadow_coords(max(u_dir_shadow_view[i], 0), P);
+    for (int i = 0; i < NUM_DIR_LIGHTS; i++)
+        if (((DIR_SHADOWS >> i) & 1) != 0) v_dir_shadow[i] = shadow_coords(max(u_dir_shadow_view[i], 0), P);
 #endif
 #if SPOT_SHADOWS
-    for (int i = 0; i < NUM_SPOT_LIGHTS; i++) v_spot_shadow[i] = shadow_coords(max(u_spot_shadow_view[i], 0), P);
+    for (int i = 0; i < NUM_SPOT_LIGHTS; i++)
+        if (((SPOT_SHADOWS >> i) & 1) != 0) v_spot_shadow[i] = shadow_coords(max(u_spot_shadow_view[i], 0), P);
 #endif
 }
 #endif

@@ -230,7 +230,7 @@ def _holes(scene: Scene):
             vertices = mesh.faces[face - owner[0]]
             uvs = mesh.uvs2 if texture.uv_set == 1 else mesh.uvs
             uv = barycentric(mesh.positions[vertices].astype(np.float64), point) @ uvs[vertices]
-            opacity *= float(alpha_at(texture, uv))
+            opacity *= float(alpha_at(texture, uv, srgb=scene.srgb))
         return opacity < float(material.alpha_cutoff)
 
     return hole

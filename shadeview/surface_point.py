@@ -145,9 +145,7 @@ def occluded(positions: np.ndarray, faces: np.ndarray, origin, direction, t_max:
     start = 0
     for t in ray_distances(positions, faces, o, d):
         hits = np.flatnonzero((t > eps) & (t < t_max))
-        if hole is None and len(hits):
-            return True
-        if any(not hole(start + f, o + t[f] * d) for f in hits):
+        if len(hits) and (hole is None or not all(hole(start + f, o + t[f] * d) for f in hits)):
             return True
         start += len(t)
     return False

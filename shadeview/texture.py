@@ -146,10 +146,11 @@ def sample(texture: Texture, uv, *, decode: bool) -> np.ndarray:
     return _linear(texture, img, uv)
 
 
-def alpha_at(texture: Texture, uv) -> np.ndarray:
-    """The opacity (linear, as its 8 bits store it) under the GL's LINEAR filter on level 0 at uv (..., 2):
-    where the inspector's shadow ray meets a mask."""
-    return _linear(texture, texture.alpha[::-1, :, None].astype(np.float64) / 255.0, uv)[..., 0]
+def alpha_at(texture: Texture, uv, *, srgb: bool) -> np.ndarray:
+    """The opacity (linear) under the GL's LINEAR filter on level 0 at uv (..., 2): where the inspector's shadow
+    ray meets a mask. As the renderer uploads it: 8 bits beside sRGB texels (``srgb``), else half floats."""
+    a = texture.alpha[::-1, :, None].astype(np.float64) / 255.0
+    return _linear(texture, a if srgb else a.astype(np.float16).astype(np.float64), uv)[..., 0]
 
 
 def _linear(texture: Texture, img: np.ndarray, uv) -> np.ndarray:
