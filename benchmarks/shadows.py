@@ -2,7 +2,7 @@
 without shadows, and a frame after a camera-only change (the shadow map kept), in each shading model,
 interleaved, medians.
 
-    python benchmarks/shadows.py [-o benchmarks] [--frames 15]
+    python benchmarks/shadows.py [-o benchmarks] [--frames 15] [--commands 5]
 
 writes shadows.md (llvmpipe on this machine; goals: ≤ 1.3× with shadows, ≤ 1.1× after a camera move).
 """
@@ -13,13 +13,16 @@ import argparse
 import contextlib
 import dataclasses
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 from shadeview import AmbientLight, Camera, DirectionalLight, Scene, load_mesh, shadows
-from shadeview.renderer import Renderer
+from shadeview.renderer import Renderer, view_for
 
 BUNNY = Path(__file__).resolve().parent.parent.parent / "shared" / "meshes" / "stanford-bunny.obj"
 SMALL_TILE = 256
@@ -42,10 +45,44 @@ def _tile_cap(size: int | None):
         shadows.MAX_TILE = cap
 
 
+def _pass_alone(rnd: Renderer, scene: Scene, frames: int) -> dict[int, float]:
+    """Median ms of the shadow pass by itself, at the frame's tile and at a 64² one: what a pass costs whatever
+    its size (every facet set up once more). The renderer's own pass, its kept atlas forgotten each time."""
+    view = view_for(scene, 1920, 1080)
+    sizes = {shadows.tile_size(1920, 1080, False): None, 64: 64}
+    times = {size: [] for size in sizes}
+    with rnd.current():
+        for _ in range(frames):
+            for size, cap in sizes.items():
+                with _tile_cap(cap):
+                    rnd._shadow_maps(scene, view)  # at this size, outside the timing
+                    rnd._shadow.lights = None  # forgotten: the next call draws the pass again
+                    rnd.ctx.finish()
+                    t = time.perf_counter()
+                    rnd._shadow_maps(scene, view)
+                    rnd.ctx.finish()
+                    times[size].append(time.perf_counter() - t)
+    return {size: statistics.median(ts) * 1e3 for size, ts in times.items()}
+
+
+def _whole_commands(runs: int) -> dict[str, list[float]]:
+    times = {"without shadows": [], "with --shadows": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(runs):
+            for name, extra in (("without shadows", []), ("with --shadows", ["--shadows"])):
+                cmd = [sys.executable, "-m", "shadeview", "render", str(BUNNY), "--size", "1920x1080", *extra,
+                       "-o", str(Path(tmp) / "out.png")]
+                t = time.perf_counter()
+                subprocess.run(cmd, check=True, capture_output=True)
+                times[name].append(time.perf_counter() - t)
+    return times
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("-o", "--output", default=str(Path(__file__).resolve().parent))
     ap.add_argument("--frames", type=int, default=15)
+    ap.add_argument("--commands", type=int, default=5, help="runs of the whole command, with and without shadows")
     args = ap.parse_args()
     mesh = load_mesh(str(BUNNY))
     c, r = mesh.center, mesh.radius
@@ -79,9 +116,11 @@ def main() -> None:
                         passes[(case, frame)] = rnd.shadow_passes - before
         info = renderers[cases[0]].info
         tile = renderers[cases[0]]._shadow.size
+        pass_ms = _pass_alone(renderers[cases[0]], base, args.frames)
     finally:
         for rnd in renderers.values():
             rnd.close()
+    commands = _whole_commands(args.commands)
     lines = ["# Cast shadows: what they cost", "",
              f"The Stanford bunny ({mesh.n_faces:,} faces), 1920×1080, 8-bit output (`render_image`), one "
              f"directional light; {args.frames} frames of each, all interleaved; medians. {info.get('renderer', '')}, "
@@ -99,6 +138,15 @@ def main() -> None:
             ratio = ms / (statistics.median(times[(case, AGAINST[frame])]) * 1e3)
             lines.append(f"| {model} | {frame} | {ms:.1f} | {ratio:.2f}× | {GOALS.get(frame, '')} | "
                          f"{passes[(case, frame)]} |")
+    lines += ["", "The shadow pass alone (the atlas cleared and drawn, the GL finished; Phong's renderer above), against "
+              "its tile's size:", "", "| tile | median ms |", "|---|---|"]
+    lines += [f"| {size}² | {ms:.1f} |" for size, ms in pass_ms.items()]
+    lines += ["", f"A still through the whole command (`shadeview render stanford-bunny.obj --size 1920x1080`, a new "
+              f"process each: start, load, compile, draw, PNG), {args.commands} runs of each, interleaved:", "",
+              "| command | median s | × without |", "|---|---|---|"]
+    for name, ts in commands.items():
+        ratio = statistics.median(ts) / statistics.median(commands["without shadows"])
+        lines.append(f"| {name} | {statistics.median(ts):.2f} | {ratio:.2f}× |")
     out = Path(args.output) / "shadows.md"
     out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

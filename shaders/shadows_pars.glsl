@@ -23,7 +23,7 @@
 // coordinates are written by the vertex stage and interpolated for the fragment stage. A directional
 // light's view, or a spot's one perspective map, maps P to clip x, y, w and a depth that are all affine
 // in P, so perspective-correct interpolation hands each fragment what its own P gives, up to rounding,
-// and the fragment is spared a matrix product per light (benchmarks/shadows.md). Only while the lights
+// and the fragment is spared a matrix product per light. Only while the lights
 // are few enough that the program stays within GL 3.3's 60 varying components; past that, every
 // fragment computes them. Cube views (point lights, wide spots) pick their face per fragment.
 #define SHADOW_COORDS_MAX 6
