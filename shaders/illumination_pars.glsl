@@ -70,6 +70,19 @@ float spot_cone(float cos_g, float cos_cutoff, float cos_inner, float exponent) 
 }
 #endif
 
+#if NUM_SPOT_LIGHTS > 0 && SPOT_GLTF
+// f_spot of a spot whose falloff is glTF's (KHR_lights_punctual's reference code): t squared, t rising
+// linearly in cos g from the cutoff to the inner cone, the denominator floored at 0.001 as there.
+float spot_cone_gltf(float cos_g, float cos_cutoff, float cos_inner, float exponent) {
+    float f = 1.0;
+#if SPOT_EXPONENT
+    f *= phong_power(cos_g, exponent);
+#endif
+    float t = clamp((cos_g - cos_cutoff) / max(0.001, cos_inner - cos_cutoff), 0.0, 1.0);
+    return f * t * t;
+}
+#endif
+
 #if HAS_ATTENUATION
 float attenuation(vec3 att, float d) {
     float denom = 0.0;
@@ -88,6 +101,16 @@ float attenuation(vec3 att, float d) {
     // inf * 0 = NaN. The floor must be a normal float: llvmpipe flushes
     // denormals (1e-38 is one) to zero, which the stress suite caught.
     return 1.0 / max(denom, 1e-30);
+}
+#endif
+
+#if ATT_RANGE
+// glTF's range window, which f_att multiplies: clamp(1 - (d/range)^4, 0, 1), 0 from d = range on, as
+// KHR_lights_punctual recommends; range 0 is a light without one.
+float range_window(float range, float d) {
+    if (range <= 0.0) return 1.0;
+    float x = d / range;
+    return clamp(1.0 - x * x * x * x, 0.0, 1.0);
 }
 #endif
 
@@ -129,6 +152,9 @@ void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
 #if HAS_ATTENUATION
         f = attenuation(u_point_att[i], d);
 #endif
+#if ATT_RANGE
+        f *= range_window(u_point_range[i], d);
+#endif
 #if POINT_SHADOWS
         f *= visibility_point(i, P, dot(N, L));
 #endif
@@ -141,9 +167,18 @@ void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
         vec3 L = towards(u_spot_pos[i], P, d);
         float cos_g = dot(-L, u_spot_dir[i]);
         if (cos_g < u_spot_cos_cutoff[i]) continue;
+#if SPOT_GLTF
+        float f = u_spot_gltf[i] > 0.5
+            ? spot_cone_gltf(cos_g, u_spot_cos_cutoff[i], SPOT_COS_INNER(i), SPOT_EXPONENT_OF(i))
+            : spot_cone(cos_g, u_spot_cos_cutoff[i], SPOT_COS_INNER(i), SPOT_EXPONENT_OF(i));
+#else
         float f = spot_cone(cos_g, u_spot_cos_cutoff[i], SPOT_COS_INNER(i), SPOT_EXPONENT_OF(i));
+#endif
 #if HAS_ATTENUATION
         f *= attenuation(u_spot_att[i], d);
+#endif
+#if ATT_RANGE
+        f *= range_window(u_spot_range[i], d);
 #endif
 #if SPOT_SHADOWS
         f *= visibility_spot(i, P, dot(N, L));

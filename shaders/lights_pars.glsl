@@ -1,6 +1,7 @@
 // Light and material uniforms, declared only for the light types a variant has.
 // Reads: NUM_DIR_LIGHTS, NUM_POINT_LIGHTS, NUM_SPOT_LIGHTS, HAS_AMBIENT,
-//        HAS_SPECULAR, ATT_*, SPOT_SMOOTH, SPOT_EXPONENT (all default to 0).
+//        HAS_SPECULAR, ATT_* (ATT_RANGE: glTF's range window), SPOT_SMOOTH, SPOT_EXPONENT,
+//        SPOT_GLTF (some spot has glTF's falloff) (all default to 0).
 // Positions are relative to the mesh centre, so float32 keeps its precision
 // for a mesh placed far from the world origin.
 #pragma once
@@ -35,6 +36,12 @@
 #ifndef SPOT_EXPONENT
 #define SPOT_EXPONENT 0
 #endif
+#ifndef ATT_RANGE
+#define ATT_RANGE 0
+#endif
+#ifndef SPOT_GLTF
+#define SPOT_GLTF 0
+#endif
 
 #define NUM_DIRECT_LIGHTS (NUM_DIR_LIGHTS + NUM_POINT_LIGHTS + NUM_SPOT_LIGHTS)
 #define HAS_ATTENUATION (ATT_CONSTANT + ATT_LINEAR + ATT_QUADRATIC > 0)
@@ -62,6 +69,9 @@ uniform vec3 u_point_I[NUM_POINT_LIGHTS];
 #if HAS_ATTENUATION
 uniform vec3 u_point_att[NUM_POINT_LIGHTS];  // constant, linear, quadratic
 #endif
+#if ATT_RANGE
+uniform float u_point_range[NUM_POINT_LIGHTS];  // 0: no window
+#endif
 #endif
 
 #if NUM_SPOT_LIGHTS > 0
@@ -83,5 +93,11 @@ uniform float u_spot_exponent[NUM_SPOT_LIGHTS];
 #endif
 #if HAS_ATTENUATION
 uniform vec3 u_spot_att[NUM_SPOT_LIGHTS];
+#endif
+#if ATT_RANGE
+uniform float u_spot_range[NUM_SPOT_LIGHTS];
+#endif
+#if SPOT_GLTF
+uniform float u_spot_gltf[NUM_SPOT_LIGHTS];  // 1: this spot's falloff is glTF's, 0: smoothstep
 #endif
 #endif

@@ -25,7 +25,8 @@ def _inline_png(scene) -> bytes:
 
 # The data model never imports upward: the file readers and the notebook's picture reach it from here.
 _scene.wire(load_scene=_scene_file.load_scene, scene_from_dict=_scene_file.scene_from_dict,
-            mesh_file_objects=_scene_file.mesh_file_objects, inline_png=_inline_png)
+            mesh_file_objects=_scene_file.mesh_file_objects, mesh_file_lights=_scene_file.mesh_file_lights,
+            inline_png=_inline_png)
 
 _moved.install()  # shadeview.renderer, shadeview.loaders, ...: the old paths, with a DeprecationWarning
 

@@ -200,6 +200,8 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
             L = _unit(D)
             c, l, q = light.attenuation
             f = 1.0 / (c + l * dist + q * dist**2)
+            if getattr(light, "range", None) is not None:  # KHR_lights_punctual's window
+                f = f * np.clip(1 - (dist / light.range) ** 4, 0, 1)
             if light.type == "spot":
                 axis = np.asarray(light.direction, float)
                 cos_g = np.sum(-L * axis / np.linalg.norm(axis), axis=-1)
@@ -209,7 +211,10 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
                 spot = np.where(cos_g >= cc, 1.0, 0.0)
                 if light.exponent:
                     spot = spot * np.maximum(cos_g, 0) ** light.exponent
-                if ci > cc:
+                if getattr(light, "falloff", "smoothstep") == "gltf":  # the extension's reference code
+                    x = np.clip((cos_g - cc) / max(0.001, ci - cc), 0, 1)
+                    spot = spot * x * x
+                elif ci > cc:
                     x = np.clip((cos_g - cc) / (ci - cc), 0, 1)
                     spot = spot * x * x * (3 - 2 * x)
                 f = f * spot
@@ -223,6 +228,24 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
         I = I + np.where(lit[..., None], f[..., None] * kd * Ip * np.maximum(ndotl, 0)[..., None], 0.0)
         S = S + np.where(lit[..., None], f[..., None] * ks * Ip * spec[..., None], 0.0)
     return I, S
+
+
+def exposed(img, render):
+    """``render.exposure`` times the lit picture, then ``render.tone_map`` (Khronos PBR Neutral, from its
+    specification's formulas), as the shader does before its clamp."""
+    img = img * getattr(render, "exposure", 1.0)
+    if getattr(render, "tone_map", "none") != "khronos_neutral":
+        return img
+    ks, kd, f90 = 0.8 - 0.04, 0.15, 0.04
+    x = img.min(axis=-1, keepdims=True)
+    f = np.where(x <= 2 * f90, x - x * x / (4 * f90), f90)
+    c = img - f
+    p = c.max(axis=-1, keepdims=True)
+    pn = 1 - (1 - ks) ** 2 / (p + 1 - 2 * ks)
+    g = 1 / (kd * (p - pn) + 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        compressed = c * (pn / p) * g + pn * (1 - g)
+    return np.where(p <= ks, c, compressed)
 
 
 def managed(scene) -> bool:
@@ -485,6 +508,7 @@ def _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, f
                                        decode=managed(scene))
                 shaded = shaded - ke + ke * glow
             img = np.where(mine[..., None], shaded, img)
+    img = exposed(img, scene.render)
     if clamp:  # one clamp, then a colour-managed scene's output encoding: each layer before it is blended
         img = np.clip(img, 0, 1)
         if managed(scene):

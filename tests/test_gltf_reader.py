@@ -242,12 +242,12 @@ def test_extensions_required_are_refused_unless_implemented_and_ignored_ones_war
     with pytest.raises(MeshError, match="needs VENDOR_made_up"):
         load_parts(g.write_gltf(tmp_path / "r.gltf"))
     del g.doc["extensionsRequired"]
-    g.doc["extensionsUsed"] = ["KHR_lights_punctual", "KHR_materials_sheen", "KHR_texture_transform"]
+    g.doc["extensionsUsed"] = ["EXT_lights_image_based", "KHR_materials_sheen", "KHR_texture_transform"]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         load_parts(g.write_gltf(tmp_path / "u.gltf"))
     (w,) = [str(w.message) for w in caught if issubclass(w.category, ShadeviewWarning)]
-    assert "KHR_lights_punctual, KHR_materials_sheen" in w and "KHR_texture_transform" not in w
+    assert "EXT_lights_image_based, KHR_materials_sheen" in w and "KHR_texture_transform" not in w
 
 
 def test_every_extension_of_the_table_is_on_the_shading_page():
@@ -351,11 +351,11 @@ def test_an_ignored_extension_renders_with_one_warning_line(tmp_path):
     import sys
 
     g = square_file()
-    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "KHR_lights_punctual"]
+    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "EXT_lights_image_based"]
     path = g.write_glb(tmp_path / "coat.glb")
     r = subprocess.run([sys.executable, "-m", "shadeview", "render", str(path), "-o", "out.png", "--size", "32x32"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     (line,) = [x for x in r.stderr.splitlines() if x.strip()]
-    assert line.startswith("shadeview: warning: ") and "KHR_lights_punctual, KHR_materials_clearcoat" in line
+    assert line.startswith("shadeview: warning: ") and "EXT_lights_image_based, KHR_materials_clearcoat" in line
     assert (tmp_path / "out.png").exists()

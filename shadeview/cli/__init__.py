@@ -19,6 +19,7 @@ from shadeview.batch import MAX_JOBS
 from shadeview.cli.lesson import cmd_explain, cmd_slides
 from shadeview.cli.options import (EXIT_USAGE, Parser, add_deck_parser, add_normals_options, add_samples_option,
                                    add_set_option, add_slide_options, define_type, pixel_type, size_type)
+from shadeview.cli.options import add_exposure_options
 from shadeview.cli.render import cmd_render, turntable_scene
 from shadeview.cli.tools import cmd_batch, cmd_bench, cmd_doctor, cmd_serve, cmd_shader, cmd_view
 from shadeview.core.errors import ShadeviewError, ShadeviewWarning
@@ -64,6 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "(a scene file says shadows = true per light)")
     add_slide_options(r)
     add_set_option(r)
+    add_exposure_options(r)
     v = sub.add_parser("view", help="open the interactive viewer (needs a display)")
     v.add_argument("input", help="a scene (.toml, .json), a mesh file or slide:NAME")
     v.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
@@ -121,6 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "and V in the plane of N and L with θ and α, for its first direct light facing the point (the "
                     "inspector's)")
     add_set_option(ex)
+    add_exposure_options(ex)
     ex.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     add_normals_options(ex)
     sh = sub.add_parser("shader", help="print an assembled shader variant with its #line map, for writing a "

@@ -1,5 +1,5 @@
-"""What a command opens: a scene file, a mesh file or ``slide:NAME``, with ``--set``, ``--shadows`` and
-``--camera`` applied, and the progress line of a slow load."""
+"""What a command opens: a scene file, a mesh file or ``slide:NAME``, with ``--set``, ``--exposure``,
+``--tone-map``, ``--shadows`` and ``--camera`` applied, and the progress line of a slow load."""
 
 from __future__ import annotations
 
@@ -30,6 +30,11 @@ def load_input(args):
         from shadeview.io.overrides import apply
 
         scene = apply(scene, args.set)
+    exposure, tone_map = getattr(args, "exposure", None), getattr(args, "tone_map", None)
+    if exposure is not None or tone_map is not None:
+        render = scene.render
+        scene = scene.replace(render=dataclasses.replace(render, exposure=render.exposure if exposure is None else exposure,
+                                                         tone_map=tone_map or render.tone_map))
     if getattr(args, "shadows", False):
         scene = scene.replace(lights=tuple(dataclasses.replace(light, shadows=True) if light.type != "ambient" else light
                                            for light in scene.lights))

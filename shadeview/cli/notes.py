@@ -20,6 +20,12 @@ def note_samples(renderer, scene) -> None:
         print(f"shadeview: note: {want} samples asked, this GL draws at most {got}", file=sys.stderr)
 
 
+def note_lights(scene) -> None:
+    """Where a mesh file holds lights of its own (glTF's KHR_lights_punctual), which lights the picture has."""
+    if scene.lights_note:
+        note(f"lights: {scene.lights_note}")
+
+
 def note_idle_flags(args, scene) -> None:
     """A flag of ``render`` that changes nothing in this picture says why, one line each on stderr."""
     if args.shading and (args.compare or args.profile is not None):

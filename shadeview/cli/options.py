@@ -66,6 +66,25 @@ def add_samples_option(parser) -> None:
                              "else 1 on a software GL, 4 on a GPU)")
 
 
+def exposure_type(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number such as 0.5, got {text!r}") from None
+    if not (value > 0.0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def add_exposure_options(parser) -> None:
+    """--exposure and --tone-map: render.exposure and render.tone_map, applied before the clamp."""
+    parser.add_argument("--exposure", type=exposure_type, metavar="X", help="scale the lit picture by X before the "
+                        "clamp (default: the scene's render.exposure, 1): a glTF file's lights are in lux and candela")
+    parser.add_argument("--tone-map", choices=("none", "khronos_neutral"), help="then map it into [0, 1]: "
+                        "khronos_neutral is Khronos PBR Neutral, the glTF sample viewer's (default: the scene's "
+                        "render.tone_map, none)")
+
+
 def add_normals_options(parser) -> None:
     """--normals and --crease, which every command that opens a bare mesh file takes."""
     from shadeview.model.mesh import NORMAL_MODES

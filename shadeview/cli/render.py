@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from shadeview.cli.inputs import file_camera, load_input
-from shadeview.cli.notes import note_idle_flags, note_no_cast_shadow, note_samples
+from shadeview.cli.notes import note_idle_flags, note_lights, note_no_cast_shadow, note_samples
 from shadeview.core.errors import ShadeviewError
 
 
@@ -40,6 +40,7 @@ def cmd_render(args) -> int:
         raise ShadeviewError(f"--profile: row {args.profile} is outside the picture's rows 0 to "
                              f"{scene.render.height - 1}")
     note_idle_flags(args, scene)
+    note_lights(scene)
     with Renderer(backend=args.backend) as renderer:
         note_samples(renderer, scene)
         note_no_cast_shadow(args, renderer, scene)

@@ -51,6 +51,8 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
     u: dict[str, np.ndarray] = alpha_uniforms(key, m)
     if key.emission:
         u["u_emission"] = np.array(m.ke)
+    if getattr(key, "exposure", False):
+        u["u_exposure"] = np.array(float(scene.render.exposure))
     if m.unlit:
         if key.ambient:
             u["u_ambient"] = np.array(m.kd)
@@ -75,6 +77,8 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
         u["u_point_I"] = np.array([l.intensity for l in points])
         if att:
             u["u_point_att"] = np.array([l.attenuation for l in points])
+        if getattr(key, "att_range", False):  # 0: this light has no window
+            u["u_point_range"] = np.array([l.range or 0.0 for l in points])
     if spots:
         u["u_spot_pos"] = np.array([l.position for l in spots]) - origin
         u["u_spot_dir"] = np.array([_unit(l.direction) for l in spots])
@@ -86,6 +90,10 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
             u["u_spot_exponent"] = np.array([l.exponent for l in spots])
         if att:
             u["u_spot_att"] = np.array([l.attenuation for l in spots])
+        if getattr(key, "att_range", False):
+            u["u_spot_range"] = np.array([l.range or 0.0 for l in spots])
+        if getattr(key, "spot_gltf", False):
+            u["u_spot_gltf"] = np.array([float(l.falloff == "gltf") for l in spots])
     return u
 
 

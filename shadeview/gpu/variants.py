@@ -33,6 +33,8 @@ UNLIT_PROGRAMS = {
 # A per-pixel model's other passes (a key's ``probe`` and ``shadow_mask``): the model's vertex stage, which
 # hands on the point and the normal, and a fragment entry of their own.
 PASS_FRAGMENTS = {"probe": "probe.frag", "shadow_mask": "shadow_mask.frag"}
+# render.tone_map as output_frag.glsl's TONE_MAP define.
+TONE_MAP_CODES = {"none": 0, "khronos_neutral": 1}
 
 @dataclass(frozen=True)
 class VariantKey:
@@ -48,6 +50,11 @@ class VariantKey:
     att_quadratic: bool = False
     spot_smooth: bool = False  # some spot light has inner < cutoff
     spot_exponent: bool = False
+    # Absent from the defines while off, so the programs of scenes without them are the same text as before:
+    att_range: bool = False  # some point/spot light has a range window (glTF's)
+    spot_gltf: bool = False  # some spot light has falloff "gltf" (per light: u_spot_gltf)
+    exposure: bool = False  # render.exposure != 1 (u_exposure)
+    tone_map: int = 0  # render.tone_map: 0 none, 1 khronos_neutral
     clamp: bool = True
     srgb: bool = False
     flip_y: bool = True  # offscreen frames are drawn upside down so the readback needs no flip
@@ -113,6 +120,10 @@ class VariantKey:
                 SPOT_SMOOTH=int(self.spot_smooth),
                 SPOT_EXPONENT=int(self.spot_exponent),
             )
+            for name, on in (("ATT_RANGE", self.att_range), ("SPOT_GLTF", self.spot_gltf),
+                             ("EXPOSURE", self.exposure), ("TONE_MAP", self.tone_map)):
+                if on:
+                    d[name] = int(on)
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
                      NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
                      HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture),
@@ -186,8 +197,13 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         att_constant=any(l.attenuation[0] != 1.0 for l in attenuated),
         att_linear=any(l.attenuation[1] != 0.0 for l in attenuated),
         att_quadratic=any(l.attenuation[2] != 0.0 for l in attenuated),
-        spot_smooth=any(l.inner_deg < l.cutoff for l in spots),
+        # A gltf falloff reads cos inner whatever the angles (an inner equal to the cutoff is a 0.001-wide edge).
+        spot_smooth=any(l.inner_deg < l.cutoff or l.falloff == "gltf" for l in spots),
         spot_exponent=any(l.exponent != 0.0 for l in spots),
+        att_range=any(l.range is not None for l in attenuated),
+        spot_gltf=any(l.falloff == "gltf" for l in spots),
+        exposure=scene.render.exposure != 1.0,
+        tone_map=TONE_MAP_CODES[scene.render.tone_map],
         clamp=clamp,
         srgb=scene.srgb,
         flip_y=flip_y,

@@ -19,12 +19,12 @@ import numpy as np
 from shadeview.model import schema as S
 from shadeview.core.errors import MeshError, SceneError
 from shadeview.core.files import allowing, read_regular
-from shadeview.io.loaders import file_cameras, load_parts
+from shadeview.io.loaders import file_cameras, file_lights, load_parts
 from shadeview.model.lights import check_light_count
 from shadeview.model.mesh import NORMAL_MODES, Mesh, Part, checked_instances
 from shadeview.model.primitives import MIN_INT, PARAMETERS, make_primitive
-from shadeview.model.scene import (CAMERA_FIELDS, RENDER_FIELDS, Camera, Object, RenderSettings, Scene, bounds_of,
-    check_camera, default_camera, default_lights, light_from_table, material_from_keys)
+from shadeview.model.scene import (CAMERA_FIELDS, RENDER_FIELDS, AmbientLight, Camera, Object, RenderSettings, Scene,
+    bounds_of, check_camera, default_camera, default_lights, file_lights_note, light_from_table, material_from_keys)
 from shadeview.model.texture import WRAPS, Texture
 
 
@@ -57,6 +57,11 @@ def scene_from_dict(data: dict, source: str = "<dict>", base_dir: str = ".") -> 
 def mesh_file_objects(path: str | os.PathLike, normals: str = "auto", crease="auto") -> tuple[Object, ...]:
     """A mesh file's objects, one per part, with what the file says of each (``Scene.from_mesh``)."""
     return objects_from_parts(load_parts(path, normals=normals, crease=crease), {})
+
+
+def mesh_file_lights(path: str | os.PathLike) -> tuple:
+    """A mesh file's own lights (glTF's KHR_lights_punctual), placed in world coordinates (``Scene.from_mesh``)."""
+    return tuple(file_lights(path))
 
 
 def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = "") -> tuple[Object, ...]:
@@ -149,14 +154,52 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
     camera_path, folders = _first_mesh_path(top, base_dir)
     with allowing(folders):  # the file's cameras are read with the folders its mesh table allows
         camera = _build_camera(table("camera"), bounds, render, camera_path)
-    if top["lights"] is None:
+    placed = _mesh_file_lights(top, base_dir)
+    note = None
+    if top["lights"] is None and placed:
+        lights, note = (AmbientLight(),) + placed, file_lights_note(len(placed))
+    elif top["lights"] is None:
         lights = default_lights(bounds, camera)
     else:
         if not isinstance(top["lights"], list):
             raise S.Invalid("lights", "expected an array of tables ([[lights]])")
         lights = tuple(light_from_table(item, f"lights[{i}]") for i, item in enumerate(top["lights"]))
+        if placed:
+            note = f"the scene file's {len(lights)} (the mesh file's {len(placed)} KHR_lights_punctual lights are not used)"
     return Scene(objects=objects, material=material, lights=lights, camera=camera, render=render, source=source,
-                 caption=_caption(top["caption"]))
+                 caption=_caption(top["caption"]), lights_note=note)
+
+
+def _mesh_file_lights(top: dict, base_dir: str) -> tuple:
+    """The lights of the scene's glTF mesh files, each moved by its mesh table's transform (a table's instances
+    place copies of its geometry, not of its lights). The tables were checked when their meshes loaded."""
+    tables = [top["mesh"]] if top["mesh"] is not None else [item["mesh"] for item in top["objects"]]
+    out = []
+    for table in tables:
+        path = table.get("path")
+        if not isinstance(path, str) or not path.lower().endswith((".gltf", ".glb")):
+            continue
+        path = path if os.path.isabs(path) else os.path.join(base_dir, path)
+        with allowing(os.path.join(base_dir, f) for f in table.get("folders", ())):
+            lights = file_lights(path)
+        if "transform" in table:
+            m = np.asarray(S.matrix4(table["transform"], "mesh.transform"), dtype=np.float64)
+            lights = [_moved_light(light, m) for light in lights]
+        out += lights
+    return tuple(out)
+
+
+def _moved_light(light, m: np.ndarray):
+    """``light`` under the 4×4 ``m``: its position as a point, its direction as a direction (re-normalised)."""
+    changes = {}
+    if hasattr(light, "position"):
+        changes["position"] = tuple(float(v) for v in m[:3, :3] @ light.position + m[:3, 3])
+    if hasattr(light, "direction"):
+        d = m[:3, :3] @ np.asarray(light.direction, dtype=np.float64)
+        if not np.linalg.norm(d) > 0.0:
+            raise S.Invalid("mesh.transform", "is singular: it leaves the file's lights no direction")
+        changes["direction"] = tuple(float(v) for v in d / np.linalg.norm(d))
+    return dataclasses.replace(light, **changes)
 
 
 def _caption(value) -> dict | None:

@@ -106,6 +106,8 @@ def _incidence(light, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     c, l, q = light.attenuation
     with np.errstate(divide="ignore"):
         f_att = 1.0 / np.maximum(c + l * dist + q * dist * dist, np.finfo(np.float64).tiny)
+    if getattr(light, "range", None) is not None:  # glTF's range window
+        f_att = f_att * np.clip(1.0 - (dist / light.range) ** 4, 0.0, 1.0)
     f_spot = spot_factor(light, L) if isinstance(light, SpotLight) else ones
     return L, f_att, f_spot
 
@@ -117,7 +119,10 @@ def spot_factor(light: SpotLight, L: np.ndarray) -> np.ndarray:
     f = (cos_g >= cos_cut).astype(np.float64)
     if light.exponent:
         f *= np.maximum(cos_g, 0.0) ** light.exponent
-    if cos_in > cos_cut:  # smoothstep(cos_cut, cos_in, cos_g)
+    if light.falloff == "gltf":  # KHR_lights_punctual's t², its denominator floored at 0.001
+        t = np.clip((cos_g - cos_cut) / max(0.001, cos_in - cos_cut), 0.0, 1.0)
+        f *= t * t
+    elif cos_in > cos_cut:  # smoothstep(cos_cut, cos_in, cos_g)
         t = np.clip((cos_g - cos_cut) / (cos_in - cos_cut), 0.0, 1.0)
         f *= t * t * (3.0 - 2.0 * t)
     return f

@@ -42,6 +42,9 @@ class PointLight:
     intensity: RGB = (1.0, 1.0, 1.0)
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)  # f_att = 1/(c + l d + q d²)
     shadows: bool = False
+    # glTF's range window (KHR_lights_punctual): f_att times clamp(1 − (d/range)⁴, 0, 1), 0 from d = range on;
+    # None: no window, the classic model's f_att alone.
+    range: float | None = None
     type: str = field(default="point", init=False)
 
 
@@ -55,6 +58,10 @@ class SpotLight:
     exponent: float = 0.0
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
     shadows: bool = False
+    range: float | None = None  # as a point light's
+    # The edge between inner and cutoff: "smoothstep" of cos γ (the classic spot), or "gltf", KHR_lights_punctual's
+    # t², t = clamp((cos γ − cos cutoff) / max(0.001, cos inner − cos cutoff), 0, 1), which falls off faster.
+    falloff: str = "smoothstep"
     type: str = field(default="spot", init=False)
 
     @property
@@ -93,6 +100,8 @@ def default_lights(mesh, camera: Camera) -> tuple[Light, ...]:
 
 
 _ATTENUATION = S.vec3()
+_RANGE = S.optional(S.number(0.0, lo_open=True))
+SPOT_FALLOFFS = ("smoothstep", "gltf")
 _LIGHT_FIELDS = {
     "ambient": {"intensity": (S.rgb(), S.REQUIRED)},
     "directional": {"direction": (S.vec3(nonzero=True), S.REQUIRED), "intensity": (S.rgb(), S.REQUIRED),
@@ -102,6 +111,7 @@ _LIGHT_FIELDS = {
         "intensity": (S.rgb(), S.REQUIRED),
         "attenuation": (_ATTENUATION, (1.0, 0.0, 0.0)),
         "shadows": (S.boolean, False),
+        "range": (_RANGE, None),
     },
     "spot": {
         "position": (S.vec3(position=True), S.REQUIRED),
@@ -112,6 +122,8 @@ _LIGHT_FIELDS = {
         "exponent": (S.number(0.0), 0.0),
         "attenuation": (_ATTENUATION, (1.0, 0.0, 0.0)),
         "shadows": (S.boolean, False),
+        "range": (_RANGE, None),
+        "falloff": (S.choice(*SPOT_FALLOFFS), "smoothstep"),
     },
 }
 _LIGHT_CLASSES = {"ambient": AmbientLight, "directional": DirectionalLight, "point": PointLight, "spot": SpotLight}

@@ -43,7 +43,8 @@ _WIRED: dict = {}
 
 
 def wire(**functions) -> None:
-    """Fill the data model's hooks: ``load_scene``, ``scene_from_dict``, ``mesh_file_objects``, ``inline_png``."""
+    """Fill the data model's hooks: ``load_scene``, ``scene_from_dict``, ``mesh_file_objects``,
+    ``mesh_file_lights``, ``inline_png``."""
     _WIRED.update(functions)
 
 
@@ -53,6 +54,11 @@ def _wired(name: str):
     except KeyError:
         raise RuntimeError(f"shadeview.model.scene: {name} is not wired (import shadeview, not only its data model)") \
             from None
+
+
+def file_lights_note(n: int) -> str:
+    """The note of a scene lit by its mesh file's own lights (with the default ambient, which glTF lacks)."""
+    return f"the file's {n} (KHR_lights_punctual), with the default ambient"
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +78,10 @@ class Scene:
     objects: tuple[Object, ...] = ()
     # The sentence drawn under the picture (a scene file's ``caption``): {language: text}, "en" the default.
     caption: dict | None = None
+    # Where the lights came from, where a mesh file holds lights of its own (glTF's KHR_lights_punctual): a
+    # phrase the command line's note and the viewer's status line show, e.g. "the file's 3 (KHR_lights_punctual)";
+    # None where the file holds none.
+    lights_note: str | None = None
 
     def replace(self, **changes) -> "Scene":
         """A copy with ``changes``: the one way to copy a scene. A new ``mesh`` replaces the single
@@ -170,8 +180,15 @@ class Scene:
         render = overrides.pop("render", RenderSettings())
         camera = overrides.pop("camera", None) or default_camera(bounds, render)
         lights = overrides.pop("lights", None)
-        if lights is None:
+        file_lights = () if isinstance(mesh, Mesh) else _wired("mesh_file_lights")(mesh)
+        if lights is None and file_lights:
+            lights = (AmbientLight(),) + tuple(file_lights)
+            overrides.setdefault("lights_note", file_lights_note(len(file_lights)))
+        elif lights is None:
             lights = default_lights(bounds, camera)
+        elif file_lights:
+            overrides.setdefault("lights_note", f"the scene's own (the file's {len(file_lights)} "
+                                                "KHR_lights_punctual lights are not used)")
         return cls(objects=objects, camera=camera, lights=tuple(lights), render=render,
                    source=objects[0].mesh.source, **overrides)
 

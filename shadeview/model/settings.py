@@ -18,6 +18,7 @@ from shadeview.model import shading_models
 from shadeview.model.camera import frame_sphere
 from shadeview.model.materials import RGB
 
+TONE_MAPS = ("none", "khronos_neutral")
 MAX_SIZE = 65536  # a sanity bound; the renderer checks the context's own, smaller limit
 # A three-quarter view from +Z, 35° to the right and 30° above: no axis-aligned face is seen edge-on (the
 # cube's three visible faces have N·V of at least 0.24 at every aspect, tests/test_camera.py), and the three
@@ -54,6 +55,11 @@ class RenderSettings:
     # MSAA samples of the colour picture (1, 2, 4 or 8); None: the GL's default (Renderer.samples_for):
     # 1 on a software rasterizer, where every sample costs, 4 on a GPU. The buffers stay single-sample.
     samples: int | None = None
+    # Applied to every lit fragment before the one clamp, in this order (README "Exposure and tone mapping"): a
+    # scale, then a tone map, "none" or "khronos_neutral" (Khronos PBR Neutral, the glTF sample viewer's default),
+    # which brings the physical units of a glTF file's lights into [0, 1]. 1 and "none" compile to nothing.
+    exposure: float = 1.0
+    tone_map: str = "none"
 
 
 def default_camera(mesh, render: RenderSettings = RenderSettings(), fov: float = 45.0,
@@ -81,6 +87,8 @@ RENDER_FIELDS = {
     "srgb": (S.optional(S.boolean), RenderSettings.srgb),
     "two_sided": (S.boolean, RenderSettings.two_sided),
     "samples": (S.optional(S.integer_of(1, 2, 4, 8)), RenderSettings.samples),
+    "exposure": (S.number(0.0, lo_open=True), RenderSettings.exposure),
+    "tone_map": (S.choice(*TONE_MAPS), RenderSettings.tone_map),
 }
 
 

@@ -447,6 +447,8 @@ class ViewerState:
                  # README "Colour management": which of the two rules the picture follows, and why
                  ("sRGB output" if self.base.srgb else "linear output")
                  + (" (glTF's default)" if self.base.render.srgb is None and self.base.srgb else "")]
+        if self.base.lights_note:  # a glTF file's own lights, or the scene file's over them
+            parts.append(f"lights: {self.base.lights_note}")
         shadowed = sum(1 for l in self._lights if getattr(l, "shadows", False))
         if shadowed:
             parts.append(f"shadows: {shadowed} light{'s' if shadowed > 1 else ''}")

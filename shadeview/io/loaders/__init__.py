@@ -99,6 +99,18 @@ def file_cameras(path: str | os.PathLike) -> list[tuple]:
     return read_cameras(src)
 
 
+def file_lights(path: str | os.PathLike) -> list:
+    """The lights a mesh file places (glTF's KHR_lights_punctual, on its nodes), in world coordinates; [] for
+    formats that hold none."""
+    src = os.fspath(path)
+    _check_file(src)
+    if not src.lower().endswith((".gltf", ".glb")):
+        return []
+    from shadeview.io.loaders.gltf import read_lights
+
+    return read_lights(src)
+
+
 def read_fast(path: str) -> RawPart | None:
     """The RawPart (positions float64, faces int64, stored vertex normals and vertex colours or None) of a
     file a format module reads itself, or None."""

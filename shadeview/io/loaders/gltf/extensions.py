@@ -32,7 +32,9 @@ EXTENSIONS = {
     "KHR_materials_dispersion": ("ignored", "dispersion", "none"),
     "KHR_materials_diffuse_transmission": ("ignored", "diffuse transmission", "opaque"),
     "KHR_materials_variants": ("ignored", "material variants", "each primitive's default material"),
-    "KHR_lights_punctual": ("ignored", "the file's lights", "the scene's lights"),
+    "KHR_lights_punctual": ("implemented", "the file's lights",
+                            "the scene's lights (with the default ambient) unless a scene file sets lights; "
+                            "directional in lux, point and spot in candela with their range window and cone"),
     "EXT_lights_image_based": ("ignored", "image-based lights", "the scene's lights"),
     "KHR_animation_pointer": ("ignored", "animated properties", "the still scene"),
     "KHR_xmp_json_ld": ("ignored", "XMP metadata", "not read"),
