@@ -74,12 +74,12 @@ float spot_cone(float cos_g, float cos_cutoff, float cos_inner, float exponent) 
 // f_spot of a spot whose falloff is glTF's (KHR_lights_punctual's reference code): t squared, t rising
 // linearly in cos g from the cutoff to the inner cone, the denominator floored at 0.001 as there.
 float spot_cone_gltf(float cos_g, float cos_cutoff, float cos_inner, float exponent) {
-    float f = 1.0;
-#if SPOT_EXPONENT
-    f *= phong_power(cos_g, exponent);
-#endif
     float t = clamp((cos_g - cos_cutoff) / max(0.001, cos_inner - cos_cutoff), 0.0, 1.0);
-    return f * t * t;
+#if SPOT_EXPONENT
+    return phong_power(cos_g, exponent) * t * t;  // an exponent the scene gives it, as spot_cone's
+#else
+    return t * t;
+#endif
 }
 #endif
 

@@ -71,6 +71,7 @@ TERMS = ("tests/test_terms.py",)
 SHADOWS = ("tests/test_shadows.py",)
 MSAA = "tests/test_msaa.py"
 DIAGRAM = ("tests/test_inspector_diagram.py",)
+GLTF_LIGHTS = ("tests/test_gltf_lights.py",)
 
 
 MUTANTS = (
@@ -463,6 +464,26 @@ MUTANTS = (
              "    ndotl = float(np.dot(n, ln))"),), tests=DIAGRAM),
     Mutant("the page's inspector message carries no figure", "shadeview/web/frames.py",
            (('"diagram": _diagram(found, shown)}', "}"),), tests=DIAGRAM),
+    # glTF's own lights (KHR_lights_punctual), their range window and cone falloff, exposure and tone map.
+    Mutant("the range window twice as wide", "shaders/illumination_pars.glsl",
+           (("    float x = d / range;", "    float x = d / (2.0 * range);"),), tests=GLTF_LIGHTS),
+    Mutant("glTF's spot falloff smoothed like the classic spot's", "shaders/illumination_pars.glsl",
+           (("    return t * t;\n#endif", "    return t * t * (3.0 - 2.0 * t);\n#endif"),), tests=GLTF_LIGHTS),
+    Mutant("exposure applied as its square root", "shaders/output_frag.glsl",
+           (("    I *= u_exposure;", "    I *= sqrt(u_exposure);"),), tests=GLTF_LIGHTS),
+    Mutant("Khronos PBR Neutral desaturates toward white, not the new peak", "shaders/output_frag.glsl",
+           (("    return mix(c, vec3(new_peak), g);", "    return mix(c, vec3(1.0), g);"),), tests=GLTF_LIGHTS),
+    Mutant("a file's light looks down its node's +Z", "shadeview/io/loaders/gltf/lights.py",
+           (("forward = world[:3, :3] @ np.array([0.0, 0.0, -1.0])", "forward = world[:3, :3] @ np.array([0.0, 0.0, 1.0])"),),
+           tests=GLTF_LIGHTS),
+    Mutant("a file's light intensity read without its colour", "shadeview/io/loaders/gltf/lights.py",
+           (("    ip = tuple(float(v) for v in color * intensity)", "    ip = (intensity,) * 3"),), tests=GLTF_LIGHTS),
+    Mutant("a file's spot cone angles taken as degrees", "shadeview/io/loaders/gltf/lights.py",
+           (("cutoff=math.degrees(outer),", "cutoff=min(outer * 100, 90.0),"),), tests=GLTF_LIGHTS),
+    Mutant("the file's lights win over the scene file's", "shadeview/io/scene_file.py",
+           (('    if top["lights"] is None and placed:', "    if placed:"),), tests=GLTF_LIGHTS),
+    Mutant("the note of whose lights the picture has is not printed", "shadeview/cli/notes.py",
+           (("    if scene.lights_note:\n        note(", "    if not scene:\n        note("),), tests=GLTF_LIGHTS),
 )
 
 
