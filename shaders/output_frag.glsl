@@ -1,5 +1,6 @@
 // The last step of every lit fragment: the exposure and the tone map where the
-// scene sets them, the single clamp to [0, 1], then the optional sRGB encoding.
+// scene sets them, the single clamp to [0, 1], then the optional sRGB encoding;
+// unclamped (HDR) output, the terms' linear values, takes none of the four.
 // Reads CLAMP_OUTPUT (default 1), SRGB_OUTPUT (0), NONFINITE_FLAG (0), EXPOSURE
 // (0: none; 1: I times u_exposure), TONE_MAP (0: none; 1: Khronos PBR Neutral).
 // Provides: vec4 encode_output(vec3 I) and f_color.
@@ -65,13 +66,13 @@ vec4 encode_output(vec3 I) {
 #else
     float alpha = 1.0;
 #endif
+#if CLAMP_OUTPUT
 #if EXPOSURE
     I *= u_exposure;
 #endif
 #if TONE_MAP == 1
     I = khronos_neutral(I);
 #endif
-#if CLAMP_OUTPUT
     vec3 c = clamp(I, 0.0, 1.0);
 #if SRGB_OUTPUT
     c = srgb_encode(c);

@@ -484,6 +484,8 @@ MUTANTS = (
            (('    if top["lights"] is None and placed:', "    if placed:"),), tests=GLTF_LIGHTS),
     Mutant("the note of whose lights the picture has is not printed", "shadeview/cli/notes.py",
            (("    if scene.lights_note:\n        note(", "    if not scene:\n        note("),), tests=GLTF_LIGHTS),
+    Mutant("explain clamps without the exposure and the tone map", "shadeview/lesson/explain.py",
+           (("np.clip(exposed(unclamped, scene.render), 0.0, 1.0)", "np.clip(unclamped, 0.0, 1.0)"),), tests=GLTF_LIGHTS),
 )
 
 

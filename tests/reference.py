@@ -232,7 +232,7 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
 
 def exposed(img, render):
     """``render.exposure`` times the lit picture, then ``render.tone_map`` (Khronos PBR Neutral, from its
-    specification's formulas), as the shader does before its clamp."""
+    specification's formulas), as the shader does before its clamp (unclamped output takes neither)."""
     img = img * getattr(render, "exposure", 1.0)
     if getattr(render, "tone_map", "none") != "khronos_neutral":
         return img
@@ -508,9 +508,8 @@ def _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, f
                                        decode=managed(scene))
                 shaded = shaded - ke + ke * glow
             img = np.where(mine[..., None], shaded, img)
-    img = exposed(img, scene.render)
     if clamp:  # one clamp, then a colour-managed scene's output encoding: each layer before it is blended
-        img = np.clip(img, 0, 1)
+        img = np.clip(exposed(img, scene.render), 0, 1)
         if managed(scene):
             img = srgb_encode(img)
     return img

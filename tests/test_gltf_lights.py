@@ -321,3 +321,33 @@ def test_a_bad_light_is_one_line(tmp_path, light, message):
     g.doc["nodes"][1]["extensions"][EXT]["light"] = 3
     with pytest.raises(MeshError, match="names light 3"):
         file_lights(g.write_gltf(tmp_path / "b.gltf"))
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_explain_knows_the_files_lights_the_exposure_and_the_tone_map(renderer, tmp_path, shading):
+    from shadeview.lesson.explain import explain
+
+    path = _lit_file(tmp_path / "l.glb", SPHERE, [{**LIGHTS["spot"], "range": 4.0}, LIGHTS["point"]],
+                     [(0, PARENT, CHILD), (1, {}, {"translation": [1.2, 0.8, 1.6]})])
+    scene = Scene.from_mesh(path)
+    scene = scene.replace(render=dataclasses.replace(scene.render, width=64, height=64, exposure=1.7,
+                                                     tone_map="khronos_neutral"))
+    frame = renderer.render_frame(scene, shading, face=True)
+    ys, xs = np.nonzero(frame.face >= 0)
+    worst, compressed = 0.0, 0
+    for k in np.random.default_rng(3).choice(len(xs), 60, replace=False):
+        x, y = int(xs[k]), int(ys[k])
+        e = explain(scene, renderer.surface_at(scene, x, y, shading), shading)
+        worst = max(worst, float(np.abs(e.shown.output - frame.color[y, x]).max()))
+        compressed += float(np.max(e.shown.unclamped)) * 1.7 > 0.8  # where the tone map bends the curve
+    assert compressed > 5
+    assert worst < 3e-6, worst  # measured 1.4e-6 (EGL llvmpipe)
+
+
+def test_the_viewers_status_line_says_whose_lights(tmp_path):
+    from shadeview.viewer.state import ViewerState
+
+    path = _lit_file(tmp_path / "l.glb", SPHERE, list(LIGHTS.values()), [(i, PARENT, CHILD) for i in range(3)])
+    status = ViewerState.for_scene(Scene.from_mesh(path)).status()
+    assert "lights: the file's 3 (KHR_lights_punctual)" in status and "world lights" in status
+    assert "lights: the file's" not in ViewerState.for_scene(Scene.from_mesh(SPHERE)).status()

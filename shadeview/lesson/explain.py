@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shadeview.core import srgb
-from shadeview.lesson.illumination import ambient_term, light_terms, towards_eye
+from shadeview.lesson.illumination import ambient_term, exposed, light_terms, towards_eye
 from shadeview.model.mesh import transformed_tangents
 from shadeview.model.scene import AmbientLight, Scene
 from shadeview.model.shading_models import LABELS, NAMES
@@ -204,7 +204,7 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
                 D, S = D + f * report.diffuse, S + f * report.specular
             lights.append(report)
         unclamped = emission + C * D + S
-    clamped = np.clip(unclamped, 0.0, 1.0)
+    clamped = np.clip(exposed(unclamped, scene.render), 0.0, 1.0)  # render.exposure and tone_map, where set
     output = srgb.encode(clamped) if scene.srgb else clamped
     pos = P if gouraud else np.asarray(P, dtype=np.float64)
     return ModelReport(name, pos, N, V, lights, ambient, color, emission, D, S, unclamped, clamped, output)

@@ -126,3 +126,20 @@ def spot_factor(light: SpotLight, L: np.ndarray) -> np.ndarray:
         t = np.clip((cos_g - cos_cut) / (cos_in - cos_cut), 0.0, 1.0)
         f *= t * t * (3.0 - 2.0 * t)
     return f
+
+
+def exposed(I: np.ndarray, render) -> np.ndarray:
+    """What the clamp receives: ``render.exposure`` times the lit value, then ``render.tone_map`` (Khronos PBR
+    Neutral, output_frag.glsl's ``khronos_neutral``), as the shader applies them to clamped output."""
+    I = np.asarray(I, dtype=np.float64) * render.exposure
+    if render.tone_map != "khronos_neutral":
+        return I
+    ks, kd = 0.8 - 0.04, 0.15
+    x = I.min(axis=-1, keepdims=True)
+    c = I - np.where(x < 0.08, x - 6.25 * x * x, 0.04)
+    peak = c.max(axis=-1, keepdims=True)
+    new_peak = 1.0 - (1.0 - ks) ** 2 / (peak + 1.0 - 2.0 * ks)
+    g = 1.0 - 1.0 / (kd * (peak - new_peak) + 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        compressed = c * (new_peak / peak) * (1.0 - g) + new_peak * g
+    return np.where(peak < ks, c, compressed)
