@@ -14,6 +14,8 @@ of the light (the extension's rule). The units are physical and map onto the cla
 from __future__ import annotations
 
 import math
+import os
+import struct
 
 import numpy as np
 
@@ -29,8 +31,7 @@ EXTENSION = "KHR_lights_punctual"
 def read_lights(src: str) -> list:
     """The lights of ``src``'s scene (its nodes' KHR_lights_punctual lights, in node order), in world
     coordinates; [] for a file without any."""
-    text, _ = read_container(src)
-    doc = parse_json(text, src)
+    doc = parse_json(_json_text(src), src)
     try:
         check_document(doc, src)
         return file_lights(doc, src)
@@ -39,6 +40,22 @@ def read_lights(src: str) -> list:
     except MALFORMED as exc:
         raise MeshError(f"{src}: a malformed glTF light (a field of the wrong type or value: "
                         f"{type(exc).__name__})") from None
+
+
+def _json_text(src: str) -> bytes:
+    """The file's JSON: a well-formed .glb's first chunk read alone, since the lights need none of its binary
+    chunk (a scene's mesh file is read twice, once for its parts); anything else as ``read_container`` reads it,
+    with its errors."""
+    try:
+        with open(src, "rb") as fh:
+            head = fh.read(20)
+            if len(head) == 20 and head[:4] == b"glTF":
+                version, _, length, kind = struct.unpack_from("<IIII", head, 4)
+                if version == 2 and kind == 0x4E4F534A and length <= os.path.getsize(src) - 20:
+                    return fh.read(length)
+    except OSError:
+        pass
+    return read_container(src)[0]
 
 
 def file_lights(doc: dict, src: str) -> list:
