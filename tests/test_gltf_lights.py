@@ -110,7 +110,9 @@ def test_a_spots_cone_defaults_to_the_extensions_0_and_a_quarter_turn(tmp_path):
 @pytest.mark.parametrize("kind", list(LIGHTS))
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 def test_a_files_light_renders_as_the_reference_says(renderer, tmp_path, kind, shading):
-    path = _lit_file(tmp_path / "l.glb", SPHERE, [LIGHTS[kind]], [(0, PARENT, CHILD)])
+    # A point or spot 2.7 from the centre with range 3.2: the window takes 8 % to 90 % of the light across the sphere.
+    light = LIGHTS[kind] if kind == "directional" else {**LIGHTS[kind], "range": 3.2}
+    path = _lit_file(tmp_path / "l.glb", SPHERE, [light], [(0, PARENT, CHILD)])
     scene = Scene.from_mesh(path)
     assert [light.type for light in scene.lights] == ["ambient", kind]
     # Material kept below the clamp where the light is brightest, so the comparison sees every pixel's value.
@@ -118,7 +120,7 @@ def test_a_files_light_renders_as_the_reference_says(renderer, tmp_path, kind, s
                                                                                  shininess=20.0))
                                         for o in scene.objects),
                           render=dataclasses.replace(scene.render, width=96, height=96, exposure=0.5))
-    # Measured worst over the nine (EGL llvmpipe): p99 0.00019/255 (spot, Phong), RMSE 0.000047/255.
+    # Measured worst over the nine (EGL llvmpipe): p99 0.00017/255 (spot, Phong), RMSE 0.000041/255.
     compare_with_reference(renderer, scene, shading, min_covered=2000, p99=0.0004 / 255, rmse=0.0001 / 255)
 
 
@@ -231,6 +233,11 @@ def test_exposure_scales_before_the_clamp(renderer, tmp_path):
     got = renderer.render(scene, "phong")
     err = np.abs(got - np.clip(0.4 * linear, 0, 1))[inside]
     assert err.max() < 1e-6, err.max()  # measured 4.0e-7 (EGL llvmpipe)
+    # Unclamped output (the terms' linear values, HDR arrays) takes no exposure: it is the model's value.
+    hdr = renderer.render(scene, "phong", clamp=False)
+    assert np.array_equal(hdr, renderer.render(scene.replace(render=dataclasses.replace(scene.render, exposure=1.0)),
+                                               "phong", clamp=False))
+    assert np.abs(hdr - linear)[inside].max() < 2e-6
 
 
 def test_khronos_pbr_neutral_follows_its_specification(renderer, tmp_path):

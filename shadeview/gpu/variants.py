@@ -202,8 +202,8 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         spot_exponent=any(l.exponent != 0.0 for l in spots),
         att_range=any(l.range is not None for l in attenuated),
         spot_gltf=any(l.falloff == "gltf" for l in spots),
-        exposure=scene.render.exposure != 1.0,
-        tone_map=TONE_MAP_CODES[scene.render.tone_map],
+        exposure=clamp and scene.render.exposure != 1.0,  # unclamped output is the model's own value
+        tone_map=TONE_MAP_CODES[scene.render.tone_map] if clamp else 0,
         clamp=clamp,
         srgb=scene.srgb,
         flip_y=flip_y,
