@@ -137,6 +137,14 @@ def _rss_bound(request):
             f"this test took the process from {start:.0f} to {peak:.0f} MB resident, more than {MAX_TEST_RSS_MB} MB")
 
 
+@pytest.fixture(autouse=True)
+def _warnings_anew():
+    """Each test is a run of its own: a warning given in an earlier one is given again (core.errors.warn)."""
+    from shadeview.core.errors import forget_warnings
+
+    forget_warnings()
+
+
 _PEAKS: list[tuple] = []
 _GROWTH: list[tuple] = []
 

@@ -30,7 +30,23 @@ class ShadeviewWarning(UserWarning):
     the render goes on without it, and the command line prints the warning as one line."""
 
 
+# The messages already given in this process. Python's own once-per-place filter forgets them whenever any
+# code enters ``warnings.catch_warnings`` (reading a picture does), so a file read twice in one run (its parts,
+# then its cameras for --camera) would say the same thing twice. A message names its file, so this is once
+# per file and thing said.
+_GIVEN: set[str] = set()
+
+
 def warn(message: str) -> None:
+    """Warn once per process of ``message`` (a ShadeviewWarning); the same words again say nothing."""
     import warnings
 
+    if message in _GIVEN:
+        return
+    _GIVEN.add(message)
     warnings.warn(message, ShadeviewWarning, stacklevel=3)
+
+
+def forget_warnings() -> None:
+    """Let every message warn again: a new run in the same process (each test is one)."""
+    _GIVEN.clear()

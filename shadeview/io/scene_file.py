@@ -334,8 +334,8 @@ def file_camera(path: str | None, index: int, where: str = "camera.from_file") -
         raise S.Invalid(where, f"{path or 'the scene'} holds no camera" if path else "the scene has no mesh file")
     if index >= len(cameras):
         raise S.Invalid(where, f"camera {index}: {path} holds {len(cameras)} (0 to {len(cameras) - 1})")
-    eye, target, up, fov, near, far = cameras[index]
-    camera = Camera(eye=eye, target=target, up=up, fov=fov, near=near, far=far)
+    eye, target, up, fov, near, far, half = cameras[index]
+    camera = Camera(eye=eye, target=target, up=up, fov=fov, near=near, far=far, ortho_half_height=half)
     check_camera(camera)
     return camera
 

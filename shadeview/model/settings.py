@@ -35,6 +35,9 @@ class Camera:
     fov: float = 45.0  # vertical, degrees
     near: float | None = None  # None: fitted to the mesh's bounds
     far: float | None = None
+    # The half height of an orthographic view (glTF's ymag), the width the frame's aspect times it; None:
+    # a perspective view of ``fov``. It wins over a front end's perspective/orthographic toggle.
+    ortho_half_height: float | None = None
     # True for the default camera: the eye's distance is re-fitted for each frame's
     # aspect, so a narrow panel or a --size override still shows the whole mesh.
     framing: bool = False
@@ -72,6 +75,7 @@ CAMERA_FIELDS = {
     "fov": (S.number(0.0, 180.0, lo_open=True, hi_open=True), Camera.fov),
     "near": (S.number(0.0, lo_open=True), None),
     "far": (S.number(0.0, lo_open=True), None),
+    "ortho_half_height": (S.number(0.0, lo_open=True), None),
 }
 RENDER_FIELDS = {
     "shading": (S.choice(*shading_models.NAMES), RenderSettings.shading),

@@ -58,6 +58,8 @@ def view_for(scene: Scene, width: int, height: int, ortho: bool = False) -> View
         near = min(near, cam.far * 0.5)
     near = cam.near if cam.near is not None else near
     far = cam.far if cam.far is not None else far
+    if cam.ortho_half_height is not None:
+        return _ortho_camera_view(cam, origin, view, radius, width / height)
     if ortho:
         distance = float(np.linalg.norm(eye - np.subtract(cam.target, origin)))
         depth = -view[2, 3]  # of the mesh centre, which is the origin of these coordinates
@@ -66,3 +68,12 @@ def view_for(scene: Scene, width: int, height: int, ortho: bool = False) -> View
         half = math.tan(math.radians(cam.fov) / 2.0) * distance
         return View(origin, view, orthographic(half, width / height, near, far), near, far)
     return View(origin, view, perspective(cam.fov, width / height, near, far), near, far)
+
+
+def _ortho_camera_view(cam, origin: np.ndarray, view: np.ndarray, radius: float, aspect: float) -> View:
+    """An orthographic camera's view (a glTF file's): its own half height, its planes where it gives them,
+    else fitted around the scene as the orthographic toggle fits them."""
+    depth = -view[2, 3]
+    near = cam.near if cam.near is not None else (depth - radius) * 1.01 - 1e-9
+    far = cam.far if cam.far is not None else max((depth + radius) * 1.01 + 1e-9, near + 1e-9)
+    return View(origin, view, orthographic(cam.ortho_half_height, aspect, near, far), near, far)

@@ -88,8 +88,8 @@ def part_of(raw: RawPart, src: str, normals: str, crease, linear: bool) -> Part:
 
 
 def file_cameras(path: str | os.PathLike) -> list[tuple]:
-    """The cameras a mesh file places (glTF's, on its nodes), as (eye, target, up, fov in degrees, near, far);
-    [] for formats that hold none."""
+    """The cameras a mesh file places (glTF's, on its nodes), as ``gltf.scene.FileCamera``s (eye, target, up,
+    fov in degrees, near, far, and an orthographic one's half height); [] for formats that hold none."""
     src = os.fspath(path)
     _check_file(src)
     if not src.lower().endswith((".gltf", ".glb")):

@@ -12,6 +12,7 @@ winding included (trimesh's path uses it too).
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 import numpy as np
 
@@ -276,10 +277,22 @@ def instance_transforms(buffers: Buffers, node: dict, index: int, world: np.ndar
     return world @ m
 
 
-def read_cameras(src: str) -> list[tuple]:
-    """(eye, target, up, vertical fov in degrees, near, far or None) of every camera a node of ``src``'s
-    scene carries, in the order of those nodes. A glTF camera looks down its node's -Z with +Y up; an
-    orthographic one is refused, since shadeview draws perspective only."""
+class FileCamera(NamedTuple):
+    """A camera a file places: where it is and looks, its planes (far None: infinite), and its projection:
+    a vertical ``fov`` in degrees, or the half height of an orthographic view (``ortho_half_height``)."""
+
+    eye: tuple
+    target: tuple
+    up: tuple
+    fov: float
+    near: float
+    far: float | None
+    ortho_half_height: float | None = None
+
+
+def read_cameras(src: str) -> list[FileCamera]:
+    """Every camera a node of ``src``'s scene carries, in the order of those nodes, perspective and
+    orthographic alike. A glTF camera looks down its node's -Z with +Y up."""
     text, binary = read_container(src)
     doc = parse_json(text, src)
     try:
@@ -293,10 +306,7 @@ def read_cameras(src: str) -> list[tuple]:
             index = node["camera"]
             if not isinstance(index, int) or not 0 <= index < len(cameras):
                 raise MeshError(f"{src}: nodes[{node_index}] names camera {index!r}, which the file does not hold")
-            cam = cameras[index]
-            if cam.get("type") != "perspective":
-                raise MeshError(f"{src}: cameras[{index}] is {cam.get('type')!r}; only perspective cameras are drawn")
-            out.append(_camera_pose(cam["perspective"], np.asarray(world, dtype=np.float64), src, index))
+            out.append(_file_camera(cameras[index], np.asarray(world, dtype=np.float64), src, index))
         return out
     except MeshError:
         raise
@@ -305,17 +315,41 @@ def read_cameras(src: str) -> list[tuple]:
                         f"{type(exc).__name__})") from None
 
 
-def _camera_pose(p: dict, world: np.ndarray, src: str, index: int) -> tuple:
-    yfov, znear, zfar = float(p["yfov"]), float(p["znear"]), p.get("zfar")
-    if not (0.0 < yfov < np.pi and znear > 0.0 and (zfar is None or float(zfar) > znear)):
-        raise MeshError(f"{src}: cameras[{index}] has yfov {yfov}, znear {znear}, zfar {zfar}: not a usable view")
+def _file_camera(cam: dict, world: np.ndarray, src: str, index: int) -> FileCamera:
+    kind = cam.get("type")
+    if kind == "perspective":
+        p = cam["perspective"]
+        yfov, znear, zfar = float(p["yfov"]), float(p["znear"]), p.get("zfar")
+        if not (0.0 < yfov < np.pi and znear > 0.0 and (zfar is None or float(zfar) > znear)):
+            raise MeshError(f"{src}: cameras[{index}] has yfov {yfov}, znear {znear}, zfar {zfar}: not a usable view")
+        return FileCamera(*_camera_pose(world, src, index), float(np.degrees(yfov)), znear,
+                          None if zfar is None else float(zfar))
+    if kind == "orthographic":
+        return _orthographic(cam["orthographic"], world, src, index)
+    raise MeshError(f"{src}: cameras[{index}] is {kind!r}; glTF cameras are perspective or orthographic")
+
+
+def _orthographic(o: dict, world: np.ndarray, src: str, index: int) -> FileCamera:
+    """An orthographic camera: ymag is the view's half height (as three.js and the sample viewer read it);
+    its width is the frame's aspect times it, as a perspective camera's aspectRatio gives way to the frame's."""
+    xmag, ymag, znear, zfar = float(o["xmag"]), float(o["ymag"]), float(o["znear"]), float(o["zfar"])
+    if not (xmag != 0.0 and ymag > 0.0 and znear >= 0.0 and zfar > znear and np.isfinite([xmag, ymag, zfar]).all()):
+        raise MeshError(f"{src}: cameras[{index}] has xmag {xmag}, ymag {ymag}, znear {znear}, zfar {zfar}: "
+                        "not a usable orthographic view")
+    # glTF allows znear 0 here (no divide by depth); a plane a hair ahead of the eye keeps what is behind it out.
+    near = znear if znear > 0.0 else zfar * 1e-7
+    return FileCamera(*_camera_pose(world, src, index), 45.0, near, zfar, ymag)
+
+
+def _camera_pose(world: np.ndarray, src: str, index: int) -> tuple:
+    """(eye, target, up) of a camera on a node of world matrix ``world``: it looks down the node's -Z."""
     eye = world[:3, 3]
     forward, up = world[:3, :3] @ [0.0, 0.0, -1.0], world[:3, :3] @ [0.0, 1.0, 0.0]
     length = float(np.linalg.norm(forward))
     if not (np.isfinite(world).all() and length > 0.0 and np.linalg.norm(np.cross(forward, up)) > 0.0):
         raise MeshError(f"{src}: the node of cameras[{index}] does not give it a direction")
     target = eye + forward / length  # any point ahead will do: only the direction counts
-    return (tuple(eye), tuple(target), tuple(up), float(np.degrees(yfov)), znear, None if zfar is None else float(zfar))
+    return tuple(eye), tuple(target), tuple(up)
 
 
 def node_to_world(vertices: np.ndarray, faces: np.ndarray, normals, transform: np.ndarray):
