@@ -19,6 +19,7 @@ from gltf_files import SQUARE, SQUARE_FACES, SQUARE_UV, Gltf, square_file
 from scenes import (ALPHA_CAMERA, LIGHT_SETS, MATERIAL, SHADINGS, SHEET_CAMERA, alpha_picture, alpha_sheet,
                     ball_behind, objects_scene, textured_sheet)
 from shadeview import Camera, Material, MeshError, Object, RenderSettings, Scene, SceneError, make_primitive
+from shadeview.core.errors import ShadeviewWarning
 from shadeview.model.texture import Texture
 from shadeview.io.loaders import load_parts
 from shadeview.gpu.variants import key_for
@@ -215,6 +216,35 @@ def test_mtl_d_and_tr_are_the_opacity(tmp_path, statement, alpha):
         assert "alpha_mode" not in part.file_keys and part.material.alpha_mode == "opaque"  # opaque, as before
     else:
         assert part.material.alpha_mode == "blend" and part.material.alpha == pytest.approx(alpha)
+
+
+def test_mtl_tr_1_alone_is_drawn_opaque_with_one_warning(tmp_path, renderer):
+    """MeshLab and openMVS wrote Tr 1 for opaque: two materials saying so draw opaque, with one warning
+    naming the convention; Tr 1 beside d follows d, and Tr 0.5 alone stays half transparent."""
+    def two_squares(folder, tr):
+        folder.mkdir()
+        (folder / "m.mtl").write_text(f"newmtl glass\nKd 0.2 0.4 0.6\n{tr}\nnewmtl other\nKd 0.6 0.4 0.2\n{tr}.0\n")
+        v = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0, 0), (2, 1, 0)]
+        lines = ["mtllib m.mtl"] + [f"v {x} {y} {z}" for x, y, z in v] + ["usemtl glass", "f 1 2 3", "f 1 3 4",
+                                                                            "usemtl other", "f 2 5 6", "f 2 6 3"]
+        (folder / "m.obj").write_text("\n".join(lines) + "\n")
+        return folder / "m.obj"
+
+    path = two_squares(tmp_path / "tr", "Tr 1")
+    with pytest.warns(ShadeviewWarning) as caught:
+        parts = load_parts(path)
+    said = [str(w.message) for w in caught if "Tr 1" in str(w.message)]
+    assert len(said) == 1 and "invertTrProperty" in said[0] and "opaque" in said[0]
+    assert len(parts) == 2 and all(p.material.alpha_mode == "opaque" and p.material.alpha == 1.0 for p in parts)
+    size = RenderSettings(width=48, height=32)
+    frame = renderer.render_frame(Scene.from_mesh(path).replace(render=size), "phong", mask=True)
+    plain = renderer.render_frame(Scene.from_mesh(two_squares(tmp_path / "plain", "# no Tr")).replace(render=size), "phong")
+    assert frame.mask.sum() > 150  # not an empty picture: the one the file draws without Tr
+    np.testing.assert_array_equal(frame.color, plain.color)
+    (beside,) = load_parts(_obj_with(tmp_path, "newmtl glass\nd 0.25\nTr 1\n"))
+    assert beside.material.alpha == pytest.approx(0.25)
+    (half,) = load_parts(_obj_with(tmp_path, "newmtl glass\nTr 0.5\n"))
+    assert (half.material.alpha_mode, half.material.alpha) == ("blend", pytest.approx(0.5))
 
 
 @pytest.mark.parametrize("statement, key", [("d 1.5", "d"), ("Tr -0.5", "Tr"), ("d half", "d")])

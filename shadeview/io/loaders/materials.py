@@ -214,7 +214,8 @@ def _mtl_keys(mat, src: str = "<file>") -> dict:
 
 def _dissolve(mat, src: str) -> dict:
     """MTL ``d`` (opacity) or ``Tr`` (transparency, 1 − d; ``d`` wins where both are given): below 1, a
-    blended material of that alpha; a value that is not a number in [0, 1] is an error naming it."""
+    blended material of that alpha, except ``Tr 1`` alone (``_tr_one``); a value that is not a number in
+    [0, 1] is an error naming it."""
     words = getattr(mat, "kwargs", None) or {}
     for key, opacity in (("d", lambda x: x), ("tr", lambda x: 1.0 - x)):
         if key not in words:
@@ -228,7 +229,18 @@ def _dissolve(mat, src: str) -> dict:
             raise MeshError(f"{src}: material {name}: {'d' if key == 'd' else 'Tr'} must be a number in [0, 1], "
                             f"got {' '.join(map(str, words[key]))!r}")
         alpha = opacity(value)
+        if key == "tr" and alpha <= 0.0:
+            return _tr_one(src)
         return {"alpha_mode": "blend", "alpha": alpha} if alpha < 1.0 else {}
+    return {}
+
+
+def _tr_one(src: str) -> dict:
+    """``Tr 1`` with no ``d``: read as the MTL convention says, the material would vanish. MeshLab and
+    openMVS wrote it for opaque materials (Tr as opacity), so it is drawn opaque, as three.js's MTLLoader
+    does with its invertTrProperty option. The words name no material, so the file warns once (core.errors)."""
+    warn(f"{src}: a material gives Tr 1 and no d, which would make it invisible; it is drawn opaque, reading Tr "
+         "as opacity as MeshLab and openMVS wrote it (three.js's invertTrProperty convention)")
     return {}
 
 
