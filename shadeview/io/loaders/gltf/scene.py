@@ -21,6 +21,7 @@ from shadeview.model.mesh import check_face_count, checked_tangents, transformed
 from shadeview.io.loaders.gltf.buffers import Buffers, read_container
 from shadeview.io.loaders.gltf.document import check_document, missing_pictures, parse_json
 from shadeview.io.loaders.gltf.materials import GltfMaterials
+from shadeview.io.loaders.gltf import poses
 from shadeview.io.loaders.records import RawPart
 
 TRIANGLES, STRIP, FAN = 4, 5, 6
@@ -53,20 +54,27 @@ class _Reader:
         self.buffers = Buffers(doc, src, binary)
         self.materials = GltfMaterials(self.buffers)
         self.skipped: dict[str, str] = {}  # what a skipped primitive draws -> where it first is
-        self._meshes: dict[int, list[RawPart]] = {}
+        self._meshes: dict[tuple, list[tuple]] = {}
 
     def parts(self) -> list[RawPart]:
         parts, faces = [], 0
-        for node_index, world in scene_nodes(self.doc, self.src):
+        nodes = scene_nodes(self.doc, self.src)
+        worlds = dict(nodes)
+        for node_index, world in nodes:
             node = self.doc["nodes"][node_index]
             if "mesh" not in node:
                 continue
             name = node.get("name") if isinstance(node.get("name"), str) else f"node{node_index}"
             instances = instance_transforms(self.buffers, node, node_index, world)
-            for geom in self._mesh(node["mesh"], node_index):
+            mesh = self.buffers.item("meshes", node["mesh"], f"nodes[{node_index}]")
+            weights = poses.morph_weights(mesh, node, poses.targets_of(mesh), f"nodes[{node_index}]", self.src)
+            skin = node.get("skin")
+            for geom, skin_attrs in self._mesh(node["mesh"], node_index, weights, skin is not None):
                 faces += len(geom.faces) * (1 if instances is None else len(instances))
                 check_face_count(faces, self.src)  # instances multiply faces: bounded before they are drawn
-                if instances is None:
+                if skin is not None:  # in the world by its joints: glTF leaves the node's own transform unused
+                    parts.append(self._skinned(geom, skin_attrs, skin, worlds, name, f"nodes[{node_index}]"))
+                elif instances is None:
                     parts.append(self._placed(geom, world, name))
                 else:  # the mesh in its own frame, drawn once per instance
                     parts.append(dataclasses.replace(geom, name=name, instances=instances))
@@ -77,7 +85,18 @@ class _Reader:
             raise MeshError(f"{self.src}: no node of the scene uses the file's meshes, so it shows nothing")
         if self.skipped:
             warn(f"{self.src}: skips the {', '.join(self.skipped)} it draws; only triangles are shown")
+        animations = self.doc.get("animations")
+        if isinstance(animations, list) and animations:
+            warn(f"{self.src}: plays none of its {len(animations)} animation{'s' * (len(animations) > 1)}; it is "
+                 "drawn still: morph targets at their default weights, skins at their joints' rest transforms")
         return parts
+
+    def _skinned(self, geom: RawPart, skin_attrs, skin, worlds: dict, name: str, where: str) -> RawPart:
+        """A skinned node's primitive posed by its joints' rest (node) transforms and inverse bind matrices."""
+        matrices = poses.joint_matrices(self.buffers, skin, worlds, where)
+        positions, normals, tangents = poses.skinned(geom.positions, geom.normals, geom.tangents, *skin_attrs,
+                                                     matrices, self.src, where)
+        return dataclasses.replace(geom, positions=positions, normals=normals, tangents=tangents, name=name)
 
     @staticmethod
     def _placed(geom: RawPart, transform, name: str) -> RawPart:
@@ -85,19 +104,22 @@ class _Reader:
         tangents = transformed_tangents(geom.tangents, np.asarray(transform, dtype=np.float64)[:3, :3])
         return dataclasses.replace(geom, positions=positions, faces=faces, normals=normals, tangents=tangents, name=name)
 
-    def _mesh(self, index, node_index: int) -> list[RawPart]:
-        """The triangle primitives of meshes[index], each a RawPart (no name yet) in the mesh's own
-        coordinates, read once however many nodes use it."""
-        if index not in self._meshes:
+    def _mesh(self, index, node_index: int, weights: np.ndarray, skinned: bool) -> list[tuple]:
+        """(RawPart (no name yet) in the mesh's own coordinates, its (joints, weights) where ``skinned``, else
+        None) of each triangle primitive of meshes[index], morphed at ``weights``: read once however many
+        nodes draw it so."""
+        key = (index, tuple(weights), skinned)
+        if key not in self._meshes:
             mesh = self.buffers.item("meshes", index, f"nodes[{node_index}]")
             prims = mesh.get("primitives")
             if not isinstance(prims, list):
                 raise MeshError(f"{self.src}: meshes[{index}].primitives must be a list")
-            geoms = [self._primitive(p, f"meshes[{index}].primitives[{i}]") for i, p in enumerate(prims)]
-            self._meshes[index] = [g for g in geoms if g is not None]
-        return self._meshes[index]
+            geoms = [self._primitive(p, f"meshes[{index}].primitives[{i}]", weights, skinned)
+                     for i, p in enumerate(prims)]
+            self._meshes[key] = [g for g in geoms if g is not None]
+        return self._meshes[key]
 
-    def _primitive(self, prim, where: str):
+    def _primitive(self, prim, where: str, weights: np.ndarray | None = None, skinned: bool = False):
         if not isinstance(prim, dict) or not isinstance(prim.get("attributes"), dict):
             raise MeshError(f"{self.src}: {where} has no attributes")
         mode = prim.get("mode", TRIANGLES)
@@ -130,8 +152,14 @@ class _Reader:
                 if uv is not None and np.isfinite(uv).all():
                     uv_sets[int(key[9:])] = uv.astype(np.float64)
         appearance, uvs, uvs2 = self.materials.part_appearance(prim, uv_sets)
-        return RawPart(positions.astype(np.float64), faces, normals, colors, uvs, uvs2, self._tangents(attrs, where, n),
-                       appearance=appearance)
+        tangents = self._tangents(attrs, where, n)
+        if weights is not None and weights.any():  # the still pose's morph (poses)
+            posed = poses.morphed(self.buffers, prim, weights, where,
+                                  {"POSITION": positions, "NORMAL": normals, "TANGENT": tangents})
+            positions, normals, tangents = posed["POSITION"], posed["NORMAL"], posed["TANGENT"]
+        skin = poses.skin_attributes(self.buffers, attrs, where, n) if skinned else None
+        return RawPart(positions.astype(np.float64), faces, normals, colors, uvs, uvs2, tangents,
+                       appearance=appearance), skin
 
     def _tangents(self, attrs: dict, where: str, n: int):
         """The primitive's TANGENT (unit xyz, w = ±1), or None: absent, or unfit (then computed, with a warning)."""
