@@ -33,10 +33,18 @@ def _run(*args, cwd):
                           text=True, timeout=120)
 
 
+def _not_draco(doc):
+    """The box's primitive marked Draco-compressed, its accessors emptied, its named stream the plain data."""
+    prim = doc["meshes"][0]["primitives"][0]
+    for index in [*prim["attributes"].values(), prim["indices"]]:
+        doc["accessors"][index].pop("bufferView", None)
+    prim["extensions"] = {"KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}}
+    doc.update(extensionsRequired=["KHR_draco_mesh_compression"], extensionsUsed=["KHR_draco_mesh_compression"])
+
+
 REFUSED = {
     "gltf-1.0": (lambda d: d["asset"].update(version="1.0"), "glTF 1.0 is not supported"),
-    "draco": (lambda d: d.update(extensionsRequired=["KHR_draco_mesh_compression"]),
-              "needs KHR_draco_mesh_compression (Draco-compressed geometry)"),
+    "draco": (lambda d: _not_draco(d), "Draco"),  # no Draco stream where one is named (or no DracoPy to read it)
     "meshopt": (lambda d: d.update(extensionsRequired=["EXT_meshopt_compression"]), "needs EXT_meshopt_compression"),
     "unused-meshes": (lambda d: [n.pop("mesh", None) for n in d["nodes"]], "no node uses the file's meshes"),
     "lines": (lambda d: d["meshes"][0]["primitives"][0].update(mode=1), "draws lines"),

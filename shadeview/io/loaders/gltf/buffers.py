@@ -77,6 +77,8 @@ class Buffers:
         self.doc, self.src, self.binary = doc, src, binary
         self.folder = os.path.dirname(os.path.abspath(src))
         self._buffers: dict[int, bytes] = {}
+        # Accessor index -> values a decoder gave them (``draco``): read as if stored, sparse and normalized alike.
+        self.decoded: dict[int, np.ndarray] = {}
 
     def item(self, kind: str, index, what: str | None = None) -> dict:
         """``doc[kind][index]``, checked to exist and be an object."""
@@ -148,7 +150,12 @@ class Buffers:
         if count > cap:
             raise MeshError(f"{self.src}: {name} holds {count:,} elements, past the limit of {cap:,} "
                             "(three per face of SHADEVIEW_MAX_FACES)")
-        if "bufferView" in acc:
+        if isinstance(index, int) and index in self.decoded:
+            values = self.decoded[index]
+            if values.shape[1] != width:
+                raise MeshError(f"{self.src}: {name} is {acc.get('type')}, but its decoded data has {values.shape[1]} "
+                                "components")
+        elif "bufferView" in acc:
             values = self._strided(acc, name, dtype, width, count)
         else:  # no bufferView: zeros, which a sparse substitution fills in
             values = np.zeros((count, width), dtype)

@@ -39,7 +39,9 @@ EXTENSIONS = {
     "KHR_texture_basisu": ("undecodable", "Basis Universal textures", "the texture's fallback source, if any"),
     "EXT_texture_webp": ("implemented", "WebP textures", "the WebP picture, else the texture's fallback source"),
     "EXT_texture_avif": ("undecodable", "AVIF textures", "the texture's fallback source, if any"),
-    "KHR_draco_mesh_compression": ("undecodable", "Draco-compressed geometry", "the uncompressed fallback accessors"),
+    "KHR_draco_mesh_compression": ("implemented", "Draco-compressed geometry",
+                                   "decoded with DracoPy (pip install shadeview[draco]); without it, the uncompressed "
+                                   "fallback accessors, or refused in one line naming the extra"),
     "EXT_meshopt_compression": ("undecodable", "meshopt-compressed buffers", "the uncompressed fallback buffers"),
     "KHR_meshopt_compression": ("undecodable", "meshopt-compressed buffers", "the uncompressed fallback buffers"),
 }

@@ -21,7 +21,7 @@ from shadeview.model.mesh import check_face_count, checked_tangents, transformed
 from shadeview.io.loaders.gltf.buffers import Buffers, read_container
 from shadeview.io.loaders.gltf.document import check_document, missing_pictures, parse_json
 from shadeview.io.loaders.gltf.materials import GltfMaterials
-from shadeview.io.loaders.gltf import poses
+from shadeview.io.loaders.gltf import draco, poses
 from shadeview.io.loaders.records import RawPart
 
 TRIANGLES, STRIP, FAN = 4, 5, 6
@@ -129,6 +129,7 @@ class _Reader:
         if mode not in (TRIANGLES, STRIP, FAN):
             raise MeshError(f"{self.src}: {where} has mode {mode!r}, which glTF does not define")
         attrs = prim["attributes"]
+        draco.decode_primitive(self.buffers, prim, where)  # a compressed primitive's accessors, decoded
         positions = self._attribute(attrs, "POSITION", (3,), where)
         n = len(positions)
         if "indices" in prim:
