@@ -105,6 +105,7 @@ def main(argv=None) -> int:
     ap.add_argument("-o", "--out", type=Path, default=Path("benchmarks"))
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args(argv)
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="shadeview-draco-") as tmp:
         files = write_files(Path(tmp))
         sizes = {k: p.stat().st_size for k, p in files.items()}
@@ -116,10 +117,11 @@ def main(argv=None) -> int:
     faces = {k: v[0]["faces"] for k, v in runs.items()}
     ratio = median["draco"] / median["uncompressed"]
     decode = statistics.median(r["decode_s"] for r in runs["draco"])
+    load = (load_before, os.getloadavg()[0])  # the machine's one-minute load: how much it shared the cores
     report: dict = {"date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"), "cores": os.cpu_count(),
               "platform": platform.platform(), "python": platform.python_version(), "repeats": args.repeats,
               "quantization_bits": BITS, "compression_level": LEVEL, "file_bytes": sizes, "faces": faces,
-              "median_s": median, "draco_decode_median_s": decode, "ratio": ratio, "goal": GOAL,
+              "load_average": load, "median_s": median, "draco_decode_median_s": decode, "ratio": ratio, "goal": GOAL,
               "met": ratio <= GOAL, "runs": runs}
     args.out.mkdir(parents=True, exist_ok=True)
     tmp_json = args.out / "draco_load.json.tmp"
@@ -128,7 +130,8 @@ def main(argv=None) -> int:
     lines = [
         "# Draco against uncompressed: loading a million faces", "",
         f"Written by `python benchmarks/draco_load.py -o benchmarks` on {report['date']}, {report['cores']} cores, "
-        f"{report['platform']}; median of {args.repeats} interleaved runs, each a fresh process timing `load_parts` "
+        f"{report['platform']}, load average {load[0]:.1f} before and {load[1]:.1f} after (other work on the "
+        f"same cores); median of {args.repeats} interleaved runs, each a fresh process timing `load_parts` "
         "after its imports. The mesh: a wavy 709 × 709 sheet with normals and texture coordinates "
         f"(see the script's docstring); Draco at compression level {LEVEL}, positions {BITS['position']} bits, "
         f"normals {BITS['normal']}, texture coordinates {BITS['tex_coord']}.", "",
