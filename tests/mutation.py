@@ -496,11 +496,12 @@ MUTANTS = (
            (("        if isinstance(animations, list) and animations:", "        if False:"),),
            tests=("tests/test_gltf_poses.py::test_animations_are_not_played_and_one_warning_says_so",)),
     Mutant("Draco attributes read by their order in the map, not their unique ids", "shadeview/io/loaders/gltf/draco.py",
-           (("        attr = mesh.get_attribute_by_unique_id(uid) if isinstance(uid, int) and not isinstance(uid, bool) else None",
-             "        attr = mesh.get_attribute_by_unique_id(list(ids).index(name))"),),
+           (("attr = mesh.get_attribute_by_unique_id(uid) if isinstance(uid, int)",
+             "attr = mesh.get_attribute_by_unique_id(list(ids).index(name)) if isinstance(uid, int)"),),
            tests=("tests/test_gltf_draco.py::test_a_draco_file_equals_the_uncompressed_mesh_within_its_quantization",)),
     Mutant("a Draco primitive's indices read from its empty accessor", "shadeview/io/loaders/gltf/draco.py",
-           (('    if "indices" in prim:\n        faces = np.asarray(mesh.faces)', '    if False:\n        faces = np.asarray(mesh.faces)'),),
+           (('    if "indices" in prim:\n        faces = np.asarray(mesh.faces)',
+             '    if False:\n        faces = np.asarray(mesh.faces)'),),
            tests=("tests/test_gltf_draco.py::test_a_draco_file_equals_the_uncompressed_mesh_within_its_quantization",)),
 )
 

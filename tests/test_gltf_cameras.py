@@ -125,6 +125,15 @@ def test_an_orthographic_file_camera_draws_the_square_at_its_analytic_size(rende
     np.testing.assert_array_equal(renderer.render_frame(far, "phong", mask=True).mask, mask)
 
 
+def test_a_scene_files_own_camera_can_be_orthographic(renderer, tmp_path):
+    _square_with_cameras().write_glb(tmp_path / "o.glb")
+    (tmp_path / "s.toml").write_text('[mesh]\npath = "o.glb"\n[camera]\neye = [0.5, 0.5, 4]\ntarget = [0.5, 0.5, 0]\n'
+                                     "ortho_half_height = 0.5\n[render]\nwidth = 40\nheight = 40\n")
+    scene = Scene.load(tmp_path / "s.toml")
+    assert scene.camera.ortho_half_height == 0.5
+    assert renderer.render_frame(scene, "phong", mask=True).mask.all()  # the unit square fills a view 1 tall
+
+
 def test_the_command_line_takes_either_camera_of_a_mixed_file_and_warns_once(tmp_path):
     path = _square_with_cameras(ignored=["KHR_materials_sheen"]).write_glb(tmp_path / "m.glb")
     run = lambda *a: subprocess.run([sys.executable, "-m", "shadeview", "render", str(path), *a], cwd=tmp_path,

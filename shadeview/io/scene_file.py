@@ -350,6 +350,6 @@ def _build_camera(table, mesh: Mesh, render: RenderSettings, mesh_path: str | No
     eye = t["eye"] if t["eye"] is not None else framed.eye
     target = t["target"] if t["target"] is not None else (framed.target if t["eye"] is None else tuple(mesh.center))
     camera = Camera(eye=tuple(eye), target=tuple(target), up=t["up"], fov=t["fov"], near=t["near"], far=t["far"],
-                    framing=t["eye"] is None)
+                    ortho_half_height=t["ortho_half_height"], framing=t["eye"] is None)
     check_camera(camera)
     return camera
