@@ -45,7 +45,7 @@ def _not_draco(doc):
 REFUSED = {
     "gltf-1.0": (lambda d: d["asset"].update(version="1.0"), "glTF 1.0 is not supported"),
     "draco": (lambda d: _not_draco(d), "Draco"),  # no Draco stream where one is named (or no DracoPy to read it)
-    "meshopt": (lambda d: d.update(extensionsRequired=["EXT_meshopt_compression"]), "needs EXT_meshopt_compression"),
+    "meshopt": (lambda d: d.update(extensionsRequired=["KHR_meshopt_compression"]), "needs KHR_meshopt_compression"),
     "unused-meshes": (lambda d: [n.pop("mesh", None) for n in d["nodes"]], "no node uses the file's meshes"),
     "lines": (lambda d: d["meshes"][0]["primitives"][0].update(mode=1), "draws lines"),
 }

@@ -19,6 +19,7 @@ import numpy as np
 
 from shadeview.core.errors import MeshError
 from shadeview.core.files import inside, read_regular
+from shadeview.io.loaders.gltf import meshopt
 from shadeview.model.mesh import DEFAULT_MAX_FACES, limit
 
 # componentType -> little-endian numpy type (glTF 2.0, 3.6.2.2).
@@ -79,6 +80,7 @@ class Buffers:
         self._buffers: dict[int, bytes] = {}
         # Accessor index -> values a decoder gave them (``draco``): read as if stored, sparse and normalized alike.
         self.decoded: dict[int, np.ndarray] = {}
+        self._meshopt: dict[int, bytes] = {}  # bufferView index -> its decoded bytes (EXT_meshopt_compression)
 
     def item(self, kind: str, index, what: str | None = None) -> dict:
         """``doc[kind][index]``, checked to exist and be an object."""
@@ -124,8 +126,13 @@ class Buffers:
             raise MissingFile(f"{self.src}: {what} names {uri}, which is not beside the file") from None
 
     def view(self, index) -> tuple[memoryview, int | None]:
-        """(the bytes of bufferViews[index], its byteStride or None), checked to lie inside its buffer."""
+        """(the bytes of bufferViews[index], its byteStride or None), checked to lie inside its buffer; a
+        meshopt-compressed view's decoded bytes (``meshopt``)."""
         v = self.item("bufferViews", index, "an accessor or image")
+        if meshopt.meshopt_of(v) is not None:
+            decoded = self._meshopt_view(index, v)
+            if decoded is not None:
+                return memoryview(decoded), v.get("byteStride")
         data = self.buffer(_int(v.get("buffer"), f"bufferViews[{index}].buffer", self.src))
         start = _int(v.get("byteOffset", 0), f"bufferViews[{index}].byteOffset", self.src)
         length = _int(v.get("byteLength"), f"bufferViews[{index}].byteLength", self.src, 1)
@@ -134,6 +141,31 @@ class Buffers:
         stride = v.get("byteStride")
         stride = None if stride is None else _int(stride, f"bufferViews[{index}].byteStride", self.src, 4)
         return memoryview(data)[start:start + length], stride
+
+    def _meshopt_view(self, index: int, v: dict) -> bytes | None:
+        """A compressed view's decoded bytes, decoded once; None where the decoder is missing and the view's own
+        buffer holds the fallback; a one-line MeshError naming the extra where it holds none."""
+        if index in self._meshopt:
+            return self._meshopt[index]
+        ext, where = meshopt.meshopt_of(v), f"bufferViews[{index}]"
+        if not meshopt.available():
+            b = v.get("buffer")
+            fallback = self.item("buffers", b, where) if isinstance(b, int) else {}
+            empty = "uri" not in fallback and (b != 0 or self.binary is None)  # a buffer of no bytes at all
+            if (meshopt.meshopt_of(fallback) or {}).get("fallback") or empty:
+                raise MeshError(f"{self.src}: {where} is meshopt-compressed ({meshopt.NAME}); decoding it needs the "
+                                f"meshoptimizer package: {meshopt.INSTALL}")
+            return None
+        data = self.buffer(_int(ext.get("buffer"), f"{where}.extensions.{meshopt.NAME}.buffer", self.src))
+        start = _int(ext.get("byteOffset", 0), f"{where}.extensions.{meshopt.NAME}.byteOffset", self.src)
+        length = _int(ext.get("byteLength"), f"{where}.extensions.{meshopt.NAME}.byteLength", self.src, 1)
+        if start + length > len(data):
+            raise MeshError(f"{self.src}: {where}.extensions.{meshopt.NAME} reads past the end of its buffer")
+        count = ext.get("count")
+        if isinstance(count, int) and count > 3 * limit("SHADEVIEW_MAX_FACES", DEFAULT_MAX_FACES):
+            raise MeshError(f"{self.src}: {where}.extensions.{meshopt.NAME} holds {count:,} elements, past the limit")
+        self._meshopt[index] = meshopt.decode_view(ext, bytes(data[start:start + length]), self.src, where)
+        return self._meshopt[index]
 
     def accessor(self, index, what: str) -> np.ndarray:
         """Accessor ``index`` as an (count, width) array: floats (normalized integers made [0, 1] or

@@ -65,6 +65,8 @@ def check_document(doc: dict, path: str) -> dict:
         raise MeshError(f"{path}: no node uses the file's meshes, so it shows nothing")
     for b, buf in enumerate(doc.get("buffers") or []):
         uri = buf.get("uri") if isinstance(buf, dict) else None
+        if uri is None and _meshopt_fallback(buf):
+            continue  # EXT_meshopt_compression's stand-in for the decoded views: no bytes, read by none
         if uri is None:
             if not path.lower().endswith(".glb") or b > 0:
                 raise MeshError(f"{path}: buffers[{b}] has no uri and no binary chunk to stand for it")
@@ -75,6 +77,11 @@ def check_document(doc: dict, path: str) -> dict:
             if not os.path.isfile(target):
                 raise MeshError(f"{path}: buffers[{b}] names {uri}, which is not beside the file")
     return doc
+
+
+def _meshopt_fallback(buf) -> bool:
+    ext = (buf.get("extensions") or {}).get("EXT_meshopt_compression") if isinstance(buf, dict) else None
+    return isinstance(ext, dict) and ext.get("fallback") is True
 
 
 def missing_pictures(doc: dict, path: str) -> list[str]:

@@ -42,7 +42,9 @@ EXTENSIONS = {
     "KHR_draco_mesh_compression": ("implemented", "Draco-compressed geometry",
                                    "decoded with DracoPy (pip install shadeview[draco]); without it, the uncompressed "
                                    "fallback accessors, or refused in one line naming the extra"),
-    "EXT_meshopt_compression": ("undecodable", "meshopt-compressed buffers", "the uncompressed fallback buffers"),
+    "EXT_meshopt_compression": ("implemented", "meshopt-compressed buffers",
+                                "decoded with the meshoptimizer package (pip install shadeview[meshopt]), its "
+                                "filters too; without it, the uncompressed fallback buffers, or refused naming the extra"),
     "KHR_meshopt_compression": ("undecodable", "meshopt-compressed buffers", "the uncompressed fallback buffers"),
 }
 
