@@ -377,8 +377,8 @@ def file_camera(path: str | None, index: int, where: str = "camera.from_file") -
         raise S.Invalid(where, f"{path or 'the scene'} holds no camera" if path else "the scene has no mesh file")
     if index >= len(cameras):
         raise S.Invalid(where, f"camera {index}: {path} holds {len(cameras)} (0 to {len(cameras) - 1})")
-    eye, target, up, fov, near, far = cameras[index]
-    camera = Camera(eye=eye, target=target, up=up, fov=fov, near=near, far=far)
+    eye, target, up, fov, near, far, half = cameras[index]
+    camera = Camera(eye=eye, target=target, up=up, fov=fov, near=near, far=far, ortho_half_height=half)
     check_camera(camera)
     return camera
 
@@ -393,6 +393,6 @@ def _build_camera(table, mesh: Mesh, render: RenderSettings, mesh_path: str | No
     eye = t["eye"] if t["eye"] is not None else framed.eye
     target = t["target"] if t["target"] is not None else (framed.target if t["eye"] is None else tuple(mesh.center))
     camera = Camera(eye=tuple(eye), target=tuple(target), up=t["up"], fov=t["fov"], near=t["near"], far=t["far"],
-                    framing=t["eye"] is None)
+                    ortho_half_height=t["ortho_half_height"], framing=t["eye"] is None)
     check_camera(camera)
     return camera

@@ -12,6 +12,7 @@ winding included (trimesh's path uses it too).
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from shadeview.model.mesh import check_face_count, checked_tangents, transformed
 from shadeview.io.loaders.gltf.buffers import Buffers, read_container
 from shadeview.io.loaders.gltf.document import check_document, missing_pictures, parse_json
 from shadeview.io.loaders.gltf.materials import GltfMaterials
+from shadeview.io.loaders.gltf import draco, poses
 from shadeview.io.loaders.records import RawPart
 
 TRIANGLES, STRIP, FAN = 4, 5, 6
@@ -52,20 +54,27 @@ class _Reader:
         self.buffers = Buffers(doc, src, binary)
         self.materials = GltfMaterials(self.buffers)
         self.skipped: dict[str, str] = {}  # what a skipped primitive draws -> where it first is
-        self._meshes: dict[int, list[RawPart]] = {}
+        self._meshes: dict[tuple, list[tuple]] = {}
 
     def parts(self) -> list[RawPart]:
         parts, faces = [], 0
-        for node_index, world in scene_nodes(self.doc, self.src):
+        nodes = scene_nodes(self.doc, self.src)
+        worlds = dict(nodes)
+        for node_index, world in nodes:
             node = self.doc["nodes"][node_index]
             if "mesh" not in node:
                 continue
             name = node.get("name") if isinstance(node.get("name"), str) else f"node{node_index}"
             instances = instance_transforms(self.buffers, node, node_index, world)
-            for geom in self._mesh(node["mesh"], node_index):
+            mesh = self.buffers.item("meshes", node["mesh"], f"nodes[{node_index}]")
+            weights = poses.morph_weights(mesh, node, poses.targets_of(mesh), f"nodes[{node_index}]", self.src)
+            skin = node.get("skin")
+            for geom, skin_attrs in self._mesh(node["mesh"], node_index, weights, skin is not None):
                 faces += len(geom.faces) * (1 if instances is None else len(instances))
                 check_face_count(faces, self.src)  # instances multiply faces: bounded before they are drawn
-                if instances is None:
+                if skin is not None:  # in the world by its joints: glTF leaves the node's own transform unused
+                    parts.append(self._skinned(geom, skin_attrs, skin, worlds, name, f"nodes[{node_index}]"))
+                elif instances is None:
                     parts.append(self._placed(geom, world, name))
                 else:  # the mesh in its own frame, drawn once per instance
                     parts.append(dataclasses.replace(geom, name=name, instances=instances))
@@ -76,7 +85,18 @@ class _Reader:
             raise MeshError(f"{self.src}: no node of the scene uses the file's meshes, so it shows nothing")
         if self.skipped:
             warn(f"{self.src}: skips the {', '.join(self.skipped)} it draws; only triangles are shown")
+        animations = self.doc.get("animations")
+        if isinstance(animations, list) and animations:
+            warn(f"{self.src}: plays none of its {len(animations)} animation{'s' * (len(animations) > 1)}; it is "
+                 "drawn still: morph targets at their default weights, skins at their joints' rest transforms")
         return parts
+
+    def _skinned(self, geom: RawPart, skin_attrs, skin, worlds: dict, name: str, where: str) -> RawPart:
+        """A skinned node's primitive posed by its joints' rest (node) transforms and inverse bind matrices."""
+        matrices = poses.joint_matrices(self.buffers, skin, worlds, where)
+        positions, normals, tangents = poses.skinned(geom.positions, geom.normals, geom.tangents, *skin_attrs,
+                                                     matrices, self.src, where)
+        return dataclasses.replace(geom, positions=positions, normals=normals, tangents=tangents, name=name)
 
     @staticmethod
     def _placed(geom: RawPart, transform, name: str) -> RawPart:
@@ -84,19 +104,22 @@ class _Reader:
         tangents = transformed_tangents(geom.tangents, np.asarray(transform, dtype=np.float64)[:3, :3])
         return dataclasses.replace(geom, positions=positions, faces=faces, normals=normals, tangents=tangents, name=name)
 
-    def _mesh(self, index, node_index: int) -> list[RawPart]:
-        """The triangle primitives of meshes[index], each a RawPart (no name yet) in the mesh's own
-        coordinates, read once however many nodes use it."""
-        if index not in self._meshes:
+    def _mesh(self, index, node_index: int, weights: np.ndarray, skinned: bool) -> list[tuple]:
+        """(RawPart (no name yet) in the mesh's own coordinates, its (joints, weights) where ``skinned``, else
+        None) of each triangle primitive of meshes[index], morphed at ``weights``: read once however many
+        nodes draw it so."""
+        key = (index, tuple(weights), skinned)
+        if key not in self._meshes:
             mesh = self.buffers.item("meshes", index, f"nodes[{node_index}]")
             prims = mesh.get("primitives")
             if not isinstance(prims, list):
                 raise MeshError(f"{self.src}: meshes[{index}].primitives must be a list")
-            geoms = [self._primitive(p, f"meshes[{index}].primitives[{i}]") for i, p in enumerate(prims)]
-            self._meshes[index] = [g for g in geoms if g is not None]
-        return self._meshes[index]
+            geoms = [self._primitive(p, f"meshes[{index}].primitives[{i}]", weights, skinned)
+                     for i, p in enumerate(prims)]
+            self._meshes[key] = [g for g in geoms if g is not None]
+        return self._meshes[key]
 
-    def _primitive(self, prim, where: str):
+    def _primitive(self, prim, where: str, weights: np.ndarray | None = None, skinned: bool = False):
         if not isinstance(prim, dict) or not isinstance(prim.get("attributes"), dict):
             raise MeshError(f"{self.src}: {where} has no attributes")
         mode = prim.get("mode", TRIANGLES)
@@ -106,6 +129,7 @@ class _Reader:
         if mode not in (TRIANGLES, STRIP, FAN):
             raise MeshError(f"{self.src}: {where} has mode {mode!r}, which glTF does not define")
         attrs = prim["attributes"]
+        draco.decode_primitive(self.buffers, prim, where)  # a compressed primitive's accessors, decoded
         positions = self._attribute(attrs, "POSITION", (3,), where)
         n = len(positions)
         if "indices" in prim:
@@ -129,8 +153,14 @@ class _Reader:
                 if uv is not None and np.isfinite(uv).all():
                     uv_sets[int(key[9:])] = uv.astype(np.float64)
         appearance, uvs, uvs2 = self.materials.part_appearance(prim, uv_sets)
-        return RawPart(positions.astype(np.float64), faces, normals, colors, uvs, uvs2, self._tangents(attrs, where, n),
-                       appearance=appearance)
+        tangents = self._tangents(attrs, where, n)
+        if weights is not None and weights.any():  # the still pose's morph (poses)
+            posed = poses.morphed(self.buffers, prim, weights, where,
+                                  {"POSITION": positions, "NORMAL": normals, "TANGENT": tangents})
+            positions, normals, tangents = posed["POSITION"], posed["NORMAL"], posed["TANGENT"]
+        skin = poses.skin_attributes(self.buffers, attrs, where, n) if skinned else None
+        return RawPart(positions.astype(np.float64), faces, normals, colors, uvs, uvs2, tangents,
+                       appearance=appearance), skin
 
     def _tangents(self, attrs: dict, where: str, n: int):
         """The primitive's TANGENT (unit xyz, w = ±1), or None: absent, or unfit (then computed, with a warning)."""
@@ -276,10 +306,22 @@ def instance_transforms(buffers: Buffers, node: dict, index: int, world: np.ndar
     return world @ m
 
 
-def read_cameras(src: str) -> list[tuple]:
-    """(eye, target, up, vertical fov in degrees, near, far or None) of every camera a node of ``src``'s
-    scene carries, in the order of those nodes. A glTF camera looks down its node's -Z with +Y up; an
-    orthographic one is refused, since shadeview draws perspective only."""
+class FileCamera(NamedTuple):
+    """A camera a file places: where it is and looks, its planes (far None: infinite), and its projection:
+    a vertical ``fov`` in degrees, or the half height of an orthographic view (``ortho_half_height``)."""
+
+    eye: tuple
+    target: tuple
+    up: tuple
+    fov: float
+    near: float
+    far: float | None
+    ortho_half_height: float | None = None
+
+
+def read_cameras(src: str) -> list[FileCamera]:
+    """Every camera a node of ``src``'s scene carries, in the order of those nodes, perspective and
+    orthographic alike. A glTF camera looks down its node's -Z with +Y up."""
     text, binary = read_container(src)
     doc = parse_json(text, src)
     try:
@@ -293,10 +335,7 @@ def read_cameras(src: str) -> list[tuple]:
             index = node["camera"]
             if not isinstance(index, int) or not 0 <= index < len(cameras):
                 raise MeshError(f"{src}: nodes[{node_index}] names camera {index!r}, which the file does not hold")
-            cam = cameras[index]
-            if cam.get("type") != "perspective":
-                raise MeshError(f"{src}: cameras[{index}] is {cam.get('type')!r}; only perspective cameras are drawn")
-            out.append(_camera_pose(cam["perspective"], np.asarray(world, dtype=np.float64), src, index))
+            out.append(_file_camera(cameras[index], np.asarray(world, dtype=np.float64), src, index))
         return out
     except MeshError:
         raise
@@ -305,17 +344,41 @@ def read_cameras(src: str) -> list[tuple]:
                         f"{type(exc).__name__})") from None
 
 
-def _camera_pose(p: dict, world: np.ndarray, src: str, index: int) -> tuple:
-    yfov, znear, zfar = float(p["yfov"]), float(p["znear"]), p.get("zfar")
-    if not (0.0 < yfov < np.pi and znear > 0.0 and (zfar is None or float(zfar) > znear)):
-        raise MeshError(f"{src}: cameras[{index}] has yfov {yfov}, znear {znear}, zfar {zfar}: not a usable view")
+def _file_camera(cam: dict, world: np.ndarray, src: str, index: int) -> FileCamera:
+    kind = cam.get("type")
+    if kind == "perspective":
+        p = cam["perspective"]
+        yfov, znear, zfar = float(p["yfov"]), float(p["znear"]), p.get("zfar")
+        if not (0.0 < yfov < np.pi and znear > 0.0 and (zfar is None or float(zfar) > znear)):
+            raise MeshError(f"{src}: cameras[{index}] has yfov {yfov}, znear {znear}, zfar {zfar}: not a usable view")
+        return FileCamera(*_camera_pose(world, src, index), float(np.degrees(yfov)), znear,
+                          None if zfar is None else float(zfar))
+    if kind == "orthographic":
+        return _orthographic(cam["orthographic"], world, src, index)
+    raise MeshError(f"{src}: cameras[{index}] is {kind!r}; glTF cameras are perspective or orthographic")
+
+
+def _orthographic(o: dict, world: np.ndarray, src: str, index: int) -> FileCamera:
+    """An orthographic camera: ymag is the view's half height (as three.js and the sample viewer read it);
+    its width is the frame's aspect times it, as a perspective camera's aspectRatio gives way to the frame's."""
+    xmag, ymag, znear, zfar = float(o["xmag"]), float(o["ymag"]), float(o["znear"]), float(o["zfar"])
+    if not (xmag != 0.0 and ymag > 0.0 and znear >= 0.0 and zfar > znear and np.isfinite([xmag, ymag, zfar]).all()):
+        raise MeshError(f"{src}: cameras[{index}] has xmag {xmag}, ymag {ymag}, znear {znear}, zfar {zfar}: "
+                        "not a usable orthographic view")
+    # glTF allows znear 0 here (no divide by depth); a plane a hair ahead of the eye keeps what is behind it out.
+    near = znear if znear > 0.0 else zfar * 1e-7
+    return FileCamera(*_camera_pose(world, src, index), 45.0, near, zfar, ymag)
+
+
+def _camera_pose(world: np.ndarray, src: str, index: int) -> tuple:
+    """(eye, target, up) of a camera on a node of world matrix ``world``: it looks down the node's -Z."""
     eye = world[:3, 3]
     forward, up = world[:3, :3] @ [0.0, 0.0, -1.0], world[:3, :3] @ [0.0, 1.0, 0.0]
     length = float(np.linalg.norm(forward))
     if not (np.isfinite(world).all() and length > 0.0 and np.linalg.norm(np.cross(forward, up)) > 0.0):
         raise MeshError(f"{src}: the node of cameras[{index}] does not give it a direction")
     target = eye + forward / length  # any point ahead will do: only the direction counts
-    return (tuple(eye), tuple(target), tuple(up), float(np.degrees(yfov)), znear, None if zfar is None else float(zfar))
+    return tuple(eye), tuple(target), tuple(up)
 
 
 def node_to_world(vertices: np.ndarray, faces: np.ndarray, normals, transform: np.ndarray):
