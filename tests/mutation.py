@@ -463,6 +463,14 @@ MUTANTS = (
              "    ndotl = float(np.dot(n, ln))"),), tests=DIAGRAM),
     Mutant("the page's inspector message carries no figure", "shadeview/web/frames.py",
            (('"diagram": _diagram(found, shown)}', "}"),), tests=DIAGRAM),
+    # Clean exits everywhere (issue 31, item 3).
+    Mutant("a signal raised inside the window's callbacks", "shadeview/viewer/app.py",
+           (("    previous = {sig: signal.signal(sig, end) for sig in (signal.SIGINT, signal.SIGTERM)}",
+             "    previous = {}"),),
+           tests=("tests/test_exits.py::test_view_signalled_inside_a_glfw_callback_quits_in_one_line",)),
+    Mutant("SIGTERM left to kill the command on the spot", "shadeview/cli/__init__.py",
+           (("        signal.signal(signal.SIGTERM, _terminate)\n", "        pass\n"),),
+           tests=("tests/test_exits.py::test_serve_stopped_while_it_starts_is_one_line_or_none",)),
 )
 
 

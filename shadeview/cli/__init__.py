@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 import warnings
 
 from shadeview.batch import MAX_JOBS
@@ -21,7 +23,7 @@ from shadeview.cli.options import (EXIT_USAGE, Parser, add_deck_parser, add_norm
                                    add_set_option, add_slide_options, define_type, pixel_type, size_type)
 from shadeview.cli.render import cmd_render, turntable_scene
 from shadeview.cli.tools import cmd_batch, cmd_bench, cmd_doctor, cmd_serve, cmd_shader, cmd_view
-from shadeview.core.errors import ShadeviewError, ShadeviewWarning
+from shadeview.core.errors import ShadeviewError, ShadeviewWarning, Terminated
 
 __all__ = ["build_parser", "main", "turntable_scene"]
 
@@ -145,7 +147,27 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 _python_show_warning = warnings.showwarning
 
 
+def _terminate(signum, _frame):
+    raise Terminated(signum)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Exit status (docs/reference/cli.md): 0 done, 1 what the command says (failed jobs, no working backend), 2
+    bad input, 130 after Ctrl-C, 143 after SIGTERM (`serve` stops on either with 0)."""
+    # A SIGTERM ends every command as a Ctrl-C does, through its finally clauses, where Python's default
+    # would end the process on the spot (temporary files left, no word). Only where nobody set another.
+    ours = threading.current_thread() is threading.main_thread() and \
+        signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    if ours:
+        signal.signal(signal.SIGTERM, _terminate)
+    try:
+        return _main(argv)
+    finally:
+        if ours:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _main(argv: list[str] | None) -> int:
     warnings.showwarning = _show_warning
     # numpy's complaints from inside trimesh's parsers (a cast of a malformed number) are not the user's to
     # read: the file's fault comes out as our one error line, or the file renders.
@@ -163,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("shadeview: interrupted", file=sys.stderr)
         return 130
+    except Terminated as exc:
+        print("shadeview: terminated", file=sys.stderr)
+        return 128 + exc.signum
     except BrokenPipeError:  # `shadeview doctor | head`: the reader left, which is not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

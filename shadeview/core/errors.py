@@ -25,6 +25,16 @@ class ShaderError(ShadeviewError):
     """A GLSL file that cannot be assembled or compiled, or a misused uniform."""
 
 
+class Terminated(BaseException):
+    """A SIGTERM, raised where a Ctrl-C raises KeyboardInterrupt (``shadeview.cli`` installs the handler), so a
+    run ends through its ``finally`` clauses (temporary files removed, the GL released) and the command exits
+    128 + 15 with one line. A BaseException, as KeyboardInterrupt is: no ``except Exception`` swallows it."""
+
+    def __init__(self, signum: int = 15):
+        super().__init__(signum)
+        self.signum = signum
+
+
 class ShadeviewWarning(UserWarning):
     """Something a file asks for that is missing but not fatal (a picture, a material library):
     the render goes on without it, and the command line prints the warning as one line."""

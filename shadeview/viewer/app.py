@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
+import signal
 import sys
+import threading
 import time
 from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 
-from shadeview.core.errors import ShadeviewError
+from shadeview.core.errors import ShadeviewError, Terminated
 from shadeview.gpu.renderer import Renderer
 from shadeview.model.scene import Scene
 from shadeview.model.shading_models import LABELS, NAMES as SHADINGS
@@ -27,6 +30,36 @@ from shadeview.viewer.window import Window
 PANEL_STYLE = {"size": 12}
 POLL_S = 0.5  # how often an idle viewer wakes to look for shader edits
 HINT_S = 5.0  # the start-up hint's time on screen
+
+
+@contextlib.contextmanager
+def signals_end(state: ViewerState):
+    """SIGINT and SIGTERM only clear ``state.running`` while the window is open, so the loop ends at its next turn
+    (within POLL_S): raised where it lands, inside one of GLFW's callbacks, a KeyboardInterrupt is printed as
+    "Exception ignored on calling ctypes callback function" and the window goes on. Yields the signals caught."""
+    caught: list[int] = []
+    if threading.current_thread() is not threading.main_thread():  # only the main thread may set handlers
+        yield caught
+        return
+
+    def end(signum, _frame):
+        caught.append(signum)
+        state.running = False
+
+    previous = {sig: signal.signal(sig, end) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield caught
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def ended(caught: list[int]) -> int:
+    """The loop's exit status, 0, or the signal that ended it raised now that the window is closed: a Ctrl-C as
+    KeyboardInterrupt, a SIGTERM as Terminated, which the command line turns into their one line each."""
+    if caught:
+        raise KeyboardInterrupt if caught[0] == signal.SIGINT else Terminated(caught[0])
+    return 0
 
 
 class Viewer:
@@ -126,11 +159,12 @@ class Viewer:
 
     def run(self) -> int:
         try:
-            while self.step():
-                pass
+            with signals_end(self.state) as caught:  # a Ctrl-C or SIGTERM ends the loop at its next turn
+                while self.step():
+                    pass
         finally:
             self.close()
-        return 0
+        return ended(caught)
 
     def step(self, timeout: float = POLL_S) -> bool:
         """Wait for events (or the poll timeout), redraw if needed; False once the viewer should quit."""

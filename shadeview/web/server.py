@@ -442,14 +442,18 @@ async def _run(server: Server, host: str, port: int, out) -> int:
                    "then open the URL there")
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
-    for sig in (signal.SIGINT, signal.SIGTERM):  # before the URL: whoever reads it may stop us at once
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    for sig in previous:  # before the URL: whoever reads it may stop us at once
         loop.add_signal_handler(sig, stop.set)
     print(url_for(host, port, server.token), file=out, flush=True)
     try:
         await stop.wait()
     finally:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            loop.remove_signal_handler(sig)
-        await runner.cleanup()
+        try:
+            await runner.cleanup()  # a second signal while the tabs are closed changes nothing: stop is set
+        finally:
+            for sig, handler in previous.items():
+                loop.remove_signal_handler(sig)  # which puts back Python's default, not what was there
+                signal.signal(sig, handler)
     server.log("stopped")
     return 0
