@@ -172,7 +172,7 @@ def view(scene_or_path, *, size: tuple[int, int] | None = None, shading: str | N
     Jupyter servers by default); the token in the URL is what keeps everyone else out."""
     requires("aiohttp", "shadeview.notebook.view")
     from shadeview.model.settings import check_size
-    from shadeview.web.server import RenderThread, Server, start, url_for
+    from shadeview.web.server import RenderThread, Server, ServingLoop, start, url_for
 
     scene = load(scene_or_path)
     if size is None:
@@ -190,7 +190,7 @@ def view(scene_or_path, *, size: tuple[int, int] | None = None, shading: str | N
         render.close()
         raise
 
-    loop = asyncio.new_event_loop()
+    loop = ServingLoop()
     started = threading.Event()
     state: dict = {}
 

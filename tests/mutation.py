@@ -471,6 +471,10 @@ MUTANTS = (
     Mutant("SIGTERM left to kill the command on the spot", "shadeview/cli/__init__.py",
            (("        signal.signal(signal.SIGTERM, _terminate)\n", "        pass\n"),),
            tests=("tests/test_exits.py::test_serve_stopped_while_it_starts_is_one_line_or_none",)),
+    Mutant("asyncio's accept retries left to storm when descriptors run out", "shadeview/web/server.py",
+           (("super()._accept_connection(protocol_factory, sock, sslcontext, server, 1, *rest)",
+             "super()._accept_connection(protocol_factory, sock, sslcontext, server, backlog, *rest)"),),
+           tests=("tests/test_quiet_server.py::test_out_of_descriptors_is_one_line_per_two_seconds_and_the_server_comes_back",)),
 )
 
 

@@ -152,7 +152,11 @@ def test_out_of_descriptors_is_one_line_per_two_seconds_and_the_server_comes_bac
     assert "only 128 file descriptors" in log
     lines = [line for line in log.splitlines() if "out of file descriptors" in line]
     assert 1 <= len(lines) <= took / 2 + 2, lines
-    assert re.search(r"\d+ accept\(s\) failed since the last line \(\d+ in all\)", lines[0]), lines[0]
+    assert re.search(r"\d+ accept\(s\) failed since the last line \(\d+ in all[;)]", lines[0]), lines[0]
+    # One accept tried a second while none is free, not asyncio's storm of a retry per failed accept (thousands
+    # a second, which the count once showed): the count is of seconds, not of the loop's spinning.
+    total = max(int(n) for n in re.findall(r"\((\d+) in all", log))
+    assert total <= took + 3, (total, took, lines[-1])
 
 
 def raw(port: int, head: bytes) -> bytes:

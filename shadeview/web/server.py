@@ -350,9 +350,21 @@ class Exhaustion:
             return
         soft = resource.getrlimit(resource.RLIMIT_NOFILE)[0]
         self.log(f"out of file descriptors (limit {soft}): {self.failed} accept(s) failed since the last line "
-                 f"({self.total} in all); new connections wait in the kernel's backlog until idle ones close "
-                 f"(after {HEADER_TIMEOUT_S:g} s)")
+                 f"({self.total} in all; one is tried a second while none is free); new connections wait in the "
+                 f"kernel's backlog until idle ones close (after {HEADER_TIMEOUT_S:g} s)")
         self.failed, self._last = 0, self.clock()
+
+
+class ServingLoop(asyncio.SelectorEventLoop):
+    """asyncio's loop, taking one connection a turn. Its accept loop tries ``backlog`` (128) accepts each time the
+    listening socket is readable and, for each one that fails for want of a descriptor, pauses the socket and
+    schedules a retry of its own: 128 retries, each trying 128 more, a storm of thousands of failed accepts a
+    second that ``Exhaustion`` counted (benchmarks/fd_exhaustion.py, before this loop: 6,528 in 2 s, 8% of a core,
+    where now it is 2 and 0%). One accept a turn gives one
+    failure, one pause and one retry a second; a turn is microseconds, so a burst of tabs is still taken at once."""
+
+    def _accept_connection(self, protocol_factory, sock, sslcontext=None, server=None, backlog=100, *rest):
+        super()._accept_connection(protocol_factory, sock, sslcontext, server, 1, *rest)
 
 
 def raise_descriptor_limit(log) -> int:
@@ -422,7 +434,8 @@ def serve(scene: Scene, *, host: str = "127.0.0.1", port: int = 8765, size=(960,
             raise ShadeviewError(f"--size {size[0]}x{size[1]} exceeds this GL's maximum of {render.max_size} "
                                  "pixels a side")
         server = Server(scene, size=size, shading=shading, render=render, err=err, host=host)
-        return asyncio.run(_run(server, host, port, out))
+        with asyncio.Runner(loop_factory=ServingLoop) as runner:
+            return runner.run(_run(server, host, port, out))
     finally:
         render.close()
 
