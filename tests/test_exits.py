@@ -176,7 +176,7 @@ def _whole_output(out) -> int:
 
 @pytest.mark.parametrize("sig", [None, signal.SIGINT, signal.SIGTERM], ids=["done", "sigint", "sigterm"])
 def test_batch_ends_whole_after_its_last_job_ctrl_c_or_sigterm(tmp_path, sig):
-    m = _manifest(tmp_path, views=2 if sig is None else 40)
+    m = _manifest(tmp_path, views=2 if sig is None else 20)
     proc = subprocess.Popen([sys.executable, "-m", "shadeview", "batch", str(m), "--workers", "2"], cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     state = tmp_path / "renders" / ".batch"
@@ -198,13 +198,13 @@ def test_batch_ends_whole_after_its_last_job_ctrl_c_or_sigterm(tmp_path, sig):
         assert done == 4 and (tmp_path / "renders" / "index.jsonl").is_file()
         assert err.strip().splitlines()[-1].startswith("batch: all 4 jobs done"), err
     else:
-        assert 0 < done < 80, done
+        assert 0 < done < 40, done
         assert err.strip().splitlines()[-1] == SAID[sig], err
         # the run resumes where it stopped, and ends whole
         r = subprocess.run([sys.executable, "-m", "shadeview", "batch", str(m), "--workers", "2"], cwd=tmp_path,
                            capture_output=True, text=True, timeout=300)
         assert r.returncode == 0 and f"{done} already done" in r.stderr, r.stderr
-        assert _whole_output(tmp_path / "renders") == 80
+        assert _whole_output(tmp_path / "renders") == 40
 
 
 # --- view: a real window on Xvfb ---------------------------------------------------------------------------------
