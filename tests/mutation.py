@@ -533,6 +533,18 @@ MUTANTS = (
            (('    if "indices" in prim:\n        faces = np.asarray(mesh.faces)',
              '    if False:\n        faces = np.asarray(mesh.faces)'),),
            tests=("tests/test_gltf_draco.py::test_a_draco_file_equals_the_uncompressed_mesh_within_its_quantization",)),
+    # Clean exits everywhere (issue 31, item 3).
+    Mutant("a signal raised inside the window's callbacks", "shadeview/viewer/app.py",
+           (("    previous = {sig: signal.signal(sig, end) for sig in (signal.SIGINT, signal.SIGTERM)}",
+             "    previous = {}"),),
+           tests=("tests/test_exits.py::test_view_signalled_inside_a_glfw_callback_quits_in_one_line",)),
+    Mutant("SIGTERM left to kill the command on the spot", "shadeview/cli/__init__.py",
+           (("        signal.signal(signal.SIGTERM, _terminate)\n", "        pass\n"),),
+           tests=("tests/test_exits.py::test_serve_stopped_while_it_starts_is_one_line_or_none",)),
+    Mutant("asyncio's accept retries left to storm when descriptors run out", "shadeview/web/server.py",
+           (("super()._accept_connection(protocol_factory, sock, sslcontext, server, 1, *rest)",
+             "super()._accept_connection(protocol_factory, sock, sslcontext, server, backlog, *rest)"),),
+           tests=("tests/test_quiet_server.py::test_out_of_descriptors_is_one_line_per_two_seconds_and_the_server_comes_back",)),
 )
 
 
