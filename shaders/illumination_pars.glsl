@@ -9,8 +9,10 @@
 // gets the per-light pieces (phong_term, attenuation, spot_cone) to call.
 // A light that casts shadows (shadows_pars.glsl) has its weight f multiplied by its
 // visibility at P, 0 or 1: a hidden point loses that light's diffuse and specular terms.
+// ILLUMINATION (brdf_pars.glsl) puts Blinn-Phong's or glTF's BRDF where Phong's formula is.
 #pragma once
 #include "lights_pars.glsl"
+#include "brdf_pars.glsl"
 #include "shadows_pars.glsl"
 
 // 0^0 is 1 by the formula's convention; GLSL leaves pow(0, 0) undefined.
@@ -31,7 +33,9 @@ vec3 phong_term(vec3 N, vec3 L, vec3 V, vec3 Ip, vec3 kd, vec3 ks, float n, out 
     float ndotl = dot(N, L);
     if (ndotl <= 0.0) return vec3(0.0);
     vec3 I = kd * Ip * ndotl;
-#if HAS_SPECULAR
+#if HAS_SPECULAR && ILLUMINATION == 1
+    spec = ks * Ip * phong_power(dot(N, half_vector(L, V, N)), n);
+#elif HAS_SPECULAR
     vec3 R = 2.0 * ndotl * N - L;
     spec = ks * Ip * phong_power(dot(R, V), n);
 #endif
@@ -42,6 +46,9 @@ vec3 phong_term(vec3 N, vec3 L, vec3 V, vec3 Ip, vec3 kd, vec3 ks, float n, out 
 #if NUM_DIRECT_LIGHTS > 0
 // Adds one light, weighted by f (attenuation and cone), to the two sums.
 void direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip, float f, inout vec3 D, inout vec3 S) {
+#if ILLUMINATION == 2
+    pbr_light(N, L, V, f * Ip, D, S);
+#else
     vec3 spec;
 #if HAS_SPECULAR
     vec3 diff = phong_term(N, L, V, Ip, u_kd, u_ks, u_shininess, spec);
@@ -50,6 +57,7 @@ void direct_light(vec3 N, vec3 L, vec3 V, vec3 Ip, float f, inout vec3 D, inout 
 #endif
     D += f * diff;
     S += f * spec;
+#endif
 }
 #endif
 
@@ -102,14 +110,20 @@ vec3 towards(vec3 Q, vec3 P, out float d) {
 void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
     D = vec3(0.0);
     S = vec3(0.0);
-#if HAS_AMBIENT
+#if HAS_AMBIENT && ILLUMINATION != 2
     D += u_ambient;
 #endif
-#if HAS_SPECULAR
+#if HAS_SPECULAR || ILLUMINATION == 2
     float eye_d;
     vec3 V = towards(u_eye, P, eye_d);
 #else
     vec3 V = vec3(0.0);
+#endif
+#if ILLUMINATION == 2
+    pbr_B = vec3(0.0);
+#if HAS_AMBIENT
+    pbr_ambient(N, V, u_ambient, D, S);
+#endif
 #endif
 #if NUM_DIR_LIGHTS > 0
     for (int i = 0; i < NUM_DIR_LIGHTS; ++i) {
@@ -156,7 +170,11 @@ void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
 vec3 illuminate(vec3 P, vec3 N) {
     vec3 D, S;
     illuminate_parts(P, N, D, S);
+#if ILLUMINATION == 2
+    return pbr_combine(vec3(1.0), D, S, pbr_B);
+#else
     return D + S;
+#endif
 }
 
 // SHADOW_MASK (defined by shadow_mask.frag, the shadow-mask pass): what one light gives a point, as that

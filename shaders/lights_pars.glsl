@@ -1,6 +1,6 @@
 // Light and material uniforms, declared only for the light types a variant has.
 // Reads: NUM_DIR_LIGHTS, NUM_POINT_LIGHTS, NUM_SPOT_LIGHTS, HAS_AMBIENT,
-//        HAS_SPECULAR, ATT_*, SPOT_SMOOTH, SPOT_EXPONENT (all default to 0).
+//        HAS_SPECULAR, ATT_*, SPOT_SMOOTH, SPOT_EXPONENT, ILLUMINATION (all default to 0).
 // Positions are relative to the mesh centre, so float32 keeps its precision
 // for a mesh placed far from the world origin.
 #pragma once
@@ -35,6 +35,9 @@
 #ifndef SPOT_EXPONENT
 #define SPOT_EXPONENT 0
 #endif
+#ifndef ILLUMINATION
+#define ILLUMINATION 0
+#endif
 
 #define NUM_DIRECT_LIGHTS (NUM_DIR_LIGHTS + NUM_POINT_LIGHTS + NUM_SPOT_LIGHTS)
 #define HAS_ATTENUATION (ATT_CONSTANT + ATT_LINEAR + ATT_QUADRATIC > 0)
@@ -42,12 +45,14 @@
 #if HAS_AMBIENT
 uniform vec3 u_ambient;  // ka * sum of ambient intensities, premultiplied on the host
 #endif
-#if NUM_DIRECT_LIGHTS > 0
+#if NUM_DIRECT_LIGHTS > 0 && ILLUMINATION != 2
 uniform vec3 u_kd;
 #endif
-#if HAS_SPECULAR
+#if HAS_SPECULAR && ILLUMINATION != 2
 uniform vec3 u_ks;
 uniform float u_shininess;
+#endif
+#if HAS_SPECULAR || ILLUMINATION == 2
 uniform vec3 u_eye;
 #endif
 

@@ -7,6 +7,7 @@
 #include "lit_pars.glsl"
 #include "color_frag.glsl"
 #include "emission_frag.glsl"
+#include "brdf_pars.glsl"
 
 vec3 lit_intensity() {
 #if HAS_COLOR
@@ -16,6 +17,11 @@ vec3 lit_intensity() {
 #else
     vec3 D = v_diffuse;
     vec3 S = v_specular;
+#endif
+#if ILLUMINATION == 2 && TWO_SIDED
+    return emitted() + pbr_combine(surface_color(), D, S, gl_FrontFacing ? v_specular0 : v_specular0_back);
+#elif ILLUMINATION == 2
+    return emitted() + pbr_combine(surface_color(), D, S, v_specular0);
 #endif
     return emitted() + colored(D, S);
 #elif TWO_SIDED

@@ -7,10 +7,12 @@
 // (lit_vert.glsl, lit_frag.glsl); HAS_COLOR and TWO_SIDED.
 // With a surface colour the ambient+diffuse sum D and the specular sum S travel
 // apart, so that C multiplies D alone; without one their sum travels, one
-// varying fewer (varyings, not arithmetic, are llvmpipe's cost).
+// varying fewer (varyings, not arithmetic, are llvmpipe's cost). glTF's BRDF (ILLUMINATION 2) hands on
+// a third sum, v_specular0 (brdf_pars.glsl's B), since its f0 varies with C.
 #pragma once
 #include "sides_pars.glsl"
 #include "color_pars.glsl"
+#include "lights_pars.glsl"
 
 #ifdef VERTEX_SHADER
 #define LIT_DIRECTION out
@@ -24,6 +26,12 @@ LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular;
 #if TWO_SIDED
 LIT_INTERPOLATION LIT_DIRECTION vec3 v_diffuse_back;
 LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular_back;
+#endif
+#if ILLUMINATION == 2
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular0;
+#if TWO_SIDED
+LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular0_back;
+#endif
 #endif
 #else
 LIT_INTERPOLATION LIT_DIRECTION vec3 v_intensity;

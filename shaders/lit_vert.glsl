@@ -12,10 +12,16 @@ void light_vertex(vec3 P, vec3 N) {
     illuminate_parts(P, N, D, S);
     v_diffuse = D;
     v_specular = S;
+#if ILLUMINATION == 2
+    v_specular0 = pbr_B;
+#endif
 #if TWO_SIDED
     illuminate_parts(P, -N, D, S);
     v_diffuse_back = D;
     v_specular_back = S;
+#if ILLUMINATION == 2
+    v_specular0_back = pbr_B;
+#endif
 #endif
 #else
     v_intensity = illuminate(P, N);

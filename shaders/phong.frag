@@ -16,7 +16,11 @@ void main() {
 #if HAS_COLOR
     vec3 D, S;
     illuminate_parts(v_pos, N, D, S);
+#if ILLUMINATION == 2
+    f_color = encode_output(emitted() + pbr_combine(surface_color(), D, S, pbr_B));
+#else
     f_color = encode_output(emitted() + colored(D, S));
+#endif
 #else
     f_color = encode_output(emitted() + illuminate(v_pos, N));
 #endif

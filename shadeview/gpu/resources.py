@@ -10,6 +10,7 @@ from collections import OrderedDict
 import moderngl
 import numpy as np
 
+from shadeview.core import brdf_albedo
 from shadeview.geometry.frustum import spheres_visible
 from shadeview.gpu.gpu_mesh import GpuMesh
 from shadeview.model.mesh import Mesh
@@ -93,6 +94,17 @@ class GpuResources:
             self.textures.popitem(last=False)[1][1].release()
         return tex
 
+    def brdf_albedo(self) -> moderngl.Texture:
+        """glTF's BRDF's albedo table (core/brdf_albedo.py) as an RGB float texture, x along N·V, uploaded once
+        per context; read by texelFetch (brdf_pars.glsl), so it needs no filter."""
+        tex = getattr(self, "_brdf_albedo", None)
+        if tex is None:
+            tab = brdf_albedo.table()
+            tex = self._brdf_albedo = self.ctx.texture(
+                tab.shape[:2], 3, np.ascontiguousarray(tab.transpose(1, 0, 2), dtype="f4").tobytes(), dtype="f4")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        return tex
+
     def visible(self, scene: Scene, view: View) -> list[tuple[int, Object, GpuMesh]]:
         """(index, object, GPU mesh) of each object whose bounding sphere the view can see."""
         objects = scene.objects
@@ -109,3 +121,6 @@ class GpuResources:
             tex.release()
         self.textures.clear()
         self.meshes.clear()
+        if getattr(self, "_brdf_albedo", None) is not None:
+            self._brdf_albedo.release()
+            self._brdf_albedo = None

@@ -12,11 +12,13 @@ import math
 import numpy as np
 
 from shadeview.geometry.vectors import unit as _unit
+from shadeview.model.materials import dielectric_f0
 from shadeview.model.scene import Material, Scene, lights_by_type
 
 # The texture unit of each sampler a program may have, one unit per picture, so that the pictures of a group
 # stay bound while its objects draw.
 TEXTURE_UNIT, NORMAL_MAP_UNIT, EMISSION_MAP_UNIT, SHADOW_MAP_UNIT = 0, 1, 2, 3
+BRDF_ALBEDO_UNIT = 4  # glTF's BRDF's directional albedo (core/brdf_albedo.py), the same for every object
 # The names a caller asks a compiled program about: one that lacks them had them compiled out.
 OFFSET, SHADOW_MAP = "u_offset", "u_shadow_map"
 
@@ -55,12 +57,17 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
         if key.ambient:
             u["u_ambient"] = np.array(m.kd)
         return u
-    if key.num_dir + key.num_point + key.num_spot:
+    if getattr(key, "illumination", 0) == 2:
+        u.update(pbr_uniforms(m))
+        u["u_eye"] = eye - origin
+        if key.ambient:  # glTF's BRDF has no ka: the table's albedo takes its place (brdf_pars.glsl)
+            u["u_ambient"] = np.sum([l.intensity for l in lights_by_type(scene.lights).ambient], axis=0) * np.ones(3)
+    elif key.num_dir + key.num_point + key.num_spot:
         u["u_kd"] = np.array(m.kd)
-    if key.ambient:
+    if key.ambient and getattr(key, "illumination", 0) != 2:
         total = np.sum([l.intensity for l in lights_by_type(scene.lights).ambient], axis=0)
         u["u_ambient"] = np.array(m.ka) * total
-    if key.specular:
+    if key.specular and getattr(key, "illumination", 0) != 2:
         u["u_eye"] = eye - origin
         u["u_ks"] = np.array(m.ks)
         u["u_shininess"] = np.array(m.shininess)
@@ -87,6 +94,12 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
         if att:
             u["u_spot_att"] = np.array([l.attenuation for l in spots])
     return u
+
+
+def pbr_uniforms(m: Material) -> dict[str, np.ndarray]:
+    """glTF's BRDF's material (brdf_pars.glsl): its base colour, metallic, roughness and a dielectric's f0."""
+    return {"u_base_color": np.array(m.base_color, dtype=np.float64), "u_metallic": np.array(float(m.metallic)),
+            "u_roughness": np.array(float(m.roughness)), "u_f0": np.array(dielectric_f0(float(m.ior)))}
 
 
 def shadow_uniforms(key, views: list, first: dict[str, list[int]], tiles: list[tuple]) -> dict[str, np.ndarray]:
@@ -131,6 +144,9 @@ def bind_pictures(prog, textures, scene: Scene, shared: dict, texture, alpha: bo
     if emission_map is not None and "u_emission_map" in prog.uniforms:
         textures.texture(emission_map, scene.srgb).use(EMISSION_MAP_UNIT)
         prog.set_sampler("u_emission_map", EMISSION_MAP_UNIT)
+    if "u_brdf_albedo" in prog.uniforms:
+        textures.brdf_albedo().use(BRDF_ALBEDO_UNIT)
+        prog.set_sampler("u_brdf_albedo", BRDF_ALBEDO_UNIT)
 
 
 def shadow_view(view, key, material: Material) -> dict[str, np.ndarray]:

@@ -48,6 +48,10 @@ class VariantKey:
     att_quadratic: bool = False
     spot_smooth: bool = False  # some spot light has inner < cutoff
     spot_exponent: bool = False
+    # The material's illumination model (materials.ILLUMINATIONS' index: 0 phong, 1 blinn, 2 pbr), 0 where
+    # the choice changes nothing (blinn without a direct light, pbr with no light), so those share Phong's
+    # program; its define is absent at 0, so a Phong program is the same text as before.
+    illumination: int = 0
     clamp: bool = True
     srgb: bool = False
     flip_y: bool = True  # offscreen frames are drawn upside down so the readback needs no flip
@@ -113,6 +117,8 @@ class VariantKey:
                 SPOT_SMOOTH=int(self.spot_smooth),
                 SPOT_EXPONENT=int(self.spot_exponent),
             )
+            if self.illumination:
+                d["ILLUMINATION"] = self.illumination
             d.update(CLAMP_OUTPUT=int(self.clamp), SRGB_OUTPUT=int(self.srgb),
                      NONFINITE_FLAG=int(self.nonfinite_flag), TWO_SIDED=int(self.two_sided),
                      HAS_VERTEX_COLOR=int(self.vertex_color), HAS_TEXTURE=int(self.texture),
@@ -170,9 +176,12 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         ambient = any(m.kd)
     else:
         ambient = any(any(l.intensity) for l in by.ambient) and any(m.ka)
+        if m.illumination == "pbr":  # no ka; an ambient light of 0 is kept, so a slider's Ia = 0 compiles nothing
+            ambient = bool(by.ambient)
     attenuated = by.point + by.spot
     spots = by.spot
     direct = len(by.direct)
+    illumination = illumination_code(m, bool(direct), ambient)
     masks = [sum(1 << i for i, light in enumerate(kind) if light.shadows) for kind in (by.directional, by.point, by.spot)]
     views = (bin(masks[0]).count("1") + 6 * bin(masks[1]).count("1")
              + sum(spot_faces(light) for light in spots if light.shadows))
@@ -182,7 +191,9 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         num_point=len(by.point),
         num_spot=len(spots),
         ambient=ambient,
-        specular=bool(any(m.ks) and direct),
+        # glTF's BRDF has no ks: its specular bit is widened's, bool(direct), so the live key is the same
+        specular=bool((any(m.ks) or illumination == 2) and direct),
+        illumination=illumination,
         att_constant=any(l.attenuation[0] != 1.0 for l in attenuated),
         att_linear=any(l.attenuation[1] != 0.0 for l in attenuated),
         att_quadratic=any(l.attenuation[2] != 0.0 for l in attenuated),
@@ -231,6 +242,19 @@ def widened(key):
     return dataclasses.replace(key, ambient=True, specular=bool(direct), att_constant=attenuated,
                                att_linear=attenuated, att_quadratic=attenuated, spot_smooth=spots,
                                spot_exponent=spots)
+
+
+def illumination_code(material: Material, direct: bool, ambient: bool) -> int:
+    """The key's ILLUMINATION for ``material``: 1 for blinn under a direct light (with ks = 0 too, so that a
+    live slider raising ks keeps Blinn's program), 2 for pbr lit by something, else 0 (Phong's program: an
+    unlit material, or nothing the choice would change)."""
+    if material.unlit:
+        return 0
+    if material.illumination == "blinn":
+        return int(direct)
+    if material.illumination == "pbr":
+        return 2 if direct or ambient else 0
+    return 0
 
 
 def texture_alpha(material: Material, obj: Object) -> bool:

@@ -1,5 +1,7 @@
 """A surface's material: the classic model's coefficients, emission, sides and opacity; its field table and
 the one check every material gets, however it is made. Pure Python and numpy; no GL.
+A material also names its illumination model (``ILLUMINATIONS``), the second axis beside the scene's
+shading model: the formula, where the shading model says where it is evaluated.
 
 A Material is frozen, so once checked it stays valid: ``material_from_keys`` records the ones it made, and
 ``checked_material`` passes those through untouched. A file's material is checked where its loader maps it
@@ -20,6 +22,10 @@ from shadeview.core.srgb import decode
 from shadeview.model import schema as S
 
 ALPHA_MODES = ("opaque", "mask", "blend")  # glTF's alphaMode, lower case
+# The illumination model, the formula a shading model evaluates (README, "Illumination models"):
+# "phong" the seed's (R·V), "blinn" Blinn–Phong (N·H, OpenGL's fixed pipeline and three.js's
+# MeshPhongMaterial), "pbr" glTF 2.0's metallic-roughness BRDF (its Appendix B).
+ILLUMINATIONS = ("phong", "blinn", "pbr")
 
 RGB = tuple[float, float, float]
 
@@ -47,6 +53,14 @@ class Material:
     alpha: float = 1.0
     alpha_mode: str = "opaque"
     alpha_cutoff: float = 0.5
+    # The illumination model (ILLUMINATIONS). "phong" and "blinn" read ka, kd, ks and shininess; "pbr" reads
+    # base_color (which the surface colour C, the texture and vertex colours, multiplies), metallic,
+    # roughness (α = roughness²) and ior (a dielectric's f0 = ((ior − 1)/(ior + 1))², 0.04 at 1.5).
+    illumination: str = "phong"
+    base_color: RGB = (0.8, 0.8, 0.8)
+    metallic: float = 0.0
+    roughness: float = 0.5
+    ior: float = 1.5
 
 
 # The fields every material's values are checked against, built in Python or read from a file.
@@ -62,6 +76,11 @@ MATERIAL_FIELDS = {
     "alpha": (S.number(0.0, 1.0), Material.alpha),
     "alpha_mode": (S.choice(*ALPHA_MODES), Material.alpha_mode),
     "alpha_cutoff": (S.number(0.0), Material.alpha_cutoff),  # above 1 every pixel is discarded
+    "illumination": (S.choice(*ILLUMINATIONS), Material.illumination),
+    "base_color": (S.rgb(1.0), Material.base_color),
+    "metallic": (S.number(0.0, 1.0), Material.metallic),
+    "roughness": (S.number(0.0, 1.0), Material.roughness),
+    "ior": (S.number(1.0), Material.ior),
 }
 
 _CHECKED: "weakref.WeakValueDictionary[int, Material]" = weakref.WeakValueDictionary()
@@ -85,8 +104,13 @@ def checked_material(material: Material, where: str = "material") -> Material:
 
 @functools.lru_cache(maxsize=256)
 def linear_material(m: Material) -> Material:
-    """An sRGB-coded material with its four colours decoded (the sRGB standard's curve): cached, so a
+    """An sRGB-coded material with its five colours decoded (the sRGB standard's curve): cached, so a
     frame's groups see one equal material and the decode runs once a material."""
     rgb = {k: tuple(float(v) for v in decode(np.asarray(getattr(m, k), dtype=np.float64)))
-           for k in ("ka", "kd", "ks", "ke")}
+           for k in ("ka", "kd", "ks", "ke", "base_color")}
     return dataclasses.replace(m, color_space="linear", **rgb)
+
+
+def dielectric_f0(ior: float) -> float:
+    """A dielectric's reflectance at normal incidence, ((ior − 1)/(ior + 1))² (glTF's KHR_materials_ior)."""
+    return ((ior - 1.0) / (ior + 1.0)) ** 2

@@ -1,0 +1,107 @@
+// The illumination models beside the seed's Phong (illumination_pars.glsl), the only copy of each,
+// selected by ILLUMINATION (lights_pars.glsl's default 0): 0 Phong (R.V), 1 Blinn-Phong, 2 glTF 2.0's
+// metallic-roughness BRDF. A shading model evaluates whichever it is where it evaluated Phong.
+//
+// Blinn-Phong (1), OpenGL's fixed pipeline and three.js's MeshPhongMaterial: the specular term is
+//   ks*Ip*max(N.H,0)^n,  H = normalize(L + V),  the same exponent n (shininess); the rest is Phong's.
+//
+// glTF's BRDF (2), as the specification's Appendix B writes it, alpha = roughness^2:
+//   f = (1 - F)*c_diff/pi + F*D*Vis
+//   D   = alpha^2 X(N.H) / (pi ((N.H)^2 (alpha^2 - 1) + 1)^2)
+//   Vis = X(H.L) X(H.V) / ((|N.L| + sqrt(alpha^2 + (1 - alpha^2)(N.L)^2)) (|N.V| + sqrt(alpha^2 + (1 - alpha^2)(N.V)^2)))
+//   F   = f0 + (1 - f0)(1 - |V.H|)^5,  c_diff = mix(base, 0, metallic),  f0 = mix(f0_ior, base, metallic)
+// A punctual light adds pi*f*Ip*f_att*f_spot*max(N.L,0): the pi makes a rough white dielectric's
+// diffuse kd*Ip*N.L with kd = base, Lambert's term, up to its (1 - F). The ambient Ia adds Ia times the
+// BRDF's directional albedo (shadeview/core/brdf_albedo.py, a table read bilinearly).
+// F is linear in f0, so the lit point's sums split into three that the material combines, exactly:
+//   I = c_diff*(1 - f0)*D + f0*S + B
+// D the diffuse weight, S the part f0 scales, B the rest. base = base_color times the surface colour C,
+// which (like the classic model's C) varies per pixel: flat and Gouraud hand the three sums on, and the
+// fragment combines them (pbr_combine). B has no room in direct_light's two sums: it is accumulated in
+// pbr_B, which illuminate_parts zeroes first.
+#pragma once
+#include "lights_pars.glsl"
+
+// Between the two: H along N when L = -V (no half vector), where N.H is then a cosine like any other.
+vec3 half_vector(vec3 L, vec3 V, vec3 N) {
+    vec3 H = L + V;
+    float h = length(H);
+    return h > 0.0 ? H / h : N;
+}
+
+#if ILLUMINATION == 2
+#define PI 3.14159265358979323846
+// shadeview/core/brdf_albedo.py's SIZE and ALPHA_MIN.
+#define BRDF_TABLE_SIZE 32
+#define ALPHA_MIN 1e-3
+uniform vec3 u_base_color;
+uniform float u_metallic;
+uniform float u_roughness;
+uniform float u_f0;  // a dielectric's, from its ior
+uniform sampler2D u_brdf_albedo;  // RGB: A, B, E_d at (N.V, roughness) nodes, x along N.V
+
+vec3 pbr_B;
+
+float pbr_alpha() {
+    return max(u_roughness * u_roughness, ALPHA_MIN);
+}
+
+// Trowbridge-Reitz (GGX).
+float pbr_D(float nh, float a2) {
+    if (nh <= 0.0) return 0.0;
+    float t = nh * nh * (a2 - 1.0) + 1.0;
+    return a2 / (PI * t * t);
+}
+
+// The separable Smith visibility V = G / (4 |N.L| |N.V|).
+float pbr_Vis(float nl, float nv, float hl, float hv, float a2) {
+    if (hl <= 0.0 || hv <= 0.0) return 0.0;
+    nl = abs(nl);
+    nv = abs(nv);
+    return 1.0 / ((nl + sqrt(a2 + (1.0 - a2) * nl * nl)) * (nv + sqrt(a2 + (1.0 - a2) * nv * nv)));
+}
+
+// One punctual light, E = f*Ip (its attenuation and cone in f), into the three sums.
+void pbr_light(vec3 N, vec3 L, vec3 V, vec3 E, inout vec3 D, inout vec3 S) {
+    float nl = dot(N, L);
+    if (nl <= 0.0) return;
+    vec3 H = half_vector(L, V, N);
+    float a2 = pbr_alpha() * pbr_alpha();
+    float vh = dot(V, H);
+    float s = pow(1.0 - min(abs(vh), 1.0), 5.0);
+    // pi * (1/pi) * (1 - s): the pi of the light's sum cancels the diffuse lobe's 1/pi
+    D += (1.0 - s) * nl * E;
+    float spec = PI * pbr_D(dot(N, H), a2) * pbr_Vis(nl, dot(N, V), dot(H, L), vh, a2) * nl;
+    S += (spec * (1.0 - s)) * E;
+    pbr_B += (spec * s) * E;
+}
+
+// (A, B, E_d) at N.V and the roughness: the table's four nearest nodes, weighed in float32 here
+// (texelFetch, not the GL's filter, whose weights may have 8 bits).
+vec3 pbr_albedo(float nv) {
+    float n1 = float(BRDF_TABLE_SIZE - 1);
+    vec2 x = vec2(clamp(nv, 0.0, 1.0), clamp(u_roughness, 0.0, 1.0)) * n1;
+    ivec2 i = min(ivec2(floor(x)), ivec2(BRDF_TABLE_SIZE - 2));
+    vec2 f = x - vec2(i);
+    vec3 lo = mix(texelFetch(u_brdf_albedo, i, 0).rgb, texelFetch(u_brdf_albedo, i + ivec2(0, 1), 0).rgb, f.y);
+    vec3 hi = mix(texelFetch(u_brdf_albedo, i + ivec2(1, 0), 0).rgb,
+                  texelFetch(u_brdf_albedo, i + ivec2(1, 1), 0).rgb, f.y);
+    return mix(lo, hi, f.x);
+}
+
+// A uniform environment of radiance Ia: Ia times the directional albedo, split as the lights are.
+void pbr_ambient(vec3 N, vec3 V, vec3 Ia, inout vec3 D, inout vec3 S) {
+    vec3 t = pbr_albedo(dot(N, V));
+    D += Ia * t.z;
+    S += Ia * t.x;
+    pbr_B += Ia * t.y;
+}
+
+// The material at a fragment (C its surface colour) combines the three sums.
+vec3 pbr_combine(vec3 C, vec3 D, vec3 S, vec3 B) {
+    vec3 base = u_base_color * C;
+    vec3 c_diff = base * (1.0 - u_metallic);
+    vec3 f0 = mix(vec3(u_f0), base, u_metallic);
+    return c_diff * (1.0 - f0) * D + f0 * S + B;
+}
+#endif
