@@ -8,7 +8,8 @@ formula in float64 (README, "The illumination model"):
 
     I = ka·ΣIa + Σ f_att·f_spot·(kd·Ip·max(N·L,0) + ks·Ip·max(R·V,0)^n),  R = 2(N·L)N − L
 
-with the specular term 0 where N·L <= 0, and a single clamp at the end. A
+with the specular term 0 where N·L <= 0, and a single clamp at the end; a material's ``illumination``
+"blinn" puts N·H (H = (L + V)/|L + V|) for R·V, and "pbr" is glTF's BRDF (``combine``, ``pbr_terms``). A
 material's emission E adds to that sum, untouched by the surface colour; an
 unlit material is E + C·kd alone.
 
@@ -120,8 +121,68 @@ def _unit(v):
 
 def illuminate(P, N, eye, material, lights, occluders=None):
     """The illumination formula at points P (.., 3) with unit normals N, in float64."""
-    D, S = illuminate_parts(P, N, eye, material, lights, occluders)
-    return D + S
+    return combine(material, None, illuminate_parts(P, N, eye, material, lights, occluders))
+
+
+def combine(material, C, parts):
+    """The lit point's sums and its surface colour C (None: 1) made one intensity. The classic models:
+    C·D + S. glTF's BRDF (``pbr``), whose f0 varies with base = base_color·C: c_diff·(1 − f0)·D + f0·S + B."""
+    if getattr(material, "illumination", "phong") != "pbr" or getattr(material, "unlit", False):
+        D, S = parts
+        return (D if C is None else C * D) + S
+    D, S, B = parts
+    base = np.asarray(material.base_color, float) * (1.0 if C is None else C)
+    m = float(material.metallic)
+    f0d = ((material.ior - 1.0) / (material.ior + 1.0)) ** 2
+    c_diff = base * (1 - m)
+    f0 = f0d * (1 - m) + base * m
+    return c_diff * (1 - f0) * D + f0 * S + B
+
+
+# glTF's BRDF (``pbr``, the specification's Appendix B), written here from its text apart from the shaders:
+# α = roughness² (floored at the package's 1e-3, shadeview/core/brdf_albedo.py's ALPHA_MIN: a perfect
+# mirror's D is a delta), f = (1 − F)·c_diff/π + F·D·Vis, a punctual light adding π·f·Ip·f_att·f_spot·(N·L).
+# F = f0 + (1 − f0)·s, s = (1 − |V·H|)^5, so the sums split: D = Σ π·(1/π)·(1 − s)·Ip·f·(N·L),
+# S = Σ π·Dggx·Vis·(1 − s)·Ip·f·(N·L), B = the same with s; the ambient Ia adds Ia × the shipped table of the
+# directional albedo's three parts (E_d, A, B), read bilinearly (its accuracy is tests/test_illumination.py's).
+PBR_ALPHA_MIN = 1e-3
+_ALBEDO = Path(__file__).resolve().parent.parent / "shadeview" / "core" / "brdf_albedo.npz"
+
+
+@functools.lru_cache(maxsize=1)
+def _albedo_table():
+    with np.load(_ALBEDO) as data:
+        return np.array(data["table"], float)
+
+
+def albedo_parts(nv, roughness):
+    """(A, B, E_d) (.., 3) at N·V, bilinear between the table's nodes (N·V and roughness from 0 to 1)."""
+    tab = _albedo_table()
+    n = tab.shape[0]
+    x = np.clip(np.asarray(nv, float), 0, 1) * (n - 1)
+    y = float(np.clip(roughness, 0, 1)) * (n - 1)
+    i = np.minimum(np.floor(x).astype(int), n - 2)
+    j = min(int(math.floor(y)), n - 2)
+    fx, fy = (x - i)[..., None], y - j
+    lo = tab[i, j] * (1 - fy) + tab[i, j + 1] * fy
+    hi = tab[i + 1, j] * (1 - fy) + tab[i + 1, j + 1] * fy
+    return lo * (1 - fx) + hi * fx
+
+
+def pbr_terms(N, L, V, alpha):
+    """(D, Vis, s) of Appendix B at unit vectors (.., 3), the Heaviside factors included."""
+    Hs = L + V
+    H = _unit(Hs)
+    H = np.where(np.linalg.norm(Hs, axis=-1, keepdims=True) > 0, H, N)
+    nh, nl, nv = (np.sum(N * X, axis=-1) for X in (H, L, V))
+    hl, hv = np.sum(H * L, axis=-1), np.sum(H * V, axis=-1)
+    a2 = alpha * alpha
+    D = np.where(nh > 0, a2 / (math.pi * (nh * nh * (a2 - 1) + 1) ** 2), 0.0)
+    anl, anv = np.abs(nl), np.abs(nv)
+    vis = np.where((hl > 0) & (hv > 0),
+                   1.0 / ((anl + np.sqrt(a2 + (1 - a2) * anl**2)) * (anv + np.sqrt(a2 + (1 - a2) * anv**2))), 0.0)
+    s = (1 - np.minimum(np.abs(hv), 1.0)) ** 5
+    return D, vis, s
 
 
 def _occluded(positions, faces, origins, dirs, t_max, budget=1_000_000, hole=None):
@@ -180,12 +241,19 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
     ka, kd, ks = (np.asarray(getattr(material, k), float) for k in ("ka", "kd", "ks"))
     if getattr(material, "unlit", False):
         return np.broadcast_to(kd, P.shape).copy(), np.zeros(P.shape)
+    model = getattr(material, "illumination", "phong")
     n = float(material.shininess)
     I = np.zeros(P.shape)
     S = np.zeros(P.shape)
+    B = np.zeros(P.shape)  # pbr's third sum
     V = _unit(np.asarray(eye, float) - P)
+    alpha = max(float(getattr(material, "roughness", 0.5)) ** 2, PBR_ALPHA_MIN)
     for light in lights:
         Ip = np.asarray(light.intensity, float)
+        if light.type == "ambient" and model == "pbr":
+            A_, B_, E_ = np.moveaxis(albedo_parts(np.sum(N * V, axis=-1), material.roughness), -1, 0)
+            I, S, B = I + E_[..., None] * Ip, S + A_[..., None] * Ip, B + B_[..., None] * Ip
+            continue
         if light.type == "ambient":
             I = I + ka * Ip
             continue
@@ -217,11 +285,26 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
         lit = ndotl > 0
         if occluders is not None and getattr(light, "shadows", False):
             lit = lit & _visible(P, np.ascontiguousarray(L), dist, lit & (f > 0), occluders)
-        R = 2 * ndotl[..., None] * N - L
-        rv = np.maximum(np.sum(R * V, axis=-1), 0)
+        if model == "pbr":
+            Dg, vis, s = pbr_terms(N, L, V, alpha)
+            w = np.where(lit, f * np.maximum(ndotl, 0), 0.0)
+            spec = math.pi * Dg * vis * w
+            I = I + ((1 - s) * w)[..., None] * Ip
+            S = S + (spec * (1 - s))[..., None] * Ip
+            B = B + (spec * s)[..., None] * Ip
+            continue
+        if model == "blinn":  # Blinn–Phong: N·H for R·V, H = (L + V)/|L + V|, the same exponent
+            Hs = L + V
+            H = np.where(np.linalg.norm(Hs, axis=-1, keepdims=True) > 0, _unit(Hs), N)
+            rv = np.maximum(np.sum(N * H, axis=-1), 0)
+        else:
+            R = 2 * ndotl[..., None] * N - L
+            rv = np.maximum(np.sum(R * V, axis=-1), 0)
         spec = np.ones_like(rv) if n == 0 else rv**n
         I = I + np.where(lit[..., None], f[..., None] * kd * Ip * np.maximum(ndotl, 0)[..., None], 0.0)
         S = S + np.where(lit[..., None], f[..., None] * ks * Ip * spec[..., None], 0.0)
+    if model == "pbr":
+        return I, S, B
     return I, S
 
 
@@ -260,7 +343,8 @@ def _parts(scene):
 def _lighting_material(m, manage):
     if not manage or getattr(m, "color_space", "linear") != "srgb":
         return m
-    colours = {k: tuple(srgb_decode(getattr(m, k))) for k in ("ka", "kd", "ks", "ke")}
+    colours = {k: tuple(srgb_decode(getattr(m, k))) for k in ("ka", "kd", "ks", "ke", "base_color")
+               if hasattr(m, k)}
     return dataclasses.replace(m, color_space="linear", **colours)
 
 
@@ -598,18 +682,17 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     back = (two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0))[..., None]  # the ray meets the facet from behind
     if shading == "flat":
         centroid = p[faces].mean(axis=1)
-        D, S = (x[hit] for x in illuminate_parts(centroid, fn, eye, mat, lights, occluders))
+        parts = [x[hit] for x in illuminate_parts(centroid, fn, eye, mat, lights, occluders)]
         if two_sided:
-            Db, Sb = (x[hit] for x in illuminate_parts(centroid, -fn, eye, mat, lights, occluders))
-            D, S = np.where(back, Db, D), np.where(back, Sb, S)
+            behind = [x[hit] for x in illuminate_parts(centroid, -fn, eye, mat, lights, occluders)]
+            parts = [np.where(back, b, x) for x, b in zip(parts, behind)]
     elif shading == "gouraud":
         def at_pixels(normals):
-            d, s = illuminate_parts(p, normals, eye, mat, lights, occluders)
-            return (np.einsum("hwk,hwkc->hwc", bary, x[tri]) for x in (d, s))
-        D, S = at_pixels(vertex_normals)
+            return [np.einsum("hwk,hwkc->hwc", bary, x[tri])
+                    for x in illuminate_parts(p, normals, eye, mat, lights, occluders)]
+        parts = at_pixels(vertex_normals)
         if two_sided:
-            Db, Sb = at_pixels(-vertex_normals)
-            D, S = np.where(back, Db, D), np.where(back, Sb, S)
+            parts = [np.where(back, b, x) for x, b in zip(parts, at_pixels(-vertex_normals))]
     else:
         P = np.einsum("hwk,hwkc->hwc", bary, p[tri])
         N = _unit(np.einsum("hwk,hwkc->hwc", bary, vertex_normals[tri]))
@@ -618,9 +701,9 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
             N = bent_normals(N, p, uvs, faces, hit, bary, normal_map, scale)
         covered = face >= 0  # shadow rays only from the points a pixel shows
         P = np.where(covered[..., None], P, 0.0)
-        D, S = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights,
-                                None if occluders is None else (*occluders, covered))
-    return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + (D if color is None else color * D) + S
+        parts = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights,
+                                 None if occluders is None else (*occluders, covered))
+    return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + combine(mat, color, parts)
 
 
 def sphere_hits(camera, width, height, center=(0, 0, 0), radius=1.0):
@@ -666,7 +749,7 @@ def error_stats(actual, expected, mask):
 # from shadeview, so a bug planted in shadeview/ or shaders/ reaches it only through the scene's content,
 # which is in the key: the cache can only spare the work of a cast that would give the same result.
 
-_SOURCE = Path(__file__).read_bytes()
+_SOURCE = Path(__file__).read_bytes() + _ALBEDO.read_bytes()  # the table pbr's ambient term reads
 _MEMORY: OrderedDict[str, tuple] = OrderedDict()
 MEMORY_BYTES = 256 * 2**20  # the process keeps the most recent results up to this size
 DISK: Path | None = None  # set by tests/conftest.py to a folder of the pytest cache; None: memory only
