@@ -1,6 +1,7 @@
 """The illumination model is written once: every GLSL source of the package,
 shipped or benchmark-only, and every shader embedded in its Python, takes the
-formula's pieces from shaders/illumination_pars.glsl instead of restating them.
+formula's pieces from shaders/illumination_pars.glsl instead of restating them; the other illumination
+models (Blinn–Phong's half vector, glTF's BRDF) live in its one chunk shaders/brdf_pars.glsl.
 
 benchmarks/frame_time.py's bare programs are exempt on purpose: they are the
 hand-written peer a user would write, timed against shadeview, like pyrender."""
@@ -11,7 +12,10 @@ from conftest import ROOT
 
 # Text that only the one copy of the model may hold: the reflection vector,
 # N·L, the cone's smooth edge, the floored attenuation divide, the 0^0 rule.
-MARKERS = ("2.0 * ndotl * N - L", "reflect(", "dot(N, L)", "smoothstep(", "max(denom", "float phong_power(")
+MARKERS = ("2.0 * ndotl * N - L", "reflect(", "dot(N, L)", "smoothstep(", "max(denom", "float phong_power(",
+           # the half vector, Trowbridge–Reitz's denominator, the Smith visibility's root
+           "L + V", "a2 / (PI", "sqrt(a2 + (1.0 - a2)")
+HOMES = {"shaders/illumination_pars.glsl", "shaders/brdf_pars.glsl"}
 GLSL = (".glsl", ".vert", ".frag", ".geom")
 
 
@@ -27,7 +31,7 @@ def _sources():
 def test_the_formula_lives_only_in_illumination_glsl():
     holders = {m: sorted(str(p.relative_to(ROOT)) for p, text in _sources() if m in text) for m in MARKERS}
     for marker, files in holders.items():
-        assert set(files) <= {"shaders/illumination_pars.glsl"}, (marker, files)
+        assert set(files) <= HOMES, (marker, files)
     assert all(holders[m] for m in MARKERS if m != "reflect("), "the markers no longer match the model's text"
 
 
