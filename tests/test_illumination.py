@@ -205,3 +205,88 @@ def test_pbr_ignores_the_classic_coefficients(renderer):
     for change in (dict(base_color=(0.2, 0.9, 0.3)), dict(metallic=0.9), dict(roughness=0.9), dict(ior=2.5)):
         other = scene.replace(material=dataclasses.replace(scene.material, **change))
         assert np.abs(renderer.render(other, "phong") - ref).max() > 0.01, change
+
+
+# --- scene files, the command line and the viewer ---
+
+_SCENE = """
+[mesh]
+primitive = "icosphere"
+subdivisions = 2
+[material]
+{material}
+[[lights]]
+type = "directional"
+direction = [-1, -0.7, -1.2]
+intensity = 1.0
+[render]
+width = 48
+height = 48
+"""
+
+
+def _scene_file(tmp_path, material: str):
+    path = tmp_path / "scene.toml"
+    path.write_text(_SCENE.format(material=material))
+    return path
+
+
+def test_a_scene_file_names_each_model_with_its_own_keys(tmp_path):
+    from shadeview import Scene
+    from shadeview.model.schema import Invalid
+
+    pbr = Scene.load(_scene_file(tmp_path, 'illumination = "pbr"\nbase_color = [0.9, 0.6, 0.3]\nmetallic = 1\n'
+                                           'roughness = 0.25\nior = 1.7\nke = [0.1, 0, 0]'))
+    m = pbr.material
+    assert (m.illumination, m.base_color, m.metallic, m.roughness, m.ior, m.ke) == (
+        "pbr", (0.9, 0.6, 0.3), 1.0, 0.25, 1.7, (0.1, 0.0, 0.0))
+    blinn = Scene.load(_scene_file(tmp_path, 'illumination = "blinn"\nkd = 0.4\nks = 0.6\nshininess = 50'))
+    assert (blinn.material.illumination, blinn.material.kd, blinn.material.shininess) == ("blinn", (0.4,) * 3, 50)
+    for bad, key in (('illumination = "pbr"\nkd = 0.5', "kd"), ('illumination = "phong"\nmetallic = 0.5', "metallic"),
+                     ('illumination = "blinn"\nroughness = 0.5', "roughness")):
+        with pytest.raises((Invalid, Exception), match=f"material.{key}: not read by illumination"):
+            Scene.load(_scene_file(tmp_path, bad))
+    for bad, what in (('illumination = "cook"', "illumination"), ('illumination = "pbr"\nmetallic = 1.5', "metallic"),
+                      ('illumination = "pbr"\nroughness = -0.1', "roughness"), ('illumination = "pbr"\nior = 0.5', "ior")):
+        with pytest.raises(Exception, match=f"material.{what}"):
+            Scene.load(_scene_file(tmp_path, bad))
+
+
+def test_the_command_line_overrides_every_materials_model(tmp_path):
+    from test_cli import run
+
+    path = _scene_file(tmp_path, 'illumination = "pbr"\nbase_color = 0.8\nroughness = 0.3')
+    outs = {}
+    for flag in ("", "phong", "blinn", "pbr"):
+        out = tmp_path / f"out{flag}.npy"
+        r = run("render", path, "-o", out, *(("--illumination", flag) if flag else ()), cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        outs[flag] = np.load(out)
+    np.testing.assert_array_equal(outs[""], outs["pbr"])
+    assert np.abs(outs["phong"] - outs["pbr"]).max() > 0.05 and np.abs(outs["phong"] - outs["blinn"]).max() > 0.01
+    r = run("render", path, "-o", tmp_path / "x.npy", "--illumination", "cook", cwd=tmp_path)
+    assert r.returncode != 0 and "--illumination" in r.stderr and len(r.stderr.strip().splitlines()) <= 3
+
+
+def test_with_illumination_sets_every_objects_material():
+    from shadeview import Material, Object, Scene, make_primitive
+
+    mesh = make_primitive("icosphere", subdivisions=1)
+    scene = Scene(objects=(Object(mesh, Material(kd=(1, 0, 0))), Object(mesh)), material=Material(illumination="blinn"))
+    assert scene.illuminations == ("phong", "blinn")
+    pbr = scene.with_illumination("pbr")
+    assert pbr.illuminations == ("pbr",) and pbr.objects[0].material.kd == (1, 0, 0)
+    assert scene.with_illumination(None) is scene
+
+
+def test_the_viewer_key_cycles_the_model_and_the_status_line_names_it():
+    from shadeview import Scene, make_primitive
+    from shadeview.viewer.state import ViewerState
+
+    s = ViewerState.for_scene(Scene.from_mesh(make_primitive("icosphere", subdivisions=1)))
+    seen = []
+    for _ in range(4):
+        seen.append(s.scene(32, 32).material.illumination)
+        assert seen[-1] in s.status().split(" | ")
+        assert s.press("/")
+    assert seen == ["phong", "blinn", "pbr", "phong"]

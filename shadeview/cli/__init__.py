@@ -17,8 +17,9 @@ import warnings
 
 from shadeview.batch import MAX_JOBS
 from shadeview.cli.lesson import cmd_explain, cmd_slides
-from shadeview.cli.options import (EXIT_USAGE, Parser, add_deck_parser, add_normals_options, add_samples_option,
-                                   add_set_option, add_slide_options, define_type, pixel_type, size_type)
+from shadeview.cli.options import (EXIT_USAGE, Parser, add_deck_parser, add_illumination_option,
+                                   add_normals_options, add_samples_option, add_set_option, add_slide_options,
+                                   define_type, pixel_type, size_type)
 from shadeview.cli.render import cmd_render, turntable_scene
 from shadeview.cli.tools import cmd_batch, cmd_bench, cmd_doctor, cmd_serve, cmd_shader, cmd_view
 from shadeview.core.errors import ShadeviewError, ShadeviewWarning
@@ -57,6 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "render.width x height; 512x512 for a mesh file)")
     add_normals_options(r)
     add_samples_option(r)
+    add_illumination_option(r)
     r.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     r.add_argument("--camera", type=int, metavar="N", help="render from the mesh file's camera N (glTF cameras on "
                    "nodes, from 0; a scene file says camera.from_file = N)")
@@ -70,6 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "phong for a mesh file)")
     v.add_argument("--size", type=size_type, metavar="WxH", help="window size (default 960x720)")
     add_samples_option(v)
+    add_illumination_option(v)
     add_normals_options(v)
     add_set_option(v)
     sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
@@ -121,6 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "and V in the plane of N and L with θ and α, for its first direct light facing the point (the "
                     "inspector's)")
     add_set_option(ex)
+    add_illumination_option(ex)
     ex.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     add_normals_options(ex)
     sh = sub.add_parser("shader", help="print an assembled shader variant with its #line map, for writing a "

@@ -30,6 +30,8 @@ def load_input(args):
         from shadeview.io.overrides import apply
 
         scene = apply(scene, args.set)
+    if getattr(args, "illumination", None):
+        scene = scene.with_illumination(args.illumination)
     if getattr(args, "shadows", False):
         scene = scene.replace(lights=tuple(dataclasses.replace(light, shadows=True) if light.type != "ambient" else light
                                            for light in scene.lights))

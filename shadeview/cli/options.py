@@ -60,6 +60,14 @@ def crease_type(text: str) -> float:
     return value
 
 
+def add_illumination_option(parser) -> None:
+    from shadeview.model.materials import ILLUMINATIONS
+
+    parser.add_argument("--illumination", choices=ILLUMINATIONS,
+                        help="every material's illumination model: phong (R·V, the default but for glTF), blinn "
+                             "(Blinn–Phong, N·H), pbr (glTF 2.0's metallic-roughness BRDF; a glTF file's default)")
+
+
 def add_samples_option(parser) -> None:
     parser.add_argument("--samples", type=int, choices=(1, 2, 4, 8), metavar="N",
                         help="MSAA samples of the picture: 1, 2, 4 or 8 (default: the scene's render.samples, "

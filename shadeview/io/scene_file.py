@@ -25,6 +25,7 @@ from shadeview.model.mesh import NORMAL_MODES, Mesh, Part, checked_instances
 from shadeview.model.primitives import MIN_INT, PARAMETERS, make_primitive
 from shadeview.model.scene import (CAMERA_FIELDS, RENDER_FIELDS, Camera, Object, RenderSettings, Scene, bounds_of,
     check_camera, default_camera, default_lights, light_from_table, material_from_keys)
+from shadeview.model.materials import check_model_keys
 from shadeview.model.texture import WRAPS, Texture
 
 
@@ -139,6 +140,7 @@ def _build(data, source: str, base_dir: str | None = None) -> Scene:
         check_light_count(top["lights"], source)  # before any mesh loads, or any light is built and checked
     table = lambda key: {} if top[key] is None else top[key]  # absent is empty; `material = 0` is an error
     material = material_from_keys(table("material"), "material")
+    check_model_keys(table("material"), "material")
     top_keys = {k: getattr(material, k) for k in table("material")} if isinstance(table("material"), dict) else {}
     if top["mesh"] is not None:
         objects = objects_from_parts(_build_parts(top["mesh"], base_dir, source), top_keys)
@@ -186,6 +188,7 @@ def _build_objects(items, base_dir: str, source: str, top_keys: dict) -> tuple[O
             if not isinstance(t["material"], dict):
                 raise S.Invalid(f"{path}.material", "expected a table")
             checked = material_from_keys(t["material"], f"{path}.material")
+            check_model_keys(t["material"], f"{path}.material")
             keys = {k: getattr(checked, k) for k in t["material"]}
         made = objects_from_parts(parts, top_keys, keys, t["name"])
         # Pictures the scene puts on the object win over the file's.

@@ -94,6 +94,23 @@ def material_from_keys(keys: dict, where: str = "material") -> Material:
     return material
 
 
+# The keys each model reads (emission ke, unlit, sides and opacity are every model's).
+MODEL_KEYS = {"phong": ("ka", "kd", "ks", "shininess"), "blinn": ("ka", "kd", "ks", "shininess"),
+              "pbr": ("base_color", "metallic", "roughness", "ior")}
+
+
+def check_model_keys(keys: dict, where: str = "material") -> None:
+    """A table that names its ``illumination`` sets no key only another model reads: ``pbr`` with ``kd``, or
+    ``phong`` with ``metallic``, is refused in one line naming the key, not silently ignored."""
+    model = keys.get("illumination") if isinstance(keys, dict) else None
+    if model not in MODEL_KEYS:
+        return  # absent (the file's or the default model), or a value check_table refuses by name
+    for key in keys:
+        if any(key in read for read in MODEL_KEYS.values()) and key not in MODEL_KEYS[model]:
+            raise S.Invalid(f"{where}.{key}", f"not read by illumination {model!r}, which reads "
+                                              f"{', '.join(MODEL_KEYS[model])}")
+
+
 def checked_material(material: Material, where: str = "material") -> Material:
     """``material`` itself where ``material_from_keys`` made it (frozen, it is as it was checked), else a
     checked copy of its fields (``schema.Invalid`` naming the first one out of range)."""

@@ -20,8 +20,8 @@ from shadeview.core.errors import MeshError, SceneError
 from shadeview.model import schema as S
 from shadeview.model.lights import (LIGHT_TYPES, AmbientLight, DirectionalLight, Light, LightsByType, PointLight,
     SpotLight, default_lights, light_from_table, lights_by_type, validate_lights)
-from shadeview.model.materials import (ALPHA_MODES, MATERIAL_FIELDS, RGB, Material, checked_material, linear_material,
-    material_from_keys)
+from shadeview.model.materials import (ALPHA_MODES, ILLUMINATIONS, MATERIAL_FIELDS, RGB, Material, checked_material,
+    linear_material, material_from_keys)
 from shadeview.model.mesh import Mesh, checked_instances, merge_meshes
 from shadeview.model.objects import Bounds, Extent, Object, bounds_of, instanced_extent, merged_bounds
 from shadeview.model.settings import (CAMERA_FIELDS, DEFAULT_VIEW, MAX_SIZE, RENDER_FIELDS, Camera, RenderSettings,
@@ -209,6 +209,23 @@ class Scene:
         """Jupyter's inline picture of the scene: rendered headless, its longer side at most 320 pixels,
         through one renderer the kernel keeps (``shadeview.notebook.inline_png``)."""
         return _wired("inline_png")(self)
+
+    def with_illumination(self, illumination: str | None) -> "Scene":
+        """Every material's illumination model set to ``illumination`` (``--illumination``, the viewer's
+        key; None keeps each one's): the scene's material and each object's own."""
+        if illumination is None:
+            return self
+        if illumination not in ILLUMINATIONS:
+            raise ValueError(f"illumination {illumination!r}: expected one of {', '.join(ILLUMINATIONS)}")
+        set_ = lambda m: m if m is None else dataclasses.replace(m, illumination=illumination)  # noqa: E731
+        return self.replace(material=set_(self.material),
+                            objects=tuple(dataclasses.replace(o, material=set_(o.material)) for o in self.objects))
+
+    @property
+    def illuminations(self) -> tuple[str, ...]:
+        """The illumination models the scene's objects are drawn with, each once, in order (the status line's)."""
+        seen = dict.fromkeys(self.material_of(o).illumination for o in self.objects)
+        return tuple(seen)
 
     def with_overrides(self, *, shading=None, width=None, height=None, samples=None) -> "Scene":
         """The command line's overrides (None keeps the scene's): a ``replace`` of the render settings."""

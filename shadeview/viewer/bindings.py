@@ -54,6 +54,7 @@ _OTHERS: tuple[Binding, ...] = (
     Binding(("0",), "toggle_panel", "the parameter panel and its values"),
     Binding(("U",), "cycle_samples", "anti-aliasing: 1, 2, 4, 8 samples (MSAA)"),
     Binding(("O",), "toggle_ortho", "orthographic or perspective projection"),
+    Binding(("/",), "cycle_illumination", "illumination: phong, blinn, pbr"),
     Binding(("4",), "view_front", "front view (from +Z)"),
     Binding(("5",), "view_back", "back view (from -Z)"),
     Binding(("6",), "view_left", "left view (from -X)"),

@@ -21,6 +21,7 @@ from shadeview.core.errors import ShadeviewError
 from shadeview.io import overrides
 from shadeview.model.scene import Scene, default_lights
 from shadeview.model import shading_models
+from shadeview.model.materials import ILLUMINATIONS
 from shadeview.viewer import bindings, params
 from shadeview.viewer.orbit import OrbitCamera, arcball_rotation
 from shadeview.viewer.views import PRESETS
@@ -125,6 +126,13 @@ class ViewerState:
 
     def toggle_compare(self):
         self.compare = not self.compare
+
+    def cycle_illumination(self):
+        """Every material to the next illumination model after the first object's (phong, blinn, pbr)."""
+        now = self.base.illuminations[0]
+        following = ILLUMINATIONS[(ILLUMINATIONS.index(now) + 1) % len(ILLUMINATIONS)]
+        self.base = self.base.with_illumination(following)
+        self.notify(f"illumination: {following}")
 
     @property
     def follows_cursor(self) -> bool:
@@ -444,6 +452,7 @@ class ViewerState:
         parts = ["compare" if self.compare else self.shading, lights, "ambient on" if self.ambient else "ambient off",
                  f"n={self.shininess:g}", f"{mesh.n_faces:,} triangles", f"{len(mesh.positions):,} vertices",
                  "headlight" if self.follow else "world lights",
+                 "/".join(self.base.illuminations),
                  # README "Colour management": which of the two rules the picture follows, and why
                  ("sRGB output" if self.base.srgb else "linear output")
                  + (" (glTF's default)" if self.base.render.srgb is None and self.base.srgb else "")]

@@ -19,7 +19,7 @@ _NAMED = {
     glfw.KEY_MINUS: "-", glfw.KEY_KP_SUBTRACT: "-", glfw.KEY_HOME: "HOME",
 }
 _UNNAMED = {glfw.KEY_PERIOD: ".", glfw.KEY_KP_DECIMAL: ".",  # when the platform has no layout name for them
-            glfw.KEY_LEFT_BRACKET: "[", glfw.KEY_RIGHT_BRACKET: "]", glfw.KEY_KP_0: "0"}
+            glfw.KEY_LEFT_BRACKET: "[", glfw.KEY_RIGHT_BRACKET: "]", glfw.KEY_KP_0: "0", glfw.KEY_SLASH: "/"}
 
 
 def key_name(key: int, scancode: int) -> str | None:
