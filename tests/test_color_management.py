@@ -70,6 +70,7 @@ def _pixels_of_each_quad():
 def _render(renderer, path, srgb, shading="phong", material=WHITE):
     scene = Scene.from_mesh(path).replace(material=material, lights=FULL, camera=CAMERA,
                                           render=RenderSettings(width=SIZE, height=SIZE, srgb=srgb))
+    scene = scene.with_illumination("phong")  # ka·Ia = the factor exactly: the classic mapping (glTF's is pbr)
     assert scene.srgb is srgb
     image = renderer.render_image(scene, shading)
     rows, cols, quad = _pixels_of_each_quad()

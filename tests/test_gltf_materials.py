@@ -48,9 +48,10 @@ def _ball_file(path, material=None, uvs=False, picture=None, used=()):
 
 def _scene(path, lights):
     # Linear output (srgb = false), so that the lit values are the mapping's own numbers; colour management
-    # has its own tests (test_color_management.py).
+    # has its own tests (test_color_management.py). The classic mapping, which a glTF file's default
+    # (illumination "pbr", tests/test_illumination.py) leaves beside it for illumination = "phong".
     return Scene.from_mesh(path).replace(lights=lights, camera=VIEW,
-                                         render=RenderSettings(width=64, height=64, srgb=False))
+                                         render=RenderSettings(width=64, height=64, srgb=False)).with_illumination("phong")
 
 
 def _metal(tmp_path, **pbr):

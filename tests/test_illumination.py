@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -290,3 +291,59 @@ def test_the_viewer_key_cycles_the_model_and_the_status_line_names_it():
         assert seen[-1] in s.status().split(" | ")
         assert s.press("/")
     assert seen == ["phong", "blinn", "pbr", "phong"]
+
+
+# --- glTF files default to their own BRDF ---
+
+def _gltf_ball(tmp_path, material):
+    import trimesh
+
+    from gltf_files import Gltf
+
+    ball = trimesh.creation.icosphere(subdivisions=3)
+    g = Gltf()
+    prim = g.primitive(ball.vertices, ball.faces, NORMAL=ball.vertex_normals)
+    prim["material"] = g.material(**material)
+    g.node(mesh=g.mesh(prim))
+    if "extensions" in material:
+        g.doc["extensionsUsed"] = sorted(material["extensions"])
+    return g.write_glb(tmp_path / "ball.glb")
+
+
+GLTF_GOLD = {"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.6, 0.2, 1.0], "metallicFactor": 0.8,
+                                      "roughnessFactor": 0.35},
+             "extensions": {"KHR_materials_ior": {"ior": 1.8}}}
+
+
+def test_a_gltf_material_is_pbr_with_its_factors_and_matches_the_reference(tmp_path, renderer):
+    from shadeview import Camera, RenderSettings, Scene
+
+    path = _gltf_ball(tmp_path, GLTF_GOLD)
+    scene = Scene.from_mesh(path)
+    m = scene.material_of(scene.objects[0])
+    assert m.illumination == "pbr" and (m.metallic, m.roughness, m.ior) == (0.8, 0.35, 1.8)
+    np.testing.assert_allclose(m.base_color, np.round(np.array([0.9, 0.6, 0.2]) * 255) / 255, atol=1e-12)
+    scene = scene.replace(lights=sphere_scene("mixed").lights, camera=Camera(eye=(0.0, 0.5, 3.2), fov=45),
+                          render=RenderSettings(width=64, height=64))
+    for shading in SHADINGS:
+        compare_with_reference(renderer, scene, shading, p99=BOUNDS["pbr"][0], rmse=BOUNDS["pbr"][1],
+                               min_covered=1500)
+
+
+def test_the_classic_mapping_stays_as_illumination_phong(tmp_path, renderer):
+    """A scene file's [material] illumination = "phong" (or --illumination phong) draws a glTF file with the
+    classic mapping, byte for byte the picture of the file's material set to phong; an OBJ stays phong."""
+    from shadeview import Scene
+
+    path = _gltf_ball(tmp_path, GLTF_GOLD)
+    (tmp_path / "classic.toml").write_text('[mesh]\npath = "ball.glb"\n[material]\nillumination = "phong"\n'
+                                           '[render]\nwidth = 48\nheight = 48\n')
+    classic = Scene.load(tmp_path / "classic.toml")
+    m = classic.material_of(classic.objects[0])
+    assert m.illumination == "phong" and m.kd != (1.0, 1.0, 1.0)  # the mapped kd = b·(1 − m)
+    pbr = Scene.from_mesh(path).replace(render=classic.render)
+    np.testing.assert_array_equal(renderer.render(classic, "phong"), renderer.render(pbr.with_illumination("phong"),
+                                                                                     "phong"))
+    assert np.abs(renderer.render(classic, "phong") - renderer.render(pbr, "phong")).max() > 0.02
+    obj = Scene.from_mesh(Path(__file__).resolve().parent.parent / "meshes" / "cube.obj")
+    assert set(obj.illuminations) == {"phong"}

@@ -50,7 +50,9 @@ def appearance_of(keys: dict | None, src: str, where: str = "material", **pictur
         material = material_from_keys(keys, where)
     except S.Invalid as exc:
         raise MeshError(f"{src}: {exc}") from None
-    return Appearance(material, frozenset(keys), **pictures)
+    # The file's illumination model is a default: a scene's [material] may name another (the classic
+    # mapping of a glTF file, illumination = "phong"), though the file sets it.
+    return Appearance(material, frozenset(keys) - {"illumination"}, **pictures)
 
 
 @dataclass(frozen=True, eq=False)

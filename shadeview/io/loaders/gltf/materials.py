@@ -169,6 +169,8 @@ class GltfMaterials:
         gloss = _specular_glossiness(mat)
         keys = self._metallic_roughness_keys(pbr) if gloss is None else specular_glossiness_keys(gloss)
         extensions = mat.get("extensions") if isinstance(mat.get("extensions"), dict) else {}
+        if gloss is None:  # glTF's own BRDF; the classic keys stay beside it, for illumination = "phong"
+            keys.update(self._brdf_keys(pbr, extensions))
         strength = (extensions.get("KHR_materials_emissive_strength") or {})
         strength = _number(strength.get("emissiveStrength"), 1.0) if isinstance(strength, dict) else 1.0
         emissive = np.clip(_numbers(mat.get("emissiveFactor"), 3, (0.0, 0.0, 0.0)), 0.0, None)
@@ -194,6 +196,27 @@ class GltfMaterials:
             raise MeshError(f"{where}.alphaCutoff: expected a number >= 0, got {cutoff!r}")
         alpha = float(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[3], 0.0, 1.0))
         return {"alpha_mode": mode.lower(), "alpha_cutoff": float(cutoff), "alpha": alpha}
+
+    def _brdf_keys(self, pbr: dict, extensions: dict) -> dict:
+        """illumination "pbr" with the base colour, metallic and roughness factors (times a
+        metallicRoughnessTexture's means, as the classic mapping takes them: one value a material) and
+        KHR_materials_ior's ior (1.5 where absent, or outside [1, ∞): ior 0, glTF's f0 = 1, is not kept)."""
+        base = np.round(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[:3], 0, 1) * 255) / 255
+        metal = _number(pbr.get("metallicFactor"), 1.0)
+        rough = _number(pbr.get("roughnessFactor"), 1.0)
+        packed = pbr.get("metallicRoughnessTexture")
+        picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
+        if picture is not None:
+            try:
+                texels = np.asarray(picture.convert("RGB"), dtype=np.float64) / 255.0
+                rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
+            except (OSError, ValueError):
+                pass
+        ior = (extensions.get("KHR_materials_ior") or {})
+        ior = _number(ior.get("ior"), 1.5) if isinstance(ior, dict) else 1.5
+        return {"illumination": "pbr", "base_color": tuple(float(x) for x in base),
+                "metallic": min(max(metal, 0.0), 1.0), "roughness": min(max(rough, 0.0), 1.0),
+                "ior": ior if ior >= 1.0 else 1.5}
 
     def _metallic_roughness_keys(self, pbr: dict) -> dict:
         # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.
