@@ -347,3 +347,43 @@ def test_the_classic_mapping_stays_as_illumination_phong(tmp_path, renderer):
     assert np.abs(renderer.render(classic, "phong") - renderer.render(pbr, "phong")).max() > 0.02
     obj = Scene.from_mesh(Path(__file__).resolve().parent.parent / "meshes" / "cube.obj")
     assert set(obj.illuminations) == {"phong"}
+
+
+# --- explain: the panel knows blinn's H and pbr's D, F and Vis ---
+
+@pytest.mark.parametrize("material", ["blinn", "pbr", "pbr_metal"])
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_the_panel_of_each_model_is_the_rendered_pixel(renderer, shading, material):
+    """explain's sum is the frame's pixel, with a surface colour varying (C inside pbr's terms), and pbr's
+    per-light D, F, Vis are Appendix B's typed above at the point the model evaluates."""
+    from shadeview.lesson.explain import explain, lines
+
+    scene = _coloured(sphere_scene("mixed", **MATERIALS[material]))
+    frame = renderer.render_frame(scene, shading, face=True, mask=True)
+    ys, xs = np.nonzero(frame.face >= 0)
+    pick = np.random.default_rng(3).choice(len(xs), size=25, replace=False)
+    errors = []
+    for k in pick:
+        x, y = int(xs[k]), int(ys[k])
+        point = renderer.surface_at(scene, x, y, shading)
+        e = explain(scene, point, shading)
+        errors.append(float(np.abs(e.shown.output - frame.color[y, x]).max()))
+        if material.startswith("pbr") and shading == "phong":
+            m = e.shown
+            for r in m.lights:
+                if r.type == "ambient" or r.ndotl <= 0:
+                    continue
+                assert r.D is not None and r.F is not None and r.Vis is not None
+                light = scene.lights[r.index]
+                C = m.color
+                mat = scene.material
+                base = np.asarray(mat.base_color) * C
+                typed = _spec_brdf_times_pi_nl(m.normal, r.L, m.view, base, mat.metallic, mat.roughness, mat.ior)
+                np.testing.assert_allclose(r.diffuse + r.specular, np.asarray(light.intensity) * typed, rtol=1e-9,
+                                           atol=1e-12)
+    assert np.percentile(errors, 99) <= 0.6 / 255 and max(errors) <= 0.6 / 255, np.max(errors) * 255
+    text = "\n".join(lines(e))
+    if material == "blinn":
+        assert "N·H" in text and "R·V" not in text
+    else:
+        assert "D " in text and "Vis " in text and "F (" in text and "base_color" in text

@@ -10,6 +10,11 @@ colour rule are the shaders' (color_frag.glsl): C multiplies the ambient and
 diffuse sums, never the specular one. Textures are read with the GL's bilinear
 filter at level 0, which is what a magnified picture shows; a minified one's
 mipmaps differ a little, and the panel says the texel it used.
+
+The material's illumination model is the host twin's: Blinn–Phong reports H and N·H where Phong reports R
+and R·V; glTF's BRDF (``pbr``) reports each light's D, F and Vis, its diffuse (1 − F)·c_diff·Ip·N·L and
+specular π·F·D·Vis·Ip·N·L with C inside them (base = base_color·C), and the ambient light's Ia × the
+directional albedo; its sums then add up without C: I = E + D + S.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shadeview.core import srgb
-from shadeview.lesson.illumination import ambient_term, light_terms, towards_eye
+from shadeview.lesson.illumination import ambient_term, light_terms, pbr_ambient, towards_eye
 from shadeview.model.mesh import transformed_tangents
 from shadeview.model.scene import AmbientLight, Scene
 from shadeview.model.shading_models import LABELS, NAMES
@@ -50,6 +55,11 @@ class LightReport:
     d: float | None = None  # the distance from the point to the light (None: directional, ambient)
     cos_gamma: float | None = None  # a spot's: the angle between its axis and the way to the point
     interpolated: bool = False  # Gouraud: every number above weighed from the three corners' (``vertices``)
+    # glTF's BRDF (pbr): Trowbridge–Reitz D, Schlick's F (RGB), the Smith visibility Vis; None otherwise.
+    # Blinn–Phong: R holds H and rdotv N·H.
+    D: float | None = None
+    F: np.ndarray | None = None
+    Vis: float | None = None
 
 
 @dataclass
@@ -159,7 +169,11 @@ def explain(scene: Scene, point: SurfacePoint, shading: str | None = None, sampl
 def scene_inputs(scene: Scene, material, color, emission) -> dict:
     """The formula's givens, as a student reads them off the scene: the material (ka, kd, ks, n, and C and E
     where present), the eye, and each light's type, Ip and geometry (attenuation, the cone)."""
-    m = {"ka": material.ka, "kd": material.kd, "ks": material.ks, "n": material.shininess}
+    m = {"ka": material.ka, "kd": material.kd, "ks": material.ks, "n": material.shininess,
+         "illumination": material.illumination}
+    if material.illumination == "pbr":
+        m = {"illumination": "pbr", "base_color": material.base_color, "metallic": material.metallic,
+             "roughness": material.roughness, "ior": material.ior}
     if color is not None:
         m["C"] = color
     if np.any(emission):
@@ -181,29 +195,41 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
     V = towards_eye(P, eye)
     C = np.ones(3) if color is None else color
     lights: list[LightReport] = []
+    pbr = material.illumination == "pbr" and not material.unlit
+    if pbr:  # C is inside every term (base = base_color·C); the ambient term depends on N·V
+        amb_d, amb_s = pbr_ambient(material, scene.lights, np.asarray(N, dtype=np.float64), V, C)
+        if gouraud:
+            amb_d, amb_s = b @ amb_d, b @ amb_s
+        ambient = amb_d + amb_s
+        total = sum((np.asarray(l.intensity, dtype=np.float64) for l in scene.lights if isinstance(l, AmbientLight)),
+                    np.zeros(3))
+        C_terms = np.ones(3)
+    else:
+        C_terms = C
     if material.unlit:
         D, S = np.asarray(material.kd, dtype=np.float64), np.zeros(3)
         unclamped = emission + C * D
     else:
-        D, S = ambient.copy(), np.zeros(3)
+        D, S = (amb_d.copy(), amb_s.copy()) if pbr else (ambient.copy(), np.zeros(3))
         for i, light in enumerate(scene.lights):
             if isinstance(light, AmbientLight):
-                lights.append(LightReport(i, "ambient", tuple(light.intensity), None, None,
-                                          contribution=C * np.asarray(material.ka) * np.asarray(light.intensity)))
+                share = (ambient * np.asarray(light.intensity) / np.where(total > 0, total, 1.0) if pbr
+                         else C * np.asarray(material.ka) * np.asarray(light.intensity))
+                lights.append(LightReport(i, "ambient", tuple(light.intensity), None, None, contribution=share))
                 continue
-            t = light_terms(light, P, N, V, material)
+            t = light_terms(light, P, N, V, material, C if pbr else None)
             if getattr(light, "shadows", False) and traceable(scene):  # a hidden point loses this light's terms
                 t = _shadowed(scene, light, P, t)
             if gouraud:  # each term at the corners, then the pixel's weights of them, as the varyings are
-                at = [_report(i, light, t, k, C, P) for k in range(3)]
+                at = [_report(i, light, t, k, C_terms, P) for k in range(3)]
                 report = _report_weighted(i, light, at, b)
                 D, S = D + _weighted(at, b, "fd"), S + _weighted(at, b, "fs")
             else:
-                report = _report(i, light, t, None, C, P)
+                report = _report(i, light, t, None, C_terms, P)
                 f = report.visible * report.f_att * report.f_spot
                 D, S = D + f * report.diffuse, S + f * report.specular
             lights.append(report)
-        unclamped = emission + C * D + S
+        unclamped = emission + C_terms * D + S
     clamped = np.clip(unclamped, 0.0, 1.0)
     output = srgb.encode(clamped) if scene.srgb else clamped
     pos = P if gouraud else np.asarray(P, dtype=np.float64)
@@ -268,9 +294,11 @@ def _report(i, light, t, k, C, P) -> LightReport:
     visible = float(t.visible if np.ndim(t.visible) == 0 else pick(t.visible))
     diffuse, specular = pick(t.diffuse), pick(t.specular)
     d, cos_g = _geometry(light, np.asarray(pick(P), dtype=np.float64), pick(t.L))
+    brdf = {} if t.D is None else {"D": float(pick(t.D)), "F": pick(t.F), "Vis": float(pick(t.Vis))}
     return LightReport(i, light.type, tuple(light.intensity), pick(t.L), pick(t.R), f_att, f_spot,
                        float(pick(t.ndotl)), float(pick(t.rdotv)), diffuse, specular,
-                       visible * f_att * f_spot * (C * diffuse + specular), visible=visible, d=d, cos_gamma=cos_g)
+                       visible * f_att * f_spot * (C * diffuse + specular), visible=visible, d=d, cos_gamma=cos_g,
+                       **brdf)
 
 
 def _geometry(light, P, L):
@@ -297,7 +325,8 @@ def _report_weighted(i, light, at: list[LightReport], b) -> LightReport:
                        float(mix("f_spot")), float(mix("ndotl")), float(mix("rdotv")), mix("diffuse"), mix("specular"),
                        mix("contribution"), vertices=at, visible=float(mix("visible")),
                        d=None if at[0].d is None else float(mix("d")),
-                       cos_gamma=None if at[0].cos_gamma is None else float(mix("cos_gamma")), interpolated=True)
+                       cos_gamma=None if at[0].cos_gamma is None else float(mix("cos_gamma")), interpolated=True,
+                       **({} if at[0].D is None else {"D": float(mix("D")), "F": mix("F"), "Vis": float(mix("Vis"))}))
 
 
 
@@ -383,7 +412,7 @@ def _v(v, digits: int = 4) -> str:
 BLANK = "______"  # a computed value left for the student (--worksheet)
 
 
-def _light_line(r: LightReport, gouraud: bool, blank: bool = False) -> str:
+def _light_line(r: LightReport, gouraud: bool, blank: bool = False, blinn: bool = False) -> str:
     c = (lambda text: BLANK) if blank else (lambda text: text)  # noqa: E731
     if r.type == "ambient":
         return f"  {r.index} ambient      Ia {_v(r.intensity, 3)}  → C·ka·Ia {c(_v(r.contribution))}"
@@ -391,29 +420,43 @@ def _light_line(r: LightReport, gouraud: bool, blank: bool = False) -> str:
         f"  cos γ {c(f'{r.cos_gamma:+.4f}')}" if r.cos_gamma is not None else "")
     cone = f"  f_spot {c(f'{r.f_spot:.4f}')}" if r.type == "spot" else ""
     att = f"  f_att {c(f'{r.f_att:.4f}')}" if r.type != "directional" else ""
+    if r.D is not None:  # glTF's BRDF
+        lobes = (f"D {c(f'{r.D:.4f}')}  F {c(_v(r.F))}  Vis {c(f'{r.Vis:.4f}')}  N·H {c(f'{r.rdotv:+.4f}')}  "
+                 f"(1−F)·c_diff·Ip·N·L {c(_v(r.diffuse))}  π·F·D·Vis·Ip·N·L {c(_v(r.specular))}")
+    elif blinn:
+        lobes = (f"kd·Ip·max(N·L,0) {c(_v(r.diffuse))}  N·H {c(f'{r.rdotv:+.4f}')}  ks·Ip·max(N·H,0)^n "
+                 f"{c(_v(r.specular))}")
+    else:
+        lobes = (f"kd·Ip·max(N·L,0) {c(_v(r.diffuse))}  R·V {c(f'{r.rdotv:+.4f}')}  ks·Ip·max(R·V,0)^n "
+                 f"{c(_v(r.specular))}")
     return (f"  {r.index} {r.type:<12} Ip {_v(r.intensity, 3)}{geo}{att}{cone}  N·L {c(f'{r.ndotl:+.4f}')}  "
-            f"kd·Ip·max(N·L,0) {c(_v(r.diffuse))}  R·V {c(f'{r.rdotv:+.4f}')}  ks·Ip·max(R·V,0)^n "
-            f"{c(_v(r.specular))}  → {c(_v(r.contribution))}"
+            f"{lobes}  → {c(_v(r.contribution))}"
             + ("" if r.visible == 1.0 else f"  in its shadow (visible {r.visible:g})")
             + ("  (interpolated from the corners)" if gouraud else ""))
 
 
-def _corner_lines(r: LightReport) -> list[str]:
+def _corner_lines(r: LightReport, half: bool = False) -> list[str]:
     """Gouraud: the three corners' values of a light's averaged quantities, which the pixel weighs."""
     out = []
     for k, v in enumerate(r.vertices or []):
         geo = (f"  d {v.d:.4f}" if v.d is not None else "") + (
             f"  cos γ {v.cos_gamma:+.4f}" if v.cos_gamma is not None else "")
-        out.append(f"      corner {k}: L {_v(v.L)}  R {_v(v.R)}{geo}  f_att {v.f_att:.4f}  f_spot {v.f_spot:.4f}  "
-                   f"N·L {v.ndotl:+.4f}  R·V {v.rdotv:+.4f}")
+        r_, rv = ("H", "N·H") if half else ("R", "R·V")  # Blinn–Phong's and glTF's BRDF's half vector
+        out.append(f"      corner {k}: L {_v(v.L)}  {r_} {_v(v.R)}{geo}  f_att {v.f_att:.4f}  f_spot {v.f_spot:.4f}  "
+                   f"N·L {v.ndotl:+.4f}  {rv} {v.rdotv:+.4f}")
     return out
 
 
 def input_lines(e: Explanation) -> list[str]:
     """The formula's givens: the material, the eye, each light's type, intensity and geometry."""
     m = e.inputs.get("material", {})
-    out = ["inputs: material ka " + _v(m["ka"], 3) + "  kd " + _v(m["kd"], 3) + "  ks " + _v(m["ks"], 3)
-           + f"  n {m['n']:g}" + ("  C " + _v(m["C"]) if "C" in m else "") + ("  E " + _v(m["E"]) if "E" in m else ""),
+    if m.get("illumination") == "pbr":
+        given = (f"inputs: material pbr base_color {_v(m['base_color'], 3)}  metallic {m['metallic']:g}  "
+                 f"roughness {m['roughness']:g}  ior {m['ior']:g}")
+    else:
+        given = ("inputs: material " + ("blinn " if m.get("illumination") == "blinn" else "") + "ka " + _v(m["ka"], 3)
+                 + "  kd " + _v(m["kd"], 3) + "  ks " + _v(m["ks"], 3) + f"  n {m['n']:g}")
+    out = [given + ("  C " + _v(m["C"]) if "C" in m else "") + ("  E " + _v(m["E"]) if "E" in m else ""),
            "  eye " + _v(e.inputs["eye"], 3)]
     for light in e.inputs["lights"]:
         parts = [f"  light {light['index']} {light['type']}", "Ia " + _v(light["Ia"], 3) if "Ia" in light
@@ -447,16 +490,17 @@ def lines(e: Explanation, blank: bool = False) -> list[str]:
     if e.unlit:
         body.append("  unlit: I = E + C·kd, no light")
     for r in m.lights:
-        body.append(_light_line(r, gouraud, blank))
+        body.append(_light_line(r, gouraud, blank, e.inputs.get("material", {}).get("illumination") == "blinn"))
         if gouraud and not blank:
-            body += _corner_lines(r)
+            body += _corner_lines(r, e.inputs.get("material", {}).get("illumination") in ("blinn", "pbr"))
     c = (lambda text: BLANK) if blank else (lambda text: text)  # noqa: E731
-    body.append(f"  ambient ka·ΣIa {c(_v(m.ambient))}")
+    pbr = e.inputs.get("material", {}).get("illumination") == "pbr" and not e.unlit
+    body.append(f"  ambient ΣIa·albedo(N·V) {c(_v(m.ambient))}" if pbr else f"  ambient ka·ΣIa {c(_v(m.ambient))}")
     if m.color is not None:
         body.append(f"  surface colour C {_v(m.color)}")
     if np.any(m.emission):
         body.append(f"  emission E {_v(m.emission)}")
-    body.append(f"  sum E + C·D + S {c(_v(m.unclamped))}  clamped {c(_v(m.clamped))}"
+    body.append(f"  sum {'E + D + S (C inside)' if pbr else 'E + C·D + S'} {c(_v(m.unclamped))}  clamped {c(_v(m.clamped))}"
                 + ("  sRGB-encoded " + c(_v(m.output)) if e.srgb else "") + f"  = {c(_v(m.byte, 2))} /255")
     if blank:
         return head + body
@@ -471,8 +515,8 @@ def answer_key(e: Explanation) -> list[str]:
     m, gouraud = e.shown, e.shown.shading == "gouraud"
     out = []
     for r in m.lights:
-        out.append(_light_line(r, gouraud))
+        out.append(_light_line(r, gouraud, blinn=e.inputs.get("material", {}).get("illumination") == "blinn"))
         if gouraud:
-            out += _corner_lines(r)
+            out += _corner_lines(r, e.inputs.get("material", {}).get("illumination") in ("blinn", "pbr"))
     return out + [f"  ambient ka·ΣIa {_v(m.ambient)}", f"  sum {_v(m.unclamped)}  clamped {_v(m.clamped)}  = "
                   f"{_v(m.byte, 2)} /255"]

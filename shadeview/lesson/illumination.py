@@ -4,6 +4,11 @@ The benchmark's ground truth (``truth.py``) evaluates it on the exact sphere, an
 the pixel inspector (``explain.py``) reads its every term, light by light. The
 tests keep a separate, independently written reference, so this module is itself
 checked rather than trusted.
+
+It knows the three illumination models (a material's ``illumination``): Phong's R·V, Blinn–Phong's N·H
+(H = (L + V)/|L + V|, ``R`` and ``rdotv`` then hold H and N·H), and glTF's BRDF (brdf_pars.glsl), whose
+terms a light reports as ``D``, ``F`` and ``Vis`` beside its diffuse and specular terms; under ``pbr`` the
+surface colour C is inside both (base = base_color·C), so they are given C (``color``).
 """
 
 from __future__ import annotations
@@ -13,6 +18,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from shadeview.core import brdf_albedo
+from shadeview.model.materials import dielectric_f0
 from shadeview.model.scene import AmbientLight, DirectionalLight, Material, SpotLight
 from shadeview.geometry.vectors import unit
 
@@ -32,6 +39,11 @@ class LightTerms(NamedTuple):
     diffuse: np.ndarray  # kd·Ip·max(N·L, 0)
     specular: np.ndarray  # ks·Ip·max(R·V, 0)^n where N·L > 0
     visible: np.ndarray | float = 1.0  # 1 where the light reaches P, 0 in its cast shadow (lights with shadows)
+    # glTF's BRDF (pbr): Trowbridge–Reitz D, the Smith visibility Vis, Schlick's F (RGB); None otherwise.
+    # Its diffuse is (1 − F)·c_diff·Ip·max(N·L, 0), its specular π·F·D·Vis·Ip·max(N·L, 0), C inside both.
+    D: np.ndarray | None = None
+    F: np.ndarray | None = None
+    Vis: np.ndarray | None = None
 
     @property
     def f(self) -> np.ndarray:
@@ -49,16 +61,53 @@ def towards_eye(P: np.ndarray, eye) -> np.ndarray:
     return _unit_rows(np.asarray(eye, dtype=np.float64) - np.asarray(P, dtype=np.float64))[0]
 
 
-def light_terms(light, P: np.ndarray, N: np.ndarray, V: np.ndarray, material: Material) -> LightTerms:
-    """Every term of one direct light (directional, point or spot) at points P with unit normals N."""
+def pbr_factors(material: Material, color=None) -> tuple[np.ndarray, np.ndarray, float]:
+    """(c_diff, f0, α) of glTF's BRDF: base = base_color·C, c_diff = base·(1 − m), f0 = lerp(f0_ior, base, m),
+    α = roughness² floored at brdf_albedo.ALPHA_MIN."""
+    base = np.asarray(material.base_color, dtype=np.float64) * (1.0 if color is None else np.asarray(color))
+    m = float(material.metallic)
+    f0 = dielectric_f0(float(material.ior)) * (1 - m) + base * m
+    return base * (1 - m), f0, float(brdf_albedo.alpha_of(material.roughness))
+
+
+def _pbr_terms(light, P, N, V, material, color) -> LightTerms:
+    L, f_att, f_spot = _incidence(light, P)
+    c_diff, f0, alpha = pbr_factors(material, color)
+    Hs = L + V
+    H = np.where((np.linalg.norm(Hs, axis=-1) > 0)[..., None], _unit_rows(Hs)[0], N)
+    dot = lambda a, b: np.einsum("...k,...k->...", a, b)  # noqa: E731
+    ndotl, nh, nv, hl, hv = dot(N, L), dot(N, H), dot(N, V), dot(H, L), dot(H, V)
+    a2 = alpha * alpha
+    D = np.where(nh > 0, a2 / (math.pi * (nh * nh * (a2 - 1) + 1) ** 2), 0.0)
+    anl, anv = np.abs(ndotl), np.abs(nv)
+    Vis = np.where((hl > 0) & (hv > 0), 1.0 / ((anl + np.sqrt(a2 + (1 - a2) * anl**2))
+                                                * (anv + np.sqrt(a2 + (1 - a2) * anv**2))), 0.0)
+    F = f0 + (1 - f0) * ((1 - np.minimum(np.abs(hv), 1.0)) ** 5)[..., None]
+    Ip = np.asarray(light.intensity, dtype=np.float64)
+    w = np.maximum(ndotl, 0.0)[..., None] * Ip  # π·f·Ip·max(N·L, 0) with π·(1/π) = 1 on the diffuse lobe
+    diffuse = (1 - F) * c_diff * w
+    specular = math.pi * F * (D * Vis)[..., None] * w
+    return LightTerms(L, H, f_att, f_spot, ndotl, nh, diffuse, specular, D=D, F=F, Vis=Vis)
+
+
+def light_terms(light, P: np.ndarray, N: np.ndarray, V: np.ndarray, material: Material, color=None) -> LightTerms:
+    """Every term of one direct light (directional, point or spot) at points P with unit normals N;
+    ``color``: the surface colour C, which glTF's BRDF takes inside its terms (the classic models outside)."""
     P = np.asarray(P, dtype=np.float64)
     N = np.asarray(N, dtype=np.float64)
+    if material.illumination == "pbr" and not material.unlit:
+        return _pbr_terms(light, P, N, V, material, color)
     kd, ks, n = np.asarray(material.kd), np.asarray(material.ks), float(material.shininess)
     L, f_att, f_spot = _incidence(light, P)
     ndotl = np.einsum("...k,...k->...", N, L)
     lit = ndotl > 0.0
-    R = 2.0 * ndotl[..., None] * N - L
-    rdotv = np.einsum("...k,...k->...", R, V)
+    if material.illumination == "blinn":  # R holds H, rdotv N·H
+        Hs = L + V
+        R = np.where((np.linalg.norm(Hs, axis=-1) > 0)[..., None], _unit_rows(Hs)[0], N)
+        rdotv = np.einsum("...k,...k->...", R, N)
+    else:
+        R = 2.0 * ndotl[..., None] * N - L
+        rdotv = np.einsum("...k,...k->...", R, V)
     rv = np.maximum(rdotv, 0.0)
     lobe = np.ones_like(rv) if n == 0.0 else rv**n  # 0^0 = 1
     Ip = np.asarray(light.intensity, dtype=np.float64)
@@ -67,8 +116,17 @@ def light_terms(light, P: np.ndarray, N: np.ndarray, V: np.ndarray, material: Ma
     return LightTerms(L, R, f_att, f_spot, ndotl, rdotv, diffuse, specular)
 
 
+def pbr_ambient(material: Material, lights, N, V, color=None) -> tuple[np.ndarray, np.ndarray]:
+    """glTF's BRDF under ΣIa: (diffuse, specular) = ΣIa·c_diff·(1 − f0)·E_d(N·V) and ΣIa·(f0·A + B), the
+    directional albedo's parts (core/brdf_albedo.py's table, read bilinearly as the shader reads it)."""
+    Ia = sum((np.asarray(l.intensity, dtype=np.float64) for l in lights if isinstance(l, AmbientLight)), np.zeros(3))
+    c_diff, f0, _ = pbr_factors(material, color)
+    A, B, E = np.moveaxis(brdf_albedo.lookup(np.einsum("...k,...k->...", N, V), material.roughness), -1, 0)
+    return Ia * c_diff * (1 - f0) * E[..., None], Ia * (f0 * A[..., None] + B[..., None])
+
+
 def ambient_term(material: Material, lights) -> np.ndarray:
-    """ka · ΣIa, which the surface colour C multiplies."""
+    """ka · ΣIa, which the surface colour C multiplies (the classic models; pbr's is ``pbr_ambient``)."""
     total = np.zeros(3)
     for light in lights:
         if isinstance(light, AmbientLight):
@@ -80,8 +138,11 @@ def illuminate_parts(P: np.ndarray, N: np.ndarray, eye, material: Material, ligh
     """(D, S): the ambient and diffuse sum, which C multiplies, and the specular sum, unclamped (..., 3)."""
     P = np.asarray(P, dtype=np.float64)
     V = towards_eye(P, eye)
-    D = np.broadcast_to(ambient_term(material, lights), P.shape).copy()
-    S = np.zeros(P.shape)
+    if material.illumination == "pbr" and not material.unlit:  # C = 1 inside the terms; D + S is the sum
+        D, S = (x * np.ones(P.shape) for x in pbr_ambient(material, lights, np.asarray(N, float), V))
+    else:
+        D = np.broadcast_to(ambient_term(material, lights), P.shape).copy()
+        S = np.zeros(P.shape)
     for light in lights:
         if isinstance(light, AmbientLight):
             continue
