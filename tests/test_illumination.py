@@ -381,9 +381,32 @@ def test_the_panel_of_each_model_is_the_rendered_pixel(renderer, shading, materi
                 typed = _spec_brdf_times_pi_nl(m.normal, r.L, m.view, base, mat.metallic, mat.roughness, mat.ior)
                 np.testing.assert_allclose(r.diffuse + r.specular, np.asarray(light.intensity) * typed, rtol=1e-9,
                                            atol=1e-12)
-    assert np.percentile(errors, 99) <= 0.6 / 255 and max(errors) <= 0.6 / 255, np.max(errors) * 255
+    # measured worst 0.0026/255 (a metal, Gouraud), 0.0003/255 for the others
+    assert max(errors) <= 0.005 / 255, np.max(errors) * 255
     text = "\n".join(lines(e))
     if material == "blinn":
         assert "N·H" in text and "R·V" not in text
     else:
         assert "D " in text and "Vis " in text and "F (" in text and "base_color" in text
+
+
+@pytest.mark.parametrize("material", ["blinn", "pbr"])
+def test_the_terms_add_up_to_the_render_in_each_model(renderer, material):
+    """render --terms: Blinn–Phong's ambient, diffuse and specular; pbr's ambient and direct (its lobes have no
+    coefficient to turn off apart), with the emission; linear and unclamped they add up to the sum."""
+    from shadeview.lesson.terms import render_terms
+
+    scene = sphere_scene("mixed", ke=(0.05, 0.02, 0.0), **MATERIALS[material])
+    terms = render_terms(renderer, scene, "phong", clamp=False)
+    want = ["ambient", "diffuse", "specular"] if material == "blinn" else ["ambient", "direct"]
+    assert list(terms) == [*want, "emission", "sum"]
+    parts = sum(v for k, v in terms.items() if k != "sum")
+    np.testing.assert_allclose(parts, terms["sum"], atol=2e-6)
+    assert all(terms[k].max() > 0.01 for k in want)
+    if material == "pbr":  # the ambient term alone is the albedo's: the ambient-only render
+        from shadeview import AmbientLight
+
+        alone = renderer.render(scene.replace(lights=tuple(l for l in scene.lights if isinstance(l, AmbientLight)),
+                                              material=dataclasses.replace(scene.material, ke=(0, 0, 0))),
+                                "phong", clamp=False)
+        np.testing.assert_array_equal(terms["ambient"], alone)

@@ -17,6 +17,10 @@ with no light at all. ``emission`` is there only where some object emits (a
 each laid over the same term of what is behind it, by the same opacity, which
 keeps the sum (with clamp=False the blender mixes unclamped values).
 
+Blinn–Phong (``illumination = "blinn"``) splits as Phong does. glTF's BRDF (``pbr``) has no coefficient that
+turns one lobe off: a scene with a ``pbr`` material gives ``direct`` (every direct light's diffuse and specular
+together) in place of ``diffuse`` and ``specular``; its ambient and emission terms are apart as before.
+
 Pure Python and numpy: the renderer is passed in; no GL here.
 """
 
@@ -29,14 +33,26 @@ import numpy as np
 from shadeview.core.srgb import encode
 from shadeview.gpu.variants import texture_alpha
 
-TERMS = ("ambient", "diffuse", "specular", "emission")
-LABELS = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular", "emission": "emission", "sum": "sum"}
+TERMS = ("ambient", "diffuse", "specular", "direct", "emission")
+LABELS = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular", "direct": "diffuse + specular",
+          "emission": "emission", "sum": "sum"}
 BLACK = (0.0, 0.0, 0.0)
 
 # What each term keeps: the lights it is lit by, and the material coefficients left as they are (the rest are 0).
 _LIGHTS = {"ambient": lambda t: t == "ambient", "diffuse": lambda t: t != "ambient",
-           "specular": lambda t: t != "ambient", "emission": lambda t: False}
-_KEEP = {"ambient": ("ka",), "diffuse": ("kd",), "specular": ("ks",), "emission": ("ke",)}
+           "specular": lambda t: t != "ambient", "direct": lambda t: t != "ambient", "emission": lambda t: False}
+_KEEP = {"ambient": ("ka",), "diffuse": ("kd",), "specular": ("ks",), "direct": ("kd", "ks"), "emission": ("ke",)}
+
+
+def has_pbr(scene) -> bool:
+    """Whether some lit object is drawn with glTF's BRDF, whose lobes no coefficient turns off one by one."""
+    return any(m.illumination == "pbr" and not m.unlit for m in (scene.material_of(o) for o in scene.objects))
+
+
+def term_names(scene) -> list[str]:
+    """The terms of ``scene`` in order: ambient, diffuse and specular (or ``direct`` under pbr), emission."""
+    lobes = ["direct"] if has_pbr(scene) else ["diffuse", "specular"]
+    return ["ambient", *lobes] + (["emission"] if has_emission(scene) else [])
 
 
 def has_emission(scene) -> bool:
@@ -49,6 +65,8 @@ def _term_material(material, term):
         keep = term == "emission"
         return dataclasses.replace(material, kd=material.kd if keep else BLACK, ke=material.ke if keep else BLACK)
     zeroed = {k: BLACK for k in ("ka", "kd", "ks", "ke") if k not in _KEEP[term]}
+    if material.illumination == "pbr" and term == "emission":  # no light reaches it: E alone
+        zeroed["base_color"] = BLACK
     return dataclasses.replace(material, **zeroed)
 
 
@@ -82,12 +100,13 @@ def term_scene(scene, term: str):
 
 def render_terms(renderer, scene, shading=None, clamp=False) -> dict[str, np.ndarray]:
     """Each term of ``scene`` in the model ``shading`` (the scene's where None), and ``sum``, the full render:
-    float32 (H, W, 3) each, in the order ambient, diffuse, specular, emission (where ``has_emission``), sum.
+    float32 (H, W, 3) each, in the order of ``term_names`` (ambient, diffuse, specular or, under pbr, direct,
+    emission where ``has_emission``), then sum.
 
     ``clamp=False``: linear and unclamped, so the terms add up to ``sum``. ``clamp=True``: each picture as
     it would be shown on its own: clamped to [0, 1] and, where the scene manages colour, sRGB-encoded
     (``sum`` is then the renderer's clamped picture); these no longer add up."""
-    names = [t for t in TERMS if t != "emission" or has_emission(scene)]
+    names = term_names(scene)
     out = {}
     for term in names:
         image = renderer.render(term_scene(scene, term), shading, clamp=False)
@@ -112,5 +131,5 @@ def terms_strip(renderer, scene, shading=None, gap: int = 4):
 
 def stacked_terms(renderer, scene, shading=None) -> np.ndarray:
     """The linear, unclamped terms and the sum as one float32 (K, H, W, 3) array, in ``render_terms``' order:
-    K = 5 where the scene has emission, else 4."""
+    K = 5 where the scene has emission, else 4 (one fewer under pbr: ``direct``)."""
     return np.stack(list(render_terms(renderer, scene, shading, clamp=False).values())).astype(np.float32)
