@@ -45,6 +45,7 @@ MATERIAL_TERMS = "tests/test_material_terms.py"
 NORMAL_MAPS = "tests/test_normal_maps.py"
 ALPHA = "tests/test_alpha.py"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
+ILLUM = "tests/test_illumination.py"  # the illumination models' mutants (issue 30, item 1)
 
 
 @dataclass(frozen=True)
@@ -463,6 +464,63 @@ MUTANTS = (
              "    ndotl = float(np.dot(n, ln))"),), tests=DIAGRAM),
     Mutant("the page's inspector message carries no figure", "shadeview/web/frames.py",
            (('"diagram": _diagram(found, shown)}', "}"),), tests=DIAGRAM),
+    # --- illumination models (issue 30, item 1): blinn and pbr beside phong ---
+    Mutant("Blinn's lobe reads N·L for N·H", "shaders/illumination_pars.glsl",
+           (("phong_power(dot(N, half_vector(L, V, N)), n)", "phong_power(dot(N, L), n)"),),
+           tests=(ILLUM + "::test_matches_the_float64_reference",)),
+    Mutant("pbr's D with its denominator unsquared", "shaders/brdf_pars.glsl",
+           (("return a2 / (PI * t * t);", "return a2 / (PI * t);"),),
+           tests=(ILLUM + "::test_pbr_directional_term_is_the_specifications",)),
+    Mutant("pbr's visibility drops its N·V factor", "shaders/brdf_pars.glsl",
+           (("* (nv + sqrt(a2 + (1.0 - a2) * nv * nv)));", "* 2.0);"),),
+           tests=(ILLUM + "::test_pbr_directional_term_is_the_specifications",)),
+    Mutant("pbr's Schlick power 4 for 5", "shaders/brdf_pars.glsl",
+           (("float s = pow(1.0 - min(abs(vh), 1.0), 5.0);", "float s = pow(1.0 - min(abs(vh), 1.0), 4.0);"),),
+           tests=(ILLUM + "::test_pbr_directional_term_is_the_specifications",)),
+    Mutant("pbr's punctual light without its π", "shaders/brdf_pars.glsl",
+           (("float spec = PI * pbr_D(", "float spec = pbr_D("),),
+           tests=(ILLUM + "::test_pbr_directional_term_is_the_specifications",)),
+    Mutant("pbr's ambient diffuse reads the table's A for E_d", "shaders/brdf_pars.glsl",
+           (("D += Ia * t.z;", "D += Ia * t.x;"),),
+           tests=(ILLUM + "::test_matches_the_float64_reference",)),
+    Mutant("pbr's base colour not multiplied by C", "shaders/brdf_pars.glsl",
+           (("vec3 base = u_base_color * C;", "vec3 base = u_base_color;"),),
+           tests=(ILLUM + "::test_a_surface_colour_multiplies_the_base_colour",)),
+    Mutant("Gouraud's third pbr sum dropped", "shaders/lit_vert.glsl",
+           (("    v_specular0 = pbr_B;\n#endif\n#if TWO_SIDED", "    v_specular0 = vec3(0.0);\n#endif\n#if TWO_SIDED"),),
+           tests=(ILLUM + "::test_a_surface_colour_multiplies_the_base_colour",)),
+    Mutant("pbr's dielectric f0 ignores the ior", "shadeview/gpu/uniforms.py",
+           (('"u_f0": np.array(dielectric_f0(float(m.ior)))', '"u_f0": np.array(0.04)'),),
+           tests=(ILLUM + "::test_matches_the_float64_reference",)),
+    Mutant("the key drops the material's illumination", "shadeview/gpu/variants.py",
+           (("        illumination=illumination,\n", ""),), tests=(ILLUM + "::test_each_model_is_its_own_picture",)),
+    Mutant("the albedo table read with its axes swapped", "shaders/brdf_pars.glsl",
+           (("vec2 x = vec2(clamp(nv, 0.0, 1.0), clamp(u_roughness, 0.0, 1.0)) * n1;",
+             "vec2 x = vec2(clamp(u_roughness, 0.0, 1.0), clamp(nv, 0.0, 1.0)) * n1;"),),
+           tests=(ILLUM + "::test_a_metal_under_the_ambient_light_shows_its_base_colour_times_its_albedo",)),
+    Mutant("a pbr table's wrong keys pass in silence", "shadeview/model/materials.py",
+           (('            raise S.Invalid(f"{where}.{key}", f"not read by illumination {model!r}, which reads "\n'
+             '                                              f"{\', \'.join(MODEL_KEYS[model])}")', "            pass"),),
+           tests=(ILLUM + "::test_a_scene_file_names_each_model_with_its_own_keys",)),
+    Mutant("--illumination read and not applied", "shadeview/cli/inputs.py",
+           (("        scene = scene.with_illumination(args.illumination)", "        scene = scene"),),
+           tests=(ILLUM + "::test_the_command_line_overrides_every_materials_model",)),
+    Mutant("the viewer's key cycles nothing", "shadeview/viewer/state.py",
+           (("        self.base = self.base.with_illumination(following)\n", ""),),
+           tests=(ILLUM + "::test_the_viewer_key_cycles_the_model_and_the_status_line_names_it",)),
+    Mutant("glTF materials mapped into the classic model only", "shadeview/io/loaders/gltf/materials.py",
+           (("            keys.update(self._brdf_keys(pbr, extensions))", "            pass"),),
+           tests=(ILLUM + "::test_a_gltf_material_is_pbr_with_its_factors_and_matches_the_reference",)),
+    Mutant("a glTF file's model wins over the scene's [material]", "shadeview/io/loaders/records.py",
+           (('frozenset(keys) - {"illumination"}', "frozenset(keys)"),),
+           tests=(ILLUM + "::test_the_classic_mapping_stays_as_illumination_phong",)),
+    Mutant("explain's pbr F with Schlick's power 4", "shadeview/lesson/illumination.py",
+           (("((1 - np.minimum(np.abs(hv), 1.0)) ** 5)", "((1 - np.minimum(np.abs(hv), 1.0)) ** 4)"),),
+           tests=(ILLUM + "::test_the_panel_of_each_model_is_the_rendered_pixel",)),
+    Mutant("pbr's terms split as the classic coefficients", "shadeview/lesson/terms.py",
+           (('    lobes = ["direct"] if has_pbr(scene) else ["diffuse", "specular"]',
+             '    lobes = ["diffuse", "specular"]'),),
+           tests=(ILLUM + "::test_the_terms_add_up_to_the_render_in_each_model",)),
 )
 
 

@@ -193,19 +193,18 @@ def scene_inputs(scene: Scene, material, color, emission) -> dict:
 def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> ModelReport:
     gouraud = name == "gouraud"
     V = towards_eye(P, eye)
-    C = np.ones(3) if color is None else color
+    surface = np.ones(3) if color is None else color
     lights: list[LightReport] = []
     pbr = material.illumination == "pbr" and not material.unlit
-    if pbr:  # C is inside every term (base = base_color·C); the ambient term depends on N·V
-        amb_d, amb_s = pbr_ambient(material, scene.lights, np.asarray(N, dtype=np.float64), V, C)
+    # C multiplies D in the classic models; under pbr the surface colour is inside every term (base_color·C)
+    C = np.ones(3) if pbr else surface
+    if pbr:  # the ambient term depends on N·V
+        amb_d, amb_s = pbr_ambient(material, scene.lights, np.asarray(N, dtype=np.float64), V, surface)
         if gouraud:
             amb_d, amb_s = b @ amb_d, b @ amb_s
         ambient = amb_d + amb_s
         total = sum((np.asarray(l.intensity, dtype=np.float64) for l in scene.lights if isinstance(l, AmbientLight)),
                     np.zeros(3))
-        C_terms = np.ones(3)
-    else:
-        C_terms = C
     if material.unlit:
         D, S = np.asarray(material.kd, dtype=np.float64), np.zeros(3)
         unclamped = emission + C * D
@@ -217,19 +216,19 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
                          else C * np.asarray(material.ka) * np.asarray(light.intensity))
                 lights.append(LightReport(i, "ambient", tuple(light.intensity), None, None, contribution=share))
                 continue
-            t = light_terms(light, P, N, V, material, C if pbr else None)
+            t = light_terms(light, P, N, V, material, surface if pbr else None)
             if getattr(light, "shadows", False) and traceable(scene):  # a hidden point loses this light's terms
                 t = _shadowed(scene, light, P, t)
             if gouraud:  # each term at the corners, then the pixel's weights of them, as the varyings are
-                at = [_report(i, light, t, k, C_terms, P) for k in range(3)]
+                at = [_report(i, light, t, k, C, P) for k in range(3)]
                 report = _report_weighted(i, light, at, b)
                 D, S = D + _weighted(at, b, "fd"), S + _weighted(at, b, "fs")
             else:
-                report = _report(i, light, t, None, C_terms, P)
+                report = _report(i, light, t, None, C, P)
                 f = report.visible * report.f_att * report.f_spot
                 D, S = D + f * report.diffuse, S + f * report.specular
             lights.append(report)
-        unclamped = emission + C_terms * D + S
+        unclamped = emission + C * D + S
     clamped = np.clip(unclamped, 0.0, 1.0)
     output = srgb.encode(clamped) if scene.srgb else clamped
     pos = P if gouraud else np.asarray(P, dtype=np.float64)
@@ -321,12 +320,14 @@ def _report_weighted(i, light, at: list[LightReport], b) -> LightReport:
     """Gouraud's light at the pixel: every scalar and term its corners' weighed by the pixel's barycentric
     weights (the sums weigh the products f·diffuse and f·specular, as the varyings carry them)."""
     mix = lambda name: sum(w * getattr(r, name) for w, r in zip(b, at))  # noqa: E731
-    return LightReport(i, light.type, tuple(light.intensity), mix("L"), mix("R"), float(mix("f_att")),
+    report = LightReport(i, light.type, tuple(light.intensity), mix("L"), mix("R"), float(mix("f_att")),
                        float(mix("f_spot")), float(mix("ndotl")), float(mix("rdotv")), mix("diffuse"), mix("specular"),
                        mix("contribution"), vertices=at, visible=float(mix("visible")),
                        d=None if at[0].d is None else float(mix("d")),
-                       cos_gamma=None if at[0].cos_gamma is None else float(mix("cos_gamma")), interpolated=True,
-                       **({} if at[0].D is None else {"D": float(mix("D")), "F": mix("F"), "Vis": float(mix("Vis"))}))
+                       cos_gamma=None if at[0].cos_gamma is None else float(mix("cos_gamma")), interpolated=True)
+    if at[0].D is not None:  # glTF's BRDF's factors, weighed like the rest
+        report.D, report.F, report.Vis = float(mix("D")), mix("F"), float(mix("Vis"))
+    return report
 
 
 
