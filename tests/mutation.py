@@ -465,8 +465,8 @@ MUTANTS = (
     Mutant("the page's inspector message carries no figure", "shadeview/web/frames.py",
            (('"diagram": _diagram(found, shown)}', "}"),), tests=DIAGRAM),
     # --- illumination models (issue 30, item 1): blinn and pbr beside phong ---
-    Mutant("Blinn's lobe reads N·L for N·H", "shaders/illumination_pars.glsl",
-           (("phong_power(dot(N, half_vector(L, V, N)), n)", "phong_power(dot(N, L), n)"),),
+    Mutant("Blinn's lobe reads V·H for N·H", "shaders/illumination_pars.glsl",
+           (("phong_power(dot(N, half_vector(L, V, N)), n)", "phong_power(dot(V, half_vector(L, V, N)), n)"),),
            tests=(ILLUM + "::test_matches_the_float64_reference",)),
     Mutant("pbr's D with its denominator unsquared", "shaders/brdf_pars.glsl",
            (("return a2 / (PI * t * t);", "return a2 / (PI * t);"),),
