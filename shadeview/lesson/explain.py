@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shadeview.core import srgb
+from shadeview.lesson.givens import _plain, _v, input_lines, scene_inputs
 from shadeview.lesson.illumination import ambient_term, light_terms, pbr_ambient, towards_eye
 from shadeview.model.mesh import transformed_tangents
 from shadeview.model.scene import AmbientLight, Scene
@@ -164,30 +165,6 @@ def explain(scene: Scene, point: SurfacePoint, shading: str | None = None, sampl
         notes.append(f"blended (opacity {material.alpha:g}): the pixel mixes this surface with what lies behind it")
     return Explanation(point, obj.name, shading, models, scene.srgb, material.unlit, notes, obj.normal_map is not None,
                        scene_inputs(scene, material, color, emission))
-
-
-def scene_inputs(scene: Scene, material, color, emission) -> dict:
-    """The formula's givens, as a student reads them off the scene: the material (ka, kd, ks, n, and C and E
-    where present), the eye, and each light's type, Ip and geometry (attenuation, the cone)."""
-    m = {"ka": material.ka, "kd": material.kd, "ks": material.ks, "n": material.shininess,
-         "illumination": material.illumination}
-    if material.illumination == "pbr":
-        m = {"illumination": "pbr", "base_color": material.base_color, "metallic": material.metallic,
-             "roughness": material.roughness, "ior": material.ior}
-    if color is not None:
-        m["C"] = color
-    if np.any(emission):
-        m["E"] = emission
-    lights = []
-    for i, light in enumerate(scene.lights):
-        item = {"index": i, "type": light.type, "Ip" if light.type != "ambient" else "Ia": light.intensity}
-        for key in ("position", "direction", "attenuation", "cutoff"):
-            if hasattr(light, key):
-                item[key] = getattr(light, key)
-        if light.type == "spot":
-            item |= {"inner": light.inner_deg, "exponent": light.exponent}
-        lights.append(item)
-    return _plain({"material": m, "eye": scene.camera.eye, "lights": lights})
 
 
 def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> ModelReport:
@@ -393,23 +370,6 @@ def _model_dict(m: ModelReport) -> dict:
     }
 
 
-def _plain(value):
-    """JSON's types: arrays as lists of floats, NumPy scalars as Python's."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
-def _v(v, digits: int = 4) -> str:
-    return "(" + ", ".join(f"{float(c):.{digits}f}" for c in np.ravel(v)) + ")"
-
-
 BLANK = "______"  # a computed value left for the student (--worksheet)
 
 
@@ -445,29 +405,6 @@ def _corner_lines(r: LightReport, half: bool = False) -> list[str]:
         r_, rv = ("H", "N·H") if half else ("R", "R·V")  # Blinn–Phong's and glTF's BRDF's half vector
         out.append(f"      corner {k}: L {_v(v.L)}  {r_} {_v(v.R)}{geo}  f_att {v.f_att:.4f}  f_spot {v.f_spot:.4f}  "
                    f"N·L {v.ndotl:+.4f}  {rv} {v.rdotv:+.4f}")
-    return out
-
-
-def input_lines(e: Explanation) -> list[str]:
-    """The formula's givens: the material, the eye, each light's type, intensity and geometry."""
-    m = e.inputs.get("material", {})
-    if m.get("illumination") == "pbr":
-        given = (f"inputs: material pbr base_color {_v(m['base_color'], 3)}  metallic {m['metallic']:g}  "
-                 f"roughness {m['roughness']:g}  ior {m['ior']:g}")
-    else:
-        given = ("inputs: material " + ("blinn " if m.get("illumination") == "blinn" else "") + "ka " + _v(m["ka"], 3)
-                 + "  kd " + _v(m["kd"], 3) + "  ks " + _v(m["ks"], 3) + f"  n {m['n']:g}")
-    out = [given + ("  C " + _v(m["C"]) if "C" in m else "") + ("  E " + _v(m["E"]) if "E" in m else ""),
-           "  eye " + _v(e.inputs["eye"], 3)]
-    for light in e.inputs["lights"]:
-        parts = [f"  light {light['index']} {light['type']}", "Ia " + _v(light["Ia"], 3) if "Ia" in light
-                 else "Ip " + _v(light["Ip"], 3)]
-        parts += [f"{k} {_v(light[k], 3)}" for k in ("position", "direction") if k in light]
-        if "attenuation" in light:
-            parts.append("attenuation (c, l, q) " + _v(light["attenuation"], 3))
-        if "cutoff" in light:
-            parts.append(f"cone cutoff {light['cutoff']:g}° inner {light['inner']:g}° exponent {light['exponent']:g}")
-        out.append("  ".join(parts))
     return out
 
 

@@ -33,7 +33,7 @@ import numpy as np
 from shadeview.core.srgb import encode
 from shadeview.gpu.variants import texture_alpha
 
-TERMS = ("ambient", "diffuse", "specular", "direct", "emission")
+TERMS = ("ambient", "diffuse", "specular", "emission")  # the classic models' terms; pbr's "direct" joins two
 LABELS = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular", "direct": "diffuse + specular",
           "emission": "emission", "sum": "sum"}
 BLACK = (0.0, 0.0, 0.0)
@@ -80,8 +80,8 @@ def _colour_shows(material, lights) -> bool:
 
 def term_scene(scene, term: str):
     """The copy of ``scene`` whose full render is ``term`` alone (one of ``TERMS``), on a black background."""
-    if term not in TERMS:
-        raise ValueError(f"unknown term {term!r}; expected one of {', '.join(TERMS)}")
+    if term not in _KEEP:
+        raise ValueError(f"unknown term {term!r}; expected one of {', '.join(_KEEP)}")
     # material_of: the colours as the lighting uses them (an sRGB-coded material decoded where colour is
     # managed), so the copy's materials are linear and need no second decode.
     lights = tuple(light for light in scene.lights if _LIGHTS[term](light.type))
