@@ -425,7 +425,7 @@ MUTANTS = (
            (("if own is not None or not also_default:", "if not also_default:"),), tests=OVERRIDES),
     Mutant("--set ambient=V adds no ambient light to a scene without one", "shadeview/io/overrides.py",
            (("        lights.insert(0, AmbientLight(ia))\n", "        pass\n"),), tests=OVERRIDES),
-    Mutant("explain's inputs give a spot's cutoff as its inner angle", "shadeview/lesson/explain.py",
+    Mutant("explain's inputs give a spot's cutoff as its inner angle", "shadeview/lesson/givens.py",
            (('item |= {"inner": light.inner_deg,', 'item |= {"inner": light.cutoff,'),), tests=EXPLAIN_INPUTS),
     Mutant("explain does not say Gouraud's values are interpolated", "shadeview/lesson/explain.py",
            (("cos_gamma=None if at[0].cos_gamma is None else float(mix(\"cos_gamma\")), interpolated=True)",
