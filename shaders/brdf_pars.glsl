@@ -66,7 +66,8 @@ void pbr_light(vec3 N, vec3 L, vec3 V, vec3 E, inout vec3 D, inout vec3 S) {
     float nl = dot(N, L);
     if (nl <= 0.0) return;
     vec3 H = half_vector(L, V, N);
-    float a2 = pbr_alpha() * pbr_alpha();
+    float alpha = pbr_alpha();
+    float a2 = alpha * alpha;
     float vh = dot(V, H);
     float s = pow(1.0 - min(abs(vh), 1.0), 5.0);
     // pi * (1/pi) * (1 - s): the pi of the light's sum cancels the diffuse lobe's 1/pi
