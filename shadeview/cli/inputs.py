@@ -35,6 +35,8 @@ def load_input(args):
         render = scene.render
         scene = scene.replace(render=dataclasses.replace(render, exposure=render.exposure if exposure is None else exposure,
                                                          tone_map=tone_map or render.tone_map))
+    if getattr(args, "illumination", None):
+        scene = scene.with_illumination(args.illumination)
     if getattr(args, "shadows", False):
         scene = scene.replace(lights=tuple(dataclasses.replace(light, shadows=True) if light.type != "ambient" else light
                                            for light in scene.lights))
