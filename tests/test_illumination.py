@@ -33,12 +33,14 @@ LIGHTS = ["ambient", "directional", "point", "spot_smooth", "mixed"]
 SHADINGS = ["flat", "gouraud", "phong"]
 
 
-@pytest.mark.parametrize("material", sorted(MATERIALS))
-@pytest.mark.parametrize("lights", LIGHTS)
+# Blinn–Phong's ambient term is Phong's, so blinn under the ambient light alone is not a case of its own.
+CASES = [(lights, material) for lights in LIGHTS for material in sorted(MATERIALS)
+         if not (material == "blinn" and lights == "ambient")]
+
+
+@pytest.mark.parametrize("lights,material", CASES)
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_matches_the_float64_reference(renderer, shading, lights, material):
-    if material == "blinn" and lights == "ambient":
-        pytest.skip("Blinn–Phong's ambient term is Phong's")
     scene = sphere_scene(lights, **MATERIALS[material])
     p99, rmse = BOUNDS[material.split("_")[0]]
     stats, frame, ref = compare_with_reference(renderer, scene, shading, p99=p99, rmse=rmse, min_covered=3000)
