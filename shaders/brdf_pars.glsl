@@ -21,6 +21,7 @@
 // pbr_B, which illuminate_parts zeroes first.
 #pragma once
 #include "lights_pars.glsl"
+#include "color_pars.glsl"
 
 // Between the two: H along N when L = -V (no half vector), where N.H is then a cosine like any other.
 vec3 half_vector(vec3 L, vec3 V, vec3 N) {
@@ -41,6 +42,24 @@ uniform float u_f0;  // a dielectric's, from its ior
 uniform sampler2D u_brdf_albedo;  // RGB: A, B, E_d at (N.V, roughness) nodes, x along N.V
 
 vec3 pbr_B;
+
+#if HAS_MR_MAP
+// A metallic-roughness picture (material_maps_pars.glsl) makes the material per texel: the functions below
+// read pbr_metallic and pbr_roughness, the factors u_metallic and u_roughness times the texel, where they
+// read the uniforms (the macros after pbr_set_texel), their bodies unchanged. A shading model sets them
+// before it evaluates (per pixel, per vertex or at the facet's centroid).
+float pbr_metallic = 0.0;
+float pbr_roughness = 0.0;
+void pbr_set_texel(float metallic, float roughness) {
+    pbr_metallic = u_metallic * metallic;
+    pbr_roughness = u_roughness * roughness;
+}
+#define u_metallic pbr_metallic
+#define u_roughness pbr_roughness
+#endif
+#if HAS_OCCLUSION_MAP
+float pbr_occlusion = 1.0;  // what multiplies the ambient light (illumination_pars.glsl), glTF's occlusion
+#endif
 
 float pbr_alpha() {
     return max(u_roughness * u_roughness, ALPHA_MIN);

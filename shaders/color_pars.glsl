@@ -25,6 +25,20 @@
 #ifndef EMISSION_MAP_UV2
 #define EMISSION_MAP_UV2 0
 #endif
+// glTF's material pictures read per texel (material_maps_pars.glsl), and whether each reads a_uv2.
+#ifndef HAS_MR_MAP
+#define HAS_MR_MAP 0
+#endif
+#ifndef HAS_OCCLUSION_MAP
+#define HAS_OCCLUSION_MAP 0
+#endif
+#ifndef MR_MAP_UV2
+#define MR_MAP_UV2 0
+#endif
+#ifndef OCCLUSION_MAP_UV2
+#define OCCLUSION_MAP_UV2 0
+#endif
 #define HAS_COLOR (HAS_VERTEX_COLOR || HAS_TEXTURE)
-#define HAS_UV (HAS_TEXTURE || HAS_NORMAL_MAP || HAS_EMISSION_MAP)
-#define HAS_UV2 ((HAS_TEXTURE && TEXTURE_UV2) || (HAS_EMISSION_MAP && EMISSION_MAP_UV2))
+#define HAS_UV (HAS_TEXTURE || HAS_NORMAL_MAP || HAS_EMISSION_MAP || HAS_MR_MAP || HAS_OCCLUSION_MAP)
+#define HAS_UV2 ((HAS_TEXTURE && TEXTURE_UV2) || (HAS_EMISSION_MAP && EMISSION_MAP_UV2) || \
+                 (HAS_MR_MAP && MR_MAP_UV2) || (HAS_OCCLUSION_MAP && OCCLUSION_MAP_UV2))

@@ -10,13 +10,23 @@
 #include "transform_vert.glsl"
 #include "lit_vert.glsl"
 #include "color_vert.glsl"
+#include "material_maps_pars.glsl"
 
 in vec3 a_pos;
 in vec3 a_centroid;
 in vec3 a_face_normal;
+#if MATERIAL_MAPS
+in vec2 a_centroid_uv;  // the facet centroid's texture coordinates, where its material pictures are read
+#if HAS_UV2
+in vec2 a_centroid_uv2;
+#endif
+#endif
 
 void main() {
     gl_Position = project(a_pos);
     pass_color();
+#if MATERIAL_MAPS
+    READ_MATERIAL_MAPS(a_centroid_uv, a_centroid_uv2);  // textureLod at the centroid's UV
+#endif
     light_vertex(scene_position(a_centroid), model_normal(a_face_normal));
 }

@@ -144,7 +144,9 @@ void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
 #endif
 #if ILLUMINATION == 2
     pbr_B = vec3(0.0);
-#if HAS_AMBIENT
+#if HAS_AMBIENT && HAS_OCCLUSION_MAP
+    pbr_ambient(N, V, u_ambient * pbr_occlusion, D, S);  // occlusion dims the ambient term alone
+#elif HAS_AMBIENT
     pbr_ambient(N, V, u_ambient, D, S);
 #endif
 #endif

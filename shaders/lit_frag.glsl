@@ -18,6 +18,9 @@ vec3 lit_intensity() {
     vec3 D = v_diffuse;
     vec3 S = v_specular;
 #endif
+#if ILLUMINATION == 2 && HAS_MR_MAP
+    pbr_metallic = v_pbr_metallic;
+#endif
 #if ILLUMINATION == 2 && TWO_SIDED
     return emitted() + pbr_combine(surface_color(), D, S, gl_FrontFacing ? v_specular0 : v_specular0_back);
 #elif ILLUMINATION == 2

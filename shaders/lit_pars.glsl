@@ -27,6 +27,10 @@ LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular;
 LIT_INTERPOLATION LIT_DIRECTION vec3 v_diffuse_back;
 LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular_back;
 #endif
+#if ILLUMINATION == 2 && HAS_MR_MAP
+// The metallic read in the vertex stage (material_maps_pars.glsl), which pbr_combine reads in the fragment.
+LIT_INTERPOLATION LIT_DIRECTION float v_pbr_metallic;
+#endif
 #if ILLUMINATION == 2
 LIT_INTERPOLATION LIT_DIRECTION vec3 v_specular0;
 #if TWO_SIDED

@@ -9,10 +9,14 @@
 #include "surface_frag.glsl"
 #include "emission_frag.glsl"
 #include "alpha_frag.glsl"
+#include "material_maps_pars.glsl"
 
 void main() {
     apply_alpha();
     vec3 N = shading_normal();
+#if MATERIAL_MAPS
+    READ_MATERIAL_MAPS(v_uv, v_uv2);  // per pixel: the material at the fragment's own texel
+#endif
 #if HAS_COLOR
     vec3 D, S;
     illuminate_parts(v_pos, N, D, S);

@@ -132,7 +132,7 @@ def combine(material, C, parts):
         return (D if C is None else C * D) + S
     D, S, B = parts
     base = np.asarray(material.base_color, float) * (1.0 if C is None else C)
-    m = float(material.metallic)
+    m = np.asarray(material.metallic, float)[..., None]  # per texel where a metallic-roughness picture is read
     f0d = ((material.ior - 1.0) / (material.ior + 1.0)) ** 2
     c_diff = base * (1 - m)
     f0 = f0d * (1 - m) + base * m
@@ -160,10 +160,10 @@ def albedo_parts(nv, roughness):
     tab = _albedo_table()
     n = tab.shape[0]
     x = np.clip(np.asarray(nv, float), 0, 1) * (n - 1)
-    y = float(np.clip(roughness, 0, 1)) * (n - 1)
+    y = np.clip(np.asarray(roughness, float), 0, 1) * (n - 1)  # a number, or one a point (per texel)
     i = np.minimum(np.floor(x).astype(int), n - 2)
-    j = min(int(math.floor(y)), n - 2)
-    fx, fy = (x - i)[..., None], y - j
+    j = np.minimum(np.floor(y).astype(int), n - 2)
+    fx, fy = (x - i)[..., None], (y - j)[..., None]
     lo = tab[i, j] * (1 - fy) + tab[i, j + 1] * fy
     hi = tab[i + 1, j] * (1 - fy) + tab[i + 1, j + 1] * fy
     return lo * (1 - fx) + hi * fx
@@ -247,11 +247,14 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
     S = np.zeros(P.shape)
     B = np.zeros(P.shape)  # pbr's third sum
     V = _unit(np.asarray(eye, float) - P)
-    alpha = max(float(getattr(material, "roughness", 0.5)) ** 2, PBR_ALPHA_MIN)
+    alpha = np.maximum(np.asarray(getattr(material, "roughness", 0.5), float) ** 2, PBR_ALPHA_MIN)
+    occlusion = getattr(material, "occlusion", None)  # glTF's occlusion picture, per point: the ambient's alone
     for light in lights:
         Ip = np.asarray(light.intensity, float)
         if light.type == "ambient" and model == "pbr":
             A_, B_, E_ = np.moveaxis(albedo_parts(np.sum(N * V, axis=-1), material.roughness), -1, 0)
+            if occlusion is not None:
+                Ip = Ip * np.asarray(occlusion, float)[..., None]
             I, S, B = I + E_[..., None] * Ip, S + A_[..., None] * Ip, B + B_[..., None] * Ip
             continue
         if light.type == "ambient":
@@ -582,9 +585,12 @@ def _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, f
         if mine.any() or k == 0:
             color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary, managed(scene))
             bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k][:2], uvs)
+            maps = _material_maps(scene)[k]
+            texel = (maps, uvs, uvs2) if maps and getattr(material, "illumination", "phong") == "pbr" \
+                and not getattr(material, "unlit", False) else None
             # Other objects' pixels are dropped below: shading them as misses spares their shadow rays.
             shaded = _shade(p, faces, normals, np.where(mine, face, -1), bary, dirs, eye, material, scene, shading,
-                            color, bump, _holes(parts, owner, faces, offsets))
+                            color, bump, _holes(parts, owner, faces, offsets), texel)
             if bumps[k][2] is not None:  # E = ke · the emission map's texel, where _shade added ke alone
                 ke = np.asarray(material.ke, float)
                 read = uvs2 if getattr(bumps[k][2], "uv_set", 0) == 1 else uvs
@@ -606,6 +612,40 @@ def _normal_maps(scene):
         return [(None, 1.0, None)]
     return [(getattr(o, "normal_map", None), getattr(o, "normal_scale", 1.0), getattr(o, "emission_map", None))
             for o in objects]
+
+
+def _material_maps(scene):
+    """Each part's glTF material pictures (metallic-roughness, occlusion: a MaterialMaps), or None."""
+    objects = getattr(scene, "objects", None) or ()
+    return [getattr(o, "material_maps", None) for o in objects] or [None]
+
+
+class _Texel:
+    """A material whose metallic, roughness and occlusion are given one a point (arrays), the rest its own."""
+
+    def __init__(self, material, **values):
+        self._material = material
+        self.__dict__.update(values)
+
+    def __getattr__(self, name):
+        return getattr(self._material, name)
+
+
+def texel_material(material, maps, uv, uv2):
+    """``material`` at the points whose texture coordinates are uv and uv2 (.., 2): the metallic-roughness
+    picture's B and G times the factors, and the occlusion 1 + strength·(R − 1), each picture read as stored
+    (half floats) with GL's LINEAR filter at level 0, which is what the GL reads where the picture is
+    magnified, and what textureLod reads at level 0 in a vertex stage (flat, Gouraud)."""
+    values = {}
+    if maps.metallic_roughness is not None:
+        t = maps.metallic_roughness
+        mr = sample_bilinear(t, uv2 if t.uv_set == 1 else uv, decode=False)
+        values.update(metallic=float(material.metallic) * mr[..., 2], roughness=float(material.roughness) * mr[..., 1])
+    if maps.occlusion is not None:
+        t = maps.occlusion
+        r = sample_bilinear(t, uv2 if t.uv_set == 1 else uv, decode=False)[..., 0]
+        values["occlusion"] = 1.0 + float(maps.occlusion_strength) * (r - 1.0)
+    return _Texel(material, **values)
 
 
 def bent_normals(N, p, uvs, faces, tri_index, bary, normal_map, scale):
@@ -690,10 +730,12 @@ def sample_bilinear(texture, uv, decode=True, image=None):
     return top * (1 - fy) + bottom * fy
 
 
-def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading, color=None, bump=None, hole=None):
+def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading, color=None, bump=None, hole=None,
+           texel=None):
     """Every pixel shaded with one material (the caller keeps those of its object):
     I = C·D + S, with D the ambient + diffuse sum and S the specular sum; ``hole``: occluded's, for the
-    shadow rays."""
+    shadow rays; ``texel``: (MaterialMaps, uvs, uvs2), glTF's pictures read where the model evaluates
+    (the facet's centroid, each vertex, each pixel), the metallic that combines the sums with it."""
     lights = scene.lights
     hit = np.maximum(face, 0)
     tri = faces[hit]
@@ -703,16 +745,40 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     if getattr(mat, "double_sided", None) is not None:
         two_sided = mat.double_sided
     back = (two_sided & (np.sum(fn[hit] * dirs, axis=-1) > 0))[..., None]  # the ray meets the facet from behind
+    lit = mat  # the material the sums are evaluated with; ``mat`` combines them
+    if texel is not None:
+        maps, uvs, uvs2 = texel
+        if shading == "flat":  # at the centroid: its UVs the corners' mean (affine across the facet)
+            lit = texel_material(mat, maps, uvs[faces].mean(axis=1), uvs2[faces].mean(axis=1))
+            metal = np.asarray(lit.metallic, float)
+            mat = _Texel(mat, metallic=metal[hit] if metal.ndim else metal)
+        elif shading == "gouraud":  # at each vertex; the metallic interpolated as the GL does
+            lit = texel_material(mat, maps, uvs, uvs2)
+            metal = np.asarray(lit.metallic, float)
+            mat = _Texel(mat, metallic=np.einsum("hwk,hwk->hw", bary, metal[tri]) if metal.ndim else metal)
+        else:
+            lit = mat = texel_material(mat, maps, np.einsum("hwk,hwkc->hwc", bary, uvs[tri]),
+                                       np.einsum("hwk,hwkc->hwc", bary, uvs2[tri]))
     if shading == "flat":
         centroid = p[faces].mean(axis=1)
-        parts = [x[hit] for x in illuminate_parts(centroid, fn, eye, mat, lights, occluders)]
+        parts = [x[hit] for x in illuminate_parts(centroid, fn, eye, lit, lights, occluders)]
         if two_sided:
-            behind = [x[hit] for x in illuminate_parts(centroid, -fn, eye, mat, lights, occluders)]
+            behind = [x[hit] for x in illuminate_parts(centroid, -fn, eye, lit, lights, occluders)]
             parts = [np.where(back, b, x) for x, b in zip(parts, behind)]
+    elif shading == "gouraud" and texel is not None and color is None:
+        # No surface colour: the intensity itself is combined at each vertex, with its own metallic, and
+        # interpolated (lit_pars.glsl's v_intensity); with one, the sums and the metallic travel apart.
+        def combined(normals):
+            return np.einsum("hwk,hwkc->hwc", bary, combine(lit, None, illuminate_parts(p, normals, eye, lit, lights,
+                                                                                        occluders))[tri])
+        I = combined(vertex_normals)
+        if two_sided:
+            I = np.where(back, combined(-vertex_normals), I)
+        return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + I
     elif shading == "gouraud":
         def at_pixels(normals):
             return [np.einsum("hwk,hwkc->hwc", bary, x[tri])
-                    for x in illuminate_parts(p, normals, eye, mat, lights, occluders)]
+                    for x in illuminate_parts(p, normals, eye, lit, lights, occluders)]
         parts = at_pixels(vertex_normals)
         if two_sided:
             parts = [np.where(back, b, x) for x, b in zip(parts, at_pixels(-vertex_normals))]
@@ -724,7 +790,7 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
             N = bent_normals(N, p, uvs, faces, hit, bary, normal_map, scale)
         covered = face >= 0  # shadow rays only from the points a pixel shows
         P = np.where(covered[..., None], P, 0.0)
-        parts = illuminate_parts(P, np.where(back, -N, N), eye, mat, lights,
+        parts = illuminate_parts(P, np.where(back, -N, N), eye, lit, lights,
                                  None if occluders is None else (*occluders, covered))
     return np.asarray(getattr(mat, "ke", (0.0, 0.0, 0.0)), float) + combine(mat, color, parts)
 

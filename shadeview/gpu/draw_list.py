@@ -47,7 +47,8 @@ class DrawList:
             glow = obj.emission_map if getattr(key, "emission_map", False) else None
             if obj.instances is not None and not getattr(key, "instanced", False):
                 raise ShadeviewError(f"technique {technique.name} draws no instances")
-            group = (key, scene.material_of(obj), obj.texture, bump, glow)
+            maps = obj.material_maps if getattr(key, "mr_map", False) or getattr(key, "occlusion_map", False) else None
+            group = (key, scene.material_of(obj), obj.texture, bump, glow, maps)
             if blends(scene.material_of(obj)) and mask is None:
                 blended.append((float(np.linalg.norm(obj.extent.center - eye)), group, gpu, obj))
             else:
@@ -69,7 +70,7 @@ class DrawList:
     def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, members: list,
                     mask: dict | None = None) -> None:
         """Objects that share a variant, material and pictures: the uniforms set once, then each draw's offset."""
-        key, material, texture, (normal_map, normal_scale), emission_map = group
+        key, material, texture, (normal_map, normal_scale), emission_map, maps = group
         prog = self.programs.get(key)
         shared = {**uniforms.transform(view.mvp), **technique.uniforms(key, scene, view.origin, eye, material)}
         if not technique.strict or mask is not None:  # the mask pass reads one light: the rest is compiled out
@@ -77,7 +78,7 @@ class DrawList:
         if mask is not None:
             shared.update(mask)
         uniforms.bind_pictures(prog, self.resources, scene, shared, texture, getattr(key, "texture_alpha", False),
-                               normal_map, normal_scale, emission_map)
+                               normal_map, normal_scale, emission_map, maps)
         if uniforms.SHADOW_MAP in prog.uniforms:
             uniforms.bind_shadow_map(prog, self.shadow_maps.atlas, key, shared)
         offset = uniforms.OFFSET in prog.uniforms  # the program moves each object from its centre to the scene's

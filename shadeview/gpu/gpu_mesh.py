@@ -26,10 +26,12 @@ LAYOUTS = {
     "smooth": ({"a_pos": "positions", "a_normal": "normals", "a_color": "colors", "a_uv": "uvs", "a_uv2": "uvs2",
                 "a_tangent": "tangents"}, "indices"),
     "flat": ({"a_pos": "flat_positions", "a_centroid": "flat_centroids", "a_face_normal": "flat_face_normals",
-              "a_normal": "flat_face_normals", "a_color": "flat_colors", "a_uv": "flat_uvs", "a_uv2": "flat_uvs2"},
+              "a_normal": "flat_face_normals", "a_color": "flat_colors", "a_uv": "flat_uvs", "a_uv2": "flat_uvs2",
+              "a_centroid_uv": "flat_centroid_uvs", "a_centroid_uv2": "flat_centroid_uvs2"},
              "flat_indices"),
 }
-FORMATS = {"a_uv": "2f", "a_uv2": "2f", "a_tangent": "4f"}  # every other attribute is a vec3
+FORMATS = {"a_uv": "2f", "a_uv2": "2f", "a_tangent": "4f",
+           "a_centroid_uv": "2f", "a_centroid_uv2": "2f"}  # every other attribute is a vec3
 # The per-instance attributes, in the order of one instance's record, with their float counts.
 INSTANCE_ATTRIBUTES = (("a_model", 16), ("a_normal_matrix", 9), ("a_face_base", 1))
 MAX_BATCHES = 8  # instance buffers kept for objects drawn together, per mesh (a viewer's changing visible sets)
@@ -143,6 +145,12 @@ class GpuMesh:
             return (m.positions[source] - self.origin).astype("f4", copy=False)
         if name == "flat_indices":
             return faces.astype("u4", copy=False)
+        if name in ("flat_centroid_uvs", "flat_centroid_uvs2"):
+            # The facet's centroid's texture coordinates, where flat shading reads its material pictures: the
+            # corners' mean, as the UVs are affine across the facet.
+            data = np.zeros((len(source), 2), "f4")
+            data[: self.n_faces] = getattr(m, name[14:])[m.faces].mean(axis=1)
+            return data
         if name in ("flat_centroids", "flat_face_normals"):
             # Vertex f carries facet f's values; the vertices past F provoke no facet.
             data = np.zeros((len(source), 3), "f4")

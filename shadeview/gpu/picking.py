@@ -52,7 +52,7 @@ class Picking:
                   **uniforms.offset(obj.extent.center, view.origin)}
         shared = {k: v for k, v in shared.items() if k in prog.uniforms}  # the lighting is compiled out
         uniforms.bind_pictures(prog, self.resources, scene, shared, obj.texture, key.texture_alpha, obj.normal_map,
-                               obj.normal_scale, obj.emission_map)
+                               obj.normal_scale, obj.emission_map, obj.material_maps)
         fbo = self.targets.get("probe", 2, 2)
         fbo.use()
         x0, y0 = x - x % 2, y - y % 2

@@ -19,6 +19,7 @@ from shadeview.model.scene import Material, Scene, lights_by_type
 # stay bound while its objects draw.
 TEXTURE_UNIT, NORMAL_MAP_UNIT, EMISSION_MAP_UNIT, SHADOW_MAP_UNIT = 0, 1, 2, 3
 BRDF_ALBEDO_UNIT = 4  # glTF's BRDF's directional albedo (core/brdf_albedo.py), the same for every object
+MR_MAP_UNIT, OCCLUSION_MAP_UNIT = 5, 6  # glTF's metallic-roughness and occlusion pictures (MaterialMaps)
 # The names a caller asks a compiled program about: one that lacks them had them compiled out.
 OFFSET, SHADOW_MAP = "u_offset", "u_shadow_map"
 
@@ -137,7 +138,7 @@ def bind_shadow_map(prog, atlas, key, shared: dict) -> None:
 
 
 def bind_pictures(prog, textures, scene: Scene, shared: dict, texture, alpha: bool, normal_map=None,
-                  normal_scale: float = 1.0, emission_map=None) -> None:
+                  normal_scale: float = 1.0, emission_map=None, material_maps=None) -> None:
     """An object's pictures on their units, for the samplers ``prog`` has (the normal map's scale into
     ``shared``); ``textures`` uploads them (``GpuResources.texture``). A picture the compiler dropped (the
     surface colour multiplies 0: no light, an unlit kd of 0) has no sampler to bind: binding it anyway was a
@@ -152,6 +153,14 @@ def bind_pictures(prog, textures, scene: Scene, shared: dict, texture, alpha: bo
     if emission_map is not None and "u_emission_map" in prog.uniforms:
         textures.texture(emission_map, scene.srgb).use(EMISSION_MAP_UNIT)
         prog.set_sampler("u_emission_map", EMISSION_MAP_UNIT)
+    if material_maps is not None:  # data, as stored: never sRGB-decoded (material_maps_pars.glsl)
+        if material_maps.metallic_roughness is not None and "u_mr_map" in prog.uniforms:
+            textures.texture(material_maps.metallic_roughness, srgb=False).use(MR_MAP_UNIT)
+            prog.set_sampler("u_mr_map", MR_MAP_UNIT)
+        if material_maps.occlusion is not None and "u_occlusion_map" in prog.uniforms:
+            textures.texture(material_maps.occlusion, srgb=False).use(OCCLUSION_MAP_UNIT)
+            prog.set_sampler("u_occlusion_map", OCCLUSION_MAP_UNIT)
+            shared["u_occlusion_strength"] = np.array(float(material_maps.occlusion_strength))
     if "u_brdf_albedo" in prog.uniforms:
         textures.brdf_albedo().use(BRDF_ALBEDO_UNIT)
         prog.set_sampler("u_brdf_albedo", BRDF_ALBEDO_UNIT)

@@ -76,6 +76,13 @@ class VariantKey:
     emission_map: bool = False  # the emission is ke times the object's emission map (a_uv, a sampler)
     texture_uv2: bool = False  # the diffuse texture reads the mesh's second texture coordinates (a_uv2)
     emission_map_uv2: bool = False  # the emission map does
+    # glTF's BRDF read per texel (material_maps_pars.glsl): the metallic-roughness picture, the occlusion
+    # picture (under an ambient light), and whether each reads the second texture coordinates; absent from the
+    # defines while off, so a program without them is the same text as before.
+    mr_map: bool = False
+    occlusion_map: bool = False
+    mr_map_uv2: bool = False
+    occlusion_map_uv2: bool = False
     # The material's alpha mode (alpha_frag.glsl); both off for an opaque one, which compiles as before.
     alpha_mask: bool = False  # discard where opacity < the cut-off (also in the buffers and facet indices)
     alpha_blend: bool = False  # blended over what is behind, the opacity as the dual-source second colour
@@ -138,6 +145,10 @@ class VariantKey:
                      HAS_EMISSION_MAP=int(self.emission_map))
             if self.texture_uv2 or self.emission_map_uv2:
                 d.update(TEXTURE_UV2=int(self.texture_uv2), EMISSION_MAP_UV2=int(self.emission_map_uv2))
+            for name, on in (("HAS_MR_MAP", self.mr_map), ("HAS_OCCLUSION_MAP", self.occlusion_map),
+                             ("MR_MAP_UV2", self.mr_map_uv2), ("OCCLUSION_MAP_UV2", self.occlusion_map_uv2)):
+                if on:
+                    d[name] = 1
             if self.mirror_u or self.mirror_v:
                 d.update(TEXTURE_MIRROR_U=int(self.mirror_u), TEXTURE_MIRROR_V=int(self.mirror_v))
             if self.shadow_views:  # absent otherwise, so a program without shadows is the same text as before
@@ -193,6 +204,9 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     spots = by.spot
     direct = len(by.direct)
     illumination = illumination_code(m, bool(direct), ambient)
+    maps = obj.material_maps if illumination == 2 else None
+    mr = maps.metallic_roughness if maps is not None else None
+    occlusion = maps.occlusion if maps is not None and ambient else None
     masks = [sum(1 << i for i, light in enumerate(kind) if light.shadows) for kind in (by.directional, by.point, by.spot)]
     views = (bin(masks[0]).count("1") + 6 * bin(masks[1]).count("1")
              + sum(spot_faces(light) for light in spots if light.shadows))
@@ -231,6 +245,10 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         emission_map=obj.emission_map is not None and any(m.ke),
         texture_uv2=obj.texture is not None and obj.texture.uv_set == 1,
         emission_map_uv2=obj.emission_map is not None and any(m.ke) and obj.emission_map.uv_set == 1,
+        mr_map=mr is not None,
+        occlusion_map=occlusion is not None,
+        mr_map_uv2=mr is not None and mr.uv_set == 1,
+        occlusion_map_uv2=occlusion is not None and occlusion.uv_set == 1,
         alpha_mask=m.alpha_mode == "mask",
         alpha_blend=m.alpha_mode == "blend",
         texture_alpha=texture_alpha(m, obj),

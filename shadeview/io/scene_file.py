@@ -81,7 +81,7 @@ def objects_from_parts(parts, top: dict, table: dict | None = None, name: str = 
         label = name if len(parts) == 1 else (f"{name}/{part.name}" if name else part.name)
         out.append(Object(part.mesh, material, label or (name if len(parts) == 1 else ""), part.texture,
                           part.normal_map, part.normal_scale, part.emission_map, part.linear_workflow,
-                          instances=part.instances))
+                          instances=part.instances, material_maps=part.material_maps))
     return tuple(out)
 
 

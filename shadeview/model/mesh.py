@@ -458,6 +458,7 @@ class Part:
     instances: np.ndarray | None = None  # (N, 4, 4) float64 world matrices, or None: the mesh is in the world
     # The Material fields the file sets (the rest are Material's defaults, which a scene's [material] may set).
     file_keys: frozenset[str] = frozenset()
+    material_maps: object = None  # a texture.MaterialMaps (glTF metallic-roughness, occlusion), or None
 
 
 def merge_meshes(meshes, source: str) -> Mesh:

@@ -12,7 +12,7 @@ import numpy as np
 
 from shadeview.model.materials import Material
 from shadeview.model.mesh import Mesh, instanced_mesh
-from shadeview.model.texture import Texture
+from shadeview.model.texture import MaterialMaps, Texture
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,6 +36,8 @@ class Object:
     # (N, 4, 4) model matrices (column vectors), float64: the mesh is then in its own frame and drawn
     # once per matrix, in one draw call (glTF EXT_mesh_gpu_instancing); None: the mesh is in the world.
     instances: np.ndarray | None = None
+    # glTF's metallic-roughness and occlusion pictures (texture.MaterialMaps), read by illumination "pbr".
+    material_maps: MaterialMaps | None = None
 
     @property
     def n_instances(self) -> int:

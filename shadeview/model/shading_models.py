@@ -44,7 +44,7 @@ class ShadingModel:
 
 
 SMOOTH_ATTRIBUTES = ("a_pos", "a_normal", "a_color", "a_uv", "a_uv2")
-FLAT_ATTRIBUTES = ("a_pos", "a_centroid", "a_face_normal", "a_color", "a_uv", "a_uv2")
+FLAT_ATTRIBUTES = ("a_pos", "a_centroid", "a_face_normal", "a_color", "a_uv", "a_uv2", "a_centroid_uv", "a_centroid_uv2")
 
 MODELS = (
     # flat shading has highlights too (the whole formula, once per facet): "flat", not "Lambert"

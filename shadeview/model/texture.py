@@ -78,6 +78,22 @@ class Texture:
         return cls(pixels, wrap_u, wrap_v, source=str(path))
 
 
+@dataclass(frozen=True, eq=False)
+class MaterialMaps:
+    """glTF's material pictures read as data (linear, never sRGB-decoded), per texel where the shading model
+    evaluates (per pixel in Phong, per vertex in Gouraud, per facet centroid in flat): the
+    metallicRoughnessTexture (B the metallic, G the roughness, each times the material's factor) and the
+    occlusionTexture (R; the ambient term is multiplied by 1 + strength·(R − 1), glTF's definition). Read by
+    illumination "pbr"."""
+
+    metallic_roughness: Texture | None = None
+    occlusion: Texture | None = None
+    occlusion_strength: float = 1.0
+
+    def __bool__(self) -> bool:
+        return self.metallic_roughness is not None or self.occlusion is not None
+
+
 @contextlib.contextmanager
 def open_picture_file(source, name: str | None = None):
     """A PIL image of a picture (a path, opened only if it is a regular file, or the bytes of one), not yet

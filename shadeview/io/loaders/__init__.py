@@ -84,7 +84,8 @@ def part_of(raw: RawPart, src: str, normals: str, crease, linear: bool) -> Part:
     instances = None if raw.instances is None else checked_instances(raw.instances, mesh.n_faces, src)
     look = raw.appearance
     return Part(mesh, look.material, look.texture, raw.name, look.normal_map, look.normal_scale, look.emission_map,
-                linear_workflow=linear, instances=instances, file_keys=look.file_keys)
+                linear_workflow=linear, instances=instances, file_keys=look.file_keys,
+                material_maps=look.material_maps)
 
 
 def file_cameras(path: str | os.PathLike) -> list[tuple]:

@@ -35,6 +35,8 @@ class Appearance:
     """The normal map's scale (glTF normalTexture.scale, MTL -bm)."""
     emission_map: Texture | None = None
     """An sRGB picture the emission factor multiplies (glTF emissiveTexture), or None."""
+    material_maps: object = None
+    """glTF's metallic-roughness and occlusion pictures (a texture.MaterialMaps), or None."""
 
 
 PLAIN = Appearance()  # no material, no picture: the scene's material applies

@@ -17,7 +17,7 @@ import numpy as np
 from PIL import UnidentifiedImageError
 
 from shadeview.core.errors import MeshError, warn
-from shadeview.model.texture import open_picture_file
+from shadeview.model.texture import MaterialMaps, open_picture_file
 from shadeview.io.loaders.gltf.buffers import Buffers, MissingFile
 from shadeview.io.loaders.gltf.document import GLTF_WRAPS
 from shadeview.io.loaders.materials import TextureHint, pbr_keys, shininess_of, texture_of
@@ -102,12 +102,15 @@ class GltfMaterials:
                 texture = self._texture(info["index"], index)
         normal = self._normal_map(mat, index, uv_sets)
         glow = self._emission_map(mat, index, uv_sets, keys)
+        packed = pbr.get("metallicRoughnessTexture") if gloss is None else None
+        occlusion = mat.get("occlusionTexture") if gloss is None else None
         read = [(normal[0], normal[2]) if normal is not None else None, (texture, colour_uvs) if texture is not None else None,
-                glow]
+                glow, self._data_map(packed, index, uv_sets), self._data_map(occlusion, index, uv_sets)]
         sets = [picture_uvs for picture_uvs in read if picture_uvs is not None]
         uvs = sets[0][1] if sets else uvs
         uvs2, placed = None, []
-        for what, entry in zip(("normalTexture", "base colour texture", "emissiveTexture"), read):
+        for what, entry in zip(("normalTexture", "base colour texture", "emissiveTexture", "metallicRoughnessTexture",
+                                "occlusionTexture"), read):
             if entry is None:
                 placed.append(None)
             elif np.array_equal(entry[1], uvs):
@@ -121,8 +124,11 @@ class GltfMaterials:
                 if what == "emissiveTexture":
                     keys["ke"] = (0.0, 0.0, 0.0)
                 placed.append(None)
+        strength = _number(occlusion.get("strength"), 1.0) if isinstance(occlusion, dict) else 1.0
+        maps = MaterialMaps(placed[3], placed[4], min(max(strength, 0.0), 1.0))
         look = appearance_of(keys, self.src, f"materials[{index}]", texture=placed[1], normal_map=placed[0],
-                             normal_scale=1.0 if normal is None else normal[1], emission_map=placed[2])
+                             normal_scale=1.0 if normal is None else normal[1], emission_map=placed[2],
+                             material_maps=maps if maps else None)
         return look, None if uvs is None else to_bottom_up(uvs), None if uvs2 is None else to_bottom_up(uvs2)
 
     def _emission_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray], keys: dict):
@@ -137,6 +143,23 @@ class GltfMaterials:
             return None
         uvs = self._uvs_of(info, uv_sets)
         return None if uvs is None else (picture, uvs)
+
+    def _data_map(self, info, index: int, uv_sets: dict[int, np.ndarray]):
+        """(picture, its uvs) of a material picture read as data per texel (metallicRoughnessTexture,
+        occlusionTexture), or None. moderngl wraps by repeat or clamp alone, and these pictures are not
+        folded in the shader as the base colour is: a mirrored repeat is read as a repeat, with a warning."""
+        if not isinstance(info, dict) or "index" not in info:
+            return None
+        uvs = self._uvs_of(info, uv_sets)
+        picture = None if uvs is None else self._texture(info["index"], index)
+        if picture is None:
+            return None
+        if "mirror" in (picture.wrap_u, picture.wrap_v):
+            warn(f"{self.src}: materials[{index}]: a metallic-roughness or occlusion picture that wraps by "
+                 "mirrored repeat is read as a repeat")
+            picture = dataclasses.replace(picture, wrap_u=picture.wrap_u.replace("mirror", "repeat"),
+                                          wrap_v=picture.wrap_v.replace("mirror", "repeat"))
+        return picture, uvs
 
     def _uvs_of(self, info: dict, uv_sets: dict[int, np.ndarray]):
         """The UVs a texture reads (its set, moved by its KHR_texture_transform), or None where the set is absent."""
@@ -198,20 +221,12 @@ class GltfMaterials:
         return {"alpha_mode": mode.lower(), "alpha_cutoff": float(cutoff), "alpha": alpha}
 
     def _brdf_keys(self, pbr: dict, extensions: dict) -> dict:
-        """illumination "pbr" with the base colour, metallic and roughness factors (times a
-        metallicRoughnessTexture's means, as the classic mapping takes them: one value a material) and
-        KHR_materials_ior's ior (1.5 where absent, or outside [1, ∞): ior 0, glTF's f0 = 1, is not kept)."""
+        """illumination "pbr" with the base colour, metallic and roughness factors and KHR_materials_ior's ior
+        (1.5 where absent, or outside [1, ∞): ior 0, glTF's f0 = 1, is not kept). A metallicRoughnessTexture
+        is not folded in here: it is read per texel (MaterialMaps), the factors multiplying it."""
         base = np.round(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[:3], 0, 1) * 255) / 255
         metal = _number(pbr.get("metallicFactor"), 1.0)
         rough = _number(pbr.get("roughnessFactor"), 1.0)
-        packed = pbr.get("metallicRoughnessTexture")
-        picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
-        if picture is not None:
-            try:
-                texels = np.asarray(picture.convert("RGB"), dtype=np.float64) / 255.0
-                rough, metal = rough * float(texels[..., 1].mean()), metal * float(texels[..., 2].mean())
-            except (OSError, ValueError):
-                pass
         ior = (extensions.get("KHR_materials_ior") or {})
         ior = _number(ior.get("ior"), 1.5) if isinstance(ior, dict) else 1.5
         return {"illumination": "pbr", "base_color": tuple(float(x) for x in base),
