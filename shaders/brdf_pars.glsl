@@ -38,7 +38,11 @@ vec3 half_vector(vec3 L, vec3 V, vec3 N) {
 uniform vec3 u_base_color;
 uniform float u_metallic;
 uniform float u_roughness;
+#ifdef F0_COLOR
+uniform vec3 u_f0;  // a dielectric's, from its ior and KHR_materials_specular's factors (vec3(u_f0) is u_f0)
+#else
 uniform float u_f0;  // a dielectric's, from its ior
+#endif
 uniform sampler2D u_brdf_albedo;  // RGB: A, B, E_d at (N.V, roughness) nodes, x along N.V
 
 vec3 pbr_B;

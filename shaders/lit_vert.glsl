@@ -12,11 +12,11 @@ void light_vertex(vec3 P, vec3 N) {
     illuminate_parts(P, N, D, S);
     v_diffuse = D;
     v_specular = S;
-#if ILLUMINATION == 2
-    v_specular0 = pbr_B;
-#endif
 #if ILLUMINATION == 2 && HAS_MR_MAP
     v_pbr_metallic = pbr_metallic;
+#endif
+#if ILLUMINATION == 2
+    v_specular0 = pbr_B;
 #endif
 #if TWO_SIDED
     illuminate_parts(P, -N, D, S);

@@ -61,6 +61,7 @@ NOPERSPECTIVE = ("#define LIT_INTERPOLATION smooth", "#define LIT_INTERPOLATION 
 FLAT_SMOOTHED = ("#define LIT_INTERPOLATION flat", "#define LIT_INTERPOLATION smooth")
 GLTF_READER = ("tests/test_gltf_reader.py",)
 GLTF_MATERIALS = ("tests/test_gltf_materials.py",)
+TEXEL = "tests/test_material_maps.py"
 INPUT_GUARDS, SERVE_GUARDS = "tests/test_input_guards.py", "tests/test_serve_guards.py"
 BATCH_BOUNDS = "tests/test_batch_bounds.py"
 INSTANCING = ("tests/test_instancing.py",)
@@ -127,8 +128,8 @@ MUTANTS = (
            (('ctx.front_face = self._front_face = "cw" if flip_y else "ccw"', 'ctx.front_face = self._front_face = "ccw"'),),
            tests=("tests/test_two_sided.py",)),
     Mutant("every object drawn with the scene's material", "shadeview/gpu/draw_list.py",
-           (("group = (key, scene.material_of(obj), obj.texture, bump, glow)",
-             "group = (key, scene.material, obj.texture, bump, glow)"),),
+           (("group = (key, scene.material_of(obj), obj.texture, bump, glow, maps)",
+             "group = (key, scene.material, obj.texture, bump, glow, maps)"),),
            tests=("tests/test_objects.py",)),
     Mutant("an object's offset from the scene's centre dropped", "shaders/transform_vert.glsl",
            (("    return p + u_offset;", "    return p + u_offset * min(length(u_offset), 0.0);"),),
@@ -603,6 +604,28 @@ MUTANTS = (
            (('    lobes = ["direct"] if has_pbr(scene) else ["diffuse", "specular"]',
              '    lobes = ["diffuse", "specular"]'),),
            tests=(ILLUM + "::test_the_terms_add_up_to_the_render_in_each_model",)),
+    # --- materials per texel (issue 30, item 2): glTF's metallic-roughness and occlusion pictures ---
+    Mutant("the metallic-roughness picture's blue and green swapped", "shaders/material_maps_pars.glsl",
+           (("    pbr_set_texel(mr.b, mr.g);", "    pbr_set_texel(mr.g, mr.b);"),),
+           tests=(TEXEL + "::test_a_half_metal_picture_matches_the_reference",)),
+    Mutant("the occlusion picture ignored", "shaders/illumination_pars.glsl",
+           (("    pbr_ambient(N, V, u_ambient * pbr_occlusion, D, S);", "    pbr_ambient(N, V, u_ambient, D, S);"),),
+           tests=(TEXEL + "::test_a_half_metal_picture_matches_the_reference",)),
+    Mutant("flat reads the material pictures at a facet's first corner", "shadeview/gpu/gpu_mesh.py",
+           (("            data[: self.n_faces] = getattr(m, name[14:])[m.faces].mean(axis=1)",
+             "            data[: self.n_faces] = getattr(m, name[14:])[m.faces][:, 0]"),),
+           tests=(TEXEL + "::test_a_half_metal_picture_matches_the_reference",)),
+    Mutant("Gouraud's per-vertex metallic not interpolated", "shaders/lit_pars.glsl",
+           (("LIT_INTERPOLATION LIT_DIRECTION float v_pbr_metallic;", "flat LIT_DIRECTION float v_pbr_metallic;"),),
+           tests=(TEXEL + "::test_a_half_metal_picture_matches_the_reference",)),
+    Mutant("a glTF file's metallic-roughness picture dropped", "shadeview/io/loaders/gltf/materials.py",
+           (('        packed = pbr.get("metallicRoughnessTexture") if gloss is None else None',
+             '        packed = None'),),
+           tests=(TEXEL + "::test_a_gltf_files_pictures_are_read_per_texel_not_averaged",)),
+    Mutant("KHR_materials_specular's factors not applied to f0", "shadeview/gpu/variants.py",
+           (("        f0_color=illumination == 2 and (m.specular != 1.0 or tuple(m.specular_color) != (1.0, 1.0, 1.0)),",
+             "        f0_color=False,"),),
+           tests=(TEXEL + "::test_a_specular_colour_and_factor_scale_f0_as_the_reference",)),
 )
 
 

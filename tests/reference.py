@@ -134,6 +134,9 @@ def combine(material, C, parts):
     base = np.asarray(material.base_color, float) * (1.0 if C is None else C)
     m = np.asarray(material.metallic, float)[..., None]  # per texel where a metallic-roughness picture is read
     f0d = ((material.ior - 1.0) / (material.ior + 1.0)) ** 2
+    # KHR_materials_specular: min(f0 · colour, 1) · factor
+    f0d = np.minimum(f0d * np.asarray(getattr(material, "specular_color", (1.0, 1.0, 1.0)), float), 1.0) \
+        * float(getattr(material, "specular", 1.0))
     c_diff = base * (1 - m)
     f0 = f0d * (1 - m) + base * m
     return c_diff * (1 - f0) * D + f0 * S + B

@@ -132,3 +132,39 @@ def linear(c):
     """The frame's sRGB-encoded value decoded (glTF scenes render sRGB output)."""
     c = np.asarray(c, float)
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+# --- KHR_materials_specular under pbr: a dielectric's f0 = min(f0_ior · specularColorFactor, 1) · specularFactor
+
+SPECULAR = dict(illumination="pbr", base_color=BASE, metallic=0.0, roughness=0.35, specular=0.6,
+                specular_color=(1.0, 0.4, 2.0))
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_specular_colour_and_factor_scale_f0_as_the_reference(renderer, shading):
+    from checks import compare_with_reference
+
+    s = sphere_scene("mixed", **SPECULAR)
+    compare_with_reference(renderer, s, shading, p99=0.006 / 255, rmse=0.0012 / 255, min_covered=3000)
+    plain = renderer.render(sphere_scene("mixed", **dict(SPECULAR, specular=1.0, specular_color=(1.0, 1.0, 1.0))),
+                            shading)
+    assert np.abs(renderer.render(s, shading) - plain).max() > 0.02  # the factors change the picture
+
+
+def test_a_gltf_files_khr_materials_specular_sets_the_factors(tmp_path):
+    from gltf_files import Gltf
+    from shadeview import Scene
+
+    g = Gltf()
+    mesh = ball()
+    prim = g.primitive(mesh.positions, mesh.faces, NORMAL=mesh.vertex_normals)
+    prim["material"] = g.material(pbrMetallicRoughness={"metallicFactor": 0.0}, extensions={
+        "KHR_materials_specular": {"specularFactor": 0.6, "specularColorFactor": [1.0, 0.4, 2.0]}})
+    g.node(mesh=g.mesh(prim))
+    g.doc["extensionsUsed"] = ["KHR_materials_specular"]
+    s = Scene.from_mesh(g.write_glb(tmp_path / "spec.glb"))
+    m = s.material_of(s.objects[0])
+    assert (m.illumination, m.specular, m.specular_color) == ("pbr", 0.6, (1.0, 0.4, 2.0))
+    from shadeview.model.materials import specular_f0
+
+    np.testing.assert_allclose(specular_f0(m), np.minimum(0.04 * np.array([1.0, 0.4, 2.0]), 1) * 0.6, rtol=1e-12)

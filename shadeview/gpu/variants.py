@@ -80,6 +80,7 @@ class VariantKey:
     # picture (under an ambient light), and whether each reads the second texture coordinates; absent from the
     # defines while off, so a program without them is the same text as before.
     mr_map: bool = False
+    f0_color: bool = False  # pbr with KHR_materials_specular's factors: f0 a vec3 (brdf_pars.glsl's F0_COLOR)
     occlusion_map: bool = False
     mr_map_uv2: bool = False
     occlusion_map_uv2: bool = False
@@ -145,7 +146,8 @@ class VariantKey:
                      HAS_EMISSION_MAP=int(self.emission_map))
             if self.texture_uv2 or self.emission_map_uv2:
                 d.update(TEXTURE_UV2=int(self.texture_uv2), EMISSION_MAP_UV2=int(self.emission_map_uv2))
-            for name, on in (("HAS_MR_MAP", self.mr_map), ("HAS_OCCLUSION_MAP", self.occlusion_map),
+            for name, on in (("F0_COLOR", self.f0_color), ("HAS_MR_MAP", self.mr_map),
+                             ("HAS_OCCLUSION_MAP", self.occlusion_map),
                              ("MR_MAP_UV2", self.mr_map_uv2), ("OCCLUSION_MAP_UV2", self.occlusion_map_uv2)):
                 if on:
                     d[name] = 1
@@ -246,6 +248,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         texture_uv2=obj.texture is not None and obj.texture.uv_set == 1,
         emission_map_uv2=obj.emission_map is not None and any(m.ke) and obj.emission_map.uv_set == 1,
         mr_map=mr is not None,
+        f0_color=illumination == 2 and (m.specular != 1.0 or tuple(m.specular_color) != (1.0, 1.0, 1.0)),
         occlusion_map=occlusion is not None,
         mr_map_uv2=mr is not None and mr.uv_set == 1,
         occlusion_map_uv2=occlusion is not None and occlusion.uv_set == 1,

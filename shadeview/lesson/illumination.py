@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from shadeview.core import brdf_albedo
-from shadeview.model.materials import dielectric_f0
+from shadeview.model.materials import specular_f0
 from shadeview.model.scene import AmbientLight, DirectionalLight, Material, SpotLight
 from shadeview.geometry.vectors import unit
 
@@ -66,7 +66,7 @@ def pbr_factors(material: Material, color=None) -> tuple[np.ndarray, np.ndarray,
     α = roughness² floored at brdf_albedo.ALPHA_MIN."""
     base = np.asarray(material.base_color, dtype=np.float64) * (1.0 if color is None else np.asarray(color))
     m = float(material.metallic)
-    f0 = dielectric_f0(float(material.ior)) * (1 - m) + base * m
+    f0 = specular_f0(material) * (1 - m) + base * m  # the ior's, times KHR_materials_specular's factors
     return base * (1 - m), f0, float(brdf_albedo.alpha_of(material.roughness))
 
 

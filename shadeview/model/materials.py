@@ -61,6 +61,11 @@ class Material:
     metallic: float = 0.0
     roughness: float = 0.5
     ior: float = 1.5
+    # KHR_materials_specular's specularFactor and specularColorFactor under "pbr": a dielectric's
+    # f0 = min(f0_ior · specular_color, 1) · specular (``specular_f0``); the extension's f90 = specular is not
+    # applied (the BRDF's Fresnel keeps f90 = 1).
+    specular: float = 1.0
+    specular_color: RGB = (1.0, 1.0, 1.0)
 
 
 # The fields every material's values are checked against, built in Python or read from a file.
@@ -81,6 +86,8 @@ MATERIAL_FIELDS = {
     "metallic": (S.number(0.0, 1.0), Material.metallic),
     "roughness": (S.number(0.0, 1.0), Material.roughness),
     "ior": (S.number(1.0), Material.ior),
+    "specular": (S.number(0.0, 1.0), Material.specular),
+    "specular_color": (S.rgb(), Material.specular_color),
 }
 
 _CHECKED: "weakref.WeakValueDictionary[int, Material]" = weakref.WeakValueDictionary()
@@ -96,7 +103,7 @@ def material_from_keys(keys: dict, where: str = "material") -> Material:
 
 # The keys each model reads (emission ke, unlit, sides and opacity are every model's).
 MODEL_KEYS = {"phong": ("ka", "kd", "ks", "shininess"), "blinn": ("ka", "kd", "ks", "shininess"),
-              "pbr": ("base_color", "metallic", "roughness", "ior")}
+              "pbr": ("base_color", "metallic", "roughness", "ior", "specular", "specular_color")}
 
 
 def check_model_keys(keys: dict, where: str = "material") -> None:
@@ -131,3 +138,10 @@ def linear_material(m: Material) -> Material:
 def dielectric_f0(ior: float) -> float:
     """A dielectric's reflectance at normal incidence, ((ior − 1)/(ior + 1))² (glTF's KHR_materials_ior)."""
     return ((ior - 1.0) / (ior + 1.0)) ** 2
+
+
+def specular_f0(m: Material) -> np.ndarray:
+    """A dielectric's f0 (3,) under "pbr": its ior's, scaled by KHR_materials_specular's colour (the product
+    clipped at 1) and factor, as the extension defines it."""
+    color = np.asarray(m.specular_color, dtype=np.float64)
+    return np.minimum(dielectric_f0(float(m.ior)) * color, 1.0) * float(m.specular)

@@ -26,7 +26,7 @@ from shadeview.model.mesh import Mesh, checked_instances, merge_meshes
 from shadeview.model.objects import Bounds, Extent, Object, bounds_of, instanced_extent, merged_bounds
 from shadeview.model.settings import (CAMERA_FIELDS, DEFAULT_VIEW, MAX_SIZE, RENDER_FIELDS, Camera, RenderSettings,
     check_camera, default_camera)
-from shadeview.model.texture import Texture
+from shadeview.model.texture import MaterialMaps, Texture
 
 __all__ = [  # the names this module has always offered, wherever they are defined now
     "ALPHA_MODES", "CAMERA_FIELDS", "DEFAULT_VIEW", "LIGHT_TYPES", "MATERIAL_FIELDS", "MAX_SIZE", "RENDER_FIELDS", "RGB",
@@ -83,6 +83,23 @@ class Scene:
     # None where the file holds none.
     lights_note: str | None = None
 
+    def _check_material_maps(self, obj: Object, where: str) -> None:
+        """An object's glTF material pictures: Textures, on texture coordinates the mesh has."""
+        maps = obj.material_maps
+        if not isinstance(maps, MaterialMaps):
+            raise SceneError(f"{self.source}: {where}: material_maps: expected a shadeview MaterialMaps")
+        for name in ("metallic_roughness", "occlusion"):
+            picture = getattr(maps, name)
+            if picture is None:
+                continue
+            if not isinstance(picture, Texture):
+                raise SceneError(f"{self.source}: {where}: material_maps.{name}: expected a shadeview Texture")
+            if (obj.mesh.uvs2 if picture.uv_set == 1 else obj.mesh.uvs) is None:
+                raise SceneError(f"{self.source}: {where}: the {name.replace('_', '-')} picture needs the texture "
+                                 f"coordinates of its uv_set {picture.uv_set}, and the mesh has none")
+        if not (isinstance(maps.occlusion_strength, (int, float)) and 0.0 <= maps.occlusion_strength <= 1.0):
+            raise SceneError(f"{self.source}: {where}: material_maps.occlusion_strength: expected a number in [0, 1]")
+
     def replace(self, **changes) -> "Scene":
         """A copy with ``changes``: the one way to copy a scene. A new ``mesh`` replaces the single
         object's mesh (its material, name and texture kept), new ``objects`` the mesh. The copy is
@@ -121,6 +138,8 @@ class Scene:
                     if obj.mesh.uvs2 is None:
                         raise SceneError(f"{self.source}: {where}: the {name.replace('_', ' ')} reads the second "
                                          "texture coordinates (uv_set 1), and the mesh has none")
+            if obj.material_maps is not None:
+                self._check_material_maps(obj, where)
             if not (isinstance(obj.normal_scale, (int, float)) and math.isfinite(obj.normal_scale)):
                 raise SceneError(f"{self.source}: {where}: normal_scale: expected a finite number")
             if obj.instances is not None:

@@ -27,7 +27,9 @@ EXTENSIONS = {
     "KHR_materials_volume": ("ignored", "volumes", "a thin surface"),
     "KHR_materials_ior": ("implemented", "an index of refraction",
                           "f0 = ((ior − 1)/(ior + 1))² under illumination pbr; the 0.04 of ior 1.5 under phong"),
-    "KHR_materials_specular": ("ignored", "a specular colour and strength", "ks from metallic-roughness"),
+    "KHR_materials_specular": ("implemented", "a specular colour and strength",
+                               "specularFactor and specularColorFactor scale a dielectric's f0 under illumination "
+                               "pbr (f90 stays 1; their pictures are not read); ks from metallic-roughness under phong"),
     "KHR_materials_iridescence": ("ignored", "iridescence", "none"),
     "KHR_materials_anisotropy": ("ignored", "anisotropic highlights", "an isotropic lobe"),
     "KHR_materials_dispersion": ("ignored", "dispersion", "none"),

@@ -229,9 +229,15 @@ class GltfMaterials:
         rough = _number(pbr.get("roughnessFactor"), 1.0)
         ior = (extensions.get("KHR_materials_ior") or {})
         ior = _number(ior.get("ior"), 1.5) if isinstance(ior, dict) else 1.5
-        return {"illumination": "pbr", "base_color": tuple(float(x) for x in base),
+        keys = {"illumination": "pbr", "base_color": tuple(float(x) for x in base),
                 "metallic": min(max(metal, 0.0), 1.0), "roughness": min(max(rough, 0.0), 1.0),
                 "ior": ior if ior >= 1.0 else 1.5}
+        specular = extensions.get("KHR_materials_specular")
+        if isinstance(specular, dict):  # f0 = min(f0_ior · colour, 1) · factor (materials.specular_f0)
+            keys["specular"] = min(max(_number(specular.get("specularFactor"), 1.0), 0.0), 1.0)
+            color = np.clip(_numbers(specular.get("specularColorFactor"), 3, (1.0, 1.0, 1.0)), 0.0, None)
+            keys["specular_color"] = tuple(float(x) for x in color)
+        return keys
 
     def _metallic_roughness_keys(self, pbr: dict) -> dict:
         # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.
