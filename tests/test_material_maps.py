@@ -168,3 +168,14 @@ def test_a_gltf_files_khr_materials_specular_sets_the_factors(tmp_path):
     from shadeview.model.materials import specular_f0
 
     np.testing.assert_allclose(specular_f0(m), np.minimum(0.04 * np.array([1.0, 0.4, 2.0]), 1) * 0.6, rtol=1e-12)
+
+
+def test_a_picture_without_texture_coordinates_is_refused_in_one_line():
+    from shadeview import Scene
+    from shadeview.core.errors import SceneError
+
+    bare = make_primitive("icosphere", subdivisions=1)
+    with pytest.raises(SceneError, match="metallic-roughness picture needs the texture coordinates"):
+        Scene(objects=(Object(bare, MATERIAL, material_maps=maps(occlusion=False)),))
+    with pytest.raises(SceneError, match="occlusion_strength"):
+        Scene(objects=(Object(ball(), MATERIAL, material_maps=dataclasses.replace(maps(), occlusion_strength=2.0)),))
