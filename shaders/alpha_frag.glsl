@@ -37,15 +37,18 @@ float opacity() {
 #if ALPHA_MASK
 uniform float u_alpha_cutoff;
 #endif
-#if ALPHA_BLEND
-layout(location = 0, index = 1) out vec4 f_opacity;
+#ifndef TRANSMISSION
+#define TRANSMISSION 0
+#endif
+#if ALPHA_BLEND || TRANSMISSION
+layout(location = 0, index = 1) out vec4 f_opacity;  // thin glass writes its own (transmission_frag.glsl)
 #endif
 
 void apply_alpha() {
 #if ALPHA_MASK
     if (opacity() < u_alpha_cutoff) discard;
 #endif
-#if ALPHA_BLEND
+#if ALPHA_BLEND && !TRANSMISSION
     f_opacity = vec4(opacity());
 #endif
 }

@@ -21,6 +21,9 @@
 // pbr_B, which illuminate_parts zeroes first.
 #pragma once
 #include "lights_pars.glsl"
+#ifndef TRANSMISSION
+#define TRANSMISSION 0
+#endif
 
 // Between the two: H along N when L = -V (no half vector), where N.H is then a cosine like any other.
 vec3 half_vector(vec3 L, vec3 V, vec3 N) {
@@ -38,6 +41,9 @@ uniform vec3 u_base_color;
 uniform float u_metallic;
 uniform float u_roughness;
 uniform float u_f0;  // a dielectric's, from its ior
+#if TRANSMISSION
+uniform float u_transmission;  // KHR_materials_transmission's factor t
+#endif
 uniform sampler2D u_brdf_albedo;  // RGB: A, B, E_d at (N.V, roughness) nodes, x along N.V
 
 vec3 pbr_B;
@@ -103,6 +109,11 @@ vec3 pbr_combine(vec3 C, vec3 D, vec3 S, vec3 B) {
     vec3 base = u_base_color * C;
     vec3 c_diff = base * (1.0 - u_metallic);
     vec3 f0 = mix(vec3(u_f0), base, u_metallic);
+#if TRANSMISSION
+    // thin glass (transmission_frag.glsl): the diffuse part keeps 1 - t, the specular stays whole
+    return c_diff * (1.0 - f0) * D * (1.0 - u_transmission) + f0 * S + B;
+#else
     return c_diff * (1.0 - f0) * D + f0 * S + B;
+#endif
 }
 #endif

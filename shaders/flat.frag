@@ -5,8 +5,12 @@
 #include "output_frag.glsl"
 #include "lit_frag.glsl"
 #include "alpha_frag.glsl"
+#include "transmission_frag.glsl"
 
 void main() {
     apply_alpha();
     f_color = encode_output(lit_intensity());
+#if TRANSMISSION && ILLUMINATION == 2
+    f_color = transmit(f_color);
+#endif
 }

@@ -9,6 +9,7 @@
 #include "surface_frag.glsl"
 #include "emission_frag.glsl"
 #include "alpha_frag.glsl"
+#include "transmission_frag.glsl"
 
 void main() {
     apply_alpha();
@@ -23,5 +24,8 @@ void main() {
 #endif
 #else
     f_color = encode_output(emitted() + illuminate(v_pos, N));
+#endif
+#if TRANSMISSION && ILLUMINATION == 2
+    f_color = transmit(f_color);
 #endif
 }

@@ -136,7 +136,9 @@ def combine(material, C, parts):
     f0d = ((material.ior - 1.0) / (material.ior + 1.0)) ** 2
     c_diff = base * (1 - m)
     f0 = f0d * (1 - m) + base * m
-    return c_diff * (1 - f0) * D + f0 * S + B
+    # thin glass keeps 1 − t of the diffuse part, the specular whole (its layer lets t·c_diff·T through)
+    keep = 1.0 - float(getattr(material, "transmission", 0.0))
+    return c_diff * (1 - f0) * D * keep + f0 * S + B
 
 
 # glTF's BRDF (``pbr``, the specification's Appendix B), written here from its text apart from the shaders:
@@ -428,6 +430,9 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
     owner = np.concatenate([np.full(len(m.faces), k) for k, (m, _, _) in enumerate(parts)])
     single = np.array([getattr(mat, "double_sided", None) is False for _, mat, _ in parts])
     modes = np.array([getattr(mat, "alpha_mode", "opaque") for _, mat, _ in parts])
+    # Thin glass (a lit pbr material with transmission t > 0) is a layer like a blended one: laid over what is
+    # behind as c·a + behind·(1 − a + a·t·c_diff·T), a 1 unless it also blends (transmission_frag.glsl).
+    modes = np.where([_glass(mat) and m != "mask" for (_, mat, _), m in zip(parts, modes)], "blend", modes)
     uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.positions), 2)) for m, _, _ in parts])
     cast = dict(one_sided=single[owner] if single.any() else None)
     blended = modes[owner] == "blend"
@@ -454,14 +459,17 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
         fk, bk, tk = _raycast(p, faces, eye, dirs, skip=owner != k, **cast)
         seen = (fk >= 0) & (tk < t)
         opacity = _opacity(parts[k], faces[np.maximum(fk, 0)] - offsets[k], bk)
-        layers.append((np.where(seen, tk, -np.inf), shade(fk, bk), np.where(seen, opacity, 0.0), fk))
+        if getattr(parts[k][1], "alpha_mode", "opaque") != "blend":
+            opacity = np.ones_like(opacity)
+        through = _let_through(scene, parts[k], faces[np.maximum(fk, 0)] - offsets[k], bk)
+        layers.append((np.where(seen, tk, -np.inf), shade(fk, bk), np.where(seen, opacity, 0.0), fk, through))
     if layers:
         ts = np.stack([x[0] for x in layers])
         for rank in np.argsort(-ts, axis=0, kind="stable"):  # the farthest layer first, per pixel
             pick = lambda a: np.take_along_axis(np.stack(a), rank[None, ..., None] if a[0].ndim == 3 else rank[None],
                                                 axis=0)[0]
             c, a = pick([x[1] for x in layers]), pick([x[2] for x in layers])[..., None]
-            img = c * a + img * (1 - a)
+            img = c * a + img * (1 - a + a * pick([x[4] for x in layers]))
         near = np.where(np.isfinite(ts), ts, np.inf)  # the nearest layer gives the facet index and depth
         nearest = np.argmin(near, axis=0)
         in_front = np.isfinite(near.min(axis=0))
@@ -534,6 +542,26 @@ def _plane_bary(p, faces, face, eye, dirs):
     v = np.sum(dirs * np.cross(tvec, e1), axis=-1) * inv
     bary = np.stack([1 - u - v, u, v], axis=-1)
     return np.where((face >= 0)[..., None], bary, 0.0)
+
+
+def _glass(material) -> bool:
+    return (getattr(material, "illumination", "phong") == "pbr" and not getattr(material, "unlit", False)
+            and float(getattr(material, "transmission", 0.0)) > 0.0)
+
+
+def _let_through(scene, part, tri, bary):
+    """What thin glass lets through of what is behind, per pixel and channel: t·c_diff·T, c_diff =
+    base_color·C·(1 − metallic), T = attenuation_color^(thickness/attenuation_distance) (1 at distance 0);
+    0 for any other part."""
+    mesh, material, texture = part
+    if not _glass(material):
+        return np.zeros((*bary.shape[:-1], 3))
+    C = _surface_color(mesh, texture, tri, bary, managed(scene))
+    C = 1.0 if C is None else C
+    T = np.ones(3)
+    if material.attenuation_distance > 0 and material.thickness > 0:
+        T = np.asarray(material.attenuation_color, float) ** (material.thickness / material.attenuation_distance)
+    return material.transmission * np.asarray(material.base_color, float) * C * (1 - material.metallic) * T
 
 
 def _opacity(part, tri, bary):

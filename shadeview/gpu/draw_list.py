@@ -48,7 +48,7 @@ class DrawList:
             if obj.instances is not None and not getattr(key, "instanced", False):
                 raise ShadeviewError(f"technique {technique.name} draws no instances")
             group = (key, scene.material_of(obj), obj.texture, bump, glow)
-            if blends(scene.material_of(obj)) and mask is None:
+            if (blends(scene.material_of(obj)) or getattr(key, "transmission", False)) and mask is None:
                 blended.append((float(np.linalg.norm(obj.extent.center - eye)), group, gpu, obj))
             else:
                 groups.setdefault(group, []).append((gpu, obj))
@@ -63,7 +63,11 @@ class DrawList:
             blended.sort(key=lambda item: -item[0])
             with self.state.blending():
                 for _, group, gpu, obj in blended:
-                    self._draw_group(technique, scene, view, eye, group, [(gpu, obj)])
+                    if getattr(group[0], "transmission", False):  # thin glass: its own blend factors
+                        with self.state.transmitting():
+                            self._draw_group(technique, scene, view, eye, group, [(gpu, obj)])
+                    else:
+                        self._draw_group(technique, scene, view, eye, group, [(gpu, obj)])
         self.state.cull(self.state.cull_all)  # the buffers' passes and the overlays draw as the frame does
 
     def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, members: list,

@@ -13,6 +13,7 @@ from shadeview.model.scene import Object
 
 # Dual-source blending's factors (GL 3.3 core): the fragment's second colour (alpha_frag.glsl's f_opacity).
 GL_SRC1_ALPHA, GL_ONE_MINUS_SRC1_ALPHA = 0x8589, 0x88FB
+GL_SRC1_COLOR = 0x88F9
 
 
 class GLState:
@@ -59,6 +60,18 @@ class GLState:
             ctx.blend_equation = moderngl.FUNC_ADD
             ctx.blend_func = (moderngl.ONE, moderngl.ZERO)  # the GL's defaults
             ctx.disable(moderngl.BLEND)
+
+    @contextmanager
+    def transmitting(self):
+        """Inside ``blending``, for thin glass (transmission_frag.glsl): RGB = src + dst·src1, the fragment's
+        colour already weighted (premultiplied) and its second colour what lets through of what is behind,
+        per channel; alpha = max(src, dst) as there. The alpha blend's factors come back afterwards."""
+        ctx = self.ctx
+        ctx.blend_func = (moderngl.ONE, GL_SRC1_COLOR, moderngl.ONE, moderngl.ONE)
+        try:
+            yield
+        finally:
+            ctx.blend_func = (GL_SRC1_ALPHA, GL_ONE_MINUS_SRC1_ALPHA, moderngl.ONE, moderngl.ONE)
 
     def draw(self, prog, gpu: GpuMesh, batch: list[Object], attributes: tuple[str, ...], layout: str) -> int:
         """Draw the mesh of the objects of ``batch`` (one uninstanced object, or objects with instances that

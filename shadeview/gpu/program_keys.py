@@ -20,7 +20,8 @@ def picture(technique, scene: Scene, obj: Object, *, clamp: bool, flip_y: bool, 
 
 def shadow_mask(key):
     """The mask pass writes a light's code where the picture writes a colour, every object opaque."""
-    return dataclasses.replace(key, shadow_mask=True, alpha_blend=False)
+    return dataclasses.replace(key, shadow_mask=True, alpha_blend=False,
+                               **({"transmission": False} if getattr(key, "transmission", False) else {}))
 
 
 def probe(technique, scene: Scene, obj: Object, live: bool = False):

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from shadeview.geometry.vectors import unit as _unit
-from shadeview.model.materials import dielectric_f0
+from shadeview.model.materials import dielectric_f0, volume_tint
 from shadeview.model.scene import Material, Scene, lights_by_type
 
 # The texture unit of each sampler a program may have, one unit per picture, so that the pictures of a group
@@ -61,6 +61,9 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
         return u
     if getattr(key, "illumination", 0) == 2:
         u.update(pbr_uniforms(m))
+        if getattr(key, "transmission", False):
+            u["u_transmission"] = np.array(float(m.transmission))
+            u["u_volume_tint"] = np.array(volume_tint(m), dtype=np.float64)
         u["u_eye"] = eye - origin
         if key.ambient:  # glTF's BRDF has no ka: the table's albedo takes its place (brdf_pars.glsl)
             u["u_ambient"] = np.sum([l.intensity for l in lights_by_type(scene.lights).ambient], axis=0) * np.ones(3)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shadeview.model import shading_models
+from shadeview.model.materials import transmits
 from shadeview.model.scene import LightsByType, Material, Object, Scene, lights_by_type
 from shadeview.gpu.shadows import spot_faces
 # Built in uniforms.py with every other uniform; still importable from here, where they were.
@@ -80,6 +81,9 @@ class VariantKey:
     alpha_mask: bool = False  # discard where opacity < the cut-off (also in the buffers and facet indices)
     alpha_blend: bool = False  # blended over what is behind, the opacity as the dual-source second colour
     texture_alpha: bool = False  # opacity reads the diffuse texture's alpha channel
+    # Thin glass (transmission_frag.glsl): the diffuse part times 1 − t, what is behind times t·c_diff·T through
+    # the dual-source second colour; off (and its define absent) for every material without transmission.
+    transmission: bool = False
     instanced: bool = False  # the object is drawn once per instance: per-instance model and normal matrices
     # The pixel inspector's pass (probe.frag): the fragment writes what the pictures gave it instead of its
     # colour: C, E or the normal map's bent normal, as u_probe says (Renderer.sampled_inputs).
@@ -143,6 +147,8 @@ class VariantKey:
             if self.shadow_views:  # absent otherwise, so a program without shadows is the same text as before
                 d.update(DIR_SHADOWS=self.dir_shadows, POINT_SHADOWS=self.point_shadows,
                          SPOT_SHADOWS=self.spot_shadows, NUM_SHADOW_VIEWS=self.shadow_views)
+        if self.transmission and self.lit:
+            d["TRANSMISSION"] = 1
         if self.alpha_mask or self.alpha_blend:
             d.update(ALPHA_MASK=int(self.alpha_mask), ALPHA_BLEND=int(self.alpha_blend),
                      HAS_TEXTURE_ALPHA=int(self.texture_alpha))
@@ -234,6 +240,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         alpha_mask=m.alpha_mode == "mask",
         alpha_blend=m.alpha_mode == "blend",
         texture_alpha=texture_alpha(m, obj),
+        transmission=illumination == 2 and transmits(m),
         instanced=instanced,
         dir_shadows=masks[0],
         point_shadows=masks[1],

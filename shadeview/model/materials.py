@@ -61,6 +61,14 @@ class Material:
     metallic: float = 0.0
     roughness: float = 0.5
     ior: float = 1.5
+    # Thin glass under "pbr" (KHR_materials_transmission and _volume, approximately: README, "Glass"): the
+    # fraction t of the light that passes through the surface's diffuse part, and the tint
+    # T = attenuation_color^(thickness/attenuation_distance) (Beer–Lambert; distance 0 is glTF's infinity, no
+    # tint) of what is seen through it. No refraction, no rough transmission: what is behind shows unbent.
+    transmission: float = 0.0
+    attenuation_color: RGB = (1.0, 1.0, 1.0)
+    attenuation_distance: float = 0.0
+    thickness: float = 0.0
 
 
 # The fields every material's values are checked against, built in Python or read from a file.
@@ -81,6 +89,10 @@ MATERIAL_FIELDS = {
     "metallic": (S.number(0.0, 1.0), Material.metallic),
     "roughness": (S.number(0.0, 1.0), Material.roughness),
     "ior": (S.number(1.0), Material.ior),
+    "transmission": (S.number(0.0, 1.0), Material.transmission),
+    "attenuation_color": (S.rgb(1.0), Material.attenuation_color),
+    "attenuation_distance": (S.number(0.0), Material.attenuation_distance),
+    "thickness": (S.number(0.0), Material.thickness),
 }
 
 _CHECKED: "weakref.WeakValueDictionary[int, Material]" = weakref.WeakValueDictionary()
@@ -96,7 +108,8 @@ def material_from_keys(keys: dict, where: str = "material") -> Material:
 
 # The keys each model reads (emission ke, unlit, sides and opacity are every model's).
 MODEL_KEYS = {"phong": ("ka", "kd", "ks", "shininess"), "blinn": ("ka", "kd", "ks", "shininess"),
-              "pbr": ("base_color", "metallic", "roughness", "ior")}
+              "pbr": ("base_color", "metallic", "roughness", "ior", "transmission", "attenuation_color",
+                      "attenuation_distance", "thickness")}
 
 
 def check_model_keys(keys: dict, where: str = "material") -> None:
@@ -131,3 +144,16 @@ def linear_material(m: Material) -> Material:
 def dielectric_f0(ior: float) -> float:
     """A dielectric's reflectance at normal incidence, ((ior − 1)/(ior + 1))² (glTF's KHR_materials_ior)."""
     return ((ior - 1.0) / (ior + 1.0)) ** 2
+
+
+def transmits(m: Material) -> bool:
+    """Thin glass: a lit ``pbr`` material with transmission > 0 (drawn blended, after the opaque objects)."""
+    return m.illumination == "pbr" and not m.unlit and m.transmission > 0.0
+
+
+def volume_tint(m: Material) -> tuple[float, float, float]:
+    """T = attenuation_color^(thickness/attenuation_distance) per channel (Beer–Lambert, KHR_materials_volume);
+    1 where the distance is 0 (glTF's infinity) or the thickness 0 (a thin wall)."""
+    if m.attenuation_distance <= 0.0 or m.thickness <= 0.0:
+        return (1.0, 1.0, 1.0)
+    return tuple(float(c) ** (m.thickness / m.attenuation_distance) for c in m.attenuation_color)

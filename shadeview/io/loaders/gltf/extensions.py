@@ -23,8 +23,13 @@ EXTENSIONS = {
                                             "1 − glossiness as the roughness"),
     "KHR_materials_clearcoat": ("ignored", "a clear coat", "the base layer alone"),
     "KHR_materials_sheen": ("ignored", "sheen", "no sheen"),
-    "KHR_materials_transmission": ("ignored", "transmission", "opaque"),
-    "KHR_materials_volume": ("ignored", "volumes", "a thin surface"),
+    "KHR_materials_transmission": ("implemented", "transmission",
+                                   "thin glass under illumination pbr, approximately: the diffuse part × (1 − t) "
+                                   "over what is behind × t·c_diff, the specular kept; no refraction and no rough "
+                                   "transmission (behind is seen unbent and sharp); opaque under phong"),
+    "KHR_materials_volume": ("implemented", "volumes",
+                             "what glass lets through tinted by attenuationColor^(thicknessFactor/attenuationDistance) "
+                             "(Beer–Lambert); no refraction, the thickness texture not read"),
     "KHR_materials_ior": ("implemented", "an index of refraction",
                           "f0 = ((ior − 1)/(ior + 1))² under illumination pbr; the 0.04 of ior 1.5 under phong"),
     "KHR_materials_specular": ("ignored", "a specular colour and strength", "ks from metallic-roughness"),

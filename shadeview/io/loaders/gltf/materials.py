@@ -78,6 +78,7 @@ class GltfMaterials:
         self.buffers, self.src = buffers, buffers.src
         self._pictures: dict[int, object] = {}
         self._textures: dict[int, object] = {}
+        self._warned_glass = False  # the glass warning, once a file
 
     def part_appearance(self, prim: dict, uv_sets: dict[int, np.ndarray]) -> tuple[Appearance, object, object]:
         """(appearance, uvs or None, uvs2 or None) of one primitive, both sets bottom-up (``to_bottom_up``).
@@ -216,7 +217,37 @@ class GltfMaterials:
         ior = _number(ior.get("ior"), 1.5) if isinstance(ior, dict) else 1.5
         return {"illumination": "pbr", "base_color": tuple(float(x) for x in base),
                 "metallic": min(max(metal, 0.0), 1.0), "roughness": min(max(rough, 0.0), 1.0),
-                "ior": ior if ior >= 1.0 else 1.5}
+                "ior": ior if ior >= 1.0 else 1.5, **self._glass_keys(extensions)}
+
+    def _glass_keys(self, extensions: dict) -> dict:
+        """KHR_materials_transmission's factor (times its transmissionTexture's mean red, one value a material
+        as the metallic-roughness picture's means) and KHR_materials_volume's attenuation colour, distance
+        (absent, glTF's infinity: 0) and thickness factor (its picture not read): thin glass, approximately
+        (README, "Glass"). Without the transmission extension, none: volume alone changes nothing."""
+        glass = extensions.get("KHR_materials_transmission")
+        if not isinstance(glass, dict):
+            return {}
+        t = _number(glass.get("transmissionFactor"), 0.0)
+        packed = glass.get("transmissionTexture")
+        picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
+        if picture is not None:
+            try:
+                t *= float((np.asarray(picture.convert("RGB"), dtype=np.float64)[..., 0] / 255.0).mean())
+            except (OSError, ValueError):
+                pass
+        keys = {"transmission": min(max(t, 0.0), 1.0)}
+        if keys["transmission"] > 0 and not self._warned_glass:
+            self._warned_glass = True
+            warn(f"{self.src}: KHR_materials_transmission is drawn as thin glass under illumination pbr: "
+                 "no refraction and no rough transmission (behind is seen unbent and sharp)")
+        volume = extensions.get("KHR_materials_volume")
+        if isinstance(volume, dict):
+            colour = np.clip(_numbers(volume.get("attenuationColor"), 3, (1.0, 1.0, 1.0)), 0.0, 1.0)
+            distance = _number(volume.get("attenuationDistance"), 0.0)
+            keys.update(attenuation_color=tuple(float(x) for x in colour),
+                        attenuation_distance=distance if distance > 0 else 0.0,
+                        thickness=max(_number(volume.get("thicknessFactor"), 0.0), 0.0))
+        return keys
 
     def _metallic_roughness_keys(self, pbr: dict) -> dict:
         # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.
