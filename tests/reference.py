@@ -470,6 +470,8 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
                                                 axis=0)[0]
             c, a = pick([x[1] for x in layers]), pick([x[2] for x in layers])[..., None]
             img = c * a + img * (1 - a + a * pick([x[4] for x in layers]))
+            if clamp:  # glass adds behind to a clamped colour: the target (float or 8-bit) clamps the sum
+                img = np.minimum(img, 1.0)
         near = np.where(np.isfinite(ts), ts, np.inf)  # the nearest layer gives the facet index and depth
         nearest = np.argmin(near, axis=0)
         in_front = np.isfinite(near.min(axis=0))
@@ -561,7 +563,8 @@ def _let_through(scene, part, tri, bary):
     T = np.ones(3)
     if material.attenuation_distance > 0 and material.thickness > 0:
         T = np.asarray(material.attenuation_color, float) ** (material.thickness / material.attenuation_distance)
-    return material.transmission * np.asarray(material.base_color, float) * C * (1 - material.metallic) * T
+    through = material.transmission * np.asarray(material.base_color, float) * C * (1 - material.metallic) * T
+    return np.broadcast_to(through, (*bary.shape[:-1], 3))
 
 
 def _opacity(part, tri, bary):

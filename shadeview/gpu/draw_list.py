@@ -25,6 +25,7 @@ class DrawList:
         self.programs, self.resources, self.state, self.shadow_maps = programs, resources, state, shadow_maps
         self.objects_drawn = 0  # for tests and benchmarks: what the frustum test left
         self.draw_calls = 0  # for tests and benchmarks: the picture's draw calls in the last frame
+        self.glass = False  # the last frame drew thin glass (a transmission key)
 
     def draw(self, scene: Scene, technique, view: View, clamp: bool, flip_y: bool,
              nonfinite: bool = False, mask: dict | None = None) -> None:
@@ -53,6 +54,9 @@ class DrawList:
             else:
                 groups.setdefault(group, []).append((gpu, obj))
         self.draw_calls = 0
+        # Thin glass adds what is behind to a colour already clamped, so the sum may pass 1: a float target
+        # clamps it as it is read (FramePass.band), an 8-bit one in the blender.
+        self.glass = any(getattr(item[1][0], "transmission", False) for item in blended)
         for group, members in groups.items():
             self._draw_group(technique, scene, view, eye, group, members, mask)
         if blended:

@@ -76,6 +76,8 @@ class FramePass:
                 frame = Frame(color) if not (mask or nonfinite) else dataclasses.replace(frame, color=color)
             elif not (mask or nonfinite):
                 frame = Frame(targets.read(fbo, w, rows, 3))
+            if clamp and not uint8 and self.draw_list.glass:  # glass over a float target: the sum's clamp
+                frame.color = np.clip(frame.color, 0.0, 1.0)
             if depth or normal:
                 buf = self.passes.buffers(scene, technique, view, w, rows)
                 covered = buf[..., 3] > 0.0
