@@ -46,6 +46,7 @@ NORMAL_MAPS = "tests/test_normal_maps.py"
 ALPHA = "tests/test_alpha.py"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 ILLUM = "tests/test_illumination.py"  # the illumination models' mutants (issue 30, item 1)
+GLASS = "tests/test_glass.py"  # thin glass's mutants (issue 30, item 4)
 
 
 @dataclass(frozen=True)
@@ -326,7 +327,8 @@ MUTANTS = (
            (("blended.sort(key=lambda item: -item[0])", "blended.sort(key=lambda item: item[0])"),),
            tests=(ALPHA + "::test_blended_objects_are_drawn_back_to_front",)),
     Mutant("blended objects drawn in the scene's order, among the opaque ones", "shadeview/gpu/draw_list.py",
-           (("            if blends(scene.material_of(obj)) and mask is None:", "            if False:"),), tests=(ALPHA,)),
+           (('            if (blends(scene.material_of(obj)) or getattr(key, "transmission", False)) and mask is None:',
+             "            if False:"),), tests=(ALPHA,)),
     Mutant("blended objects write depth", "shadeview/gpu/gl_state.py",
            (("        ctx.fbo.depth_mask = False\n", "        ctx.fbo.depth_mask = True\n"),),
            tests=(ALPHA + "::test_the_faces_of_one_blended_object_are_not_sorted_and_write_no_depth",)),
@@ -603,6 +605,27 @@ MUTANTS = (
            (('    lobes = ["direct"] if has_pbr(scene) else ["diffuse", "specular"]',
              '    lobes = ["diffuse", "specular"]'),),
            tests=(ILLUM + "::test_the_terms_add_up_to_the_render_in_each_model",)),
+    # --- glass (issue 30, item 4): KHR_materials_transmission and _volume as thin glass under pbr ---
+    Mutant("glass keeps its whole diffuse part", "shaders/brdf_pars.glsl",
+           (("c_diff * (1.0 - f0) * D * (1.0 - u_transmission)", "c_diff * (1.0 - f0) * D"),),
+           tests=(GLASS + "::test_a_glass_sphere_shows_the_square_behind_as_the_reference_does",)),
+    Mutant("glass lets behind through untinted by its base colour", "shaders/transmission_frag.glsl",
+           (("a * u_transmission * base * (1.0 - u_metallic)", "a * u_transmission * (1.0 - u_metallic)"),),
+           tests=(GLASS + "::test_a_glass_sphere_shows_the_square_behind_as_the_reference_does",)),
+    Mutant("glass's blender lays it over behind as an opaque layer", "shadeview/gpu/gl_state.py",
+           (("ctx.blend_func = (moderngl.ONE, GL_SRC1_COLOR, moderngl.ONE, moderngl.ONE)",
+             "ctx.blend_func = (moderngl.ONE, GL_ONE_MINUS_SRC1_ALPHA, moderngl.ONE, moderngl.ONE)"),),
+           tests=(GLASS + "::test_a_glass_sphere_shows_the_square_behind_as_the_reference_does",)),
+    Mutant("the volume's tint left out of what glass lets through", "shaders/transmission_frag.glsl",
+           (("(1.0 - u_metallic) * u_volume_tint, 1.0)", "(1.0 - u_metallic), 1.0)"),),
+           tests=(GLASS + "::test_a_volume_tints_what_the_glass_lets_through",)),
+    Mutant("a glTF volume's attenuationDistance not read", "shadeview/io/loaders/gltf/materials.py",
+           (("attenuation_distance=distance if distance > 0 else 0.0,", "attenuation_distance=0.0,"),),
+           tests=(GLASS + "::test_the_glass_keys_come_from_the_file_with_one_warning",)),
+    Mutant("glass drawn without its warning", "shadeview/io/loaders/gltf/materials.py",
+           (('if keys["transmission"] > 0 and not self._warned_glass:',
+             'if keys["transmission"] > 1 and not self._warned_glass:'),),
+           tests=(GLASS + "::test_the_glass_keys_come_from_the_file_with_one_warning",)),
 )
 
 
