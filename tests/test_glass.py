@@ -16,7 +16,7 @@ from shadeview import Camera, RenderSettings, Scene, make_primitive
 from shadeview.core.errors import ShadeviewWarning
 from shadeview.io.loaders import load_parts
 from shadeview.io.loaders.gltf.extensions import EXTENSIONS
-from shadeview.model.materials import Material, material_from_keys, volume_tint
+from shadeview.model.materials import Material, transmits, volume_tint
 
 # Measured on EGL (llvmpipe), 2026-12-22, worst of the six cases (clear and tinted, three shading models):
 # p99 0.00076/255 and RMSE 0.00014/255 (the tinted Gouraud ball); the bounds are about twice that.
@@ -65,16 +65,21 @@ def test_the_glass_keys_come_from_the_file_with_one_warning(tmp_path):
         assert EXTENSIONS[name][0] == "implemented" and "no refraction" in EXTENSIONS[name][2]
 
 
-def test_scene_files_read_the_glass_keys_and_phong_refuses_them():
-    m = material_from_keys({"illumination": "pbr", "transmission": 0.4, "attenuation_color": (1, 0.5, 0.5),
-                            "attenuation_distance": 2.0, "thickness": 0.1})
-    assert (m.transmission, m.thickness) == (0.4, 0.1)
-    from shadeview.model import schema
-    from shadeview.model.materials import check_model_keys
-    with pytest.raises(schema.Invalid, match="transmission"):
-        check_model_keys({"illumination": "phong", "transmission": 0.4})
-    with pytest.raises(schema.Invalid, match="transmission"):
-        material_from_keys({"transmission": 1.5})
+def test_scene_files_read_the_glass_keys_and_phong_refuses_them(tmp_path):
+    from test_illumination import _scene_file
+
+    from shadeview.model.schema import Invalid
+
+    m = Scene.load(_scene_file(tmp_path, 'illumination = "pbr"\ntransmission = 0.4\nattenuation_color = [1, 0.5, 0.25]\n'
+                                         'attenuation_distance = 2.0\nthickness = 1.0')).material
+    assert (m.transmission, m.attenuation_color, m.attenuation_distance, m.thickness) == (0.4, (1.0, 0.5, 0.25), 2.0, 1.0)
+    assert volume_tint(m) == pytest.approx((1.0, 0.5 ** 0.5, 0.5))
+    with pytest.raises((Invalid, Exception), match="material.transmission: not read by illumination"):
+        Scene.load(_scene_file(tmp_path, 'illumination = "phong"\ntransmission = 0.4'))
+    for bad, what in (("transmission = 1.5", "transmission"), ("thickness = -1", "thickness"),
+                      ("attenuation_distance = -2", "attenuation_distance")):
+        with pytest.raises(Exception, match=f"material.{what}"):
+            Scene.load(_scene_file(tmp_path, 'illumination = "pbr"\n' + bad))
 
 
 @pytest.mark.parametrize("shading", SHADINGS)
@@ -115,5 +120,4 @@ def test_transmission_0_is_the_opaque_material_byte_for_byte(tmp_path, renderer,
 
 def test_glass_without_pbr_is_opaque():
     m = Material(illumination="phong", transmission=0.5)
-    from shadeview.model.materials import transmits
     assert not transmits(m) and transmits(Material(illumination="pbr", transmission=0.5))

@@ -240,7 +240,8 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         alpha_mask=m.alpha_mode == "mask",
         alpha_blend=m.alpha_mode == "blend",
         texture_alpha=texture_alpha(m, obj),
-        transmission=illumination == 2 and transmits(m),
+        # a cut-out's glass stays its cut-out, opaque (the reference's one layer an object has no holes)
+        transmission=illumination == 2 and transmits(m) and m.alpha_mode != "mask",
         instanced=instanced,
         dir_shadows=masks[0],
         point_shadows=masks[1],
