@@ -27,7 +27,7 @@ CAMERA = Camera(eye=(0.2, 0.3, 4.0), target=(0.0, 0.0, 0.0), fov=40)
 VOLUME = {"attenuationColor": [0.9, 0.5, 0.2], "attenuationDistance": 0.5, "thicknessFactor": 1.0}
 
 
-def glass_file(path, transmission=0.7, volume=None, extensions=True):
+def glass_file(path, transmission=0.7, volume=None, extensions=True, red=None):
     """A pbr sphere of radius 0.8 (transmission ``transmission``, ``volume`` its KHR_materials_volume) in front of
     an opaque green-blue square at z = −1.5, seen by CAMERA."""
     g = Gltf()
@@ -36,6 +36,10 @@ def glass_file(path, transmission=0.7, volume=None, extensions=True):
                                       "roughnessFactor": 0.3}}
     if extensions:
         glass["extensions"] = {"KHR_materials_transmission": {"transmissionFactor": transmission}}
+        if red is not None:  # a transmissionTexture: t in its red channel, rows of two values
+            texels = np.zeros((2, 2, 3), np.uint8)
+            texels[..., 0] = np.asarray(red, np.uint8).reshape(2, 2)
+            glass["extensions"]["KHR_materials_transmission"]["transmissionTexture"] = {"index": g.picture(texels)}
         if volume is not None:
             glass["extensions"]["KHR_materials_volume"] = volume
         g.doc["extensionsUsed"] = ["KHR_materials_transmission"] + (["KHR_materials_volume"] if volume else [])
@@ -63,6 +67,12 @@ def test_the_glass_keys_come_from_the_file_with_one_warning(tmp_path):
     assert volume_tint(m) == pytest.approx((0.81, 0.25, 0.04))  # attenuation_color^(1/0.5)
     for name in ("KHR_materials_transmission", "KHR_materials_volume"):
         assert EXTENSIONS[name][0] == "implemented" and "no refraction" in EXTENSIONS[name][2]
+
+
+def test_the_transmission_texture_scales_the_factor_by_its_mean_red(tmp_path):
+    with pytest.warns(ShadeviewWarning):
+        ball = load_parts(glass_file(tmp_path / "g.gltf", 0.8, red=[255, 255, 0, 102]))[1]
+    assert ball.material.transmission == pytest.approx(0.8 * (255 + 255 + 0 + 102) / (4 * 255))
 
 
 def test_scene_files_read_the_glass_keys_and_phong_refuses_them(tmp_path):
