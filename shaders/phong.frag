@@ -10,6 +10,7 @@
 #include "emission_frag.glsl"
 #include "alpha_frag.glsl"
 #include "material_maps_pars.glsl"
+#include "transmission_frag.glsl"
 
 void main() {
     apply_alpha();
@@ -27,5 +28,8 @@ void main() {
 #endif
 #else
     f_color = encode_output(emitted() + illuminate(v_pos, N));
+#endif
+#if TRANSMISSION && ILLUMINATION == 2
+    f_color = transmit(f_color);
 #endif
 }

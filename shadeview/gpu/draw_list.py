@@ -25,6 +25,7 @@ class DrawList:
         self.programs, self.resources, self.state, self.shadow_maps = programs, resources, state, shadow_maps
         self.objects_drawn = 0  # for tests and benchmarks: what the frustum test left
         self.draw_calls = 0  # for tests and benchmarks: the picture's draw calls in the last frame
+        self.glass = False  # the last frame drew thin glass (a transmission key)
 
     def draw(self, scene: Scene, technique, view: View, clamp: bool, flip_y: bool,
              nonfinite: bool = False, mask: dict | None = None) -> None:
@@ -49,11 +50,14 @@ class DrawList:
                 raise ShadeviewError(f"technique {technique.name} draws no instances")
             maps = obj.material_maps if getattr(key, "mr_map", False) or getattr(key, "occlusion_map", False) else None
             group = (key, scene.material_of(obj), obj.texture, bump, glow, maps)
-            if blends(scene.material_of(obj)) and mask is None:
+            if (blends(scene.material_of(obj)) or getattr(key, "transmission", False)) and mask is None:
                 blended.append((float(np.linalg.norm(obj.extent.center - eye)), group, gpu, obj))
             else:
                 groups.setdefault(group, []).append((gpu, obj))
         self.draw_calls = 0
+        # Thin glass adds what is behind to a colour already clamped, so the sum may pass 1: a float target
+        # clamps it as it is read (FramePass.band), an 8-bit one in the blender.
+        self.glass = any(getattr(item[1][0], "transmission", False) for item in blended)
         for group, members in groups.items():
             self._draw_group(technique, scene, view, eye, group, members, mask)
         if blended:
@@ -64,7 +68,11 @@ class DrawList:
             blended.sort(key=lambda item: -item[0])
             with self.state.blending():
                 for _, group, gpu, obj in blended:
-                    self._draw_group(technique, scene, view, eye, group, [(gpu, obj)])
+                    if getattr(group[0], "transmission", False):  # thin glass: its own blend factors
+                        with self.state.transmitting():
+                            self._draw_group(technique, scene, view, eye, group, [(gpu, obj)])
+                    else:
+                        self._draw_group(technique, scene, view, eye, group, [(gpu, obj)])
         self.state.cull(self.state.cull_all)  # the buffers' passes and the overlays draw as the frame does
 
     def _draw_group(self, technique, scene: Scene, view: View, eye: np.ndarray, group: tuple, members: list,

@@ -66,6 +66,14 @@ class Material:
     # applied (the BRDF's Fresnel keeps f90 = 1).
     specular: float = 1.0
     specular_color: RGB = (1.0, 1.0, 1.0)
+    # Thin glass under "pbr" (KHR_materials_transmission and _volume, approximately: README, "Glass"): the
+    # fraction t of the light that passes through the surface's diffuse part, and the tint
+    # T = attenuation_color^(thickness/attenuation_distance) (Beer–Lambert; distance 0 is glTF's infinity, no
+    # tint) of what is seen through it. No refraction, no rough transmission: what is behind shows unbent.
+    transmission: float = 0.0
+    attenuation_color: RGB = (1.0, 1.0, 1.0)
+    attenuation_distance: float = 0.0
+    thickness: float = 0.0
 
 
 # The fields every material's values are checked against, built in Python or read from a file.
@@ -88,6 +96,10 @@ MATERIAL_FIELDS = {
     "ior": (S.number(1.0), Material.ior),
     "specular": (S.number(0.0, 1.0), Material.specular),
     "specular_color": (S.rgb(), Material.specular_color),
+    "transmission": (S.number(0.0, 1.0), Material.transmission),
+    "attenuation_color": (S.rgb(1.0), Material.attenuation_color),
+    "attenuation_distance": (S.number(0.0), Material.attenuation_distance),
+    "thickness": (S.number(0.0), Material.thickness),
 }
 
 _CHECKED: "weakref.WeakValueDictionary[int, Material]" = weakref.WeakValueDictionary()
@@ -103,7 +115,8 @@ def material_from_keys(keys: dict, where: str = "material") -> Material:
 
 # The keys each model reads (emission ke, unlit, sides and opacity are every model's).
 MODEL_KEYS = {"phong": ("ka", "kd", "ks", "shininess"), "blinn": ("ka", "kd", "ks", "shininess"),
-              "pbr": ("base_color", "metallic", "roughness", "ior", "specular", "specular_color")}
+              "pbr": ("base_color", "metallic", "roughness", "ior", "specular", "specular_color", "transmission",
+                      "attenuation_color", "attenuation_distance", "thickness")}
 
 
 def check_model_keys(keys: dict, where: str = "material") -> None:
@@ -145,3 +158,14 @@ def specular_f0(m: Material) -> np.ndarray:
     clipped at 1) and factor, as the extension defines it."""
     color = np.asarray(m.specular_color, dtype=np.float64)
     return np.minimum(dielectric_f0(float(m.ior)) * color, 1.0) * float(m.specular)
+def transmits(m: Material) -> bool:
+    """Thin glass: a lit ``pbr`` material with transmission > 0 (drawn blended, after the opaque objects)."""
+    return m.illumination == "pbr" and not m.unlit and m.transmission > 0.0
+
+
+def volume_tint(m: Material) -> tuple[float, float, float]:
+    """T = attenuation_color^(thickness/attenuation_distance) per channel (Beer–Lambert, KHR_materials_volume);
+    1 where the distance is 0 (glTF's infinity) or the thickness 0 (a thin wall)."""
+    if m.attenuation_distance <= 0.0 or m.thickness <= 0.0:
+        return (1.0, 1.0, 1.0)
+    return tuple(float(c) ** (m.thickness / m.attenuation_distance) for c in m.attenuation_color)
