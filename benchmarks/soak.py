@@ -7,7 +7,7 @@ frame); each in turn connects to one of the scenes, then orbits, presses keys (s
 shadows, samples, background, lights, the inspector and its probes, the terms), sends --set lines, zooms or
 floods, and leaves: a clean close, Q, or a dropped socket. A probe tab stays the whole run, pressing G and P
 alternately, and times each key's exact frame. Meanwhile MESHES scenes, each with a mesh and textures of its
-own (a colour picture, every fourth a normal map too), are drawn through the server's one ``Renderer``, on its
+own (a colour picture and a normal map), are drawn through the server's one ``Renderer``, on its
 render thread, between the tabs' frames.
 
 Every SAMPLE_S (60 s) it records the process's RSS, open file descriptors (/proc/self/fd) and threads; the GL
@@ -23,7 +23,7 @@ and go with the tabs.
     python benchmarks/soak.py --minutes 2     # a quick look (the verdict needs a few samples past warm-up)
 
 Verdict (``verdict``): after WARM_UP of the run, each series' maximum over the last third must stay within
-SLACK of its maximum over the samples before (relative, at least an absolute floor per series); and the probe's frame
+SLACK of its maximum over the first third (relative, at least an absolute floor per series); and the probe's frame
 p95 over the last sample within P95_RATIO of the first sample past warm-up. tests/test_soak.py runs the same
 code for 45 s and fails where a count grows.
 """
@@ -52,8 +52,8 @@ SIZE = (320, 240)
 CHURN_TABS = 3  # tabs connected at once besides the probe tab, each leaving and coming back in turn
 WARM_UP = 0.1  # of the run: first compiles, first allocations of Python's and llvmpipe's pools
 P95_RATIO = 1.2
-# Growth allowed past the plateau (every sample past warm-up before the last third: its maximum) in the last
-# third: relative, and at least an absolute floor. The floors are for what moves with the moment a sample is
+# Growth allowed from the plateau (the maximum over the first third past the warm-up) to the last third's
+# maximum: relative, and at least an absolute floor. The floors are for what moves with the moment a sample is
 # taken: which tabs are open, what they show, which meshes the cache holds.
 SLACK = 0.25
 FLOORS = {"rss_mb": 40.0, "fds": 12, "threads": 4, "log_lines_per_s": 5.0}
@@ -145,8 +145,8 @@ def census(renderer, composer, counter: GLCensus) -> dict[str, int]:
 
 
 def fed_scene(i: int):
-    """The i-th of the meshes drawn through the Renderer: a sphere of its own tessellation, slightly
-    squashed, with a colour picture of its own size and texels (and every fourth, a normal map)."""
+    """The i-th of the meshes drawn through the Renderer: a sphere of its own tessellation, squashed its own
+    way, with a colour picture and a normal map of its own (their sizes and texels), in one of the models."""
     from shadeview import AmbientLight, Camera, Object, PointLight, RenderSettings, Scene, make_primitive
     from shadeview.model.texture import Texture
 
@@ -155,7 +155,8 @@ def fed_scene(i: int):
     mesh = mesh.transformed(np.diag([1.0, 0.6 + 0.4 * rng.random(), 1.0, 1.0]))
     h, w = (int(v) for v in rng.integers(4, 65, 2))
     picture = Texture(rng.integers(0, 256, (h, w, 3), dtype=np.uint8))
-    normal_map = Texture(np.full((8, 8, 3), (128, 128, 255), np.uint8)) if i % 4 == 0 else None
+    bumps = rng.integers(-20, 21, (8, 8, 3)) + np.array([128, 128, 235])
+    normal_map = Texture(bumps.clip(0, 255).astype(np.uint8))
     return Scene(objects=(Object(mesh, texture=picture, normal_map=normal_map),),
                  lights=(AmbientLight((0.2, 0.2, 0.2)), PointLight((2.0, 3.0, 4.0), (0.8, 0.8, 0.8))),
                  camera=Camera(eye=(0.0, 0.5, 3.0), target=(0.0, 0.0, 0.0), fov=45),
@@ -257,8 +258,7 @@ class ServerThread:
 
     def stop(self) -> None:
         async def down():
-            for r in self._runners:
-                await r.cleanup()
+            await asyncio.gather(*(r.cleanup() for r in self._runners))
 
         asyncio.run_coroutine_threadsafe(down(), self.loop).result(60)
         self.loop.call_soon_threadsafe(self.loop.stop)
@@ -333,10 +333,12 @@ async def visit(session, urls, plan, stats: dict, stop: float) -> None:
                 break
             if what == "keys":
                 for key in arg:
-                    await tab.exact_frame(await tab.send(type="key", key=key))
+                    if time.monotonic() < stop:
+                        await tab.exact_frame(await tab.send(type="key", key=key))
             elif what == "sets":
                 for line in arg:
-                    await tab.exact_frame(await tab.send(type="set", set=line))
+                    if time.monotonic() < stop:
+                        await tab.exact_frame(await tab.send(type="set", set=line))
             elif what in ("orbit", "probe", "zoom"):
                 end, k = time.monotonic() + arg, 0
                 while time.monotonic() < end:
@@ -475,7 +477,10 @@ def soak(seconds: float = MINUTES * 60, sample_s: float = SAMPLE_S, meshes: int 
             work += [churn(session, server.urls, k, stats, stop) for k in range(CHURN_TABS)]
             tasks = [asyncio.create_task(w) for w in work]
             await sampler(server, stats, times, samples, seconds, sample_s, start, on_sample)
-            await asyncio.gather(*tasks)
+            _, late = await asyncio.wait(tasks, timeout=10)  # a tab still waiting for a frame is let go
+            for task in late:
+                task.cancel()
+            await asyncio.gather(*tasks, return_exceptions=True)
 
     try:
         asyncio.run(main())
@@ -491,7 +496,7 @@ def series_names(samples: list[dict]) -> list[str]:
 
 
 def verdict(samples: list[dict], warm_up: float = WARM_UP) -> dict:
-    """Per series: the maximum past the warm-up and before the last third (its plateau), the last third's, the
+    """Per series: the maximum over the first third past the warm-up (its plateau), the last third's, the
     bound allowed, and whether it held; and the probe's p95 at the end against the start."""
     warm = max(1, round(warm_up * len(samples)))
     rest = samples[warm:]
@@ -500,7 +505,7 @@ def verdict(samples: list[dict], warm_up: float = WARM_UP) -> dict:
     third = max(1, len(rest) // 3)
     out, ok = {}, True
     for name in series_names(samples):
-        first = max(r[name] for r in rest[:-third])
+        first = max(r[name] for r in rest[:third])
         last = max(r[name] for r in rest[-third:])
         allowed = first + max(SLACK * first, FLOORS.get(name, COUNT_FLOOR))
         held = last <= allowed
@@ -553,11 +558,11 @@ def report(result: dict, out: Path, command: str) -> str:
     if "series" in v:
         grown = [k for k, s in v["series"].items() if not s["levels_off"]]
         lines += [f"Past the warm-up ({v['warm_up_samples']} samples), each series' maximum over the last "
-                  f"{v['third']} samples against its maximum over the samples before them (its plateau), allowed "
+                  f"{v['third']} samples against its maximum over the first {v['third']} (its plateau), allowed "
                   f"{SLACK:.0%} more "
                   f"(at least {COUNT_FLOOR} for a count, {FLOORS['rss_mb']:g} MB of RSS, {FLOORS['fds']} "
                   f"descriptors): " + ("none grew." if not grown else "grew: " + ", ".join(grown) + "."), "",
-                  "| series | plateau (before the last third) | end (last third) | allowed | levels off |",
+                  "| series | plateau (first third) | end (last third) | allowed | levels off |",
                   "|---|---:|---:|---:|---|"]
         for name, s in v["series"].items():
             lines.append(f"| {name} | {s['plateau']:g} | {s['end']:g} | {s['allowed']:g} | "
@@ -619,6 +624,9 @@ def main() -> int:
     ap.add_argument("--minutes", type=float, default=MINUTES)
     ap.add_argument("--sample-s", type=float, default=SAMPLE_S)
     ap.add_argument("--meshes", type=int, default=MESHES)
+    ap.add_argument("--size", default=f"{SIZE[0]}x{SIZE[1]}", help="the tabs' frame size, WxH")
+    ap.add_argument("--small", action="store_true", help="a light first scene (Suzanne, not the bunny): the suite's run")
+    ap.add_argument("--warm-up", type=float, default=WARM_UP, help="the share of the run the verdict leaves out")
     ap.add_argument("-o", "--out", type=Path, default=HERE)
     ap.add_argument("--report", type=Path, metavar="SOAK.JSON",
                     help="no run: write the .md and .png again from a run's JSON (its verdict recomputed)")
@@ -631,9 +639,20 @@ def main() -> int:
         write_atomic(args.out / "soak.md", report(result, args.out, command).encode())
         plot(result, args.out / "soak.png")
         return 0 if result["verdict"]["ok"] else 1
-    if args.minutes <= 0 or args.sample_s <= 0 or args.meshes < 0:
-        ap.error("--minutes and --sample-s must be positive, --meshes at least 0")
-    command = "python benchmarks/soak.py" + (f" --minutes {args.minutes:g}" if args.minutes != MINUTES else "")
+    if args.minutes <= 0 or args.sample_s <= 0 or args.meshes < 0 or not 0 <= args.warm_up < 1:
+        ap.error("--minutes and --sample-s must be positive, --meshes at least 0, --warm-up in [0, 1)")
+    try:
+        size = tuple(int(v) for v in args.size.lower().split("x"))
+        assert len(size) == 2 and min(size) >= 16
+    except (ValueError, AssertionError):
+        ap.error(f"--size: expected WxH of at least 16 pixels a side, got {args.size!r}")
+    command = "python benchmarks/soak.py" + "".join(
+        f" {flag} {value}" for flag, value, default in (("--minutes", f"{args.minutes:g}", f"{MINUTES:g}"),
+                                                        ("--sample-s", f"{args.sample_s:g}", f"{SAMPLE_S:g}"),
+                                                        ("--meshes", str(args.meshes), str(MESHES)),
+                                                        ("--size", args.size, f"{SIZE[0]}x{SIZE[1]}"),
+                                                        ("--warm-up", f"{args.warm_up:g}", f"{WARM_UP:g}"))
+        if value != default) + (" --small" if args.small else "")
 
     def say(row):
         print(f"soak: {row['t']:6.0f} s  RSS {row['rss_mb']:.0f} MB  fds {row['fds']}  GL buffers "
@@ -641,7 +660,7 @@ def main() -> int:
               f"{row['meshes_fed']}  tabs {row['tabs_opened']}  p95 {row['probe_render_p95_ms']}", file=sys.stderr,
               flush=True)
 
-    result = soak(args.minutes * 60, args.sample_s, args.meshes, on_sample=say)
+    result = soak(args.minutes * 60, args.sample_s, args.meshes, size, args.small, args.warm_up, on_sample=say)
     result["command"] = command
     args.out.mkdir(parents=True, exist_ok=True)
     write_atomic(args.out / "soak.json", (json.dumps(result, indent=1) + "\n").encode())
