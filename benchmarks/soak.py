@@ -6,7 +6,8 @@ are WebSocket clients that speak the page's protocol (the token in the URL, an a
 frame); each in turn connects to one of the scenes, then orbits, presses keys (shading, compare, wireframe,
 shadows, samples, background, lights, the inspector and its probes, the terms), sends --set lines, zooms or
 floods, and leaves: a clean close, Q, or a dropped socket. A probe tab stays the whole run, pressing G and P
-alternately, and times each key's exact frame. Meanwhile MESHES scenes, each with a mesh and textures of its
+alternately, and times each key's exact frame. Meanwhile MESHES scenes (the first PRELUDE before the clock
+starts, to fill the caches), each with a mesh and textures of its
 own (a colour picture and a normal map), are drawn through the server's one ``Renderer``, on its
 render thread, between the tabs' frames.
 
@@ -25,7 +26,7 @@ and go with the tabs.
 Verdict (``verdict``): after WARM_UP of the run, each series' maximum over the last third must stay within
 SLACK of its maximum over the first third (relative, at least an absolute floor per series); and the probe's frame
 p95 over the last sample within P95_RATIO of the first sample past warm-up. tests/test_soak.py runs the same
-code for 45 s and fails where a count grows.
+code for 30 s and fails where a count grows.
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ MINUTES = 30.0
 SAMPLE_S = 60.0
 MESHES = 1000
 SIZE = (320, 240)
+PRELUDE = 40  # meshes drawn before the clock starts: 80 textures, past the texture cache's 64
 CHURN_TABS = 3  # tabs connected at once besides the probe tab, each leaving and coming back in turn
 WARM_UP = 0.1  # of the run: first compiles, first allocations of Python's and llvmpipe's pools
 P95_RATIO = 1.2
@@ -401,18 +403,23 @@ async def probe_tab(session, url, token, times: list, stop: float) -> None:
     tab.reader.cancel()
 
 
-async def feeder(server: ServerThread, meshes: int, seconds: float, stats: dict, stop: float) -> None:
-    loop = asyncio.get_running_loop()
-    start = time.monotonic()
-    for i in range(meshes):
-        due = start + seconds * i / meshes
+async def feed(server: ServerThread, i: int, stats: dict) -> None:
+    scene = await asyncio.get_running_loop().run_in_executor(None, fed_scene, i)
+    renderer = server.render.renderer
+    await asyncio.wrap_future(server.render._pool.submit(renderer.render_image, scene))
+    stats["meshes_fed"] += 1
+
+
+async def feeder(server: ServerThread, first: int, meshes: int, seconds: float, stats: dict, start: float,
+                 stop: float) -> None:
+    """Meshes ``first`` to ``meshes``, spread evenly over the run (as fast as the render thread takes them,
+    where it cannot keep up)."""
+    for i in range(first, meshes):
+        due = start + seconds * (i - first) / max(1, meshes - first)
         if due > stop:
             break
         await asyncio.sleep(max(0.0, due - time.monotonic()))
-        scene = await loop.run_in_executor(None, fed_scene, i)
-        renderer = server.render.renderer
-        await asyncio.wrap_future(server.render._pool.submit(renderer.render_image, scene))
-        stats["meshes_fed"] += 1
+        await feed(server, i, stats)
 
 
 def process_figures() -> dict:
@@ -469,11 +476,17 @@ def soak(seconds: float = MINUTES * 60, sample_s: float = SAMPLE_S, meshes: int 
     times: list = []
 
     async def main():
+        # Before the clock: enough meshes to fill the mesh and texture caches, so that the first samples
+        # already see them full, on a machine too loaded to fill them in the warm-up.
+        first = min(PRELUDE, meshes)
+        for i in range(first):
+            await feed(server, i, stats)
         start = time.monotonic()
         stop = start + seconds
         async with aiohttp.ClientSession() as session:
             url, token = server.urls[0]
-            work = [probe_tab(session, url, token, times, stop), feeder(server, meshes, seconds, stats, stop)]
+            work = [probe_tab(session, url, token, times, stop),
+                    feeder(server, first, meshes, seconds, stats, start, stop)]
             work += [churn(session, server.urls, k, stats, stop) for k in range(CHURN_TABS)]
             tasks = [asyncio.create_task(w) for w in work]
             await sampler(server, stats, times, samples, seconds, sample_s, start, on_sample)

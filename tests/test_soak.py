@@ -1,0 +1,77 @@
+"""The soak's short run (benchmarks/soak.py, README "Limits"): `serve` kept busy for 30 s by tabs that connect,
+orbit, press keys, flood and leave, while up to 200 meshes and textures pass through its one Renderer; no count may
+grow past its plateau (the rule: ``soak.verdict``). Frame times are the benchmark's, not asserted here. The
+GL's object count and the verdict are tested on their own first, each against a leak planted on purpose."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SOAK = ROOT / "benchmarks" / "soak.py"
+SECONDS, SAMPLE_S, MESHES = 30, 2, 200
+
+
+def load_soak():
+    spec = importlib.util.spec_from_file_location("soak_benchmark", SOAK)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+soak = load_soak()
+
+
+def test_the_census_counts_what_the_gl_holds_even_when_python_dropped_it(egl_renderer):
+    counter = soak.GLCensus()
+    ctx = egl_renderer.ctx
+    with egl_renderer.current():
+        before = counter.count()
+        buffers = [ctx.buffer(reserve=64) for _ in range(5)]
+        texture = ctx.texture((4, 4), 3)
+        made = counter.count()
+        for b in buffers[:3]:
+            b.release()
+        buffers[3:] = []  # dropped without a release: moderngl leaves the GL's object behind
+        left = counter.count()
+        texture.release()
+        after = counter.count()
+    assert made["buffers"] - before["buffers"] == 5 and made["textures"] - before["textures"] == 1
+    assert left["buffers"] - before["buffers"] == 2  # the two dropped ones are still the GL's
+    assert after["textures"] == before["textures"]
+
+
+def _rows(series):
+    return [{"t": i, "rss_mb": 300.0, "fds": 20, "probe_render_p95_ms": 10.0, "gl_textures": v}
+            for i, v in enumerate(series)]
+
+
+def test_the_verdict_passes_a_plateau_and_fails_a_steady_climb():
+    noisy_plateau = [5, 40, 64, 50, 64, 58, 64, 61, 64, 60, 64, 64]
+    assert soak.verdict(_rows(noisy_plateau))["counts_level_off"]
+    climb = [5 + 10 * i for i in range(12)]  # a cache that keeps everything it is given
+    v = soak.verdict(_rows(climb))
+    assert not v["counts_level_off"] and not v["series"]["gl_textures"]["levels_off"]
+    assert not soak.verdict(_rows([1, 2]))["ok"]  # too few samples proves nothing
+
+
+def test_nothing_grows_while_serve_is_kept_busy(egl_renderer, tmp_path):
+    # Its own process: the servers' threads, sockets and second context stay out of the suite's.
+    run = subprocess.run([sys.executable, str(SOAK), "--minutes", str(SECONDS / 60), "--sample-s", str(SAMPLE_S),
+                          "--meshes", str(MESHES), "--size", "96x72", "--small", "--warm-up", "0.4",
+                          "-o", str(tmp_path)], capture_output=True, text=True, timeout=180)
+    assert (tmp_path / "soak.json").exists(), run.stderr[-2000:]
+    result = json.loads((tmp_path / "soak.json").read_text())
+    v, last = result["verdict"], result["samples"][-1]
+    grown = {k: s for k, s in v["series"].items() if not s["levels_off"]}
+    assert v["counts_level_off"], f"grew past its plateau: {grown}"
+    # What the run did, so a run that did nothing cannot pass: every mesh drawn, tabs in and out, frames sent.
+    assert last["meshes_fed"] >= 96  # two textures each: the texture cache's 64 three times over
+    assert last["tabs_opened"] >= 8 and last["tab_frames"] >= 50
+    assert last["gl_programs"] > 0 and last["gl_textures"] >= last["cached_textures"] > 0
+    assert last["tracebacks"] == 0, result["log_tail"]
+    assert (tmp_path / "soak.md").exists() and (tmp_path / "soak.png").stat().st_size > 10_000
