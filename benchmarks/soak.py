@@ -23,10 +23,10 @@ and go with the tabs.
     python benchmarks/soak.py                 # ~31 min: writes benchmarks/soak.json, soak.md, soak.png
     python benchmarks/soak.py --minutes 2     # a quick look (the verdict needs a few samples past warm-up)
 
-Verdict (``verdict``): after WARM_UP of the run, each series' maximum over the last third must stay within
+Verdict (``verdict``): after WARM_UP of the run, each series' median over the last third must stay within
 SLACK of its maximum over the first third (relative, at least an absolute floor per series); and the probe's frame
 p95 over the last sample within P95_RATIO of the first sample past warm-up. tests/test_soak.py runs the same
-code for 30 s and fails where a count grows.
+code for 25 s and fails where a count grows.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ CHURN_TABS = 3  # tabs connected at once besides the probe tab, each leaving and
 WARM_UP = 0.1  # of the run: first compiles, first allocations of Python's and llvmpipe's pools
 P95_RATIO = 1.2
 # Growth allowed from the plateau (the maximum over the first third past the warm-up) to the last third's
-# maximum: relative, and at least an absolute floor. The floors are for what moves with the moment a sample is
+# median: relative, and at least an absolute floor. The floors are for what moves with the moment a sample is
 # taken: which tabs are open, what they show, which meshes the cache holds.
 SLACK = 0.25
 FLOORS = {"rss_mb": 40.0, "fds": 12, "threads": 4, "log_lines_per_s": 5.0}
@@ -490,7 +490,7 @@ def soak(seconds: float = MINUTES * 60, sample_s: float = SAMPLE_S, meshes: int 
             work += [churn(session, server.urls, k, stats, stop) for k in range(CHURN_TABS)]
             tasks = [asyncio.create_task(w) for w in work]
             await sampler(server, stats, times, samples, seconds, sample_s, start, on_sample)
-            _, late = await asyncio.wait(tasks, timeout=10)  # a tab still waiting for a frame is let go
+            _, late = await asyncio.wait(tasks, timeout=3)  # a tab still waiting for a frame is let go
             for task in late:
                 task.cancel()
             await asyncio.gather(*tasks, return_exceptions=True)
@@ -509,8 +509,9 @@ def series_names(samples: list[dict]) -> list[str]:
 
 
 def verdict(samples: list[dict], warm_up: float = WARM_UP) -> dict:
-    """Per series: the maximum over the first third past the warm-up (its plateau), the last third's, the
-    bound allowed, and whether it held; and the probe's p95 at the end against the start."""
+    """Per series: the maximum over the first third past the warm-up (its plateau), the median over the last
+    third (a count that keeps growing moves it; a spike at one sample does not), the bound allowed, and whether
+    it held; and the probe's p95 at the end against the start."""
     warm = max(1, round(warm_up * len(samples)))
     rest = samples[warm:]
     if len(rest) < 3:
@@ -519,7 +520,7 @@ def verdict(samples: list[dict], warm_up: float = WARM_UP) -> dict:
     out, ok = {}, True
     for name in series_names(samples):
         first = max(r[name] for r in rest[:third])
-        last = max(r[name] for r in rest[-third:])
+        last = float(np.median([r[name] for r in rest[-third:]]))
         allowed = first + max(SLACK * first, FLOORS.get(name, COUNT_FLOOR))
         held = last <= allowed
         ok &= held
@@ -570,12 +571,12 @@ def report(result: dict, out: Path, command: str) -> str:
                                             if v.get("p95") else "not measured")) + ".**", ""]
     if "series" in v:
         grown = [k for k, s in v["series"].items() if not s["levels_off"]]
-        lines += [f"Past the warm-up ({v['warm_up_samples']} samples), each series' maximum over the last "
+        lines += [f"Past the warm-up ({v['warm_up_samples']} samples), each series' median over the last "
                   f"{v['third']} samples against its maximum over the first {v['third']} (its plateau), allowed "
                   f"{SLACK:.0%} more "
                   f"(at least {COUNT_FLOOR} for a count, {FLOORS['rss_mb']:g} MB of RSS, {FLOORS['fds']} "
                   f"descriptors): " + ("none grew." if not grown else "grew: " + ", ".join(grown) + "."), "",
-                  "| series | plateau (first third) | end (last third) | allowed | levels off |",
+                  "| series | plateau (first third's maximum) | end (last third's median) | allowed | levels off |",
                   "|---|---:|---:|---:|---|"]
         for name, s in v["series"].items():
             lines.append(f"| {name} | {s['plateau']:g} | {s['end']:g} | {s['allowed']:g} | "

@@ -44,6 +44,7 @@ ROOT = Path(__file__).resolve().parent.parent
 MATERIAL_TERMS = "tests/test_material_terms.py"
 NORMAL_MAPS = "tests/test_normal_maps.py"
 ALPHA = "tests/test_alpha.py"
+SOAK = "tests/test_soak.py::test_nothing_grows_while_serve_is_kept_busy"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 
 
@@ -463,6 +464,13 @@ MUTANTS = (
              "    ndotl = float(np.dot(n, ln))"),), tests=DIAGRAM),
     Mutant("the page's inspector message carries no figure", "shadeview/web/frames.py",
            (('"diagram": _diagram(found, shown)}', "}"),), tests=DIAGRAM),
+    # The soak (issue 31, item 6): a cache that keeps everything, and one that forgets without releasing.
+    Mutant("soak: the texture cache keeps every picture", "shadeview/gpu/resources.py",
+           (("        while len(self.textures) > MAX_CACHED_TEXTURES:", "        while len(self.textures) > 10**9:"),),
+           tests=(SOAK,)),
+    Mutant("soak: an evicted texture left on the GL", "shadeview/gpu/resources.py",
+           (("self.textures.popitem(last=False)[1][1].release()", "self.textures.popitem(last=False)"),),
+           tests=(SOAK,)),
 )
 
 

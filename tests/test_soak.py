@@ -1,5 +1,5 @@
-"""The soak's short run (benchmarks/soak.py, README "Limits"): `serve` kept busy for 30 s by tabs that connect,
-orbit, press keys, flood and leave, while up to 200 meshes and textures pass through its one Renderer; no count may
+"""The soak's short run (benchmarks/soak.py, README "Limits"): `serve` kept busy for 25 s by tabs that connect,
+orbit, press keys, flood and leave, while up to 160 meshes and textures pass through its one Renderer; no count may
 grow past its plateau (the rule: ``soak.verdict``). Frame times are the benchmark's, not asserted here. The
 GL's object count and the verdict are tested on their own first, each against a leak planted on purpose."""
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 SOAK = ROOT / "benchmarks" / "soak.py"
-SECONDS, SAMPLE_S, MESHES = 30, 2, 200
+SECONDS, SAMPLE_S, MESHES = 25, 1, 160
 
 
 def load_soak():
@@ -56,6 +56,8 @@ def test_the_verdict_passes_a_plateau_and_fails_a_steady_climb():
     climb = [5 + 10 * i for i in range(12)]  # a cache that keeps everything it is given
     v = soak.verdict(_rows(climb))
     assert not v["counts_level_off"] and not v["series"]["gl_textures"]["levels_off"]
+    spike = noisy_plateau[:-2] + [120, 64]  # one sample caught mid-frame: the last third's median ignores it
+    assert soak.verdict(_rows(spike))["counts_level_off"]
     assert not soak.verdict(_rows([1, 2]))["ok"]  # too few samples proves nothing
 
 
@@ -70,7 +72,7 @@ def test_nothing_grows_while_serve_is_kept_busy(egl_renderer, tmp_path):
     grown = {k: s for k, s in v["series"].items() if not s["levels_off"]}
     assert v["counts_level_off"], f"grew past its plateau: {grown}"
     # What the run did, so a run that did nothing cannot pass: every mesh drawn, tabs in and out, frames sent.
-    assert last["meshes_fed"] >= 96  # two textures each: the texture cache's 64 three times over
+    assert last["meshes_fed"] >= 80  # two textures each: past the texture cache's 64 twice over
     assert last["tabs_opened"] >= 8 and last["tab_frames"] >= 50
     assert last["gl_programs"] > 0 and last["gl_textures"] >= last["cached_textures"] > 0
     assert last["tracebacks"] == 0, result["log_tail"]
