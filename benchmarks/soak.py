@@ -58,8 +58,11 @@ P95_RATIO = 1.2
 # median: relative, and at least an absolute floor. The floors are for what moves with the moment a sample is
 # taken: which tabs are open, what they show, which meshes the cache holds.
 SLACK = 0.25
-FLOORS = {"rss_mb": 40.0, "fds": 12, "threads": 4, "log_lines_per_s": 5.0}
-COUNT_FLOOR = 8  # every GL object count and cache size
+# Buffers and vertex arrays move most: each cached mesh holds those of the layouts drawn from it lately
+# (smooth, flat, overlays), and which meshes are cached changes with the tabs' visits (a scene of eleven).
+FLOORS = {"rss_mb": 40.0, "fds": 12, "threads": 4, "log_lines_per_s": 5.0, "gl_buffers": 24,
+          "gl_vertex_arrays": 24, "mesh_vertex_arrays": 24, "moderngl_alive": 24}
+COUNT_FLOOR = 8  # every other GL object count and cache size
 NOT_COUNTS = ("t", "sample", "probe_p95_ms", "probe_render_p95_ms", "probe_frames", "tab_frames", "tabs_opened",
               "meshes_fed", "log_lines", "tracebacks")
 
@@ -574,8 +577,9 @@ def report(result: dict, out: Path, command: str) -> str:
         lines += [f"Past the warm-up ({v['warm_up_samples']} samples), each series' median over the last "
                   f"{v['third']} samples against its maximum over the first {v['third']} (its plateau), allowed "
                   f"{SLACK:.0%} more "
-                  f"(at least {COUNT_FLOOR} for a count, {FLOORS['rss_mb']:g} MB of RSS, {FLOORS['fds']} "
-                  f"descriptors): " + ("none grew." if not grown else "grew: " + ", ".join(grown) + "."), "",
+                  f"(at least {COUNT_FLOOR} for a count, {FLOORS['gl_buffers']} for buffers and vertex arrays, "
+                  f"{FLOORS['rss_mb']:g} MB of RSS, {FLOORS['fds']} descriptors): "
+                  + ("none grew." if not grown else "grew: " + ", ".join(grown) + "."), "",
                   "| series | plateau (first third's maximum) | end (last third's median) | allowed | levels off |",
                   "|---|---:|---:|---:|---|"]
         for name, s in v["series"].items():
