@@ -17,8 +17,8 @@ from shadeview.model.scene import Object, Scene
 from shadeview.model.texture import Texture
 from shadeview.model.view import View
 
-MAX_CACHED_MESHES = 8
-MAX_CACHED_TEXTURES = 64
+MAX_CACHED_MESHES = 8  # meshes whose GPU buffers stay, least recently drawn released first (or a scene's every object)
+MAX_CACHED_TEXTURES = 64  # textures on the GPU, least recently used released first (a picture's sRGB and linear count apart)
 GL_SRGB8 = 0x8C41  # an sRGB internal format: texels are decoded to linear before filtering
 GL_SRGB8_ALPHA8 = 0x8C43  # the same with a linear alpha channel (the opacity of a mask or blend material)
 
