@@ -464,13 +464,17 @@ MUTANTS = (
              "    ndotl = float(np.dot(n, ln))"),), tests=DIAGRAM),
     Mutant("the page's inspector message carries no figure", "shadeview/web/frames.py",
            (('"diagram": _diagram(found, shown)}', "}"),), tests=DIAGRAM),
-    # The soak (issue 31, item 6): a cache that keeps everything, and one that forgets without releasing.
+    # The soak (issue 31, item 6): a cache that keeps everything, one that forgets without releasing, and the
+    # leak the soak found.
     Mutant("soak: the texture cache keeps every picture", "shadeview/gpu/resources.py",
            (("        while len(self.textures) > MAX_CACHED_TEXTURES:", "        while len(self.textures) > 10**9:"),),
            tests=(SOAK,)),
     Mutant("soak: an evicted texture left on the GL", "shadeview/gpu/resources.py",
            (("self.textures.popitem(last=False)[1][1].release()", "self.textures.popitem(last=False)"),),
            tests=(SOAK,)),
+    Mutant("soak: a mesh's normal lines uploaded again for each program", "shadeview/gpu/gpu_mesh.py",
+           (("            buf = self._buffers.get(name)\n", "            buf = None\n"),),
+           tests=("tests/test_soak.py::test_a_meshs_normal_lines_drawn_by_two_programs_leave_no_buffer_behind",)),
 )
 
 

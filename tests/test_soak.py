@@ -45,6 +45,32 @@ def test_the_census_counts_what_the_gl_holds_even_when_python_dropped_it(egl_ren
     assert after["textures"] == before["textures"]
 
 
+LINE_PROGRAM = ("#version 330\nin vec3 a_pos;\nvoid main() { gl_Position = vec4(a_pos * SCALE, 1.0); }\n",
+                "#version 330\nout vec4 color;\nvoid main() { color = vec4(1.0); }\n")
+
+
+def test_a_meshs_normal_lines_drawn_by_two_programs_leave_no_buffer_behind(egl_renderer):
+    """The leak the soak found: a mesh's normals overlay drawn by a second program (another overlay key) made
+    its buffer again under the same name, and the first one was never released."""
+    from shadeview import make_primitive
+    from shadeview.gpu.gpu_mesh import GpuMesh
+
+    counter, ctx = soak.GLCensus(), egl_renderer.ctx
+    mesh = make_primitive("icosphere", subdivisions=1)
+    with egl_renderer.current():
+        programs = [ctx.program(vertex_shader=LINE_PROGRAM[0].replace("SCALE", scale), fragment_shader=LINE_PROGRAM[1])
+                    for scale in ("0.5", "0.25")]
+        before = counter.count()["buffers"]
+        gpu = GpuMesh(ctx, mesh)
+        vaos = [gpu.lines_vao(p, 0.1) for p in programs]
+        assert vaos[0] is not vaos[1] and counter.count()["buffers"] == before + 1  # one buffer, two vertex arrays
+        gpu.release()
+        after = counter.count()["buffers"]
+        for p in programs:
+            p.release()
+    assert after == before
+
+
 def _rows(series):
     return [{"t": i, "rss_mb": 300.0, "fds": 20, "probe_render_p95_ms": 10.0, "gl_textures": v}
             for i, v in enumerate(series)]

@@ -212,16 +212,20 @@ class GpuMesh:
         key = (program.glo, "normal_lines", length, limit)
         vao = self._vaos.get(key)
         if vao is None:
-            m = self.mesh
-            start, normals = m.positions - self.origin, m.vertex_normals
-            if limit is not None and len(start) > limit:
-                keep = np.sort(np.random.default_rng(0).choice(len(start), limit, replace=False))
-                start, normals = start[keep], normals[keep]
-            segments = np.stack([start, start + normals * length], axis=1).astype("f4", copy=False)
+            # One buffer whatever the program: a second program once made a second buffer under the same
+            # name, and the first, no longer named, was never released (the soak's buffers grew by it).
             name = f"normal_lines:{length!r}:{limit}"
-            self._buffers[name] = self.ctx.buffer(segments.tobytes())
-            self.uploads += 1
-            vao = self._vaos[key] = self.ctx.vertex_array(program, [(self._buffers[name], "3f", "a_pos")])
+            buf = self._buffers.get(name)
+            if buf is None:
+                m = self.mesh
+                start, normals = m.positions - self.origin, m.vertex_normals
+                if limit is not None and len(start) > limit:
+                    keep = np.sort(np.random.default_rng(0).choice(len(start), limit, replace=False))
+                    start, normals = start[keep], normals[keep]
+                segments = np.stack([start, start + normals * length], axis=1).astype("f4", copy=False)
+                buf = self._buffers[name] = self.ctx.buffer(segments.tobytes())
+                self.uploads += 1
+            vao = self._vaos[key] = self.ctx.vertex_array(program, [(buf, "3f", "a_pos")])
         return vao
 
     def forget_program(self, glo: int) -> None:
