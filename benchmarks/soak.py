@@ -26,7 +26,7 @@ and go with the tabs.
 Verdict (``verdict``): after WARM_UP of the run, each series' median over the last third must stay within
 SLACK of its maximum over the first third (relative, at least an absolute floor per series); and the probe's frame
 p95 over the last sample within P95_RATIO of the first sample past warm-up. tests/test_soak.py runs the same
-code for 25 s and fails where a count grows.
+code for 20 s and fails where a count grows.
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ P95_RATIO = 1.2
 # Growth allowed from the plateau (the maximum over the first third past the warm-up) to the last third's
 # median: relative, and at least an absolute floor. The floors are for what moves with the moment a sample is
 # taken: which tabs are open, what they show, which meshes the cache holds.
-SLACK = 0.25
+SLACK = 0.10
 # Buffers and vertex arrays move most: each cached mesh holds those of the layouts drawn from it lately
 # (smooth, flat, overlays), and which meshes are cached changes with the tabs' visits (a scene of eleven).
 FLOORS = {"rss_mb": 40.0, "fds": 12, "threads": 4, "log_lines_per_s": 5.0, "gl_buffers": 24,

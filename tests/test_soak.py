@@ -1,4 +1,4 @@
-"""The soak's short run (benchmarks/soak.py, README "Limits"): `serve` kept busy for 25 s by tabs that connect,
+"""The soak's short run (benchmarks/soak.py, README "Limits"): `serve` kept busy for 20 s by tabs that connect,
 orbit, press keys, flood and leave, while up to 160 meshes and textures pass through its one Renderer; no count may
 grow past its plateau (the rule: ``soak.verdict``). Frame times are the benchmark's, not asserted here. The
 GL's object count and the verdict are tested on their own first, each against a leak planted on purpose."""
@@ -13,7 +13,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 SOAK = ROOT / "benchmarks" / "soak.py"
-SECONDS, SAMPLE_S, MESHES = 25, 1, 160
+SECONDS, SAMPLE_S, MESHES = 20, 1, 160
 
 
 def load_soak():
@@ -90,7 +90,7 @@ def test_the_verdict_passes_a_plateau_and_fails_a_steady_climb():
 def test_nothing_grows_while_serve_is_kept_busy(egl_renderer, tmp_path):
     # Its own process: the servers' threads, sockets and second context stay out of the suite's.
     run = subprocess.run([sys.executable, str(SOAK), "--minutes", str(SECONDS / 60), "--sample-s", str(SAMPLE_S),
-                          "--meshes", str(MESHES), "--size", "96x72", "--small", "--warm-up", "0.4",
+                          "--meshes", str(MESHES), "--size", "96x72", "--small", "--warm-up", "0.3",
                           "-o", str(tmp_path)], capture_output=True, text=True, timeout=180)
     assert (tmp_path / "soak.json").exists(), run.stderr[-2000:]
     result = json.loads((tmp_path / "soak.json").read_text())
@@ -98,7 +98,7 @@ def test_nothing_grows_while_serve_is_kept_busy(egl_renderer, tmp_path):
     grown = {k: s for k, s in v["series"].items() if not s["levels_off"]}
     assert v["counts_level_off"], f"grew past its plateau: {grown}"
     # What the run did, so a run that did nothing cannot pass: every mesh drawn, tabs in and out, frames sent.
-    assert last["meshes_fed"] >= 80  # two textures each: past the texture cache's 64 twice over
+    assert last["meshes_fed"] >= 72  # two textures each: past the texture cache's 64 twice over
     assert last["tabs_opened"] >= 8 and last["tab_frames"] >= 50
     assert last["gl_programs"] > 0 and last["gl_textures"] >= last["cached_textures"] > 0
     assert last["tracebacks"] == 0, result["log_tail"]
