@@ -566,7 +566,8 @@ def report(result: dict, out: Path, command: str) -> str:
              f"Renderer. {result['stats']['tabs_opened']:,} tabs opened, {result['stats']['tab_frames']:,} frames "
              f"sent to them. The method and the verdict's rule: benchmarks/soak.py's docstring.", "",
              "**Machine:** 2 cores, llvmpipe through EGL, **shared with other work during the run** (other "
-             "sessions' test runs): the frame times are noisy; the counts are not.", "",
+             "sessions' test runs, and this benchmark's own suite test and mutants): the frame times are noisy; the "
+             "counts are not.", "",
              f"**Verdict: {'every series levels off' if v.get('counts_level_off') else 'a series grows'}; "
              + ("frame p95 at the end " + (f"{v['p95']['ratio']:.2f}× the start's ({v['p95']['start_ms']:.1f} → "
                                             f"{v['p95']['end_ms']:.1f} ms render p95), "
