@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 SOAK = ROOT / "benchmarks" / "soak.py"
 SECONDS, SAMPLE_S, MESHES = 20, 1, 160
@@ -103,3 +105,27 @@ def test_nothing_grows_while_serve_is_kept_busy(egl_renderer, tmp_path):
     assert last["gl_programs"] > 0 and last["gl_textures"] >= last["cached_textures"] > 0
     assert last["tracebacks"] == 0, result["log_tail"]
     assert (tmp_path / "soak.md").exists() and (tmp_path / "soak.png").stat().st_size > 10_000
+
+
+def test_overlays_on_a_scene_of_more_objects_than_the_mesh_cache_leave_no_buffer_behind(egl_renderer):
+    """The second leak the soak found: the overlays' merged mesh, looked up before the objects were drawn, was
+    evicted by them (a scene of more than MAX_CACHED_MESHES), and its lines went into a released mesh."""
+    from shadeview import Camera, Object, Scene, make_primitive
+    from shadeview.gpu.resources import MAX_CACHED_MESHES
+
+    objects = []
+    for k in range(MAX_CACHED_MESHES + 3):  # each its own mesh
+        move = np.eye(4)
+        move[:3, 3] = (k % 4 - 1.5) * 2.5, (k // 4 - 1) * 2.5, 0.0
+        objects.append(Object(make_primitive("icosphere", subdivisions=1).transformed(move)))
+    scene = Scene(objects=tuple(objects), camera=Camera(eye=(0.0, 0.0, 30.0), target=(0.0, 0.0, 0.0), fov=45))
+    counter, r = soak.GLCensus(), egl_renderer
+    target = r.offscreen(64, 48)
+    counts = []
+    for _ in range(4):
+        r.draw(scene, "phong", target, (0, 0, 64, 48), wireframe=True, normals=0.1)
+        with r.current():
+            counts.append(counter.count()["buffers"])
+    r.release_offscreen()
+    assert r.objects_drawn == len(objects)  # every mesh drawn, so the cache held them all
+    assert counts[1] == counts[2] == counts[3], counts

@@ -167,13 +167,16 @@ class Renderer:
         x, y, w, h = viewport
         view = view_for(scene, w, h, ortho)
         with self.current():
-            gpu = self.gpu_mesh(scene.merged_mesh)  # the overlays see the objects as one surface
             framebuffer.use()
             self.ctx.viewport = viewport
             if wireframe:  # push the fill back so its edges never tie with the lines drawn on it
                 self.ctx.polygon_offset = (1.0, 1.0)
             self._frames.draw(scene, technique, view, clamp=True, flip_y=False, cull=cull, panel=viewport)
             self.ctx.polygon_offset = (0.0, 0.0)
+            # The overlays see the objects as one surface, kept beside them. Looked up before they were drawn,
+            # a scene of more objects than the cache keeps evicted it while they were, and its lines went into
+            # a released mesh's new buffers, which nothing released again (the soak's GL buffers grew by them).
+            gpu = self._resources.mesh(scene.merged_mesh, len(scene.objects) + 1)
             if wireframe:
                 self._overlays.lines(scene, gpu, view, "edges", wire_color(scene.render.background))
             if normals > 0:
