@@ -465,7 +465,7 @@ MUTANTS = (
     Mutant("the page's inspector message carries no figure", "shadeview/web/frames.py",
            (('"diagram": _diagram(found, shown)}', "}"),), tests=DIAGRAM),
     # The soak (issue 31, item 6): a cache that keeps everything, one that forgets without releasing, and the
-    # leak the soak found.
+    # two leaks the soak found.
     Mutant("soak: the texture cache keeps every picture", "shadeview/gpu/resources.py",
            (("        while len(self.textures) > MAX_CACHED_TEXTURES:", "        while len(self.textures) > 10**9:"),),
            tests=(SOAK,)),
@@ -475,6 +475,13 @@ MUTANTS = (
     Mutant("soak: a mesh's normal lines uploaded again for each program", "shadeview/gpu/gpu_mesh.py",
            (("            buf = self._buffers.get(name)\n", "            buf = None\n"),),
            tests=("tests/test_soak.py::test_a_meshs_normal_lines_drawn_by_two_programs_leave_no_buffer_behind",)),
+    Mutant("soak: the overlays' mesh looked up before the objects evict it", "shadeview/gpu/renderer.py",
+           (("        with self.current():\n            framebuffer.use()\n            self.ctx.viewport = viewport\n"
+             "            if wireframe:",
+             "        with self.current():\n            gpu = self.gpu_mesh(scene.merged_mesh)\n            framebuffer.use()\n"
+             "            self.ctx.viewport = viewport\n            if wireframe:"),
+            ("            gpu = self._resources.mesh(scene.merged_mesh, len(scene.objects) + 1)\n", "")),
+           tests=("tests/test_soak.py::test_overlays_on_a_scene_of_more_objects_than_the_mesh_cache_leave_no_buffer_behind",)),
 )
 
 
