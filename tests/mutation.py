@@ -44,6 +44,7 @@ ROOT = Path(__file__).resolve().parent.parent
 MATERIAL_TERMS = "tests/test_material_terms.py"
 NORMAL_MAPS = "tests/test_normal_maps.py"
 ALPHA = "tests/test_alpha.py"
+SOAK = "tests/test_soak.py::test_nothing_grows_while_serve_is_kept_busy"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 ILLUM = "tests/test_illumination.py"  # the illumination models' mutants (issue 30, item 1)
 GLASS = "tests/test_glass.py"  # thin glass's mutants (issue 30, item 4)
@@ -649,6 +650,24 @@ MUTANTS = (
            (('if keys["transmission"] > 0 and not self._warned_glass:',
              'if keys["transmission"] > 1 and not self._warned_glass:'),),
            tests=(GLASS + "::test_the_glass_keys_come_from_the_file_with_one_warning",)),
+    # The soak (issue 31, item 6): a cache that keeps everything, one that forgets without releasing, and the
+    # two leaks the soak found.
+    Mutant("soak: the texture cache keeps every picture", "shadeview/gpu/resources.py",
+           (("        while len(self.textures) > MAX_CACHED_TEXTURES:", "        while len(self.textures) > 10**9:"),),
+           tests=(SOAK,)),
+    Mutant("soak: an evicted texture left on the GL", "shadeview/gpu/resources.py",
+           (("self.textures.popitem(last=False)[1][1].release()", "self.textures.popitem(last=False)"),),
+           tests=(SOAK,)),
+    Mutant("soak: a mesh's normal lines uploaded again for each program", "shadeview/gpu/gpu_mesh.py",
+           (("            buf = self._buffers.get(name)\n", "            buf = None\n"),),
+           tests=("tests/test_soak.py::test_a_meshs_normal_lines_drawn_by_two_programs_leave_no_buffer_behind",)),
+    Mutant("soak: the overlays' mesh looked up before the objects evict it", "shadeview/gpu/renderer.py",
+           (("        with self.current():\n            framebuffer.use()\n            self.ctx.viewport = viewport\n"
+             "            if wireframe:",
+             "        with self.current():\n            gpu = self.gpu_mesh(scene.merged_mesh)\n            framebuffer.use()\n"
+             "            self.ctx.viewport = viewport\n            if wireframe:"),
+            ("            gpu = self._resources.mesh(scene.merged_mesh, len(scene.objects) + 1)\n", "")),
+           tests=("tests/test_soak.py::test_overlays_on_a_scene_of_more_objects_than_the_mesh_cache_leave_no_buffer_behind",)),
 )
 
 
