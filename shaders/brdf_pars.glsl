@@ -38,7 +38,18 @@ uniform vec3 u_base_color;
 uniform float u_metallic;
 uniform float u_roughness;
 uniform float u_f0;  // a dielectric's, from its ior
+#ifndef PBR_ROUGHNESS_PER_PIXEL
+#define PBR_ROUGHNESS_PER_PIXEL 0
+#endif
+#if HAS_AMBIENT && PBR_ROUGHNESS_PER_PIXEL
 uniform sampler2D u_brdf_albedo;  // RGB: A, B, E_d at (N.V, roughness) nodes, x along N.V
+#elif HAS_AMBIENT
+// The table's row at the material's roughness, (A, B, E_d) at the N.V nodes, interpolated along roughness
+// on the host (gpu/uniforms.py) as pbr_albedo would here: two reads a fragment instead of four texel
+// fetches, which were most of pbr's cost over phong on llvmpipe (benchmarks/illumination_cost.md).
+// A roughness that varies per pixel (PBR_ROUGHNESS_PER_PIXEL) reads the whole table instead.
+uniform vec3 u_brdf_row[BRDF_TABLE_SIZE];
+#endif
 
 vec3 pbr_B;
 
@@ -46,22 +57,11 @@ float pbr_alpha() {
     return max(u_roughness * u_roughness, ALPHA_MIN);
 }
 
-// Trowbridge-Reitz (GGX).
-float pbr_D(float nh, float a2) {
-    if (nh <= 0.0) return 0.0;
-    float t = nh * nh * (a2 - 1.0) + 1.0;
-    return a2 / (PI * t * t);
-}
-
-// The separable Smith visibility V = G / (4 |N.L| |N.V|).
-float pbr_Vis(float nl, float nv, float hl, float hv, float a2) {
-    if (hl <= 0.0 || hv <= 0.0) return 0.0;
-    nl = abs(nl);
-    nv = abs(nv);
-    return 1.0 / ((nl + sqrt(a2 + (1.0 - a2) * nl * nl)) * (nv + sqrt(a2 + (1.0 - a2) * nv * nv)));
-}
-
-// One punctual light, E = f*Ip (its attenuation and cone in f), into the three sums.
+// One punctual light, E = f*Ip (its attenuation and cone in f), into the three sums. With
+// alpha^2 = a2, t = (N.H)^2 (a2 - 1) + 1, and Vis's two factors (|N.L| + sqrt(a2 + (1 - a2)(N.L)^2)) = gl
+// and the same in N.V = gv:  pi*D*Vis*N.L = a2 N.L / (t^2 gl gv), the pi of the light's sum cancelling D's
+// 1/pi, in one division; D's X(N.H) and Vis's X(H.L) X(H.V) zero it. Mesa unrolls the light loop and
+// shares N.V's factor gv between the lights (common subexpressions), so it is written once here.
 void pbr_light(vec3 N, vec3 L, vec3 V, vec3 E, inout vec3 D, inout vec3 S) {
     float nl = dot(N, L);
     if (nl <= 0.0) return;
@@ -69,14 +69,23 @@ void pbr_light(vec3 N, vec3 L, vec3 V, vec3 E, inout vec3 D, inout vec3 S) {
     float alpha = pbr_alpha();
     float a2 = alpha * alpha;
     float vh = dot(V, H);
-    float s = pow(1.0 - min(abs(vh), 1.0), 5.0);
+    float u = 1.0 - min(abs(vh), 1.0);
+    float u2 = u * u;
+    float s = u2 * u2 * u;  // (1 - |V.H|)^5 in three products: pow is exp2(log2) on llvmpipe
     // pi * (1/pi) * (1 - s): the pi of the light's sum cancels the diffuse lobe's 1/pi
     D += (1.0 - s) * nl * E;
-    float spec = PI * pbr_D(dot(N, H), a2) * pbr_Vis(nl, dot(N, V), dot(H, L), vh, a2) * nl;
+    float nh = dot(N, H);
+    if (nh <= 0.0 || dot(H, L) <= 0.0 || vh <= 0.0) return;
+    float nv = abs(dot(N, V));
+    float b = 1.0 - a2;
+    float t = nh * nh * (a2 - 1.0) + 1.0;
+    float g = (nl + sqrt(a2 + b * nl * nl)) * (nv + sqrt(a2 + b * nv * nv));
+    float spec = a2 * nl / (t * t * g);
     S += (spec * (1.0 - s)) * E;
     pbr_B += (spec * s) * E;
 }
 
+#if HAS_AMBIENT && PBR_ROUGHNESS_PER_PIXEL
 // (A, B, E_d) at N.V and the roughness: the table's four nearest nodes, weighed in float32 here
 // (texelFetch, not the GL's filter, whose weights may have 8 bits).
 vec3 pbr_albedo(float nv) {
@@ -89,7 +98,16 @@ vec3 pbr_albedo(float nv) {
                   texelFetch(u_brdf_albedo, i + ivec2(1, 1), 0).rgb, f.y);
     return mix(lo, hi, f.x);
 }
+#elif HAS_AMBIENT
+// The same along N.V in the material's row (its roughness's interpolation done on the host).
+vec3 pbr_albedo(float nv) {
+    float x = clamp(nv, 0.0, 1.0) * float(BRDF_TABLE_SIZE - 1);
+    int i = min(int(x), BRDF_TABLE_SIZE - 2);
+    return mix(u_brdf_row[i], u_brdf_row[i + 1], x - float(i));
+}
+#endif
 
+#if HAS_AMBIENT
 // A uniform environment of radiance Ia: Ia times the directional albedo, split as the lights are.
 void pbr_ambient(vec3 N, vec3 V, vec3 Ia, inout vec3 D, inout vec3 S) {
     vec3 t = pbr_albedo(dot(N, V));
@@ -97,6 +115,7 @@ void pbr_ambient(vec3 N, vec3 V, vec3 Ia, inout vec3 D, inout vec3 S) {
     S += Ia * t.x;
     pbr_B += Ia * t.y;
 }
+#endif
 
 // The material at a fragment (C its surface colour) combines the three sums.
 vec3 pbr_combine(vec3 C, vec3 D, vec3 S, vec3 B) {

@@ -7,10 +7,12 @@ program writes them (``Program.write``: float32 or int32). No GL import: what bi
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 
+from shadeview.core import brdf_albedo
 from shadeview.geometry.vectors import unit as _unit
 from shadeview.model.materials import dielectric_f0
 from shadeview.model.scene import Material, Scene, lights_by_type
@@ -64,6 +66,9 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
         u["u_eye"] = eye - origin
         if key.ambient:  # glTF's BRDF has no ka: the table's albedo takes its place (brdf_pars.glsl)
             u["u_ambient"] = np.sum([l.intensity for l in lights_by_type(scene.lights).ambient], axis=0) * np.ones(3)
+            u["u_brdf_row"] = brdf_row(float(m.roughness))
+        if not key.num_dir + key.num_point + key.num_spot:  # the row holds the roughness: no light reads it
+            del u["u_roughness"]
     elif key.num_dir + key.num_point + key.num_spot:
         u["u_kd"] = np.array(m.kd)
     if key.ambient and getattr(key, "illumination", 0) != 2:
@@ -108,6 +113,20 @@ def pbr_uniforms(m: Material) -> dict[str, np.ndarray]:
     """glTF's BRDF's material (brdf_pars.glsl): its base colour, metallic, roughness and a dielectric's f0."""
     return {"u_base_color": np.array(m.base_color, dtype=np.float64), "u_metallic": np.array(float(m.metallic)),
             "u_roughness": np.array(float(m.roughness)), "u_f0": np.array(dielectric_f0(float(m.ior)))}
+
+
+@functools.lru_cache(maxsize=64)
+def brdf_row(roughness: float) -> np.ndarray:
+    """The albedo table's row at ``roughness`` (brdf_pars.glsl's u_brdf_row): (A, B, E_d) at the N·V nodes,
+    interpolated along roughness as the shader's four-texel read would, so that a fragment reads two."""
+    tab = brdf_albedo.table()
+    n = tab.shape[1]
+    y = min(max(roughness, 0.0), 1.0) * (n - 1)
+    j = min(int(math.floor(y)), n - 2)
+    f = y - j
+    row = tab[:, j] * (1.0 - f) + tab[:, j + 1] * f
+    row.flags.writeable = False  # shared by every call: the cache hands out the one array
+    return row
 
 
 def shadow_uniforms(key, views: list, first: dict[str, list[int]], tiles: list[tuple]) -> dict[str, np.ndarray]:
