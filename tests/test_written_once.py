@@ -14,7 +14,7 @@ from conftest import ROOT
 # N·L, the cone's smooth edge, the floored attenuation divide, the 0^0 rule.
 MARKERS = ("2.0 * ndotl * N - L", "reflect(", "dot(N, L)", "smoothstep(", "max(denom", "float phong_power(",
            # the half vector, Trowbridge–Reitz's denominator, the Smith visibility's root
-           "L + V", "a2 / (PI", "sqrt(a2 + (1.0 - a2)")
+           "L + V", "a2 * nl / (t * t", "sqrt(a2 + b * ")
 HOMES = {"shaders/illumination_pars.glsl", "shaders/brdf_pars.glsl"}
 GLSL = (".glsl", ".vert", ".frag", ".geom")
 
