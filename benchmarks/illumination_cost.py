@@ -33,7 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from shadeview import AmbientLight, PointLight, Renderer, Scene
-from shadeview.bench.timing import interleaved
+import time
+
+from shadeview.bench.timing import summary
 from shadeview.io.writers import atomic_write
 
 BUNNY = Path(__file__).resolve().parent.parent / "meshes" / "stanford-bunny.obj"
@@ -61,6 +63,22 @@ def _drawer(rnd: Renderer, scene: Scene, shading: str):
             ctx.finish()
 
     return frame
+
+
+def _interleaved(variants: dict, frames: int, warmup: int) -> dict[str, list[float]]:
+    """Every sample in ms, round-robin with the round's start rotating (shadeview/bench/timing.py's order),
+    kept so that each round's ratios pair frames drawn within a second of each other."""
+    names = list(variants)
+    for _ in range(warmup):
+        for name in names:
+            variants[name]()
+    out = {name: [] for name in names}
+    for i in range(frames):
+        for name in names[i % len(names):] + names[: i % len(names)]:
+            t0 = time.perf_counter()
+            variants[name]()
+            out[name].append((time.perf_counter() - t0) * 1e3)
+    return out
 
 
 def _git(*a: str) -> str:
@@ -102,12 +120,13 @@ def main(argv=None) -> int:
                 variants[f"pbr {args.old_label}/{sh}"] = _drawer(old, _with(base, "pbr"), sh)
             variants[f"phong {args.old_label}/phong"] = _drawer(old, _with(base, "phong"), "phong")
         info = rnd.info
-        timed = interleaved(variants, args.frames, warmup=args.warmup)
+        samples = _interleaved(variants, args.frames, args.warmup)
+        timed = {k: summary(v) for k, v in samples.items()}
     finally:
         for r in renderers:
             r.close()
     med = {k: v["median_ms"] for k, v in timed.items()}
-    ratios = {}
+    ratios, paired = {}, {}
     for ill in ILLUMINATIONS:
         for sh in SHADINGS:
             ratios[f"{ill}/{sh}"] = med[f"{ill}/{sh}"] / med[f"phong/{sh}"]
@@ -123,7 +142,11 @@ def main(argv=None) -> int:
             "machine": f"{os.cpu_count()} cores, {platform.platform()}", "load_average": [round(x, 2) for x in os.getloadavg()],
             "python": platform.python_version(), "gl": info, "frames": args.frames, "warmup": args.warmup,
             "size": [W, H], "old_shaders": args.old_label if args.old_shaders else None}
-    report = {"meta": meta, "timed": timed, "ratios": ratios}
+    for key in ratios:  # the median of the per-round ratios against the same round's phong frame
+        a, b = key.split("/", 1)
+        against = "phong/phong" if a.startswith("phong ") else f"phong/{b}"
+        paired[key] = float(np.median(np.asarray(samples[key]) / np.asarray(samples[against])))
+    report = {"meta": meta, "timed": timed, "ratios": ratios, "paired": paired, "samples_ms": samples}
     atomic_write(str(out / "illumination_cost.json"), lambda fh: fh.write(json.dumps(report, indent=1).encode()))
     md = _markdown(report, args.old_label if args.old_shaders else None)
     atomic_write(str(out / "illumination_cost.md"), lambda fh: fh.write(md.encode()))
@@ -133,7 +156,7 @@ def main(argv=None) -> int:
 
 
 def _markdown(report: dict, old: str | None) -> str:
-    m, t, r = report["meta"], report["timed"], report["ratios"]
+    m, t, r, pr = report["meta"], report["timed"], report["ratios"], report["paired"]
     gl = m["gl"]
     cell = lambda k: f"{t[k]['median_ms']:.1f} ({t[k]['p25_ms']:.1f}–{t[k]['p75_ms']:.1f})"
     lines = ["# What each illumination model costs", "",
@@ -142,7 +165,9 @@ def _markdown(report: dict, old: str | None) -> str:
              "default camera, lights (ambient + a point light by the eye) and material, pbr at its defaults (base 0.8, "
              "metallic 0, roughness 0.5). A frame is `Renderer.draw` into RGBA32F + depth then `glFinish` (no "
              f"read-back); {m['frames']} frames of every variant after {m['warmup']} warm-up rounds, all interleaved "
-             "round-robin; median ms (p25–p75) and the ratio of medians against phong in the same shading.", "",
+             "round-robin; median ms (p25–p75), the ratio of medians against phong in the same shading and, in brackets, "
+             "the median of the per-round ratios (each frame against the same round's phong frame, drawn within a "
+             "second of it: the steadier figure on a loaded machine).", "",
              f"**Machine:** {m['machine']}, shared with other work (load average at the end {m['load_average']}); "
              f"**GL:** {gl.get('renderer', '?')}, OpenGL {gl.get('version', '?')}. No GPU.", "",
              "| illumination | flat | × phong | Gouraud | × phong | Phong | × phong |", "|---|---:|---:|---:|---:|---:|---:|"]
@@ -150,20 +175,22 @@ def _markdown(report: dict, old: str | None) -> str:
     for key, label in rows:
         cells = []
         for sh in SHADINGS:
-            cells += [cell(f"{key}/{sh}"), f"{r[f'{key}/{sh}']:.2f}×"]
+            cells += [cell(f"{key}/{sh}"), f"{r[f'{key}/{sh}']:.2f}× ({pr[f'{key}/{sh}']:.2f})"]
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    goal = r["pbr/phong"]
-    lines += ["", f"**Goal (issue 30): pbr Phong ≤ {GOAL}× phong Phong: {goal:.2f}×, "
-              f"{'met' if goal <= GOAL else 'missed'}.** With the float read-back in the frame (as "
+    goal = max(r["pbr/phong"], pr["pbr/phong"])
+    lines += ["", f"**Goal (issue 30): pbr Phong ≤ {GOAL}× phong Phong: {r['pbr/phong']:.2f}× "
+              f"({pr['pbr/phong']:.2f} per round), {'met' if goal <= GOAL else 'missed'}.** "
+              "With the float read-back in the frame (as "
               f"frame_time.py times it): {t['phong/phong+read']['median_ms']:.1f} against "
-              f"{t['pbr/phong+read']['median_ms']:.1f} ms, {r['pbr/phong+read']:.2f}×.", "",
+              f"{t['pbr/phong+read']['median_ms']:.1f} ms, {r['pbr/phong+read']:.2f}× ({pr['pbr/phong+read']:.2f}).", "",
               "Where pbr's time goes (Phong shading, one light type at a time):", "",
               "| lights | phong ms | pbr ms | × |", "|---|---:|---:|---:|"]
     for what in ("point only", "ambient only"):
         lines.append(f"| {what} | {cell(f'phong/phong {what}')} | {cell(f'pbr/phong {what}')} | "
-                     f"{r[f'pbr/phong {what}']:.2f}× |")
+                     f"{r[f'pbr/phong {what}']:.2f}× ({pr[f'pbr/phong {what}']:.2f}) |")
     if old:
-        lines += ["", f"The old GLSL's phong Phong frame against this one's: {r[f'phong {old}/phong']:.2f}× "
+        same = f"{r[f'phong {old}/phong']:.2f}× ({pr[f'phong {old}/phong']:.2f})"
+        lines += ["", f"The old GLSL's phong Phong frame against this one's: {same} "
                   "(the programs are the same text: this is the run's noise floor)."]
     return "\n".join(lines) + "\n"
 
