@@ -43,6 +43,24 @@ ILLUMINATIONS = ("phong", "blinn", "pbr")
 SHADINGS = ("flat", "gouraud", "phong")
 W, H = 1920, 1080
 GOAL = 1.25  # issue 30: a pbr Phong frame of the bunny at 1080p ≤ 1.25× a phong one
+# What the "before" row's GLSL (2f00144) did that this one does not (shaders/brdf_pars.glsl), stated with the table.
+CHANGES = [
+    "What made pbr cheaper (shaders/brdf_pars.glsl, gpu/uniforms.py), found with the diagnostic rows: under the "
+    "ambient light alone the old pbr cost 1.8× phong, under the point light alone 1.1×, so the albedo table's read "
+    "was most of the gap. (1) The ambient albedo reads the material's row of the table, interpolated along "
+    "roughness once on the host (`uniforms.brdf_row`, float64, then float32) and handed in as a vec3[32] uniform: "
+    "two reads and one mix a fragment, against four `texelFetch`es (each a gather through llvmpipe's texture path) "
+    "and three mixes. A roughness that varies per pixel (`PBR_ROUGHNESS_PER_PIXEL`) keeps the four-texel read. "
+    "(2) Schlick's (1 − |V·H|)⁵ as three products, not `pow` (exp2 of log2 on llvmpipe). (3) π·D·Vis·N·L as "
+    "α²·N·L / (t²·g_L·g_V): the π folded, one division, not two. N·V's visibility factor is shared between "
+    "lights by Mesa's unrolling and common-subexpression pass, so it stays written once per light in the source. "
+    "Uniforms for α², f0 or c_diff were not added: they are a few multiplies a fragment, and they would be wrong "
+    "as soon as metallic and roughness come per texel.",
+    "Same result within float rounding: tests/test_illumination.py passes with its bounds; against the old GLSL, "
+    "on the bunny under four light sets × roughness 0, 0.13, 0.5, 1 × metallic 0, 0.6, 1, flat and Phong differ by "
+    "under 1e-5 of max(|I|, 1); Gouraud by up to 6e-5 at roughness ≥ 0.5 and 6e-4 near a mirror (roughness ≤ "
+    "0.13), where a vertex's peak D reaches 1e3–1e5 and t = (N·H)²(α² − 1) + 1 cancels, so rounding is amplified.",
+]
 
 
 def _with(scene: Scene, illumination: str, lights=None) -> Scene:
@@ -94,9 +112,16 @@ def main(argv=None) -> int:
     ap.add_argument("--backend", default="egl")
     ap.add_argument("--old-shaders", help="a shaders/ folder of another commit: its pbr beside this one's")
     ap.add_argument("--old-label", default="before", help="what --old-shaders is called in the report")
+    ap.add_argument("--markdown-only", action="store_true", help="rewrite the .md and .png from the .json")
     args = ap.parse_args(argv)
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
+    if args.markdown_only:
+        report = json.loads((out / "illumination_cost.json").read_text())
+        md = _markdown(report, report["meta"]["old_shaders"])
+        atomic_write(str(out / "illumination_cost.md"), lambda fh: fh.write(md.encode()))
+        _chart(report, out / "illumination_cost.png")
+        return 0
     base = Scene.from_mesh(str(BUNNY)).with_overrides(width=W, height=H)
     ambient = tuple(light for light in base.lights if isinstance(light, AmbientLight))
     point = tuple(light for light in base.lights if isinstance(light, PointLight))
@@ -192,6 +217,8 @@ def _markdown(report: dict, old: str | None) -> str:
         same = f"{r[f'phong {old}/phong']:.2f}× ({pr[f'phong {old}/phong']:.2f})"
         lines += ["", f"The old GLSL's phong Phong frame against this one's: {same} "
                   "(the programs are the same text: this is the run's noise floor)."]
+    if old:
+        lines += [""] + [x for c in CHANGES for x in (c, "")][:-1]
     return "\n".join(lines) + "\n"
 
 
