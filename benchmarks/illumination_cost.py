@@ -46,7 +46,8 @@ GOAL = 1.25  # issue 30: a pbr Phong frame of the bunny at 1080p ≤ 1.25× a ph
 # What the "before" row's GLSL (2f00144) did that this one does not (shaders/brdf_pars.glsl), stated with the table.
 CHANGES = [
     "What made pbr cheaper (shaders/brdf_pars.glsl, gpu/uniforms.py), found with the diagnostic rows: under the "
-    "ambient light alone the old pbr cost 1.8× phong, under the point light alone 1.1×, so the albedo table's read "
+    "ambient light alone the old pbr cost 1.8× phong, under the point light alone 1.1× "
+    "(a 3-frame first run of the diagnostic rows with the old GLSL), so the albedo table's read "
     "was most of the gap. (1) The ambient albedo reads the material's row of the table, interpolated along "
     "roughness once on the host (`uniforms.brdf_row`, float64, then float32) and handed in as a vec3[32] uniform: "
     "two reads and one mix a fragment, against four `texelFetch`es (each a gather through llvmpipe's texture path) "
