@@ -246,7 +246,9 @@ def test_flat_and_gouraud_differ_only_where_they_really_differ():
     flat, gouraud = _code(text["flat.frag"]), _code(text["gouraud.frag"])
     assert [a for a, b in zip(flat, gouraud) if a != b] == ["#define LIT_INTERPOLATION flat"] and len(flat) == len(gouraud)
     flat, gouraud = _code(text["flat.vert"]), _code(text["gouraud.vert"])
-    assert len(set(flat) ^ set(gouraud)) <= 7, set(flat) ^ set(gouraud)  # 2 defines, 2 calls, 3 attributes
+    # 2 defines, 2 calls, 3 attributes, 2 material-map reads (centroid or vertex UVs), and flat's two centroid
+    # UV attributes with their #if/#endif (the set counts the repeated #endif once)
+    assert len(set(flat) ^ set(gouraud)) <= 12, set(flat) ^ set(gouraud)
     for name, body in text.items():
         assert "#ifndef TWO_SIDED" not in body and " v_intensity" not in body, name
     owners = sorted(p.name for p in shader_dir().iterdir() if "#ifndef TWO_SIDED" in p.read_text())
