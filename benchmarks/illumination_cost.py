@@ -33,9 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from shadeview import AmbientLight, PointLight, Renderer, Scene
-import time
 
-from shadeview.bench.timing import summary
+from shadeview.bench.timing import interleaved_samples, summary
 from shadeview.io.writers import atomic_write
 
 BUNNY = Path(__file__).resolve().parent.parent / "meshes" / "stanford-bunny.obj"
@@ -84,22 +83,6 @@ def _drawer(rnd: Renderer, scene: Scene, shading: str):
     return frame
 
 
-def _interleaved(variants: dict, frames: int, warmup: int) -> dict[str, list[float]]:
-    """Every sample in ms, round-robin with the round's start rotating (shadeview/bench/timing.py's order),
-    kept so that each round's ratios pair frames drawn within a second of each other."""
-    names = list(variants)
-    for _ in range(warmup):
-        for name in names:
-            variants[name]()
-    out = {name: [] for name in names}
-    for i in range(frames):
-        for name in names[i % len(names):] + names[: i % len(names)]:
-            t0 = time.perf_counter()
-            variants[name]()
-            out[name].append((time.perf_counter() - t0) * 1e3)
-    return out
-
-
 def _git(*a: str) -> str:
     repo = Path(__file__).resolve().parent.parent
     return subprocess.run(["git", "-C", str(repo), *a], capture_output=True, text=True).stdout.strip()
@@ -146,7 +129,7 @@ def main(argv=None) -> int:
                 variants[f"pbr {args.old_label}/{sh}"] = _drawer(old, _with(base, "pbr"), sh)
             variants[f"phong {args.old_label}/phong"] = _drawer(old, _with(base, "phong"), "phong")
         info = rnd.info
-        samples = _interleaved(variants, args.frames, args.warmup)
+        samples = interleaved_samples(variants, args.frames, args.warmup)
         timed = {k: summary(v) for k, v in samples.items()}
     finally:
         for r in renderers:

@@ -11,8 +11,14 @@ def interleaved(variants: dict, frames: int, warmup: int = 3) -> dict[str, dict]
     """Time every callable of ``variants`` round-robin, so machine noise hits all alike.
 
     Each call must finish its GPU work (a readback does). Returns per variant
-    the median, p25 and p75 in milliseconds and every sample.
+    the median, p25 and p75 in milliseconds and the frame count.
     """
+    return {name: summary(s) for name, s in interleaved_samples(variants, frames, warmup).items()}
+
+
+def interleaved_samples(variants: dict, frames: int, warmup: int = 3) -> dict[str, list[float]]:
+    """Every sample in ms of ``interleaved``'s run, kept in order, so that a round's ratios pair frames drawn
+    within a second of each other."""
     names = list(variants)
     for _ in range(warmup):
         for name in names:
@@ -24,7 +30,7 @@ def interleaved(variants: dict, frames: int, warmup: int = 3) -> dict[str, dict]
             t0 = time.perf_counter()
             variants[name]()
             samples[name].append((time.perf_counter() - t0) * 1e3)
-    return {name: summary(s) for name, s in samples.items()}
+    return samples
 
 
 def summary(samples_ms) -> dict:
