@@ -149,6 +149,20 @@ def at_exit(stop) -> None:
     atexit.register(stop)
 
 
+def _drain(loop: asyncio.AbstractEventLoop) -> None:
+    """Cancel the tasks ``serve`` left and let them finish, as asyncio.run does: a tab's frame pump, cancelled
+    by its handler as the server shut down, would otherwise be destroyed pending when the loop closes, which
+    prints "Task was destroyed but it is pending!" at exit."""
+    try:
+        pending = [t for t in asyncio.all_tasks(loop) if not t.done()]
+        for task in pending:
+            task.cancel()
+        if pending:
+            loop.run_until_complete(asyncio.gather(*pending, return_exceptions=True))
+    except (RuntimeError, KeyboardInterrupt):  # the loop is stopping or was interrupted again: leave it
+        pass
+
+
 class _Stopper:
     def __init__(self, loop: asyncio.AbstractEventLoop, event: asyncio.Event, thread: threading.Thread):
         self.loop, self.event, self.thread = loop, event, thread
@@ -211,6 +225,7 @@ def view(scene_or_path, *, size: tuple[int, int] | None = None, shading: str | N
         except BaseException as exc:  # reported to view() if it happens before the URL is known
             state["error"] = exc
         finally:
+            _drain(loop)
             render.close()
             loop.close()
             started.set()

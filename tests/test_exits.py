@@ -30,6 +30,18 @@ EXIT = {None: 0, signal.SIGINT: 130, signal.SIGTERM: 143}
 SAID = {signal.SIGINT: "shadeview: interrupted", signal.SIGTERM: "shadeview: terminated"}
 
 
+
+def _default_sigint():
+    # A shell runs a background job with SIGINT ignored, and Python then keeps it ignored (no
+    # KeyboardInterrupt), as a user's `shadeview serve &` should: a run of the suite in the background
+    # would pass that on. Each front end here is a foreground command, stopped as a user's Ctrl-C stops it.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _popen(*args, **kwargs):
+    return subprocess.Popen(*args, preexec_fn=_default_sigint, **kwargs)
+
+
 def quiet(err: str) -> None:
     """Nothing of Python's own on stderr: no traceback, no exception ignored in a callback or a finaliser, no
     thread that died."""
@@ -82,7 +94,7 @@ TAB = textwrap.dedent("""
 
 
 def _serve(tmp_path, *extra):
-    proc = subprocess.Popen([sys.executable, "-m", "shadeview", "serve", CUBE, "--port", "0", "--size", "64x48",
+    proc = _popen([sys.executable, "-m", "shadeview", "serve", CUBE, "--port", "0", "--size", "64x48",
                              *extra], cwd=tmp_path, env=NO_DISPLAY, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     url = proc.stdout.readline().strip()
@@ -94,7 +106,7 @@ def _serve(tmp_path, *extra):
 def test_serve_stopped_with_a_tab_taking_frames_says_stopped_and_nothing_else(tmp_path, sig):
     (tmp_path / "tab.py").write_text(TAB)
     proc, url = _serve(tmp_path)
-    tab = subprocess.Popen([sys.executable, "tab.py", url], cwd=tmp_path, stdout=subprocess.PIPE,
+    tab = _popen([sys.executable, "tab.py", url], cwd=tmp_path, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
     try:
         assert tab.stdout.readline().strip() == "ready", tab.stderr.read() if tab.poll() is not None else ""
@@ -130,7 +142,7 @@ def test_serve_stopped_while_it_starts_is_one_line_or_none(tmp_path, sig):
             "s.RenderThread._open = slow\n"
             "from shadeview.cli import main\n"
             "sys.exit(main(sys.argv[1:]))\n")
-    proc = subprocess.Popen([sys.executable, "-c", code, "serve", CUBE, "--port", "0", "--size", "64x48"],
+    proc = _popen([sys.executable, "-c", code, "serve", CUBE, "--port", "0", "--size", "64x48"],
                             cwd=tmp_path, env=NO_DISPLAY, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert proc.stderr.readline().strip() == "opening"
     proc.send_signal(sig)
@@ -177,7 +189,7 @@ def _whole_output(out) -> int:
 @pytest.mark.parametrize("sig", [None, signal.SIGINT, signal.SIGTERM], ids=["done", "sigint", "sigterm"])
 def test_batch_ends_whole_after_its_last_job_ctrl_c_or_sigterm(tmp_path, sig):
     m = _manifest(tmp_path, views=2 if sig is None else 20)
-    proc = subprocess.Popen([sys.executable, "-m", "shadeview", "batch", str(m), "--workers", "2"], cwd=tmp_path,
+    proc = _popen([sys.executable, "-m", "shadeview", "batch", str(m), "--workers", "2"], cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     state = tmp_path / "renders" / ".batch"
     try:
@@ -211,7 +223,7 @@ def test_batch_ends_whole_after_its_last_job_ctrl_c_or_sigterm(tmp_path, sig):
 
 def _window(x_display, tmp_path):
     env = {**os.environ, "DISPLAY": x_display}
-    viewer = subprocess.Popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "icosphere-3.obj"),
+    viewer = _popen([sys.executable, "-m", "shadeview", "view", str(ROOT / "meshes" / "icosphere-3.obj"),
                                "--size", "240x180"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True)
     found = _xdotool(x_display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
@@ -273,7 +285,7 @@ IN_A_CALLBACK = textwrap.dedent("""
 def test_view_signalled_inside_a_glfw_callback_quits_in_one_line(display, tmp_path, sig):  # noqa: F811
     env = {**os.environ, "DISPLAY": display}
     code = IN_A_CALLBACK % signal.Signals(sig).name[3:]
-    viewer = subprocess.Popen([sys.executable, "-c", code, "view", CUBE, "--size", "160x120"], cwd=tmp_path, env=env,
+    viewer = _popen([sys.executable, "-c", code, "view", CUBE, "--size", "160x120"], cwd=tmp_path, env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         found = _xdotool(display, "search", "--sync", "--onlyvisible", "--name", "shadeview")
@@ -309,14 +321,14 @@ SCRIPT = textwrap.dedent("""
 def test_a_script_leaving_a_notebook_view_running_exits_without_a_word(tmp_path, how):
     (tmp_path / "script.py").write_text(SCRIPT)
     (tmp_path / "tab.py").write_text(TAB)
-    proc = subprocess.Popen([sys.executable, "script.py", "wait" if how == "sigint" else "exit"], cwd=tmp_path,
+    proc = _popen([sys.executable, "script.py", "wait" if how == "sigint" else "exit"], cwd=tmp_path,
                             env=NO_DISPLAY, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         url = proc.stdout.readline().strip()
         assert url.startswith("http://"), proc.stderr.read() if proc.poll() is not None else url
         if how == "sigint":
-            tab = subprocess.Popen([sys.executable, "tab.py", url], cwd=tmp_path, stdout=subprocess.PIPE,
+            tab = _popen([sys.executable, "tab.py", url], cwd=tmp_path, stdout=subprocess.PIPE,
                                    stderr=subprocess.PIPE, text=True)
             assert tab.stdout.readline().strip() == "ready"
             proc.send_signal(signal.SIGINT)

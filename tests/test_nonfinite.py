@@ -30,7 +30,7 @@ def _planted(tmp_path, old, new):
 def test_a_planted_nan_and_inf_are_flagged_clamped_and_unclamped(tmp_path, backend, renderer_for):
     # sqrt of a negative number is NaN and kd * 1e30 * 1e30 overflows to Inf at
     # run time; both come from a uniform so the compiler cannot fold them away.
-    end = "    return D + S;\n}"
+    end = "    return D + S;\n#endif\n}"
     root = _planted(tmp_path, end, end.replace("D + S;", "D + S + vec3(sqrt(u_kd.x - 2.0), u_kd.y * 1e30 * 1e30, 0.0);"))
     scene = sphere_scene("point")
     with renderer_for(backend, shader_root=root) as r:
