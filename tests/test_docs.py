@@ -344,7 +344,7 @@ def test_the_pages_load_every_image_and_log_no_error(site, browser, page):
 
 # --- the gallery's pictures are reproducible ----------------------------------------------------------------------
 
-@pytest.mark.parametrize("example", ["plot_hero", "plot_shadows", "plot_captions", "plot_diagram"])
+@pytest.mark.parametrize("example", ["plot_hero", "plot_shadows", "plot_captions", "plot_diagram", "plot_illumination"])
 def test_a_gallery_picture_equals_a_fresh_render_of_its_script(site, tmp_path, example):
     env = {**os.environ, "PYTHONPATH": str(ROOT), "SHADEVIEW_EXAMPLES_OUT": str(tmp_path)}
     r = subprocess.run([sys.executable, str(ROOT / "docs" / "examples" / f"{example}.py")], cwd=tmp_path, env=env,
