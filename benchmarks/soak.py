@@ -555,6 +555,11 @@ COLUMNS = (("t", "t (s)", "{:.0f}"), ("rss_mb", "RSS (MB)", "{:.0f}"), ("fds", "
            ("probe_p95_ms", "key→frame p95 (ms)", "{:.0f}"), ("log_lines_per_s", "log lines/s", "{:.2f}"))
 
 
+# What the report says of the machine unless --machine says otherwise (kept in the run's JSON).
+SHARED_MACHINE = ("2 cores, llvmpipe through EGL, **shared with other work during the run** (other sessions' test "
+                  "runs, and this benchmark's own suite test and mutants): the frame times are noisy; the counts are not.")
+
+
 def report(result: dict, out: Path, command: str) -> str:
     v, samples = result["verdict"], result["samples"]
     lines = ["# `shadeview serve`, soaked", "",
@@ -565,9 +570,7 @@ def report(result: dict, out: Path, command: str) -> str:
              f"{result['stats']['meshes_fed']:,} scenes of a mesh and textures of their own drawn through the one "
              f"Renderer. {result['stats']['tabs_opened']:,} tabs opened, {result['stats']['tab_frames']:,} frames "
              f"sent to them. The method and the verdict's rule: benchmarks/soak.py's docstring.", "",
-             "**Machine:** 2 cores, llvmpipe through EGL, **shared with other work during the run** (other "
-             "sessions' test runs, and this benchmark's own suite test and mutants): the frame times are noisy; the "
-             "counts are not.", "",
+             f"**Machine:** {result.get('machine', SHARED_MACHINE)}", "",
              f"**Verdict: {'every series levels off' if v.get('counts_level_off') else 'a series grows'}; "
              + ("frame p95 at the end " + (f"{v['p95']['ratio']:.2f}× the start's ({v['p95']['start_ms']:.1f} → "
                                             f"{v['p95']['end_ms']:.1f} ms render p95), "
@@ -649,9 +652,13 @@ def main() -> int:
     ap.add_argument("-o", "--out", type=Path, default=HERE)
     ap.add_argument("--report", type=Path, metavar="SOAK.JSON",
                     help="no run: write the .md and .png again from a run's JSON (its verdict recomputed)")
+    ap.add_argument("--machine", help="what the report says of the machine the run had (default: shared, noisy)")
     args = ap.parse_args()
     if args.report is not None:
         result = json.loads(args.report.read_text())
+        if args.machine:
+            result["machine"] = args.machine
+        args.out.mkdir(parents=True, exist_ok=True)
         result["verdict"] = verdict(result["samples"], result.get("warm_up", WARM_UP))
         command = result.get("command", "python benchmarks/soak.py")
         write_atomic(args.out / "soak.json", (json.dumps(result, indent=1) + "\n").encode())
@@ -681,6 +688,8 @@ def main() -> int:
 
     result = soak(args.minutes * 60, args.sample_s, args.meshes, size, args.small, args.warm_up, on_sample=say)
     result["command"] = command
+    if args.machine:
+        result["machine"] = args.machine
     args.out.mkdir(parents=True, exist_ok=True)
     write_atomic(args.out / "soak.json", (json.dumps(result, indent=1) + "\n").encode())
     write_atomic(args.out / "soak.md", report(result, args.out, command).encode())
