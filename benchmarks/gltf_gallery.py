@@ -39,6 +39,18 @@ def model_file(folder: Path) -> Path | None:
     return None
 
 
+def missing_files(path: Path) -> list[str]:
+    """The buffers and pictures a .gltf names that are not beside it (a checkout without its large files)."""
+    if path.suffix != ".gltf":
+        return []
+    import json
+    from urllib.parse import unquote
+
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    uris = [item.get("uri") for key in ("buffers", "images") for item in doc.get(key, [])]
+    return [u for u in uris if u and not u.startswith("data:") and not (path.parent / unquote(u)).is_file()]
+
+
 def screenshot(folder: Path) -> Image.Image | None:
     for name in ("screenshot.png", "screenshot.jpg", "screenshot.gif"):
         path = folder / "screenshot" / name
@@ -95,6 +107,10 @@ def main(argv=None) -> int:
     if missing:  # a checkout without its large files (Git LFS) has the folder but not the model
         print(f"gltf_gallery: no .glb or .gltf in {', '.join(missing)}: left out", file=sys.stderr)
     folders = [f for f in folders if model_file(f) is not None]
+    partial = [f.name for f in folders if missing_files(model_file(f))]
+    if partial:  # a model drawn without its pictures would be judged on what the checkout lacks
+        print(f"gltf_gallery: files missing from {', '.join(partial)}: left out", file=sys.stderr)
+    folders = [f for f in folders if not missing_files(model_file(f))]
     if not folders:
         print(f"gltf_gallery: no model folders in {args.models}", file=sys.stderr)
         return 2
