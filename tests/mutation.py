@@ -667,6 +667,13 @@ MUTANTS = (
              "            self.ctx.viewport = viewport\n            if wireframe:"),
             ("            gpu = self._resources.mesh(scene.merged_mesh, len(scene.objects) + 1)\n", "")),
            tests=("tests/test_soak.py::test_overlays_on_a_scene_of_more_objects_than_the_mesh_cache_leave_no_buffer_behind",)),
+    # Required extensions (the gallery, issue 30 item 8): a required layer is drawn without, an unknown one refused.
+    Mutant("a required unknown extension accepted", "shadeview/io/loaders/gltf/extensions.py",
+           (('        if status == "unknown":', '        if status == "never":'),),
+           tests=("tests/test_gltf_reader.py::test_extensions_required_are_refused_unless_known_and_ignored_ones_warn_once",)),
+    Mutant("a required ignored extension warned of twice", "shadeview/io/loaders/gltf/extensions.py",
+           (("!= \"implemented\"} - set(asked))", "!= \"implemented\"})"),),
+           tests=("tests/test_gltf_reader.py::test_extensions_required_are_refused_unless_known_and_ignored_ones_warn_once",)),
 )
 
 

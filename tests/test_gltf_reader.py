@@ -233,11 +233,19 @@ def test_an_emissive_texture_is_the_emission_map_on_the_parts_uvs(tmp_path):
     assert part.material.ke == (1.0, 0.5, 0.25)
 
 
-def test_extensions_required_are_refused_unless_implemented_and_ignored_ones_warn_once(tmp_path):
+def test_extensions_required_are_refused_unless_known_and_ignored_ones_warn_once(tmp_path):
     g = square_file()
-    g.doc["extensionsRequired"] = g.doc["extensionsUsed"] = ["KHR_materials_variants"]
-    with pytest.raises(MeshError, match="needs KHR_materials_variants .material variants., which the loader does not"):
-        load_parts(g.write_gltf(tmp_path / "r.gltf"))
+    # A required material layer the loader lacks: drawn without it (as three.js does), in one warning saying so.
+    g.doc["extensionsRequired"] = ["KHR_materials_clearcoat", "KHR_materials_variants"]
+    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "KHR_materials_variants", "KHR_materials_sheen"]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        (part,) = load_parts(g.write_gltf(tmp_path / "r.gltf"))
+    asked, used = [str(w.message) for w in caught if issubclass(w.category, ShadeviewWarning)]
+    assert "requires KHR_materials_clearcoat, KHR_materials_variants, which the loader does not implement" in asked
+    assert "KHR_materials_clearcoat: the base layer alone" in asked
+    assert used.endswith("renders without the glTF extensions KHR_materials_sheen (see the README's extension table)")
+    assert len(part.mesh.faces) == 2
     g.doc["extensionsRequired"] = ["VENDOR_made_up"]
     with pytest.raises(MeshError, match="needs VENDOR_made_up"):
         load_parts(g.write_gltf(tmp_path / "r.gltf"))

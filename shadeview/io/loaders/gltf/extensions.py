@@ -7,8 +7,8 @@ from __future__ import annotations
 from shadeview.core.errors import MeshError, warn
 
 # Every Khronos and EXT extension the loader knows: (status, what it is, what happens). "implemented":
-# read. "ignored": the file renders without it, with one warning naming it; a file that requires it is
-# refused (it says it cannot be shown right without). "undecodable": data only a decoder reads; a file
+# read. "ignored": the file renders without it, with one warning naming it (and, where the file requires
+# it, saying so and what is drawn instead). "undecodable": data only a decoder reads; a file
 # that merely uses it carries a fallback, which is read. The README's extension table is this one.
 EXTENSIONS = {
     "KHR_mesh_quantization": ("implemented", "quantized vertex attributes", "integer attributes read, normalized or not"),
@@ -60,8 +60,10 @@ EXTENSIONS = {
 
 
 def check_extensions(doc: dict, path: str) -> None:
-    """Refuse a file that requires an extension the loader does not implement; warn once of those it
-    uses and ignores."""
+    """Refuse a file that requires an extension the loader cannot decode or does not know; warn once of those
+    it requires or uses and ignores. A required "ignored" one adds to a complete glTF material or scene (a
+    clear coat, sheen, iridescence...), so the file is drawn without it, as three.js does, and the warning
+    says the file asked for it and what is drawn instead: a refusal would show nothing at all."""
     required = doc.get("extensionsRequired") or []
     used = doc.get("extensionsUsed") or []
     if not isinstance(required, list) or not isinstance(used, list):
@@ -70,8 +72,13 @@ def check_extensions(doc: dict, path: str) -> None:
         status, what, _ = EXTENSIONS.get(ext, ("unknown", "an extension the loader does not know", ""))
         if status == "undecodable":
             raise MeshError(f"{path}: needs {ext} ({what}), which the loader cannot decode")
-        if status != "implemented":
+        if status == "unknown":
             raise MeshError(f"{path}: needs {ext} ({what}), which the loader does not implement")
-    ignored = sorted({str(e) for e in used if EXTENSIONS.get(e, ("unknown",))[0] != "implemented"})
+    asked = sorted({str(e) for e in required if EXTENSIONS[e][0] == "ignored"})
+    if asked:
+        instead = "; ".join(f"{e}: {EXTENSIONS[e][2]}" for e in asked)
+        warn(f"{path}: requires {', '.join(asked)}, which the loader does not implement; drawn without "
+             f"({instead})")
+    ignored = sorted({str(e) for e in used if EXTENSIONS.get(e, ("unknown",))[0] != "implemented"} - set(asked))
     if ignored:
         warn(f"{path}: renders without the glTF extensions {', '.join(ignored)} (see the README's extension table)")
