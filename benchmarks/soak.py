@@ -25,7 +25,7 @@ and go with the tabs.
 
 Verdict (``verdict``): after WARM_UP of the run, each series' median over the last third must stay within
 SLACK of its maximum over the first third (relative, at least an absolute floor per series); and the probe's frame
-p95 over the last sample within P95_RATIO of the first sample past warm-up. tests/test_soak.py runs the same
+p95 at the end (the median of the last third's minutes) within P95_RATIO of the start (the first third's). tests/test_soak.py runs the same
 code for 20 s and fails where a count grows.
 """
 
@@ -528,8 +528,16 @@ def verdict(samples: list[dict], warm_up: float = WARM_UP) -> dict:
         held = last <= allowed
         ok &= held
         out[name] = {"plateau": first, "end": last, "allowed": round(allowed, 2), "levels_off": held}
-    p95s = [r["probe_render_p95_ms"] for r in rest if r["probe_render_p95_ms"] is not None]
-    p95 = {"start_ms": p95s[0], "end_ms": p95s[-1], "ratio": p95s[-1] / p95s[0]} if p95s else None
+    # The p95 of one minute's ~95 frames is its 5th slowest frame: the quiet 30-minute run's minutes ranged
+    # 36-61 ms while every count stayed flat. So the start and the end are each a third's median, as the
+    # counts' end is, not one minute each (which put that run at 1.28x on two single minutes).
+    firsts = [r["probe_render_p95_ms"] for r in rest[:third] if r["probe_render_p95_ms"] is not None]
+    lasts = [r["probe_render_p95_ms"] for r in rest[-third:] if r["probe_render_p95_ms"] is not None]
+    p95 = None
+    if firsts and lasts:
+        start, end = float(np.median(firsts)), float(np.median(lasts))
+        p95 = {"start_ms": start, "end_ms": end, "ratio": end / start, "minutes_ms": [min(firsts + lasts),
+                                                                                        max(firsts + lasts)]}
     growth_ok = ok
     p95_ok = p95 is not None and p95["ratio"] <= P95_RATIO
     return {"ok": growth_ok and p95_ok, "counts_level_off": growth_ok, "p95_within": p95_ok, "warm_up_samples": warm,
@@ -573,7 +581,9 @@ def report(result: dict, out: Path, command: str) -> str:
              f"**Machine:** {result.get('machine', SHARED_MACHINE)}", "",
              f"**Verdict: {'every series levels off' if v.get('counts_level_off') else 'a series grows'}; "
              + ("frame p95 at the end " + (f"{v['p95']['ratio']:.2f}× the start's ({v['p95']['start_ms']:.1f} → "
-                                            f"{v['p95']['end_ms']:.1f} ms render p95), "
+                                            f"{v['p95']['end_ms']:.1f} ms render p95, the medians of the first and "
+                                            f"last third's minutes, which ranged "
+                                            f"{v['p95']['minutes_ms'][0]:.1f}–{v['p95']['minutes_ms'][1]:.1f} ms), "
                                             f"{'within' if v['p95_within'] else 'past'} {P95_RATIO}×"
                                             if v.get("p95") else "not measured")) + ".**", ""]
     if "series" in v:

@@ -89,6 +89,18 @@ def test_the_verdict_passes_a_plateau_and_fails_a_steady_climb():
     assert not soak.verdict(_rows([1, 2]))["ok"]  # too few samples proves nothing
 
 
+def test_the_frame_p95_verdict_takes_each_thirds_median_not_one_minute():
+    rows = _rows([64] * 12)
+    noisy = [40, 36, 50, 41, 39, 52, 44, 38, 51, 40, 37, 61]  # flat, its minutes apart by 1.7x at worst
+    for row, ms in zip(rows, noisy):
+        row["probe_render_p95_ms"] = ms
+    v = soak.verdict(rows)
+    assert v["p95_within"] and v["p95"]["start_ms"] == 41 and v["p95"]["end_ms"] == 40
+    for row in rows[-3:]:  # the last third's frames slower by half
+        row["probe_render_p95_ms"] *= 1.5
+    assert not soak.verdict(rows)["p95_within"]
+
+
 def test_nothing_grows_while_serve_is_kept_busy(egl_renderer, tmp_path):
     # Its own process: the servers' threads, sockets and second context stay out of the suite's.
     run = subprocess.run([sys.executable, str(SOAK), "--minutes", str(SECONDS / 60), "--sample-s", str(SAMPLE_S),
