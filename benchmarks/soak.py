@@ -25,8 +25,8 @@ and go with the tabs.
 
 Verdict (``verdict``): after WARM_UP of the run, each series' median over the last third must stay within
 SLACK of its maximum over the first third (relative, at least an absolute floor per series); and the probe's frame
-p95 at the end (the median of the last third's minutes) within P95_RATIO of the start (the first third's). tests/test_soak.py runs the same
-code for 20 s and fails where a count grows.
+p95 at the end (the median of the last third's minutes) within P95_RATIO of the start (the first third's).
+tests/test_soak.py runs the same code for 20 s and fails where a count grows.
 """
 
 from __future__ import annotations

@@ -674,6 +674,13 @@ MUTANTS = (
     Mutant("a required ignored extension warned of twice", "shadeview/io/loaders/gltf/extensions.py",
            (("!= \"implemented\"} - set(asked))", "!= \"implemented\"})"),),
            tests=("tests/test_gltf_reader.py::test_extensions_required_are_refused_unless_known_and_ignored_ones_warn_once",)),
+    # explain's texels (issue 30, item 2): the panel reads the material pictures where each model reads them.
+    Mutant("explain's occlusion left off the ambient term", "shadeview/lesson/explain.py",
+           (("        amb_d, amb_s = amb_d * occlusion, amb_s * occlusion", "        pass"),),
+           tests=("tests/test_explain_texels.py",)),
+    Mutant("explain's Gouraud reads the pictures at the point, not each corner", "shadeview/lesson/explain.py",
+           (('"gouraud": np.eye(3)', '"gouraud": np.tile(point.barycentric, (3, 1))'),),
+           tests=("tests/test_explain_texels.py",)),
 )
 
 

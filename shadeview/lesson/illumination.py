@@ -63,11 +63,13 @@ def towards_eye(P: np.ndarray, eye) -> np.ndarray:
 
 def pbr_factors(material: Material, color=None) -> tuple[np.ndarray, np.ndarray, float]:
     """(c_diff, f0, α) of glTF's BRDF: base = base_color·C, c_diff = base·(1 − m), f0 = lerp(f0_ior, base, m),
-    α = roughness² floored at brdf_albedo.ALPHA_MIN."""
+    α = roughness² floored at brdf_albedo.ALPHA_MIN. The metallic and roughness may be arrays, one a point."""
     base = np.asarray(material.base_color, dtype=np.float64) * (1.0 if color is None else np.asarray(color))
-    m = float(material.metallic)
+    m = np.asarray(material.metallic, dtype=np.float64)  # one a point where a picture gives it (explain's texels)
+    m = m[..., None] if m.ndim else float(m)
     f0 = specular_f0(material) * (1 - m) + base * m  # the ior's, times KHR_materials_specular's factors
-    return base * (1 - m), f0, float(brdf_albedo.alpha_of(material.roughness))
+    alpha = brdf_albedo.alpha_of(material.roughness)
+    return base * (1 - m), f0, alpha if np.ndim(alpha) else float(alpha)
 
 
 def _pbr_terms(light, P, N, V, material, color) -> LightTerms:
