@@ -9,6 +9,7 @@ import dataclasses
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -358,3 +359,19 @@ def test_the_viewers_status_line_says_whose_lights(tmp_path):
     status = ViewerState.for_scene(Scene.from_mesh(path)).status()
     assert "lights: the file's 3 (KHR_lights_punctual)" in status and "world lights" in status
     assert "lights: the file's" not in ViewerState.for_scene(Scene.from_mesh(SPHERE)).status()
+
+
+@pytest.mark.parametrize("command", ["view", "serve", "render", "explain"])
+def test_every_front_end_of_a_file_takes_the_exposure_the_tone_map_and_the_model(command, tmp_path):
+    """A glTF file's lights are in lux and candela: view and serve take --exposure and --tone-map as render and
+    explain do, and --illumination, each reaching the scene they open."""
+    from shadeview.cli import build_parser
+    from shadeview.cli.inputs import load_input
+
+    extra = {"render": ["-o", str(tmp_path / "x.png")], "explain": ["--pixel", "1,1"]}.get(command, [])
+    mesh = str(Path(__file__).resolve().parents[1] / "meshes" / "icosphere-3.obj")
+    args = build_parser().parse_args([command, mesh, "--exposure", "0.25", "--tone-map", "khronos_neutral",
+                                      "--illumination", "blinn", *extra])
+    scene = load_input(args)
+    assert scene.render.exposure == 0.25 and scene.render.tone_map == "khronos_neutral"
+    assert {scene.material_of(o).illumination for o in scene.objects} == {"blinn"}

@@ -79,6 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_illumination_option(v)
     add_normals_options(v)
     add_set_option(v)
+    add_exposure_options(v)
     sv = sub.add_parser("serve", help="the viewer in a browser: render here, show it in a web page")
     sv.add_argument("input", help="a scene (.toml, .json), a mesh file or slide:NAME")
     sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
@@ -87,8 +88,10 @@ def build_parser() -> argparse.ArgumentParser:
     add_samples_option(sv)
     sv.add_argument("--shading", choices=SHADINGS, help="start with this shading model (default: the scene's; "
                     "phong for a mesh file)")
+    add_illumination_option(sv)
     add_normals_options(sv)
     add_set_option(sv)
+    add_exposure_options(sv)
     sv.add_argument("--backend", choices=BACKENDS, default="auto", help="GL backend (default auto: EGL, then OSMesa)")
     b = sub.add_parser("bench", help="run time against error of the three models, skips, host costs")
     b.add_argument("--quick", action="store_true", help="fewer sizes, meshes and frames (under a minute)")
