@@ -112,9 +112,12 @@ def test_specular_glossiness_maps_as_stated(tmp_path, renderer):
     np.testing.assert_allclose(part.material.ks, [0.3, 0.3, 0.1], atol=1e-12)
     rough = 1.0 - 0.6
     assert part.material.shininess == pytest.approx((2 / rough**4 - 2) / 4, rel=1e-6)
-    assert part.texture is not None and tuple(part.texture.image[0, 0]) == (250, 200, 120)
-    compare_with_reference(renderer, _scene(path, AMBIENT + LAMP), "phong", p99=TEX_P99, rmse=TEX_RMSE,
-                           min_covered=1500)
+    # The file's pbr reads the pictures converted to metallic-roughness (tests/test_gltf_specgloss.py); phong
+    # reads the diffuse picture itself, as before the conversion.
+    scene = _scene(path, AMBIENT + LAMP)
+    assert tuple(scene.objects[0].texture.image[0, 0]) == (250, 200, 120)
+    np.testing.assert_array_equal(part.texture.image, scene.objects[0].material_maps.textures[1].image)
+    compare_with_reference(renderer, scene, "phong", p99=TEX_P99, rmse=TEX_RMSE, min_covered=1500)
 
 
 def test_specular_glossiness_defaults(tmp_path):

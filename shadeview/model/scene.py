@@ -100,6 +100,17 @@ class Scene:
         if not (isinstance(maps.occlusion_strength, (int, float)) and 0.0 <= maps.occlusion_strength <= 1.0):
             raise SceneError(f"{self.source}: {where}: material_maps.occlusion_strength: expected a number in [0, 1]")
 
+    def _texture_for_illumination(self, obj: Object) -> Object:
+        """``obj`` with the texture its material's illumination reads, where its pictures hold one for each
+        (``MaterialMaps.textures``: a specular-glossiness material converted for pbr), so that a scene's
+        [material], ``--illumination`` or the viewer's key switches its picture with its formula."""
+        maps = obj.material_maps
+        if not isinstance(maps, MaterialMaps) or maps.textures is None:
+            return obj
+        material = obj.material if obj.material is not None else self.material
+        wanted = maps.textures[getattr(material, "illumination", None) == "pbr"]
+        return obj if wanted is obj.texture else dataclasses.replace(obj, texture=wanted)
+
     def replace(self, **changes) -> "Scene":
         """A copy with ``changes``: the one way to copy a scene. A new ``mesh`` replaces the single
         object's mesh (its material, name and texture kept), new ``objects`` the mesh. The copy is
@@ -125,6 +136,7 @@ class Scene:
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Object, got {type(obj).__name__}")
             if not isinstance(obj.mesh, Mesh):
                 raise SceneError(f"{self.source}: {where}: expected a shadeview Mesh, got {type(obj.mesh).__name__}")
+            obj = self._texture_for_illumination(obj)
             for name in ("texture", "normal_map", "emission_map"):
                 if getattr(obj, name) is not None and not isinstance(getattr(obj, name), Texture):
                     raise SceneError(f"{self.source}: {where}: {name}: expected a shadeview Texture")

@@ -84,11 +84,16 @@ class MaterialMaps:
     evaluates (per pixel in Phong, per vertex in Gouraud, per facet centroid in flat): the
     metallicRoughnessTexture (B the metallic, G the roughness, each times the material's factor) and the
     occlusionTexture (R; the ambient term is multiplied by 1 + strength·(R − 1), glTF's definition). Read by
-    illumination "pbr"."""
+    illumination "pbr".
+
+    ``textures``, where set, is (the texture phong and blinn read, the one pbr reads): a specular-glossiness
+    material's diffuse picture and the base colour converted from it per texel. ``Scene`` gives the object
+    the one its material's illumination reads."""
 
     metallic_roughness: Texture | None = None
     occlusion: Texture | None = None
     occlusion_strength: float = 1.0
+    textures: tuple[Texture | None, Texture | None] | None = None
 
     def __bool__(self) -> bool:
         return self.metallic_roughness is not None or self.occlusion is not None

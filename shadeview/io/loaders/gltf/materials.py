@@ -17,9 +17,10 @@ import numpy as np
 from PIL import UnidentifiedImageError
 
 from shadeview.core.errors import MeshError, warn
-from shadeview.model.texture import MaterialMaps, open_picture_file
+from shadeview.model.texture import MaterialMaps, Texture, open_picture_file
 from shadeview.io.loaders.gltf.buffers import Buffers, MissingFile
 from shadeview.io.loaders.gltf.document import GLTF_WRAPS
+from shadeview.io.loaders.gltf.specgloss import converted_pictures, picture_means, to_metal_rough
 from shadeview.io.loaders.materials import TextureHint, pbr_keys, shininess_of, texture_of
 from shadeview.io.loaders.records import PLAIN, Appearance, appearance_of
 
@@ -71,6 +72,13 @@ def specular_glossiness_keys(gloss: dict) -> dict:
             "shininess": shininess_of(1.0 - _number(gloss.get("glossinessFactor"), 1.0))}
 
 
+def _gloss_factors(gloss: dict) -> tuple[np.ndarray, np.ndarray, float]:
+    """(diffuse (3,), specular (3,), glossiness) factors of a KHR_materials_pbrSpecularGlossiness, in [0, 1]."""
+    return (np.clip(_numbers(gloss.get("diffuseFactor"), 4, (1.0, 1.0, 1.0, 1.0))[:3], 0.0, 1.0),
+            np.clip(_numbers(gloss.get("specularFactor"), 3, (1.0, 1.0, 1.0)), 0.0, 1.0),
+            min(max(_number(gloss.get("glossinessFactor"), 1.0), 0.0), 1.0))
+
+
 class GltfMaterials:
     """The file's materials and pictures, each read once however many parts use them."""
 
@@ -103,10 +111,13 @@ class GltfMaterials:
                 texture = self._texture(info["index"], index)
         normal = self._normal_map(mat, index, uv_sets)
         glow = self._emission_map(mat, index, uv_sets, keys)
-        packed = pbr.get("metallicRoughnessTexture") if gloss is None else None
-        occlusion = mat.get("occlusionTexture") if gloss is None else None
+        occlusion = mat.get("occlusionTexture")
+        packed = self._data_map(pbr.get("metallicRoughnessTexture"), index, uv_sets) if gloss is None else None
+        diffuse = texture
+        if gloss is not None:  # pbr's pictures, converted per texel; phong and blinn read the diffuse one
+            texture, colour_uvs, packed = self._converted(gloss, index, uv_sets, texture, colour_uvs, keys)
         read = [(normal[0], normal[2]) if normal is not None else None, (texture, colour_uvs) if texture is not None else None,
-                glow, self._data_map(packed, index, uv_sets), self._data_map(occlusion, index, uv_sets)]
+                glow, packed, self._data_map(occlusion, index, uv_sets)]
         sets = [picture_uvs for picture_uvs in read if picture_uvs is not None]
         uvs = sets[0][1] if sets else uvs
         uvs2, placed = None, []
@@ -126,11 +137,45 @@ class GltfMaterials:
                     keys["ke"] = (0.0, 0.0, 0.0)
                 placed.append(None)
         strength = _number(occlusion.get("strength"), 1.0) if isinstance(occlusion, dict) else 1.0
-        maps = MaterialMaps(placed[3], placed[4], min(max(strength, 0.0), 1.0))
+        textures = None
+        if gloss is not None and placed[1] is not None:
+            textures = (None if diffuse is None else dataclasses.replace(diffuse, uv_set=placed[1].uv_set), placed[1])
+        maps = MaterialMaps(placed[3], placed[4], min(max(strength, 0.0), 1.0), textures)
         look = appearance_of(keys, self.src, f"materials[{index}]", texture=placed[1], normal_map=placed[0],
                              normal_scale=1.0 if normal is None else normal[1], emission_map=placed[2],
                              material_maps=maps if maps else None)
         return look, None if uvs is None else to_bottom_up(uvs), None if uvs2 is None else to_bottom_up(uvs2)
+
+    def _converted(self, gloss: dict, index: int, uv_sets: dict[int, np.ndarray], diffuse, diffuse_uvs, keys: dict):
+        """(base colour Texture, its uvs, (metallic-roughness Texture, its uvs)) that a specular-glossiness
+        material's pictures convert to per texel (``specgloss.converted_pictures``), the factors folded in
+        (``keys``' base colour, metallic and roughness then 1); (None, None, None) without pictures (the
+        factors alone, converted in ``material_keys``). A specularGlossinessTexture that reads other UVs
+        than the diffuseTexture is read as its mean, with a warning."""
+        info = gloss.get("specularGlossinessTexture")
+        specular = specular_uvs = None
+        if isinstance(info, dict) and "index" in info:
+            specular_uvs = self._uvs_of(info, uv_sets)
+            specular = None if specular_uvs is None else self._texture(info["index"], index)
+        if diffuse is None and specular is None:
+            return None, None, None
+        d, s, g = _gloss_factors(gloss)
+        if diffuse is not None and specular is not None and not np.array_equal(diffuse_uvs, specular_uvs):
+            warn(f"{self.src}: materials[{index}]'s specularGlossinessTexture reads other texture coordinates than "
+                 "its diffuseTexture; it is read as its mean colour and glossiness under illumination pbr")
+            mean, gloss_mean = picture_means(specular.image, specular.alpha)
+            s, g, specular = s * mean, g * gloss_mean, None
+        base, alpha, mr = converted_pictures(
+            d, s, g, diffuse=None if diffuse is None else diffuse.image,
+            diffuse_alpha=None if diffuse is None else diffuse.alpha,
+            specular=None if specular is None else specular.image, glossiness=None if specular is None else specular.alpha)
+        shown = diffuse if diffuse is not None else specular
+        uvs = diffuse_uvs if diffuse is not None else specular_uvs
+        keys.update(base_color=(1.0, 1.0, 1.0), metallic=1.0, roughness=1.0)
+        colour = Texture(base, shown.wrap_u, shown.wrap_v, source=f"{self.src} (materials[{index}], converted from "
+                         "specular-glossiness)", alpha=alpha)
+        packed = self._as_data(dataclasses.replace(colour, image=mr, alpha=None), index)
+        return colour, uvs, (packed, uvs)
 
     def _emission_map(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray], keys: dict):
         """(emission map, its uvs) of the material's emissiveTexture, or None (no emission, no picture, or
@@ -147,20 +192,22 @@ class GltfMaterials:
 
     def _data_map(self, info, index: int, uv_sets: dict[int, np.ndarray]):
         """(picture, its uvs) of a material picture read as data per texel (metallicRoughnessTexture,
-        occlusionTexture), or None. moderngl wraps by repeat or clamp alone, and these pictures are not
-        folded in the shader as the base colour is: a mirrored repeat is read as a repeat, with a warning."""
+        occlusionTexture), or None (``_as_data``)."""
         if not isinstance(info, dict) or "index" not in info:
             return None
         uvs = self._uvs_of(info, uv_sets)
         picture = None if uvs is None else self._texture(info["index"], index)
-        if picture is None:
-            return None
+        return None if picture is None else (self._as_data(picture, index), uvs)
+
+    def _as_data(self, picture, index: int):
+        """A picture read as data: moderngl wraps by repeat or clamp alone, and such pictures are not folded
+        in the shader as the base colour is, so a mirrored repeat is read as a repeat, with a warning."""
         if "mirror" in (picture.wrap_u, picture.wrap_v):
             warn(f"{self.src}: materials[{index}]: a metallic-roughness or occlusion picture that wraps by "
                  "mirrored repeat is read as a repeat")
             picture = dataclasses.replace(picture, wrap_u=picture.wrap_u.replace("mirror", "repeat"),
                                           wrap_v=picture.wrap_v.replace("mirror", "repeat"))
-        return picture, uvs
+        return picture
 
     def _uvs_of(self, info: dict, uv_sets: dict[int, np.ndarray]):
         """The UVs a texture reads (its set, moved by its KHR_texture_transform), or None where the set is absent."""
@@ -193,8 +240,9 @@ class GltfMaterials:
         gloss = _specular_glossiness(mat)
         keys = self._metallic_roughness_keys(pbr) if gloss is None else specular_glossiness_keys(gloss)
         extensions = mat.get("extensions") if isinstance(mat.get("extensions"), dict) else {}
-        if gloss is None:  # glTF's own BRDF; the classic keys stay beside it, for illumination = "phong"
-            keys.update(self._brdf_keys(pbr, extensions))
+        # glTF's own BRDF; the classic keys stay beside it, for illumination = "phong". A specular-glossiness
+        # material's factors are converted to metallic-roughness (part_appearance converts its pictures).
+        keys.update(self._brdf_keys(pbr, extensions) if gloss is None else self._converted_keys(gloss, extensions))
         strength = (extensions.get("KHR_materials_emissive_strength") or {})
         strength = _number(strength.get("emissiveStrength"), 1.0) if isinstance(strength, dict) else 1.0
         emissive = np.clip(_numbers(mat.get("emissiveFactor"), 3, (0.0, 0.0, 0.0)), 0.0, None)
@@ -239,6 +287,13 @@ class GltfMaterials:
             color = np.clip(_numbers(specular.get("specularColorFactor"), 3, (1.0, 1.0, 1.0)), 0.0, None)
             keys["specular_color"] = tuple(float(x) for x in color)
         return keys
+
+    def _converted_keys(self, gloss: dict, extensions: dict) -> dict:
+        """illumination "pbr" with the base colour, metallic and roughness that the specular-glossiness
+        factors convert to (``specgloss.to_metal_rough``), ior 1.5 (the conversion's f0 = 0.04)."""
+        base, metal, rough = to_metal_rough(*_gloss_factors(gloss))
+        return {"illumination": "pbr", "base_color": tuple(float(x) for x in base), "metallic": float(metal),
+                "roughness": float(rough), "ior": 1.5, **self._glass_keys(extensions)}
 
     def _glass_keys(self, extensions: dict) -> dict:
         """KHR_materials_transmission's factor (times its transmissionTexture's mean red, one value a material
