@@ -48,6 +48,7 @@ SOAK = "tests/test_soak.py::test_nothing_grows_while_serve_is_kept_busy"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 ILLUM = "tests/test_illumination.py"  # the illumination models' mutants (issue 30, item 1)
 GLASS = "tests/test_glass.py"  # thin glass's mutants (issue 30, item 4)
+SPECGLOSS = "tests/test_gltf_specgloss.py"  # specular-glossiness converted for pbr
 
 
 @dataclass(frozen=True)
@@ -594,7 +595,7 @@ MUTANTS = (
            (("        self.base = self.base.with_illumination(following)\n", ""),),
            tests=(ILLUM + "::test_the_viewer_key_cycles_the_model_and_the_status_line_names_it",)),
     Mutant("glTF materials mapped into the classic model only", "shadeview/io/loaders/gltf/materials.py",
-           (("            keys.update(self._brdf_keys(pbr, extensions))", "            pass"),),
+           (("keys.update(self._brdf_keys(pbr, extensions) if gloss is None", "keys.update({} if gloss is None"),),
            tests=(ILLUM + "::test_a_gltf_material_is_pbr_with_its_factors_and_matches_the_reference",)),
     Mutant("a glTF file's model wins over the scene's [material]", "shadeview/io/loaders/records.py",
            (('frozenset(keys) - {"illumination"}', "frozenset(keys)"),),
@@ -621,13 +622,21 @@ MUTANTS = (
            (("LIT_INTERPOLATION LIT_DIRECTION float v_pbr_metallic;", "flat LIT_DIRECTION float v_pbr_metallic;"),),
            tests=(TEXEL + "::test_a_half_metal_picture_matches_the_reference",)),
     Mutant("a glTF file's metallic-roughness picture dropped", "shadeview/io/loaders/gltf/materials.py",
-           (('        packed = pbr.get("metallicRoughnessTexture") if gloss is None else None',
+           (('        packed = self._data_map(pbr.get("metallicRoughnessTexture"), index, uv_sets) if gloss is None else None',
              '        packed = None'),),
            tests=(TEXEL + "::test_a_gltf_files_pictures_are_read_per_texel_not_averaged",)),
     Mutant("KHR_materials_specular's factors not applied to f0", "shadeview/gpu/variants.py",
            (("        f0_color=illumination == 2 and (m.specular != 1.0 or tuple(m.specular_color) != (1.0, 1.0, 1.0)),",
              "        f0_color=False,"),),
            tests=(TEXEL + "::test_a_specular_colour_and_factor_scale_f0_as_the_reference",)),
+    # --- specgloss: KHR_materials_pbrSpecularGlossiness converted to metallic-roughness per texel under pbr ---
+    Mutant("specgloss: the specularGlossinessTexture not read", "shadeview/io/loaders/gltf/materials.py",
+           (('            specular = None if specular_uvs is None else self._texture(info["index"], index)',
+             '            specular = None'),),
+           tests=(SPECGLOSS + "::test_the_metal_half_is_read_per_texel",)),
+    Mutant("specgloss: the base colour blended by m, not m²", "shadeview/io/loaders/gltf/specgloss.py",
+           (("(from_specular - from_diffuse) * m * m", "(from_specular - from_diffuse) * m"),),
+           tests=(SPECGLOSS + "::test_any_material_comes_back_within_the_measured_bounds",)),
     # --- glass (issue 30, item 4): KHR_materials_transmission and _volume as thin glass under pbr ---
     Mutant("glass keeps its whole diffuse part", "shaders/brdf_pars.glsl",
            (("c_diff * (1.0 - f0) * D * (1.0 - u_transmission)", "c_diff * (1.0 - f0) * D"),),
