@@ -19,8 +19,14 @@ EXTENSIONS = {
     "EXT_mesh_gpu_instancing": ("implemented", "instanced nodes",
                                 "one object drawn instanced: one upload, one draw call"),
     "KHR_materials_pbrSpecularGlossiness": ("implemented", "specular-glossiness materials",
-                                            "diffuse as a base colour of metalness 0, specular as ks, "
-                                            "1 − glossiness as the roughness"),
+                                            "under illumination pbr converted to metallic-roughness per texel "
+                                            "(the exporters' and Babylon.js's conversion; diffuseTexture and "
+                                            "specularGlossinessTexture give a base colour and a metallic-roughness "
+                                            "picture), approximately: the round trip metal-rough → spec-gloss → "
+                                            "metal-rough is exact for plain metals and dielectrics, elsewhere f0 up "
+                                            "to 0.06 off (a dark metal comes back a black dielectric); under phong "
+                                            "diffuse as kd with its picture, specular as ks, 1 − glossiness as the "
+                                            "roughness"),
     "KHR_materials_clearcoat": ("ignored", "a clear coat", "the base layer alone"),
     "KHR_materials_sheen": ("ignored", "sheen", "no sheen"),
     "KHR_materials_transmission": ("implemented", "transmission",

@@ -1,5 +1,7 @@
-"""A glTF material in the classic model's keys (README's mapping table), with the picture, wrap modes and
-texture coordinates of its base colour texture (or its specular-glossiness diffuse texture). No GL, no trimesh.
+"""A glTF material in the classic model's keys (README's mapping table) and glTF's BRDF's, with the picture, wrap modes
+and texture coordinates of its base colour texture and its other pictures. A specular-glossiness material's
+pictures are converted to metallic-roughness for pbr (``specgloss``), its diffuse picture kept for phong. No GL,
+no trimesh.
 
 The numbers are those ``materials.pbr_keys`` gave trimesh's reading of the
 same file, the base colour factor kept in 8 bits as trimesh kept it, so a file
