@@ -107,6 +107,8 @@ class Scene:
         maps = obj.material_maps
         if not isinstance(maps, MaterialMaps) or maps.textures is None:
             return obj
+        if not (isinstance(maps.textures, tuple) and len(maps.textures) == 2):
+            raise SceneError(f"{self.source}: material_maps.textures: expected (phong's texture, pbr's texture)")
         material = obj.material if obj.material is not None else self.material
         wanted = maps.textures[getattr(material, "illumination", None) == "pbr"]
         return obj if wanted is obj.texture else dataclasses.replace(obj, texture=wanted)

@@ -44,8 +44,13 @@ def to_metal_rough(diffuse, specular, glossiness) -> tuple[np.ndarray, np.ndarra
     """(base colour (..., 3), metallic (...), roughness (...)) of linear diffuse (..., 3), specular (..., 3)
     and glossiness (...), all in [0, 1]."""
     # float32 pictures stay float32 (numbers and lists are float64)
-    diffuse, specular, glossiness = (np.clip(_floats(a), 0.0, 1.0) for a in (diffuse, specular, glossiness))
-    one_minus = 1.0 - specular.max(axis=-1)
+    return _converted(*(np.clip(_floats(a), 0.0, 1.0) for a in (diffuse, specular, glossiness)))
+
+
+def _converted(diffuse, specular, glossiness):
+    """``to_metal_rough`` of values already in [0, 1]."""
+    # np.maximum of the channels, not max(axis=-1): numpy's reduction over a last axis of 3 is several times slower
+    one_minus = 1.0 - np.maximum(np.maximum(specular[..., 0], specular[..., 1]), specular[..., 2])
     metallic = solve_metallic(perceived_brightness(diffuse), perceived_brightness(specular), one_minus)
     m = metallic[..., None]
     from_diffuse = diffuse * (one_minus[..., None] / (1.0 - DIELECTRIC_F0) / np.maximum(1.0 - m, _EPSILON))
@@ -75,16 +80,16 @@ def converted_pictures(diffuse_factor, specular_factor, glossiness_factor, diffu
     Two pictures of different sizes are resampled to the larger; one may be None (its factor alone)."""
     shapes = [p.shape[:2] for p in (diffuse, specular) if p is not None]
     size = (max(s[0] for s in shapes), max(s[1] for s in shapes))
-    d = np.broadcast_to(np.asarray(diffuse_factor, dtype=np.float32)[:3], (*size, 3))
-    s = np.broadcast_to(np.asarray(specular_factor, dtype=np.float32)[:3], (*size, 3))
-    g = np.full(size, glossiness_factor, dtype=np.float32)
+    d = np.broadcast_to(np.clip(np.asarray(diffuse_factor, dtype=np.float32)[:3], 0, 1), (*size, 3))
+    s = np.broadcast_to(np.clip(np.asarray(specular_factor, dtype=np.float32)[:3], 0, 1), (*size, 3))
+    g = np.full(size, min(max(float(glossiness_factor), 0.0), 1.0), dtype=np.float32)
     if diffuse is not None:
         d = d * _LINEAR[_resized(diffuse, size)]
     if specular is not None:
         s = s * _LINEAR[_resized(specular, size)]
         if glossiness is not None:
             g = g * (_resized(glossiness, size) / np.float32(255.0))
-    base, metallic, roughness = to_metal_rough(d, s, g)
+    base, metallic, roughness = _converted(d, s, g)  # in [0, 1]: the factors are, and so are texels
     alpha = None if diffuse_alpha is None or diffuse is None else _resized(diffuse_alpha, size)
     mr = np.stack([np.zeros(size, dtype=np.uint8), _eight_bits(roughness), _eight_bits(metallic)], axis=-1)
     return _CODES[(base * np.float32(65535.0) + np.float32(0.5)).astype(np.uint16)], alpha, mr
