@@ -169,8 +169,9 @@ def test_a_spec_gloss_file_renders_as_its_metal_rough_twin(tmp_path, renderer, s
 
 def test_the_metal_half_is_read_per_texel(tmp_path, renderer):
     # Under a white ambient light (Phong) a metal shows its base colour's hue, the plastic its own: a picture
-    # averaged into one value a material, or a specular picture left unread (a black diffuse: the metal black),
-    # shows neither. The pixels: u ≈ 0.33 and u ≈ 0.67 on the equator.
+    # averaged into one value a material shows one colour on both halves, a specular picture left unread (the
+    # factor's white specular everywhere) a white metal, the old classic-only mapping (black diffuse) a black
+    # one. The pixels: u ≈ 0.33 and u ≈ 0.67 on the equator.
     _, sg = twin_files(tmp_path)
     frame = renderer.render(_scene(sg).replace(lights=(AmbientLight(1.0),)), "phong")
     metal, plastic = decode(frame[48, 30, :3] / 1.0), decode(frame[48, 66, :3] / 1.0)
