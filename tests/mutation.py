@@ -687,7 +687,7 @@ MUTANTS = (
     Mutant("explain's occlusion left off the ambient term", "shadeview/lesson/explain.py",
            (("        amb_d, amb_s = amb_d * occlusion, amb_s * occlusion", "        pass"),),
            tests=("tests/test_explain_texels.py",)),
-    Mutant("explain's Gouraud reads the pictures at the point, not each corner", "shadeview/lesson/explain.py",
+    Mutant("explain's Gouraud reads the pictures at the point, not each corner", "shadeview/lesson/texels.py",
            (('"gouraud": np.eye(3)', '"gouraud": np.tile(point.barycentric, (3, 1))'),),
            tests=("tests/test_explain_texels.py",)),
 )

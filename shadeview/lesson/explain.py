@@ -26,6 +26,7 @@ import numpy as np
 from shadeview.core import srgb
 from shadeview.lesson.givens import _plain, _v, input_lines, scene_inputs
 from shadeview.lesson.illumination import ambient_term, exposed, light_terms, pbr_ambient, towards_eye
+from shadeview.lesson.texels import texel_materials
 from shadeview.model.mesh import transformed_tangents
 from shadeview.model.scene import AmbientLight, Scene
 from shadeview.model.shading_models import LABELS, NAMES
@@ -139,7 +140,7 @@ def explain(scene: Scene, point: SurfacePoint, shading: str | None = None, sampl
     ambient = ambient_term(material, scene.lights)
     eye = np.asarray(scene.camera.eye, dtype=np.float64)
     b = point.barycentric
-    texels = _texel_materials(obj, point, material)
+    texels = texel_materials(obj, point, material)
     if texels is not None:
         notes.append(texels[shading][1])
     models = {}
@@ -169,53 +170,6 @@ def explain(scene: Scene, point: SurfacePoint, shading: str | None = None, sampl
         notes.append(f"blended (opacity {material.alpha:g}): the pixel mixes this surface with what lies behind it")
     return Explanation(point, obj.name, shading, models, scene.srgb, material.unlit, notes, obj.normal_map is not None,
                        scene_inputs(scene, material, color, emission))
-
-
-class TexelMaterial:
-    """A pbr material whose metallic, roughness and occlusion a picture gives at the point each shading model
-    reads it (one value, or one a corner in Gouraud); the rest is the material's own."""
-
-    def __init__(self, material, **values):
-        self._material = material
-        self.__dict__.update(values)
-
-    def __getattr__(self, name):
-        return getattr(self._material, name)
-
-
-def _texel_materials(obj, point: SurfacePoint, material) -> dict | None:
-    """{model: (TexelMaterial, note)} where a pbr object has glTF's metallic-roughness or occlusion picture:
-    read as the shader reads them (material_maps_pars.glsl), bilinearly at level 0 and as stored, at the facet
-    centroid's coordinates in flat, at each corner's in Gouraud, at the point's in Phong; else None."""
-    maps = getattr(obj, "material_maps", None)
-    if not maps or material.illumination != "pbr" or material.unlit:
-        return None
-    mesh = obj.mesh
-    corners = {}
-    for uv_set, uvs in ((0, mesh.uvs), (1, mesh.uvs2)):
-        if uvs is not None:
-            corners[uv_set] = uvs[point.vertices].astype(np.float64)
-    weights = {"flat": np.full(3, 1.0 / 3.0), "gouraud": np.eye(3), "phong": point.barycentric}
-    out = {}
-    for name, w in weights.items():
-        values, said = {}, []
-        if maps.metallic_roughness is not None and maps.metallic_roughness.uv_set in corners:
-            t = maps.metallic_roughness
-            mr = sample(t, w @ corners[t.uv_set], decode=False)
-            values["metallic"] = float(material.metallic) * mr[..., 2]
-            values["roughness"] = float(material.roughness) * mr[..., 1]
-            said.append(f"metallic {_v(values['metallic'], 4)}, roughness {_v(values['roughness'], 4)} (the "
-                        "metallic-roughness texel's B and G times the factors)")
-        if maps.occlusion is not None and maps.occlusion.uv_set in corners:
-            t = maps.occlusion
-            r = sample(t, w @ corners[t.uv_set], decode=False)[..., 0]
-            values["occlusion"] = 1.0 + float(maps.occlusion_strength) * (r - 1.0)
-            said.append(f"occlusion {_v(values['occlusion'], 4)} of the ambient term")
-        where = {"flat": "at the facet centroid's uv", "gouraud": "at each corner's uv",
-                 "phong": "at the point's uv"}[name]
-        out[name] = (TexelMaterial(material, **values), "material pictures " + where + ", bilinear at level 0: "
-                     + "; ".join(said))
-    return out
 
 
 def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> ModelReport:

@@ -1,0 +1,58 @@
+"""glTF's material pictures at the point each shading model reads them, for the pixel inspector: the
+metallic-roughness and occlusion pictures under illumination "pbr", read on the host as the shaders read them
+(material_maps_pars.glsl). No GL."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shadeview.lesson.givens import _v
+from shadeview.model.surface_point import SurfacePoint
+from shadeview.model.texture import sample
+
+
+class TexelMaterial:
+    """A pbr material whose metallic, roughness and occlusion a picture gives at the point each shading model
+    reads it (one value, or one a corner in Gouraud); the rest is the material's own."""
+
+    def __init__(self, material, **values):
+        self._material = material
+        self.__dict__.update(values)
+
+    def __getattr__(self, name):
+        return getattr(self._material, name)
+
+
+def texel_materials(obj, point: SurfacePoint, material) -> dict | None:
+    """{model: (TexelMaterial, note)} where a pbr object has glTF's metallic-roughness or occlusion picture:
+    read as the shader reads them (material_maps_pars.glsl), bilinearly at level 0 and as stored, at the facet
+    centroid's coordinates in flat, at each corner's in Gouraud, at the point's in Phong; else None."""
+    maps = getattr(obj, "material_maps", None)
+    if not maps or material.illumination != "pbr" or material.unlit:
+        return None
+    mesh = obj.mesh
+    corners = {}
+    for uv_set, uvs in ((0, mesh.uvs), (1, mesh.uvs2)):
+        if uvs is not None:
+            corners[uv_set] = uvs[point.vertices].astype(np.float64)
+    weights = {"flat": np.full(3, 1.0 / 3.0), "gouraud": np.eye(3), "phong": point.barycentric}
+    out = {}
+    for name, w in weights.items():
+        values, said = {}, []
+        if maps.metallic_roughness is not None and maps.metallic_roughness.uv_set in corners:
+            t = maps.metallic_roughness
+            mr = sample(t, w @ corners[t.uv_set], decode=False)
+            values["metallic"] = float(material.metallic) * mr[..., 2]
+            values["roughness"] = float(material.roughness) * mr[..., 1]
+            said.append(f"metallic {_v(values['metallic'], 4)}, roughness {_v(values['roughness'], 4)} (the "
+                        "metallic-roughness texel's B and G times the factors)")
+        if maps.occlusion is not None and maps.occlusion.uv_set in corners:
+            t = maps.occlusion
+            r = sample(t, w @ corners[t.uv_set], decode=False)[..., 0]
+            values["occlusion"] = 1.0 + float(maps.occlusion_strength) * (r - 1.0)
+            said.append(f"occlusion {_v(values['occlusion'], 4)} of the ambient term")
+        where = {"flat": "at the facet centroid's uv", "gouraud": "at each corner's uv",
+                 "phong": "at the point's uv"}[name]
+        out[name] = (TexelMaterial(material, **values), "material pictures " + where + ", bilinear at level 0: "
+                     + "; ".join(said))
+    return out
