@@ -160,3 +160,31 @@ vec3 pbr_combine(vec3 C, vec3 D, vec3 S, vec3 B) {
 #endif
 }
 #endif
+
+#if ILLUMINATION != 2 && HAS_MR_MAP
+// The classic mapping of glTF's metallic-roughness (loaders/materials.py's pbr_keys) per texel, where the
+// picture is read (material_maps_pars.glsl): with m and r the factors times the texel's B and G,
+// kd = b(1 - m), ks = 0.04(1 - m) + b m, n = Blinn's 2/alpha^2 - 2 at alpha = r^2, a quarter of it, in
+// [1, 1e4]; ka = b stays the host's (u_ambient). The Phong formula then reads these where it reads the
+// uniforms (the macros below, after lights_pars.glsl declared them), its body unchanged.
+uniform vec3 u_base_color;
+uniform float u_metallic;
+uniform float u_roughness;
+vec3 classic_kd = vec3(0.0);
+vec3 classic_ks = vec3(0.0);
+float classic_shininess = 1.0;
+void classic_set_texel(float metallic, float roughness) {
+    float m = clamp(u_metallic * metallic, 0.0, 1.0);
+    float r = clamp(u_roughness * roughness, 0.0, 1.0);
+    classic_kd = u_base_color * (1.0 - m);
+    classic_ks = vec3(0.04 * (1.0 - m)) + u_base_color * m;
+    float r2 = r * r;
+    classic_shininess = clamp((2.0 / max(r2 * r2, 1e-8) - 2.0) / 4.0, 1.0, 1e4);
+}
+#define u_kd classic_kd
+#define u_ks classic_ks
+#define u_shininess classic_shininess
+#endif
+#if ILLUMINATION != 2 && HAS_OCCLUSION_MAP
+float classic_occlusion = 1.0;  // what multiplies ka*Ia (illumination_pars.glsl), glTF's occlusion
+#endif

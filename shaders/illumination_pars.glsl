@@ -133,7 +133,9 @@ vec3 towards(vec3 Q, vec3 P, out float d) {
 void illuminate_parts(vec3 P, vec3 N, out vec3 D, out vec3 S) {
     D = vec3(0.0);
     S = vec3(0.0);
-#if HAS_AMBIENT && ILLUMINATION != 2
+#if HAS_AMBIENT && ILLUMINATION != 2 && HAS_OCCLUSION_MAP
+    D += u_ambient * classic_occlusion;  // occlusion dims the ambient term alone
+#elif HAS_AMBIENT && ILLUMINATION != 2
     D += u_ambient;
 #endif
 #if HAS_SPECULAR || ILLUMINATION == 2

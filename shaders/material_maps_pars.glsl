@@ -1,6 +1,8 @@
 // glTF's material pictures read per texel as data (half floats, never sRGB-decoded): the
 // metallicRoughnessTexture (B the metallic, G the roughness, which brdf_pars.glsl's factors multiply) and
-// the occlusionTexture (R; the ambient light is multiplied by 1 + strength*(R - 1)). Read where the shading
+// the occlusionTexture (R; the ambient light is multiplied by 1 + strength*(R - 1)), under glTF's BRDF
+// (ILLUMINATION 2) and under the classic mapping of its factors (phong, blinn: brdf_pars.glsl's
+// classic_set_texel). Read where the shading
 // model evaluates: per pixel in Phong (texture(), the GL's own mip level), and in the vertex stage of
 // Gouraud (at the vertex's UV) and flat (at the facet centroid's UV), with textureLod at level 0, since
 // a vertex stage has no derivatives to pick a level from. Reads HAS_MR_MAP, HAS_OCCLUSION_MAP, MR_MAP_UV2
@@ -10,7 +12,7 @@
 #include "color_pars.glsl"
 #include "brdf_pars.glsl"
 
-#if ILLUMINATION == 2 && (HAS_MR_MAP || HAS_OCCLUSION_MAP)
+#if HAS_MR_MAP || HAS_OCCLUSION_MAP
 #define MATERIAL_MAPS 1
 #ifdef VERTEX_SHADER
 #define MATERIAL_TEXEL(s, uv) textureLod(s, uv, 0.0)
@@ -28,11 +30,19 @@ uniform float u_occlusion_strength;
 void read_material_maps(vec2 uv, vec2 uv2) {
 #if HAS_MR_MAP
     vec4 mr = MATERIAL_TEXEL(u_mr_map, MR_MAP_UV2 != 0 ? uv2 : uv);
+#if ILLUMINATION == 2
     pbr_set_texel(mr.b, mr.g);
+#else
+    classic_set_texel(mr.b, mr.g);  // the classic mapping's kd, ks and n at this texel (brdf_pars.glsl)
+#endif
 #endif
 #if HAS_OCCLUSION_MAP
     float ao = MATERIAL_TEXEL(u_occlusion_map, OCCLUSION_MAP_UV2 != 0 ? uv2 : uv).r;
+#if ILLUMINATION == 2
     pbr_occlusion = 1.0 + u_occlusion_strength * (ao - 1.0);
+#else
+    classic_occlusion = 1.0 + u_occlusion_strength * (ao - 1.0);
+#endif
 #endif
 }
 // The call with the coordinates the program has: a_uv2 / v_uv2 exist only where some picture reads them.

@@ -690,6 +690,17 @@ MUTANTS = (
     Mutant("explain's Gouraud reads the pictures at the point, not each corner", "shadeview/lesson/texels.py",
            (('"gouraud": np.eye(3)', '"gouraud": np.tile(point.barycentric, (3, 1))'),),
            tests=("tests/test_explain_texels.py",)),
+    # The classic mapping per texel (issue 30, item 2): glTF's pictures under phong and blinn.
+    Mutant("the classic mapping's ks per texel without the metal's base colour", "shaders/brdf_pars.glsl",
+           (("    classic_ks = vec3(0.04 * (1.0 - m)) + u_base_color * m;", "    classic_ks = vec3(0.04 * (1.0 - m)) + m;"),),
+           tests=("tests/test_classic_texels.py",)),
+    Mutant("the classic mapping's occlusion picture ignored", "shaders/illumination_pars.glsl",
+           (("    D += u_ambient * classic_occlusion;", "    D += u_ambient;"),),
+           tests=("tests/test_classic_texels.py",)),
+    Mutant("glTF's pictures read under pbr alone", "shadeview/gpu/variants.py",
+           (("    maps = obj.material_maps if illumination == 2 or classic else None",
+             "    maps = obj.material_maps if illumination == 2 else None"),),
+           tests=("tests/test_classic_texels.py",)),
 )
 
 

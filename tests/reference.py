@@ -247,7 +247,7 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
     if getattr(material, "unlit", False):
         return np.broadcast_to(kd, P.shape).copy(), np.zeros(P.shape)
     model = getattr(material, "illumination", "phong")
-    n = float(material.shininess)
+    n = np.asarray(material.shininess, float)  # one a point where glTF's picture is read per texel
     I = np.zeros(P.shape)
     S = np.zeros(P.shape)
     B = np.zeros(P.shape)  # pbr's third sum
@@ -263,7 +263,7 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
             I, S, B = I + E_[..., None] * Ip, S + A_[..., None] * Ip, B + B_[..., None] * Ip
             continue
         if light.type == "ambient":
-            I = I + ka * Ip
+            I = I + ka * Ip * (1.0 if occlusion is None else np.asarray(occlusion, float)[..., None])
             continue
         if light.type == "directional":
             d = np.asarray(light.direction, float)
@@ -313,7 +313,7 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
         else:
             R = 2 * ndotl[..., None] * N - L
             rv = np.maximum(np.sum(R * V, axis=-1), 0)
-        spec = np.ones_like(rv) if n == 0 else rv**n
+        spec = np.where(n == 0, 1.0, rv**n)  # 0^0 = 1
         I = I + np.where(lit[..., None], f[..., None] * kd * Ip * np.maximum(ndotl, 0)[..., None], 0.0)
         S = S + np.where(lit[..., None], f[..., None] * ks * Ip * spec[..., None], 0.0)
     if model == "pbr":
@@ -620,8 +620,7 @@ def _shade_hits(scene, shading, parts, p, faces, normals, owner, offsets, uvs, f
             color = _surface_color(mesh, texture, faces[hit] - offsets[k], bary, managed(scene))
             bump = None if bumps[k][0] is None or shading != "phong" else (*bumps[k][:2], uvs)
             maps = _material_maps(scene)[k]
-            texel = (maps, uvs, uvs2) if maps and getattr(material, "illumination", "phong") == "pbr" \
-                and not getattr(material, "unlit", False) else None
+            texel = (maps, uvs, uvs2) if maps and not getattr(material, "unlit", False) else None
             # Other objects' pixels are dropped below: shading them as misses spares their shadow rays.
             shaded = _shade(p, faces, normals, np.where(mine, face, -1), bary, dirs, eye, material, scene, shading,
                             color, bump, _holes(parts, owner, faces, offsets), texel)
@@ -675,11 +674,23 @@ def texel_material(material, maps, uv, uv2):
         t = maps.metallic_roughness
         mr = sample_bilinear(t, uv2 if t.uv_set == 1 else uv, decode=False)
         values.update(metallic=float(material.metallic) * mr[..., 2], roughness=float(material.roughness) * mr[..., 1])
+        if getattr(material, "illumination", "phong") != "pbr":
+            values.update(_classic_texel(material, values["metallic"], values["roughness"]))
     if maps.occlusion is not None:
         t = maps.occlusion
         r = sample_bilinear(t, uv2 if t.uv_set == 1 else uv, decode=False)[..., 0]
         values["occlusion"] = 1.0 + float(maps.occlusion_strength) * (r - 1.0)
     return _Texel(material, **values)
+
+
+def _classic_texel(material, metallic, roughness):
+    """The classic model's kd, ks and n of glTF's factors at each texel, as the README's mapping table
+    derives them: kd = b·(1 − m), ks = 0.04·(1 − m) + b·m, n = (2/α² − 2)/4 at α = r², within [1, 10⁴]."""
+    b = np.asarray(material.base_color, float)
+    m = np.clip(metallic, 0.0, 1.0)[..., None]
+    r = np.clip(roughness, 0.0, 1.0)
+    alpha2 = np.maximum(r**4, 1e-8)
+    return {"kd": b * (1 - m), "ks": 0.04 * (1 - m) + b * m, "shininess": np.clip((2 / alpha2 - 2) / 4, 1.0, 1e4)}
 
 
 def bent_normals(N, p, uvs, faces, tri_index, bary, normal_map, scale):

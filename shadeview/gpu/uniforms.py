@@ -85,6 +85,14 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
         u["u_eye"] = eye - origin
         u["u_ks"] = np.array(m.ks)
         u["u_shininess"] = np.array(m.shininess)
+    if getattr(key, "mr_map", False) and getattr(key, "illumination", 0) != 2 and key.num_dir + key.num_point + \
+            key.num_spot:
+        # the classic mapping per texel (brdf_pars.glsl's classic_set_texel): kd and ks from b and m, n from
+        # r, in place of the material's own
+        for name in ("u_kd", "u_ks", "u_shininess"):
+            u.pop(name, None)
+        u.update({k: v for k, v in pbr_uniforms(m).items() if k in ("u_base_color", "u_metallic")
+                  or (k == "u_roughness" and key.specular)})
     att = key.att_constant or key.att_linear or key.att_quadratic
     _, dirs, points, spots = lights_by_type(scene.lights)
     if dirs:

@@ -212,7 +212,9 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     spots = by.spot
     direct = len(by.direct)
     illumination = illumination_code(m, bool(direct), ambient)
-    maps = obj.material_maps if illumination == 2 else None
+    # glTF's pictures per texel under its BRDF, and under the classic mapping (phong, blinn) of its factors
+    classic = m.illumination in ("phong", "blinn") and not m.unlit
+    maps = obj.material_maps if illumination == 2 or classic else None
     mr = maps.metallic_roughness if maps is not None else None
     occlusion = maps.occlusion if maps is not None and ambient else None
     masks = [sum(1 << i for i, light in enumerate(kind) if light.shadows) for kind in (by.directional, by.point, by.spot)]

@@ -194,11 +194,16 @@ def _model(name, scene, material, P, N, eye, b, ambient, color, emission) -> Mod
         D, S = np.asarray(material.kd, dtype=np.float64), np.zeros(3)
         unclamped = emission + C * D
     else:
+        # glTF's occlusion picture dims ka·Ia alone (texels.py); Gouraud's corners' values weighed at the pixel
+        occlusion = np.asarray(getattr(material, "occlusion", 1.0), dtype=np.float64)
+        occlusion = float(b @ occlusion) if occlusion.ndim else float(occlusion)
+        if not pbr:
+            ambient = ambient * occlusion
         D, S = (amb_d.copy(), amb_s.copy()) if pbr else (ambient.copy(), np.zeros(3))
         for i, light in enumerate(scene.lights):
             if isinstance(light, AmbientLight):
                 share = (ambient * np.asarray(light.intensity) / np.where(total > 0, total, 1.0) if pbr
-                         else C * np.asarray(material.ka) * np.asarray(light.intensity))
+                         else C * np.asarray(material.ka) * np.asarray(light.intensity) * occlusion)
                 lights.append(LightReport(i, "ambient", tuple(light.intensity), None, None, contribution=share))
                 continue
             t = light_terms(light, P, N, V, material, surface if pbr else None)

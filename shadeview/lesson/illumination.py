@@ -99,7 +99,8 @@ def light_terms(light, P: np.ndarray, N: np.ndarray, V: np.ndarray, material: Ma
     N = np.asarray(N, dtype=np.float64)
     if material.illumination == "pbr" and not material.unlit:
         return _pbr_terms(light, P, N, V, material, color)
-    kd, ks, n = np.asarray(material.kd), np.asarray(material.ks), float(material.shininess)
+    kd, ks = np.asarray(material.kd), np.asarray(material.ks)
+    n = np.asarray(material.shininess, dtype=np.float64)  # one a point where a picture gives it (texels.py)
     L, f_att, f_spot = _incidence(light, P)
     ndotl = np.einsum("...k,...k->...", N, L)
     lit = ndotl > 0.0
@@ -111,7 +112,7 @@ def light_terms(light, P: np.ndarray, N: np.ndarray, V: np.ndarray, material: Ma
         R = 2.0 * ndotl[..., None] * N - L
         rdotv = np.einsum("...k,...k->...", R, V)
     rv = np.maximum(rdotv, 0.0)
-    lobe = np.ones_like(rv) if n == 0.0 else rv**n  # 0^0 = 1
+    lobe = np.where(n == 0.0, 1.0, rv**n)  # 0^0 = 1
     Ip = np.asarray(light.intensity, dtype=np.float64)
     diffuse = kd * Ip * np.maximum(ndotl, 0.0)[..., None]
     specular = np.where(lit[..., None], ks * Ip * lobe[..., None], 0.0)

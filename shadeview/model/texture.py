@@ -84,7 +84,8 @@ class MaterialMaps:
     evaluates (per pixel in Phong, per vertex in Gouraud, per facet centroid in flat): the
     metallicRoughnessTexture (B the metallic, G the roughness, each times the material's factor) and the
     occlusionTexture (R; the ambient term is multiplied by 1 + strength·(R − 1), glTF's definition). Read by
-    illumination "pbr".
+    illumination "pbr", and by the classic mapping of glTF's factors under "phong" and "blinn" (kd, ks and n
+    per texel: brdf_pars.glsl's classic_set_texel).
 
     ``textures``, where set, is (the texture phong and blinn read, the one pbr reads): a specular-glossiness
     material's diffuse picture and the base colour converted from it per texel. ``Scene`` gives the object

@@ -171,7 +171,8 @@ def pbr_keys(base, metal: float, rough: float, packed=None) -> dict:
     at normal incidence: white 0.04 for a dielectric, b for a metal). The roughness r gives
     the shininess of the Phong lobe matching Blinn's 2/α² − 2 with α = r², a quarter of it,
     in [1, 10⁴]. A metallicRoughnessTexture (``packed``, a PIL image or None) scales m and r
-    by its mean blue and green: the model has one ks and shininess a material, not one a texel.
+    by its mean blue and green: the material's own keys, one a material; where a glTF object
+    carries the picture (MaterialMaps) the shaders apply this mapping at each texel instead.
     """
     base = np.asarray(base, dtype=np.float64)
     if packed is not None:
