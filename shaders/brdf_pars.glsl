@@ -48,6 +48,25 @@ uniform float u_f0;  // a dielectric's, from its ior
 #endif
 #if TRANSMISSION
 uniform float u_transmission;  // KHR_materials_transmission's factor t
+#if HAS_TRANSMISSION_MAP
+// A transmission picture (material_maps_pars.glsl) makes t per texel, as a metallic-roughness picture makes the
+// metallic (below): pbr_combine and transmit read pbr_transmission, the factor times the texel's R.
+float pbr_transmission = 0.0;
+void pbr_set_transmission(float r) {
+    pbr_transmission = u_transmission * r;
+}
+#define u_transmission pbr_transmission
+#endif
+#if HAS_THICKNESS_MAP
+// A thickness picture: the volume's thickness per texel, thicknessFactor times its G, in units of the
+// attenuation distance (u_thickness is thicknessFactor / attenuationDistance, 0 at glTF's infinite distance),
+// which transmission_frag.glsl's tint raises the attenuation colour to.
+uniform float u_thickness;
+float pbr_thickness = 0.0;
+void pbr_set_thickness(float g) {
+    pbr_thickness = u_thickness * g;
+}
+#endif
 #endif
 // A metallic-roughness picture (HAS_MR_MAP) makes the roughness vary per texel: the table is then read whole.
 #ifndef PBR_ROUGHNESS_PER_PIXEL

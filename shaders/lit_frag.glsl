@@ -10,6 +10,12 @@
 #include "brdf_pars.glsl"
 
 vec3 lit_intensity() {
+#if ILLUMINATION == 2 && TRANSMISSION && HAS_TRANSMISSION_MAP
+    pbr_transmission = v_pbr_transmission;
+#endif
+#if ILLUMINATION == 2 && TRANSMISSION && HAS_THICKNESS_MAP
+    pbr_thickness = v_pbr_thickness;
+#endif
 #if HAS_COLOR
 #if TWO_SIDED
     vec3 D = gl_FrontFacing ? v_diffuse : v_diffuse_back;

@@ -43,3 +43,11 @@ LIT_INTERPOLATION LIT_DIRECTION vec3 v_intensity;
 LIT_INTERPOLATION LIT_DIRECTION vec3 v_intensity_back;
 #endif
 #endif
+// Thin glass's t and thickness read in the vertex stage (material_maps_pars.glsl), which transmit (and, with
+// a surface colour, pbr_combine) read in the fragment, with or without a surface colour.
+#if ILLUMINATION == 2 && TRANSMISSION && HAS_TRANSMISSION_MAP
+LIT_INTERPOLATION LIT_DIRECTION float v_pbr_transmission;
+#endif
+#if ILLUMINATION == 2 && TRANSMISSION && HAS_THICKNESS_MAP
+LIT_INTERPOLATION LIT_DIRECTION float v_pbr_thickness;
+#endif

@@ -7,6 +7,12 @@
 #include "lit_pars.glsl"
 
 void light_vertex(vec3 P, vec3 N) {
+#if ILLUMINATION == 2 && TRANSMISSION && HAS_TRANSMISSION_MAP
+    v_pbr_transmission = pbr_transmission;
+#endif
+#if ILLUMINATION == 2 && TRANSMISSION && HAS_THICKNESS_MAP
+    v_pbr_thickness = pbr_thickness;
+#endif
 #if HAS_COLOR
     vec3 D, S;
     illuminate_parts(P, N, D, S);

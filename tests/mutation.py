@@ -48,6 +48,7 @@ SOAK = "tests/test_soak.py::test_nothing_grows_while_serve_is_kept_busy"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 ILLUM = "tests/test_illumination.py"  # the illumination models' mutants (issue 30, item 1)
 GLASS = "tests/test_glass.py"  # thin glass's mutants (issue 30, item 4)
+GLASS_PICTURES = "tests/test_glass_pictures.py"  # its thickness and transmission pictures per texel
 
 
 @dataclass(frozen=True)
@@ -649,6 +650,14 @@ MUTANTS = (
            (('if keys["transmission"] > 0 and not self._warned_glass:',
              'if keys["transmission"] > 1 and not self._warned_glass:'),),
            tests=(GLASS + "::test_the_glass_keys_come_from_the_file_with_one_warning",)),
+    # --- glass's thickness and transmission pictures read per texel (KHR_materials_volume's thicknessTexture,
+    # KHR_materials_transmission's transmissionTexture): the wrong channel, and the thickness picture not read ---
+    Mutant("glass's thickness read from its picture's red", "shaders/material_maps_pars.glsl",
+           (("THICKNESS_MAP_UV2 != 0 ? uv2 : uv).g);", "THICKNESS_MAP_UV2 != 0 ? uv2 : uv).r);"),),
+           tests=(GLASS_PICTURES + "::test_a_thickness_picture_tints_only_where_it_is_thick",)),
+    Mutant("glass's thickness picture not read (the factor's tint everywhere)", "shadeview/gpu/variants.py",
+           (("        thickness_map=thick is not None,", "        thickness_map=False,"),),
+           tests=(GLASS_PICTURES + "::test_a_thickness_picture_tints_only_where_it_is_thick",)),
     # The soak (issue 31, item 6): a cache that keeps everything, one that forgets without releasing, and the
     # two leaks the soak found.
     Mutant("soak: the texture cache keeps every picture", "shadeview/gpu/resources.py",

@@ -139,8 +139,9 @@ def combine(material, C, parts):
         * float(getattr(material, "specular", 1.0))
     c_diff = base * (1 - m)
     f0 = f0d * (1 - m) + base * m
-    # thin glass keeps 1 − t of the diffuse part, the specular whole (its layer lets t·c_diff·T through)
-    keep = 1.0 - float(getattr(material, "transmission", 0.0))
+    # thin glass keeps 1 − t of the diffuse part, the specular whole (its layer lets t·c_diff·T through); t per
+    # texel where a transmission picture is read
+    keep = 1.0 - np.asarray(getattr(material, "transmission", 0.0), float)[..., None]
     return c_diff * (1 - f0) * D * keep + f0 * S + B
 
 
@@ -467,7 +468,8 @@ def render_reference(scene, shading, width=None, height=None, clamp=True):
         opacity = _opacity(parts[k], faces[np.maximum(fk, 0)] - offsets[k], bk)
         if getattr(parts[k][1], "alpha_mode", "opaque") != "blend":
             opacity = np.ones_like(opacity)
-        through = _let_through(scene, parts[k], faces[np.maximum(fk, 0)] - offsets[k], bk)
+        through = _let_through(scene, parts[k], faces[np.maximum(fk, 0)] - offsets[k], bk, shading,
+                               _material_maps(scene)[k])
         layers.append((np.where(seen, tk, -np.inf), shade(fk, bk), np.where(seen, opacity, 0.0), fk, through))
     if layers:
         ts = np.stack([x[0] for x in layers])
@@ -557,10 +559,11 @@ def _glass(material) -> bool:
             and float(getattr(material, "transmission", 0.0)) > 0.0)
 
 
-def _let_through(scene, part, tri, bary):
+def _let_through(scene, part, tri, bary, shading="phong", maps=None):
     """What thin glass lets through of what is behind, per pixel and channel: t·c_diff·T, c_diff =
     base_color·C·(1 − metallic), T = attenuation_color^(thickness/attenuation_distance) (1 at distance 0);
-    0 for any other part."""
+    0 for any other part. ``maps``: the part's MaterialMaps, whose transmission (R) and thickness (G) pictures
+    make t and the thickness per texel, read where ``shading`` evaluates (``_glass_texels``)."""
     mesh, material, texture = part
     if not _glass(material):
         return np.zeros((*bary.shape[:-1], 3))
@@ -569,8 +572,39 @@ def _let_through(scene, part, tri, bary):
     T = np.ones(3)
     if material.attenuation_distance > 0 and material.thickness > 0:
         T = np.asarray(material.attenuation_color, float) ** (material.thickness / material.attenuation_distance)
-    through = material.transmission * np.asarray(material.base_color, float) * C * (1 - material.metallic) * T
+    t = float(material.transmission)
+    if maps and (maps.transmission is not None or maps.thickness is not None):
+        texels = _glass_texels(material, maps, mesh, np.clip(tri, 0, len(mesh.positions) - 1), bary, shading)
+        t = np.asarray(texels.transmission, float)[..., None]
+        if getattr(texels, "depth", None) is not None:
+            T = volume_tint_at(material, texels.depth)
+    through = t * np.asarray(material.base_color, float) * C * (1 - material.metallic) * T
     return np.broadcast_to(through, (*bary.shape[:-1], 3))
+
+
+def volume_tint_at(material, depth):
+    """T = attenuation_color^depth per point (.., 3), depth = thickness·G/attenuation_distance: 1 where the
+    depth is 0 whatever the colour, 0 where a channel is 0 < depth (numpy's 0**0 = 1 and 0**x = 0)."""
+    return np.asarray(material.attenuation_color, float) ** np.asarray(depth, float)[..., None]
+
+
+def _glass_texels(material, maps, mesh, tri, bary, shading):
+    """Thin glass's t and depth (a ``_Texel``) at each pixel of one part, read where the model evaluates: at
+    the facet's centroid (flat), at each vertex and interpolated as the GL interpolates the varyings
+    (Gouraud), at the pixel's own texture coordinates (Phong)."""
+    uvs = mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.positions), 2))
+    uvs2 = getattr(mesh, "uvs2", None)
+    uvs2 = uvs2 if uvs2 is not None else uvs
+    if shading == "flat":
+        texels = texel_material(material, maps, uvs[tri].mean(axis=-2), uvs2[tri].mean(axis=-2))
+        return texels
+    if shading == "gouraud":
+        at = texel_material(material, maps, uvs, uvs2)
+        values = {name: np.einsum("hwk,hwk->hw", bary, np.asarray(getattr(at, name), float)[tri])
+                  for name in ("transmission", "depth") if np.ndim(getattr(at, name, None)) == 1}
+        return _Texel(material, **values)
+    return texel_material(material, maps, np.einsum("hwk,hwkc->hwc", bary, uvs[tri]),
+                          np.einsum("hwk,hwkc->hwc", bary, uvs2[tri]))
 
 
 def _opacity(part, tri, bary):
@@ -679,6 +713,18 @@ def texel_material(material, maps, uv, uv2):
         t = maps.occlusion
         r = sample_bilinear(t, uv2 if t.uv_set == 1 else uv, decode=False)[..., 0]
         values["occlusion"] = 1.0 + float(maps.occlusion_strength) * (r - 1.0)
+    # Thin glass's, where the material transmits as the GL draws it (a cut-out's glass stays opaque): t = factor·R,
+    # and the depth thickness·G/attenuation_distance that T raises the attenuation colour to (only where it tints).
+    glass = _glass(material) and getattr(material, "alpha_mode", "opaque") != "mask"
+    if glass and getattr(maps, "transmission", None) is not None:
+        t = maps.transmission
+        values["transmission"] = float(material.transmission) * sample_bilinear(
+            t, uv2 if t.uv_set == 1 else uv, decode=False)[..., 0]
+    if glass and getattr(maps, "thickness", None) is not None and material.attenuation_distance > 0 \
+            and material.thickness > 0:
+        t = maps.thickness
+        g = sample_bilinear(t, uv2 if t.uv_set == 1 else uv, decode=False)[..., 1]
+        values["depth"] = float(material.thickness) * g / float(material.attenuation_distance)
     return _Texel(material, **values)
 
 
@@ -782,14 +828,17 @@ def _shade(p, faces, vertex_normals, face, bary, dirs, eye, mat, scene, shading,
     lit = mat  # the material the sums are evaluated with; ``mat`` combines them
     if texel is not None:
         maps, uvs, uvs2 = texel
+        # the metallic and thin glass's t travel from where they are read to where the sums are combined
+        carried = ("metallic", "transmission")
         if shading == "flat":  # at the centroid: its UVs the corners' mean (affine across the facet)
             lit = texel_material(mat, maps, uvs[faces].mean(axis=1), uvs2[faces].mean(axis=1))
-            metal = np.asarray(lit.metallic, float)
-            mat = _Texel(mat, metallic=metal[hit] if metal.ndim else metal)
+            values = {name: np.asarray(getattr(lit, name, 0.0), float) for name in carried}
+            mat = _Texel(mat, **{name: v[hit] if v.ndim else v for name, v in values.items()})
         elif shading == "gouraud":  # at each vertex; the metallic interpolated as the GL does
             lit = texel_material(mat, maps, uvs, uvs2)
-            metal = np.asarray(lit.metallic, float)
-            mat = _Texel(mat, metallic=np.einsum("hwk,hwk->hw", bary, metal[tri]) if metal.ndim else metal)
+            values = {name: np.asarray(getattr(lit, name, 0.0), float) for name in carried}
+            mat = _Texel(mat, **{name: np.einsum("hwk,hwk->hw", bary, v[tri]) if v.ndim else v
+                                 for name, v in values.items()})
         else:
             lit = mat = texel_material(mat, maps, np.einsum("hwk,hwkc->hwc", bary, uvs[tri]),
                                        np.einsum("hwk,hwkc->hwc", bary, uvs2[tri]))

@@ -48,7 +48,8 @@ class DrawList:
             glow = obj.emission_map if getattr(key, "emission_map", False) else None
             if obj.instances is not None and not getattr(key, "instanced", False):
                 raise ShadeviewError(f"technique {technique.name} draws no instances")
-            maps = obj.material_maps if getattr(key, "mr_map", False) or getattr(key, "occlusion_map", False) else None
+            maps = obj.material_maps if any(getattr(key, bit, False) for bit in (
+                "mr_map", "occlusion_map", "transmission_map", "thickness_map")) else None
             group = (key, scene.material_of(obj), obj.texture, bump, glow, maps)
             if (blends(scene.material_of(obj)) or getattr(key, "transmission", False)) and mask is None:
                 blended.append((float(np.linalg.norm(obj.extent.center - eye)), group, gpu, obj))

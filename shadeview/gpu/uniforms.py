@@ -22,6 +22,7 @@ from shadeview.model.scene import Material, Scene, lights_by_type
 TEXTURE_UNIT, NORMAL_MAP_UNIT, EMISSION_MAP_UNIT, SHADOW_MAP_UNIT = 0, 1, 2, 3
 BRDF_ALBEDO_UNIT = 4  # glTF's BRDF's directional albedo (core/brdf_albedo.py), the same for every object
 MR_MAP_UNIT, OCCLUSION_MAP_UNIT = 5, 6  # glTF's metallic-roughness and occlusion pictures (MaterialMaps)
+TRANSMISSION_MAP_UNIT, THICKNESS_MAP_UNIT = 7, 8  # thin glass's (MaterialMaps.transmission, .thickness)
 # The names a caller asks a compiled program about: one that lacks them had them compiled out.
 OFFSET, SHADOW_MAP = "u_offset", "u_shadow_map"
 
@@ -68,7 +69,11 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
             u["u_f0"] = specular_f0(m)
         if getattr(key, "transmission", False):
             u["u_transmission"] = np.array(float(m.transmission))
-            u["u_volume_tint"] = np.array(volume_tint(m), dtype=np.float64)
+            if getattr(key, "thickness_map", False):  # T per texel (transmission_frag.glsl)
+                u["u_attenuation_color"] = np.array(m.attenuation_color, dtype=np.float64)
+                u["u_thickness"] = np.array(float(m.thickness) / float(m.attenuation_distance))
+            else:
+                u["u_volume_tint"] = np.array(volume_tint(m), dtype=np.float64)
         u["u_eye"] = eye - origin
         if key.ambient:  # glTF's BRDF has no ka: the table's albedo takes its place (brdf_pars.glsl)
             u["u_ambient"] = np.sum([l.intensity for l in lights_by_type(scene.lights).ambient], axis=0) * np.ones(3)
@@ -186,6 +191,12 @@ def bind_pictures(prog, textures, scene: Scene, shared: dict, texture, alpha: bo
             textures.texture(material_maps.occlusion, srgb=False).use(OCCLUSION_MAP_UNIT)
             prog.set_sampler("u_occlusion_map", OCCLUSION_MAP_UNIT)
             shared["u_occlusion_strength"] = np.array(float(material_maps.occlusion_strength))
+        if material_maps.transmission is not None and "u_transmission_map" in prog.uniforms:
+            textures.texture(material_maps.transmission, srgb=False).use(TRANSMISSION_MAP_UNIT)
+            prog.set_sampler("u_transmission_map", TRANSMISSION_MAP_UNIT)
+        if material_maps.thickness is not None and "u_thickness_map" in prog.uniforms:
+            textures.texture(material_maps.thickness, srgb=False).use(THICKNESS_MAP_UNIT)
+            prog.set_sampler("u_thickness_map", THICKNESS_MAP_UNIT)
     if "u_brdf_albedo" in prog.uniforms:
         textures.brdf_albedo().use(BRDF_ALBEDO_UNIT)
         prog.set_sampler("u_brdf_albedo", BRDF_ALBEDO_UNIT)

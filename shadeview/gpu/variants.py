@@ -92,6 +92,12 @@ class VariantKey:
     # Thin glass (transmission_frag.glsl): the diffuse part times 1 − t, what is behind times t·c_diff·T through
     # the dual-source second colour; off (and its define absent) for every material without transmission.
     transmission: bool = False
+    # Its pictures read per texel (material_maps_pars.glsl), only with transmission: the transmissionTexture
+    # (t = transmission·R) and the thicknessTexture (T from thickness·G), and whether each reads a_uv2.
+    transmission_map: bool = False
+    thickness_map: bool = False
+    transmission_map_uv2: bool = False
+    thickness_map_uv2: bool = False
     instanced: bool = False  # the object is drawn once per instance: per-instance model and normal matrices
     # The pixel inspector's pass (probe.frag): the fragment writes what the pictures gave it instead of its
     # colour: C, E or the normal map's bent normal, as u_probe says (Renderer.sampled_inputs).
@@ -162,6 +168,11 @@ class VariantKey:
                          SPOT_SHADOWS=self.spot_shadows, NUM_SHADOW_VIEWS=self.shadow_views)
         if self.transmission and self.lit:
             d["TRANSMISSION"] = 1
+            for name, on in (("HAS_TRANSMISSION_MAP", self.transmission_map), ("HAS_THICKNESS_MAP", self.thickness_map),
+                             ("TRANSMISSION_MAP_UV2", self.transmission_map_uv2),
+                             ("THICKNESS_MAP_UV2", self.thickness_map_uv2)):
+                if on:
+                    d[name] = 1
         if self.alpha_mask or self.alpha_blend:
             d.update(ALPHA_MASK=int(self.alpha_mask), ALPHA_BLEND=int(self.alpha_blend),
                      HAS_TEXTURE_ALPHA=int(self.texture_alpha))
@@ -215,6 +226,10 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
     maps = obj.material_maps if illumination == 2 else None
     mr = maps.metallic_roughness if maps is not None else None
     occlusion = maps.occlusion if maps is not None and ambient else None
+    glass = illumination == 2 and transmits(m) and m.alpha_mode != "mask"
+    # thin glass's pictures; a thickness only tints at a finite attenuation distance
+    through = maps.transmission if maps is not None and glass else None
+    thick = maps.thickness if maps is not None and glass and m.attenuation_distance > 0 and m.thickness > 0 else None
     masks = [sum(1 << i for i, light in enumerate(kind) if light.shadows) for kind in (by.directional, by.point, by.spot)]
     views = (bin(masks[0]).count("1") + 6 * bin(masks[1]).count("1")
              + sum(spot_faces(light) for light in spots if light.shadows))
@@ -262,7 +277,11 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         alpha_blend=m.alpha_mode == "blend",
         texture_alpha=texture_alpha(m, obj),
         # a cut-out's glass stays its cut-out, opaque (the reference's one layer an object has no holes)
-        transmission=illumination == 2 and transmits(m) and m.alpha_mode != "mask",
+        transmission=glass,
+        transmission_map=through is not None,
+        thickness_map=thick is not None,
+        transmission_map_uv2=through is not None and through.uv_set == 1,
+        thickness_map_uv2=thick is not None and thick.uv_set == 1,
         instanced=instanced,
         dir_shadows=masks[0],
         point_shadows=masks[1],

@@ -88,7 +88,7 @@ class Scene:
         maps = obj.material_maps
         if not isinstance(maps, MaterialMaps):
             raise SceneError(f"{self.source}: {where}: material_maps: expected a shadeview MaterialMaps")
-        for name in ("metallic_roughness", "occlusion"):
+        for name in ("metallic_roughness", "occlusion", "transmission", "thickness"):
             picture = getattr(maps, name)
             if picture is None:
                 continue

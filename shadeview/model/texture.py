@@ -84,14 +84,19 @@ class MaterialMaps:
     evaluates (per pixel in Phong, per vertex in Gouraud, per facet centroid in flat): the
     metallicRoughnessTexture (B the metallic, G the roughness, each times the material's factor) and the
     occlusionTexture (R; the ambient term is multiplied by 1 + strength·(R − 1), glTF's definition). Read by
-    illumination "pbr"."""
+    illumination "pbr". Thin glass's two (read only where the material transmits): KHR_materials_transmission's
+    transmissionTexture (R; t = transmission·R) and KHR_materials_volume's thicknessTexture (G; the thickness
+    is thickness·G, so T = attenuation_color^(thickness·G/attenuation_distance))."""
 
     metallic_roughness: Texture | None = None
     occlusion: Texture | None = None
     occlusion_strength: float = 1.0
+    transmission: Texture | None = None
+    thickness: Texture | None = None
 
     def __bool__(self) -> bool:
-        return self.metallic_roughness is not None or self.occlusion is not None
+        return any(p is not None for p in (self.metallic_roughness, self.occlusion, self.transmission,
+                                           self.thickness))
 
 
 @contextlib.contextmanager

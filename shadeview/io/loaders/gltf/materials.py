@@ -107,11 +107,12 @@ class GltfMaterials:
         occlusion = mat.get("occlusionTexture") if gloss is None else None
         read = [(normal[0], normal[2]) if normal is not None else None, (texture, colour_uvs) if texture is not None else None,
                 glow, self._data_map(packed, index, uv_sets), self._data_map(occlusion, index, uv_sets)]
+        read += self._glass_maps(mat, index, uv_sets)  # thin glass's transmission and thickness pictures
         sets = [picture_uvs for picture_uvs in read if picture_uvs is not None]
         uvs = sets[0][1] if sets else uvs
         uvs2, placed = None, []
         for what, entry in zip(("normalTexture", "base colour texture", "emissiveTexture", "metallicRoughnessTexture",
-                                "occlusionTexture"), read):
+                                "occlusionTexture", "transmissionTexture", "thicknessTexture"), read):
             if entry is None:
                 placed.append(None)
             elif np.array_equal(entry[1], uvs):
@@ -126,7 +127,8 @@ class GltfMaterials:
                     keys["ke"] = (0.0, 0.0, 0.0)
                 placed.append(None)
         strength = _number(occlusion.get("strength"), 1.0) if isinstance(occlusion, dict) else 1.0
-        maps = MaterialMaps(placed[3], placed[4], min(max(strength, 0.0), 1.0))
+        maps = MaterialMaps(placed[3], placed[4], min(max(strength, 0.0), 1.0), transmission=placed[5],
+                            thickness=placed[6])
         look = appearance_of(keys, self.src, f"materials[{index}]", texture=placed[1], normal_map=placed[0],
                              normal_scale=1.0 if normal is None else normal[1], emission_map=placed[2],
                              material_maps=maps if maps else None)
@@ -241,21 +243,15 @@ class GltfMaterials:
         return keys
 
     def _glass_keys(self, extensions: dict) -> dict:
-        """KHR_materials_transmission's factor (times its transmissionTexture's mean red, one value a material
-        as the metallic-roughness picture's means) and KHR_materials_volume's attenuation colour, distance
-        (absent, glTF's infinity: 0) and thickness factor (its picture not read): thin glass, approximately
-        (README, "Glass"). Without the transmission extension, none: volume alone changes nothing."""
+        """KHR_materials_transmission's factor and KHR_materials_volume's attenuation colour, distance (absent,
+        glTF's infinity: 0) and thickness factor: thin glass, approximately (docs, "Glass"). Their pictures, the
+        transmissionTexture and the thicknessTexture, are not folded in here: they are read per texel
+        (MaterialMaps, ``_glass_maps``), the factors multiplying them. Without the transmission extension,
+        none: volume alone changes nothing."""
         glass = extensions.get("KHR_materials_transmission")
         if not isinstance(glass, dict):
             return {}
         t = _number(glass.get("transmissionFactor"), 0.0)
-        packed = glass.get("transmissionTexture")
-        picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
-        if picture is not None:
-            try:
-                t *= float((np.asarray(picture.convert("RGB"), dtype=np.float64)[..., 0] / 255.0).mean())
-            except (OSError, ValueError):
-                pass
         keys = {"transmission": min(max(t, 0.0), 1.0)}
         if keys["transmission"] > 0 and not self._warned_glass:
             self._warned_glass = True
@@ -269,6 +265,22 @@ class GltfMaterials:
                         attenuation_distance=distance if distance > 0 else 0.0,
                         thickness=max(_number(volume.get("thicknessFactor"), 0.0), 0.0))
         return keys
+
+    def _glass_maps(self, mat: dict, index: int, uv_sets: dict[int, np.ndarray]) -> list:
+        """[(picture, its uvs) or None] of thin glass's transmissionTexture (t = factor·R) and the volume's
+        thicknessTexture (thickness = factor·G), read per texel where ``_glass_keys`` makes glass: a
+        transmission factor > 0 under glTF's own BRDF; the thickness only where the volume tints (a finite
+        distance, a factor > 0)."""
+        extensions = mat.get("extensions") if isinstance(mat.get("extensions"), dict) else {}
+        glass = extensions.get("KHR_materials_transmission")
+        if _specular_glossiness(mat) is not None or not isinstance(glass, dict) \
+                or _number(glass.get("transmissionFactor"), 0.0) <= 0.0:
+            return [None, None]
+        volume = extensions.get("KHR_materials_volume")
+        volume = volume if isinstance(volume, dict) else {}
+        tints = _number(volume.get("attenuationDistance"), 0.0) > 0.0 and _number(volume.get("thicknessFactor"), 0.0) > 0.0
+        return [self._data_map(glass.get("transmissionTexture"), index, uv_sets),
+                self._data_map(volume.get("thicknessTexture"), index, uv_sets) if tints else None]
 
     def _metallic_roughness_keys(self, pbr: dict) -> dict:
         # trimesh kept the factor in 8 bits; kept so, a file shades as it did when trimesh read it.
