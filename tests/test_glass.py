@@ -69,10 +69,12 @@ def test_the_glass_keys_come_from_the_file_with_one_warning(tmp_path):
         assert EXTENSIONS[name][0] == "implemented" and "no refraction" in EXTENSIONS[name][2]
 
 
-def test_the_transmission_texture_scales_the_factor_by_its_mean_red(tmp_path):
+def test_the_transmission_texture_is_not_averaged_into_the_factor(tmp_path):
+    # It is read per texel where the model evaluates (tests/test_glass_pictures.py), no longer one mean a
+    # material; this sphere has no TEXCOORD_0, so the picture has nowhere to be read and the factor stands alone.
     with pytest.warns(ShadeviewWarning):
         ball = load_parts(glass_file(tmp_path / "g.gltf", 0.8, red=[255, 255, 0, 102]))[1]
-    assert ball.material.transmission == pytest.approx(0.8 * (255 + 255 + 0 + 102) / (4 * 255))
+    assert ball.material.transmission == 0.8 and ball.material_maps is None
 
 
 def test_scene_files_read_the_glass_keys_and_phong_refuses_them(tmp_path):

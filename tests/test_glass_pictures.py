@@ -4,7 +4,8 @@ KHR_materials_transmission's transmissionTexture (R: t = transmissionFactor·R),
 evaluates (per pixel in Phong, per vertex in Gouraud, at each facet's centroid in flat). A glass quad, in a glTF file
 the test writes, whose picture is 0 on its left half and 1 on its right, over a coloured square: each half shows
 what the same glass without the picture shows at 0 and at 1, and the whole matches the float64 reference
-(tests/reference.py's ``texel_material`` and ``_glass_texels``).
+(tests/reference.py's ``texel_material`` and ``_glass_texels``); a thickness picture on the second texture
+coordinates reads them.
 
 Bounds are about twice the largest error measured: see P99 and RMSE."""
 
@@ -20,10 +21,10 @@ from scenes import LIGHT_SETS, SHADINGS
 from shadeview import Camera, RenderSettings, Scene
 from shadeview.core.errors import ShadeviewWarning
 
-# Measured on EGL (llvmpipe), 2026-12-22, worst of fifteen cases (a thickness picture, a transmission picture,
-# both, and the tinted and clear glass without one; three models each): p99 0.00008/255 (both pictures, flat and
-# Gouraud), RMSE 0.00002/255, max 0.0003/255 (float32's rounding: the quad is flat, so even Gouraud's interpolated
-# sums are the reference's); the bounds are about 2.5 times that.
+# Measured on EGL (llvmpipe), 2026-12-22, worst of eighteen cases (a thickness picture, one on the second set, a
+# transmission picture, both, and the tinted and clear glass without one; three models each): p99 0.00009/255 (the
+# second set, Phong), RMSE 0.00002/255, max 0.0003/255 (float32's rounding: the quad is flat, so even Gouraud's
+# interpolated sums are the reference's); the bounds are about twice that.
 P99 = 0.0002 / 255
 RMSE = 0.00005 / 255
 
@@ -58,18 +59,23 @@ def grid(n=CELLS):
     return positions, faces, uv
 
 
-def glass_quad(path, *, transmission=0.9, volume=None, thickness_picture=False, transmission_picture=False):
+def glass_quad(path, *, transmission=0.9, volume=None, thickness_picture=False, transmission_picture=False,
+               second_set=False):
     """A glass quad (pbr, transmission ``transmission``, ``volume`` its KHR_materials_volume) in front of an
-    opaque blue-grey square at z = −1.5; the pictures, where asked, split as ``half_picture``."""
+    opaque blue-grey square at z = −1.5; the pictures, where asked, split as ``half_picture``. ``second_set``:
+    the thickness picture reads TEXCOORD_1, the first set mirrored (u → 1 − u), and a transmission picture of
+    R = 1 everywhere reads TEXCOORD_0, so the mesh carries both sets."""
     g = Gltf()
     clamp = {"wrapS": 33071, "wrapT": 33071}  # no wrap across the picture's edges
     glass = {"KHR_materials_transmission": {"transmissionFactor": transmission}}
-    if transmission_picture:
-        glass["KHR_materials_transmission"]["transmissionTexture"] = {"index": g.picture(half_picture(0), sampler=clamp)}
+    if transmission_picture or second_set:
+        picture = g.picture((255, 0, 0)) if second_set else g.picture(half_picture(0), sampler=clamp)
+        glass["KHR_materials_transmission"]["transmissionTexture"] = {"index": picture}
     if volume is not None:
         glass["KHR_materials_volume"] = dict(volume)
         if thickness_picture:
-            glass["KHR_materials_volume"]["thicknessTexture"] = {"index": g.picture(half_picture(1), sampler=clamp)}
+            glass["KHR_materials_volume"]["thicknessTexture"] = {"index": g.picture(half_picture(1), sampler=clamp),
+                                                                 **({"texCoord": 1} if second_set else {})}
     g.doc["extensionsUsed"] = list(glass)
     g.material(pbrMetallicRoughness={"baseColorFactor": [0.95, 0.9, 0.85, 1.0], "metallicFactor": 0.0,
                                      "roughnessFactor": 0.4}, extensions=glass)
@@ -78,8 +84,9 @@ def glass_quad(path, *, transmission=0.9, volume=None, thickness_picture=False, 
     square = (SQUARE - [0.5, 0.5, 0.0]) * 3.0 + [0.0, 0.0, -1.5]
     g.node(mesh=g.mesh({**g.primitive(square, SQUARE_FACES, NORMAL=np.tile([0.0, 0.0, 1.0], (4, 1))), "material": 1}))
     positions, faces, uv = grid()
+    sets = {"TEXCOORD_0": uv, **({"TEXCOORD_1": np.c_[1.0 - uv[:, 0], uv[:, 1]]} if second_set else {})}
     g.node(mesh=g.mesh({**g.primitive(positions, faces, NORMAL=np.tile([0.0, 0.0, 1.0], (len(positions), 1)),
-                                      TEXCOORD_0=uv), "material": 0}))
+                                      **sets), "material": 0}))
     return g.write_gltf(path)
 
 
@@ -131,3 +138,13 @@ def test_a_transmission_picture_lets_through_only_where_it_is_bright(tmp_path, r
     assert np.abs(left - opaque_left).max() <= 1.5 / 255
     assert np.abs(right - glass_right).max() <= 1.5 / 255
     assert np.abs(left.mean(axis=(0, 1)) - right.mean(axis=(0, 1))).max() > 0.1
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_thickness_picture_on_the_second_texture_coordinates_reads_them(tmp_path, renderer, shading):
+    s = scene_of(glass_quad(tmp_path / "p.gltf", volume=VOLUME, thickness_picture=True, second_set=True))
+    assert s.objects[1].material_maps.thickness.uv_set == 1 and s.objects[1].material_maps.transmission.uv_set == 0
+    compare_with_reference(renderer, s, shading, p99=P99, rmse=RMSE, min_covered=4000)
+    left, right = halves(renderer, s, shading)
+    # the second set is the first mirrored: thick, and tinted, on the left
+    assert (right.mean(axis=(0, 1)) - left.mean(axis=(0, 1)))[2] > 0.1

@@ -25,11 +25,15 @@ EXTENSIONS = {
     "KHR_materials_sheen": ("ignored", "sheen", "no sheen"),
     "KHR_materials_transmission": ("implemented", "transmission",
                                    "thin glass under illumination pbr, approximately: the diffuse part × (1 − t) "
-                                   "over what is behind × t·c_diff, the specular kept; no refraction and no rough "
-                                   "transmission (behind is seen unbent and sharp); opaque under phong"),
+                                   "over what is behind × t·c_diff, the specular kept, t = transmissionFactor × the "
+                                   "transmissionTexture's R read per texel where the shading model evaluates; no "
+                                   "refraction and no rough transmission (behind is seen unbent and sharp); opaque "
+                                   "under phong"),
     "KHR_materials_volume": ("implemented", "volumes",
-                             "what glass lets through tinted by attenuationColor^(thicknessFactor/attenuationDistance) "
-                             "(Beer–Lambert); no refraction, the thickness texture not read"),
+                             "what glass lets through tinted by attenuationColor^(thickness/attenuationDistance) "
+                             "(Beer–Lambert), thickness = thicknessFactor × the thicknessTexture's G read per texel "
+                             "where the shading model evaluates; no refraction (the thickness tints, it bends "
+                             "nothing)"),
     "KHR_materials_ior": ("implemented", "an index of refraction",
                           "f0 = ((ior − 1)/(ior + 1))² under illumination pbr; the 0.04 of ior 1.5 under phong"),
     "KHR_materials_specular": ("implemented", "a specular colour and strength",
