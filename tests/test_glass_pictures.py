@@ -21,8 +21,9 @@ from scenes import LIGHT_SETS, SHADINGS
 from shadeview import Camera, RenderSettings, Scene
 from shadeview.core.errors import ShadeviewWarning
 
-# Measured on EGL (llvmpipe), 2026-12-22, worst of eighteen cases (a thickness picture, one on the second set, a
-# transmission picture, both, and the tinted and clear glass without one; three models each): p99 0.00009/255 (the
+# Measured on EGL (llvmpipe), 2026-12-22, worst of 21 cases (a thickness picture, one on the second set, a
+# transmission picture, both with and without vertex colours, and the tinted and clear glass without one; three
+# models each): p99 0.00009/255 (the
 # second set, Phong), RMSE 0.00002/255, max 0.0003/255 (float32's rounding: the quad is flat, so even Gouraud's
 # interpolated sums are the reference's); the bounds are about twice that.
 P99 = 0.0002 / 255
@@ -60,11 +61,13 @@ def grid(n=CELLS):
 
 
 def glass_quad(path, *, transmission=0.9, volume=None, thickness_picture=False, transmission_picture=False,
-               second_set=False):
+               second_set=False, colored=False):
     """A glass quad (pbr, transmission ``transmission``, ``volume`` its KHR_materials_volume) in front of an
     opaque blue-grey square at z = −1.5; the pictures, where asked, split as ``half_picture``. ``second_set``:
     the thickness picture reads TEXCOORD_1, the first set mirrored (u → 1 − u), and a transmission picture of
-    R = 1 everywhere reads TEXCOORD_0, so the mesh carries both sets."""
+    R = 1 everywhere reads TEXCOORD_0, so the mesh carries both sets. ``colored``: with vertex colours (COLOR_0),
+    so a surface colour combines the sums per pixel, t travelling from the vertex stage beside them in flat and
+    Gouraud (lit_frag.glsl) where without one the vertex stage combines them."""
     g = Gltf()
     clamp = {"wrapS": 33071, "wrapT": 33071}  # no wrap across the picture's edges
     glass = {"KHR_materials_transmission": {"transmissionFactor": transmission}}
@@ -85,6 +88,8 @@ def glass_quad(path, *, transmission=0.9, volume=None, thickness_picture=False, 
     g.node(mesh=g.mesh({**g.primitive(square, SQUARE_FACES, NORMAL=np.tile([0.0, 0.0, 1.0], (4, 1))), "material": 1}))
     positions, faces, uv = grid()
     sets = {"TEXCOORD_0": uv, **({"TEXCOORD_1": np.c_[1.0 - uv[:, 0], uv[:, 1]]} if second_set else {})}
+    if colored:
+        sets["COLOR_0"] = np.c_[0.7 + 0.3 * uv[:, 1], np.full(len(uv), 0.9), 1.0 - 0.3 * uv[:, 0]]
     g.node(mesh=g.mesh({**g.primitive(positions, faces, NORMAL=np.tile([0.0, 0.0, 1.0], (len(positions), 1)),
                                       **sets), "material": 0}))
     return g.write_gltf(path)
@@ -130,6 +135,9 @@ def test_a_thickness_picture_tints_only_where_it_is_thick(tmp_path, renderer, sh
 def test_a_transmission_picture_lets_through_only_where_it_is_bright(tmp_path, renderer, shading):
     pictured = scene_of(glass_quad(tmp_path / "p.gltf", transmission_picture=True))
     compare_with_reference(renderer, pictured, shading, p99=P99, rmse=RMSE, min_covered=4000)
+    both = scene_of(glass_quad(tmp_path / "b.gltf", volume=VOLUME, transmission_picture=True, thickness_picture=True,
+                               colored=True))
+    compare_with_reference(renderer, both, shading, p99=P99, rmse=RMSE, min_covered=4000)
     # t = 0.9·R: 0 on the left, where the glass is its opaque material; 0.9 on the right, the whole factor
     nearly_opaque = scene_of(glass_quad(tmp_path / "o.gltf", transmission=1e-6))
     glass = scene_of(glass_quad(tmp_path / "g.gltf"))
