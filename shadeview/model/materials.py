@@ -70,6 +70,7 @@ class Material:
     # fraction t of the light that passes through the surface's diffuse part, and the tint
     # T = attenuation_color^(thickness/attenuation_distance) (Beer–Lambert; distance 0 is glTF's infinity, no
     # tint) of what is seen through it. No refraction, no rough transmission: what is behind shows unbent.
+    # An object's MaterialMaps.transmission and .thickness pictures multiply t and the thickness per texel.
     transmission: float = 0.0
     attenuation_color: RGB = (1.0, 1.0, 1.0)
     attenuation_distance: float = 0.0
