@@ -85,7 +85,10 @@ class MaterialMaps:
     metallicRoughnessTexture (B the metallic, G the roughness, each times the material's factor) and the
     occlusionTexture (R; the ambient term is multiplied by 1 + strength·(R − 1), glTF's definition). Read by
     illumination "pbr", and by the classic mapping of glTF's factors under "phong" and "blinn" (kd, ks and n
-    per texel: brdf_pars.glsl's classic_set_texel).
+    per texel: brdf_pars.glsl's classic_set_texel). Thin glass's two (read only where the material transmits,
+    under "pbr"): KHR_materials_transmission's transmissionTexture (R; t = transmission·R) and
+    KHR_materials_volume's thicknessTexture (G; the thickness is thickness·G, so
+    T = attenuation_color^(thickness·G/attenuation_distance)).
 
     ``textures``, where set, is (the texture phong and blinn read, the one pbr reads): a specular-glossiness
     material's diffuse picture and the base colour converted from it per texel. ``Scene`` gives the object
@@ -94,10 +97,13 @@ class MaterialMaps:
     metallic_roughness: Texture | None = None
     occlusion: Texture | None = None
     occlusion_strength: float = 1.0
+    transmission: Texture | None = None
+    thickness: Texture | None = None
     textures: tuple[Texture | None, Texture | None] | None = None
 
     def __bool__(self) -> bool:
-        return self.metallic_roughness is not None or self.occlusion is not None
+        return any(p is not None for p in (self.metallic_roughness, self.occlusion, self.transmission,
+                                           self.thickness))
 
 
 @contextlib.contextmanager
