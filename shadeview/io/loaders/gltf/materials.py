@@ -81,6 +81,26 @@ def _gloss_factors(gloss: dict) -> tuple[np.ndarray, np.ndarray, float]:
             min(max(_number(gloss.get("glossinessFactor"), 1.0), 0.0), 1.0))
 
 
+def tex_coord(info: dict, transform: dict) -> int:
+    """The TEXCOORD_n set a texture reads: its ``texCoord``, which its transform may override."""
+    n = transform.get("texCoord", info.get("texCoord", 0))
+    return n if isinstance(n, int) and not isinstance(n, bool) else 0
+
+
+def alpha_keys(mat: dict, pbr: dict, where: str) -> dict:
+    """alphaMode (default OPAQUE), alphaCutoff (default 0.5) and the base colour factor's alpha (default 1,
+    clipped to [0, 1] like its colour); a mode or cut-off that is not glTF's is an error naming it."""
+    mode = mat.get("alphaMode", "OPAQUE")
+    if mode not in ("OPAQUE", "MASK", "BLEND"):
+        raise MeshError(f"{where}.alphaMode: expected OPAQUE, MASK or BLEND, got {mode!r}")
+    cutoff = mat.get("alphaCutoff", 0.5)
+    if not (isinstance(cutoff, (int, float)) and not isinstance(cutoff, bool) and math.isfinite(cutoff)
+            and cutoff >= 0):
+        raise MeshError(f"{where}.alphaCutoff: expected a number >= 0, got {cutoff!r}")
+    alpha = float(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[3], 0.0, 1.0))
+    return {"alpha_mode": mode.lower(), "alpha_cutoff": float(cutoff), "alpha": alpha}
+
+
 class GltfMaterials:
     """The file's materials and pictures, each read once however many parts use them."""
 
@@ -217,7 +237,7 @@ class GltfMaterials:
         """The UVs a texture reads (its set, moved by its KHR_texture_transform), or None where the set is absent."""
         transform = (info.get("extensions") or {}).get("KHR_texture_transform")
         transform = transform if isinstance(transform, dict) else {}
-        chosen = uv_sets.get(self._tex_coord(info, transform))
+        chosen = uv_sets.get(tex_coord(info, transform))
         if chosen is None:
             return None
         return transformed_uvs(chosen, transform) if transform else chosen
@@ -232,12 +252,6 @@ class GltfMaterials:
             return None
         picture = self._texture(info["index"], index)
         return None if picture is None else (picture, _number(info.get("scale"), 1.0), uvs)
-
-    @staticmethod
-    def _tex_coord(info: dict, transform: dict) -> int:
-        """The TEXCOORD_n set a texture reads: its ``texCoord``, which its transform may override."""
-        n = transform.get("texCoord", info.get("texCoord", 0))
-        return n if isinstance(n, int) and not isinstance(n, bool) else 0
 
     def material_keys(self, mat: dict, pbr: dict, index: int = 0) -> dict:
         """The Material keys of a glTF material (README's mapping table)."""
@@ -256,22 +270,8 @@ class GltfMaterials:
             keys["kd"] = keys["ka"]
         keys["double_sided"] = bool(mat.get("doubleSided", False))  # glTF's default is one-sided
         base = pbr if gloss is None else {"baseColorFactor": gloss.get("diffuseFactor")}
-        keys.update(self._alpha_keys(mat, base, f"{self.src}: materials[{index}]"))
+        keys.update(alpha_keys(mat, base, f"{self.src}: materials[{index}]"))
         return keys
-
-    @staticmethod
-    def _alpha_keys(mat: dict, pbr: dict, where: str) -> dict:
-        """alphaMode (default OPAQUE), alphaCutoff (default 0.5) and the base colour factor's alpha (default 1,
-        clipped to [0, 1] like its colour); a mode or cut-off that is not glTF's is an error naming it."""
-        mode = mat.get("alphaMode", "OPAQUE")
-        if mode not in ("OPAQUE", "MASK", "BLEND"):
-            raise MeshError(f"{where}.alphaMode: expected OPAQUE, MASK or BLEND, got {mode!r}")
-        cutoff = mat.get("alphaCutoff", 0.5)
-        if not (isinstance(cutoff, (int, float)) and not isinstance(cutoff, bool) and math.isfinite(cutoff)
-                and cutoff >= 0):
-            raise MeshError(f"{where}.alphaCutoff: expected a number >= 0, got {cutoff!r}")
-        alpha = float(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[3], 0.0, 1.0))
-        return {"alpha_mode": mode.lower(), "alpha_cutoff": float(cutoff), "alpha": alpha}
 
     def _brdf_keys(self, pbr: dict, extensions: dict) -> dict:
         """illumination "pbr" with the base colour, metallic and roughness factors and KHR_materials_ior's ior
