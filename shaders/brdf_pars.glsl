@@ -25,6 +25,9 @@
 #ifndef TRANSMISSION
 #define TRANSMISSION 0
 #endif
+#ifndef SHEEN
+#define SHEEN 0
+#endif
 
 // Between the two: H along N when L = -V (no half vector), where N.H is then a cosine like any other.
 vec3 half_vector(vec3 L, vec3 V, vec3 N) {
@@ -65,6 +68,58 @@ uniform vec3 u_brdf_row[BRDF_TABLE_SIZE];
 
 vec3 pbr_B;
 
+#if SHEEN
+// KHR_materials_sheen (SHEEN, only where the sheen colour is not 0), a layer over the base:
+//   f = f_sheen + f_base * (1 - max3(sheenColor) * max(E(N.V), E(N.L)))    the spec's albedo scaling
+//   f_sheen = sheenColor * D * Vis,  alpha = sheenRoughness^2 (floored at ALPHA_MIN)
+//   D   = (2 + 1/alpha) sin(theta_h)^(1/alpha) / (2 pi)                    "Charlie" (Estevez and Kulla)
+//   Vis = min(1, 1 / ((1 + Lambda(N.V) + Lambda(N.L)) 4 |N.V| N.L))         their visibility, clamped at 1 as the
+//   Sample Renderer clamps it (finite where N.V is 0); E the lobe's directional albedo
+// (shadeview/core/sheen_albedo.py), its row at the material's sheen roughness. The sheen is no colour C scales,
+// so it joins pbr_B; the scaling, a number a light, multiplies that light's E before the base's sums take it.
+// The ambient Ia adds Ia * sheenColor * E(N.V), the base's ambient scaled by 1 - max3(sheenColor) * E(N.V).
+// The scaling is floored at 0: E passes 1 at grazing views of the smoothest sheens.
+uniform vec3 u_sheen_color;
+uniform float u_sheen_roughness;
+uniform float u_sheen_row[BRDF_TABLE_SIZE];
+
+float sheen_E(float x) {
+    float t = clamp(x, 0.0, 1.0) * float(BRDF_TABLE_SIZE - 1);
+    int i = min(int(t), BRDF_TABLE_SIZE - 2);
+    return mix(u_sheen_row[i], u_sheen_row[i + 1], t - float(i));
+}
+
+float sheen_max3() {
+    return max(max(u_sheen_color.r, u_sheen_color.g), u_sheen_color.b);
+}
+
+float sheen_l(float x, float alpha) {
+    float t = (1.0 - alpha) * (1.0 - alpha);
+    float a = mix(21.5473, 25.3245, t);
+    float b = mix(3.82987, 3.32435, t);
+    float c = mix(0.19823, 0.16801, t);
+    float d = mix(-1.97760, -1.27393, t);
+    float e = mix(-4.32054, -4.85967, t);
+    return a / (1.0 + b * pow(x, c)) + d * x + e;
+}
+
+float sheen_lambda(float x, float alpha) {
+    return x < 0.5 ? exp(sheen_l(x, alpha)) : exp(2.0 * sheen_l(0.5, alpha) - sheen_l(1.0 - x, alpha));
+}
+
+// One light's sheen lobe, pi * f_sheen * N.L * E, into pbr_B; returns E scaled for the base layer.
+vec3 sheen_light(vec3 N, vec3 L, vec3 V, vec3 H, float nl, vec3 E) {
+    float alpha = max(u_sheen_roughness * u_sheen_roughness, ALPHA_MIN);
+    float nv = min(abs(dot(N, V)), 1.0);
+    float nh = dot(N, H);
+    float d = (2.0 + 1.0 / alpha) * pow(max(1.0 - nh * nh, 0.0), 0.5 / alpha) / (2.0 * PI);
+    float den = (1.0 + sheen_lambda(nv, alpha) + sheen_lambda(min(nl, 1.0), alpha)) * 4.0 * nv * nl;
+    float vis = min(1.0, 1.0 / max(den, 1e-30));
+    pbr_B += (PI * d * vis * nl) * u_sheen_color * E;
+    return E * max(1.0 - sheen_max3() * max(sheen_E(nv), sheen_E(nl)), 0.0);
+}
+#endif
+
 #if HAS_MR_MAP
 // A metallic-roughness picture (material_maps_pars.glsl) makes the material per texel: the functions below
 // read pbr_metallic and pbr_roughness, the factors u_metallic and u_roughness times the texel, where they
@@ -96,6 +151,9 @@ void pbr_light(vec3 N, vec3 L, vec3 V, vec3 E, inout vec3 D, inout vec3 S) {
     float nl = dot(N, L);
     if (nl <= 0.0) return;
     vec3 H = half_vector(L, V, N);
+#if SHEEN
+    E = sheen_light(N, L, V, H, nl, E);
+#endif
     float alpha = pbr_alpha();
     float a2 = alpha * alpha;
     float vh = dot(V, H);
@@ -141,6 +199,11 @@ vec3 pbr_albedo(float nv) {
 // A uniform environment of radiance Ia: Ia times the directional albedo, split as the lights are.
 void pbr_ambient(vec3 N, vec3 V, vec3 Ia, inout vec3 D, inout vec3 S) {
     vec3 t = pbr_albedo(dot(N, V));
+#if SHEEN
+    float e = sheen_E(dot(N, V));
+    pbr_B += Ia * u_sheen_color * e;
+    Ia *= max(1.0 - sheen_max3() * e, 0.0);
+#endif
     D += Ia * t.z;
     S += Ia * t.x;
     pbr_B += Ia * t.y;

@@ -48,6 +48,7 @@ SOAK = "tests/test_soak.py::test_nothing_grows_while_serve_is_kept_busy"
 REFERENCE = ["tests/test_shading_reference.py", "tests/test_stress_numeric.py", "tests/test_gltf_nodes.py"]
 ILLUM = "tests/test_illumination.py"  # the illumination models' mutants (issue 30, item 1)
 GLASS = "tests/test_glass.py"  # thin glass's mutants (issue 30, item 4)
+LAYERS = "tests/test_material_layers.py"  # the material layers' mutants (sheen, clear coat)
 
 
 @dataclass(frozen=True)
@@ -674,8 +675,49 @@ MUTANTS = (
     Mutant("a required ignored extension warned of twice", "shadeview/io/loaders/gltf/extensions.py",
            (("!= \"implemented\"} - set(asked))", "!= \"implemented\"})"),),
            tests=("tests/test_gltf_reader.py::test_extensions_required_are_refused_unless_known_and_ignored_ones_warn_once",)),
+    # --- layers: glTF's material layers under pbr, KHR_materials_sheen (tests/test_material_layers.py) ---
+    Mutant("sheen's albedo scaling of the base dropped", "shaders/brdf_pars.glsl",
+           (("sheen_max3() * max(sheen_E(nv), sheen_E(nl)), 0.0);", "sheen_max3() * max(sheen_E(nv), sheen_E(nl)), 1.0);"),),
+           tests=(LAYERS + "::test_the_sheen_term_is_the_extensions",)),
+    Mutant("sheen's scaling reads N·V alone", "shaders/brdf_pars.glsl",
+           (("max(sheen_E(nv), sheen_E(nl))", "sheen_E(nv)"),),
+           tests=(LAYERS + "::test_the_sheen_term_is_the_extensions",)),
+    Mutant("sheen's alpha the roughness, not its square", "shaders/brdf_pars.glsl",
+           (("float alpha = max(u_sheen_roughness * u_sheen_roughness, ALPHA_MIN);",
+             "float alpha = max(u_sheen_roughness, ALPHA_MIN);"),),
+           tests=(LAYERS + "::test_the_sheen_term_is_the_extensions",)),
+    Mutant("sheen's visibility without its Lambda(N.L)", "shaders/brdf_pars.glsl",
+           ((" + sheen_lambda(min(nl, 1.0), alpha))", ")"),),
+           tests=(LAYERS + "::test_the_sheen_term_is_the_extensions",)),
+    Mutant("sheen's ambient leaves the base unscaled", "shaders/brdf_pars.glsl",
+           (("    Ia *= max(1.0 - sheen_max3() * e, 0.0);\n", ""),),
+           tests=(LAYERS + "::test_a_sheen_sphere_matches_the_float64_reference",)),
+    Mutant("sheen's albedo row read at the base's roughness", "shadeview/gpu/uniforms.py",
+           (('"u_sheen_row": sheen_albedo.row(float(m.sheen_roughness))',
+             '"u_sheen_row": sheen_albedo.row(float(m.roughness))'),),
+           tests=(LAYERS + "::test_a_sheen_sphere_matches_the_float64_reference",)),
+    Mutant("the sheen table integrated with alpha = roughness", "shadeview/core/sheen_albedo.py",
+           (("    return np.maximum(np.asarray(roughness, float) ** 2, ALPHA_MIN)",
+             "    return np.maximum(np.asarray(roughness, float), ALPHA_MIN)"),),
+           tests=(LAYERS + "::test_the_sheen_table_is_its_integration",)),
+    Mutant("the key drops the sheen", "shadeview/gpu/variants.py",
+           (("        sheen=illumination == 2 and has_sheen(m),", "        sheen=False,"),),
+           tests=(LAYERS + "::test_a_sheen_changes_the_picture_and_none_is_the_base_byte_for_byte",)),
+    Mutant("a sheen key passes under phong in silence", "shadeview/model/materials.py",
+           (('"thickness", "sheen_color", "sheen_roughness")}', '"thickness", "sheen_roughness")}'),),
+           tests=(LAYERS + "::test_a_scene_file_sets_the_sheen_of_a_pbr_material_and_nothing_else",)),
+    Mutant("the glTF loader reads no sheen", "shadeview/io/loaders/gltf/materials.py",
+           (("        keys.update(self._sheen_keys(extensions))\n", ""),),
+           tests=(LAYERS + "::test_a_gltf_sheen_is_read_with_its_pictures_means_and_matches_the_reference",)),
+    Mutant("the sheen colour picture's mean not sRGB-decoded", "shadeview/io/loaders/gltf/materials.py",
+           (("color = color * decode(picture).reshape(-1, 3).mean(axis=0)",
+             "color = color * picture.reshape(-1, 3).mean(axis=0)"),),
+           tests=(LAYERS + "::test_a_gltf_sheen_is_read_with_its_pictures_means_and_matches_the_reference",)),
+    Mutant("explain's pbr terms without the sheen's lobe", "shadeview/lesson/illumination.py",
+           (("    if has_sheen(material):  # KHR_materials_sheen: the base scaled",
+             "    if False:  # KHR_materials_sheen: the base scaled"),),
+           tests=(LAYERS + "::test_explains_sum_with_a_sheen_is_the_rendered_pixel",)),
 )
-
 
 def _copy_package(dest: Path) -> Path:
     pkg = dest / "shadeview"

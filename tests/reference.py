@@ -174,6 +174,61 @@ def albedo_parts(nv, roughness):
     return lo * (1 - fx) + hi * fx
 
 
+# KHR_materials_sheen (a ``pbr`` material with sheen_color > 0), from the extension's implementation notes and
+# the Khronos Sample Renderer: f = f_sheen + f_base·(1 − max3(sheen_color)·max(E(N·V), E(N·L))), floored at 0,
+# f_sheen = sheen_color·D·Vis with α = sheen_roughness² (floored as α), D = (2 + 1/α)·sin(θ_h)^(1/α)/(2π),
+# Vis = min(1, 1/((1 + Λ(N·V) + Λ(N·L))·4·|N·V|·N·L)); the ambient Ia adds Ia·sheen_color·E(N·V), its base part
+# scaled by 1 − max3·E(N·V). E is the shipped table (shadeview/core/sheen_albedo.npz), read bilinearly; its
+# accuracy is tests/test_material_layers.py's.
+_SHEEN = Path(__file__).resolve().parent.parent / "shadeview" / "core" / "sheen_albedo.npz"
+_SHEEN_FITS = ((21.5473, 25.3245), (3.82987, 3.32435), (0.19823, 0.16801), (-1.97760, -1.27393),
+               (-4.32054, -4.85967))
+
+
+@functools.lru_cache(maxsize=1)
+def _sheen_table():
+    with np.load(_SHEEN) as data:
+        return np.array(data["table"], float)
+
+
+def sheen_E(nv, roughness):
+    """E_sheen at N·V and the sheen roughness, bilinear between the table's nodes."""
+    tab = _sheen_table()
+    n = tab.shape[0]
+    x = np.clip(np.asarray(nv, float), 0, 1) * (n - 1)
+    y = min(max(float(roughness), 0.0), 1.0) * (n - 1)
+    i = np.minimum(np.floor(x).astype(int), n - 2)
+    j = min(int(math.floor(y)), n - 2)
+    fx, fy = x - i, y - j
+    lo = tab[i, j] * (1 - fy) + tab[i, j + 1] * fy
+    hi = tab[i + 1, j] * (1 - fy) + tab[i + 1, j + 1] * fy
+    return lo * (1 - fx) + hi * fx
+
+
+def sheen_lambda(x, alpha):
+    t = (1 - alpha) ** 2
+    a, b, c, d, e = (lo + (hi - lo) * t for lo, hi in _SHEEN_FITS)
+
+    def ell(y):
+        return a / (1 + b * np.power(y, c)) + d * y + e
+    x = np.asarray(x, float)
+    return np.where(x < 0.5, np.exp(ell(np.minimum(x, 0.5))), np.exp(2 * ell(0.5) - ell(np.clip(1 - x, 0, 0.5))))
+
+
+def sheen_terms(N, L, V, alpha):
+    """(D, Vis) of the sheen lobe at unit vectors (.., 3), for N·L > 0."""
+    Hs = L + V
+    H = np.where(np.linalg.norm(Hs, axis=-1, keepdims=True) > 0, _unit(Hs), N)
+    nh = np.sum(N * H, axis=-1)
+    nl = np.clip(np.sum(N * L, axis=-1), 0, 1)
+    nv = np.minimum(np.abs(np.sum(N * V, axis=-1)), 1)
+    D = (2 + 1 / alpha) * np.maximum(1 - nh * nh, 0) ** (0.5 / alpha) / (2 * math.pi)
+    den = (1 + sheen_lambda(nv, alpha) + sheen_lambda(nl, alpha)) * 4 * nv * nl
+    with np.errstate(divide="ignore"):
+        vis = np.minimum(1.0, 1.0 / den)
+    return D, vis
+
+
 def pbr_terms(N, L, V, alpha):
     """(D, Vis, s) of Appendix B at unit vectors (.., 3), the Heaviside factors included."""
     Hs = L + V
@@ -254,12 +309,22 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
     V = _unit(np.asarray(eye, float) - P)
     alpha = np.maximum(np.asarray(getattr(material, "roughness", 0.5), float) ** 2, PBR_ALPHA_MIN)
     occlusion = getattr(material, "occlusion", None)  # glTF's occlusion picture, per point: the ambient's alone
+    sheen = np.asarray(getattr(material, "sheen_color", (0.0, 0.0, 0.0)), float)
+    sheen = sheen if model == "pbr" and sheen.max() > 0 else None
+    if sheen is not None:
+        s_rough = float(material.sheen_roughness)
+        s_alpha = max(s_rough**2, PBR_ALPHA_MIN)
+        E_v = sheen_E(np.minimum(np.abs(np.sum(N * V, axis=-1)), 1), s_rough)
     for light in lights:
         Ip = np.asarray(light.intensity, float)
         if light.type == "ambient" and model == "pbr":
             A_, B_, E_ = np.moveaxis(albedo_parts(np.sum(N * V, axis=-1), material.roughness), -1, 0)
             if occlusion is not None:
                 Ip = Ip * np.asarray(occlusion, float)[..., None]
+            if sheen is not None:
+                e = sheen_E(np.sum(N * V, axis=-1), s_rough)  # N·V clamped into [0, 1] by the lookup
+                B = B + e[..., None] * sheen * Ip
+                Ip = Ip * np.maximum(1 - sheen.max() * e, 0)[..., None]
             I, S, B = I + E_[..., None] * Ip, S + A_[..., None] * Ip, B + B_[..., None] * Ip
             continue
         if light.type == "ambient":
@@ -301,6 +366,11 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
         if model == "pbr":
             Dg, vis, s = pbr_terms(N, L, V, alpha)
             w = np.where(lit, f * np.maximum(ndotl, 0), 0.0)
+            if sheen is not None:
+                Ds, Vs = sheen_terms(N, L, V, s_alpha)
+                B = B + (math.pi * Ds * Vs * w)[..., None] * sheen * Ip
+                E_l = sheen_E(np.clip(ndotl, 0, 1), s_rough)
+                w = w * np.maximum(1 - sheen.max() * np.maximum(E_v, E_l), 0)
             spec = math.pi * Dg * vis * w
             I = I + ((1 - s) * w)[..., None] * Ip
             S = S + (spec * (1 - s))[..., None] * Ip
@@ -872,7 +942,7 @@ def error_stats(actual, expected, mask):
 # from shadeview, so a bug planted in shadeview/ or shaders/ reaches it only through the scene's content,
 # which is in the key: the cache can only spare the work of a cast that would give the same result.
 
-_SOURCE = Path(__file__).read_bytes() + _ALBEDO.read_bytes()  # the table pbr's ambient term reads
+_SOURCE = Path(__file__).read_bytes() + _ALBEDO.read_bytes() + _SHEEN.read_bytes()  # the tables pbr reads
 _MEMORY: OrderedDict[str, tuple] = OrderedDict()
 MEMORY_BYTES = 256 * 2**20  # the process keeps the most recent results up to this size
 DISK: Path | None = None  # set by tests/conftest.py to a folder of the pytest cache; None: memory only

@@ -135,7 +135,7 @@ def test_a_scene_files_own_camera_can_be_orthographic(renderer, tmp_path):
 
 
 def test_the_command_line_takes_either_camera_of_a_mixed_file_and_warns_once(tmp_path):
-    path = _square_with_cameras(ignored=["KHR_materials_sheen"]).write_glb(tmp_path / "m.glb")
+    path = _square_with_cameras(ignored=["KHR_materials_iridescence"]).write_glb(tmp_path / "m.glb")
     run = lambda *a: subprocess.run([sys.executable, "-m", "shadeview", "render", str(path), *a], cwd=tmp_path,
                                     capture_output=True, text=True, timeout=120)
     for index in ("0", "1"):
@@ -143,7 +143,7 @@ def test_the_command_line_takes_either_camera_of_a_mixed_file_and_warns_once(tmp
         assert done.returncode == 0, done.stderr
         lines = done.stderr.strip().splitlines()
         # Read twice (its parts, then its cameras), with a picture read between: the warning is given once.
-        assert len(lines) == 1 and "KHR_materials_sheen" in lines[0], done.stderr
+        assert len(lines) == 1 and "KHR_materials_iridescence" in lines[0], done.stderr
     from PIL import Image
 
     perspective, ortho = (np.asarray(Image.open(tmp_path / f"c{i}.png").convert("L")) > 0 for i in "01")

@@ -237,25 +237,25 @@ def test_extensions_required_are_refused_unless_known_and_ignored_ones_warn_once
     g = square_file()
     # A required material layer the loader lacks: drawn without it (as three.js does), in one warning saying so.
     g.doc["extensionsRequired"] = ["KHR_materials_clearcoat", "KHR_materials_variants"]
-    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "KHR_materials_variants", "KHR_materials_sheen"]
+    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "KHR_materials_variants", "KHR_materials_iridescence"]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         (part,) = load_parts(g.write_gltf(tmp_path / "r.gltf"))
     asked, used = [str(w.message) for w in caught if issubclass(w.category, ShadeviewWarning)]
     assert "requires KHR_materials_clearcoat, KHR_materials_variants, which the loader does not implement" in asked
     assert "KHR_materials_clearcoat: the base layer alone" in asked
-    assert used.endswith("renders without the glTF extensions KHR_materials_sheen (see the README's extension table)")
+    assert used.endswith("renders without the glTF extensions KHR_materials_iridescence (see the README's extension table)")
     assert len(part.mesh.faces) == 2
     g.doc["extensionsRequired"] = ["VENDOR_made_up"]
     with pytest.raises(MeshError, match="needs VENDOR_made_up"):
         load_parts(g.write_gltf(tmp_path / "r.gltf"))
     del g.doc["extensionsRequired"]
-    g.doc["extensionsUsed"] = ["EXT_lights_image_based", "KHR_materials_sheen", "KHR_texture_transform"]
+    g.doc["extensionsUsed"] = ["EXT_lights_image_based", "KHR_materials_iridescence", "KHR_texture_transform"]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         load_parts(g.write_gltf(tmp_path / "u.gltf"))
     (w,) = [str(w.message) for w in caught if issubclass(w.category, ShadeviewWarning)]
-    assert "EXT_lights_image_based, KHR_materials_sheen" in w and "KHR_texture_transform" not in w
+    assert "EXT_lights_image_based, KHR_materials_iridescence" in w and "KHR_texture_transform" not in w
 
 
 def test_every_extension_of_the_table_is_on_the_shading_page():

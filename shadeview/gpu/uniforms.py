@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from shadeview.core import brdf_albedo
+from shadeview.core import brdf_albedo, sheen_albedo
 from shadeview.geometry.vectors import unit as _unit
 from shadeview.model.materials import dielectric_f0, specular_f0, volume_tint
 from shadeview.model.scene import Material, Scene, lights_by_type
@@ -76,6 +76,8 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
                 u["u_brdf_row"] = brdf_row(float(m.roughness))
         if not key.num_dir + key.num_point + key.num_spot and not getattr(key, "mr_map", False):
             del u["u_roughness"]  # the row holds the roughness: no light reads it
+        if getattr(key, "sheen", False):  # KHR_materials_sheen's layer (brdf_pars.glsl's SHEEN)
+            u.update(sheen_uniforms(m, bool(key.num_dir + key.num_point + key.num_spot)))
     elif key.num_dir + key.num_point + key.num_spot:
         u["u_kd"] = np.array(m.kd)
     if key.ambient and getattr(key, "illumination", 0) != 2:
@@ -120,6 +122,16 @@ def pbr_uniforms(m: Material) -> dict[str, np.ndarray]:
     """glTF's BRDF's material (brdf_pars.glsl): its base colour, metallic, roughness and a dielectric's f0."""
     return {"u_base_color": np.array(m.base_color, dtype=np.float64), "u_metallic": np.array(float(m.metallic)),
             "u_roughness": np.array(float(m.roughness)), "u_f0": np.array(dielectric_f0(float(m.ior)))}
+
+
+def sheen_uniforms(m: Material, direct: bool) -> dict[str, np.ndarray]:
+    """The sheen's colour and its albedo's row at the material's sheen roughness (E at the N·V nodes,
+    interpolated along roughness on the host as brdf_row is); the roughness itself only a light reads."""
+    u = {"u_sheen_color": np.array(m.sheen_color, dtype=np.float64),
+         "u_sheen_row": sheen_albedo.row(float(m.sheen_roughness))}
+    if direct:
+        u["u_sheen_roughness"] = np.array(float(m.sheen_roughness))
+    return u
 
 
 @functools.lru_cache(maxsize=64)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shadeview.model import shading_models
-from shadeview.model.materials import transmits
+from shadeview.model.materials import has_sheen, transmits
 from shadeview.model.scene import LightsByType, Material, Object, Scene, lights_by_type
 from shadeview.gpu.shadows import spot_faces
 # Built in uniforms.py with every other uniform; still importable from here, where they were.
@@ -92,6 +92,8 @@ class VariantKey:
     # Thin glass (transmission_frag.glsl): the diffuse part times 1 − t, what is behind times t·c_diff·T through
     # the dual-source second colour; off (and its define absent) for every material without transmission.
     transmission: bool = False
+    # KHR_materials_sheen's layer (brdf_pars.glsl's SHEEN); off, its define absent, without a sheen colour.
+    sheen: bool = False
     instanced: bool = False  # the object is drawn once per instance: per-instance model and normal matrices
     # The pixel inspector's pass (probe.frag): the fragment writes what the pictures gave it instead of its
     # colour: C, E or the normal map's bent normal, as u_probe says (Renderer.sampled_inputs).
@@ -162,6 +164,8 @@ class VariantKey:
                          SPOT_SHADOWS=self.spot_shadows, NUM_SHADOW_VIEWS=self.shadow_views)
         if self.transmission and self.lit:
             d["TRANSMISSION"] = 1
+        if self.sheen and self.lit:
+            d["SHEEN"] = 1
         if self.alpha_mask or self.alpha_blend:
             d.update(ALPHA_MASK=int(self.alpha_mask), ALPHA_BLEND=int(self.alpha_blend),
                      HAS_TEXTURE_ALPHA=int(self.texture_alpha))
@@ -263,6 +267,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         texture_alpha=texture_alpha(m, obj),
         # a cut-out's glass stays its cut-out, opaque (the reference's one layer an object has no holes)
         transmission=illumination == 2 and transmits(m) and m.alpha_mode != "mask",
+        sheen=illumination == 2 and has_sheen(m),
         instanced=instanced,
         dir_shadows=masks[0],
         point_shadows=masks[1],

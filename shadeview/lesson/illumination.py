@@ -18,8 +18,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from shadeview.core import brdf_albedo
-from shadeview.model.materials import specular_f0
+from shadeview.core import brdf_albedo, sheen_albedo
+from shadeview.model.materials import has_sheen, specular_f0
 from shadeview.model.scene import AmbientLight, DirectionalLight, Material, SpotLight
 from shadeview.geometry.vectors import unit
 
@@ -87,6 +87,15 @@ def _pbr_terms(light, P, N, V, material, color) -> LightTerms:
     w = np.maximum(ndotl, 0.0)[..., None] * Ip  # π·f·Ip·max(N·L, 0) with π·(1/π) = 1 on the diffuse lobe
     diffuse = (1 - F) * c_diff * w
     specular = math.pi * F * (D * Vis)[..., None] * w
+    if has_sheen(material):  # KHR_materials_sheen: the base scaled, the sheen's lobe with the specular term
+        sheen = np.asarray(material.sheen_color, dtype=np.float64)
+        sa = float(sheen_albedo.alpha_of(material.sheen_roughness))
+        nl1, nv1 = np.clip(ndotl, 0.0, 1.0), np.minimum(anv, 1.0)
+        E = lambda x: np.interp(x, np.linspace(0, 1, sheen_albedo.SIZE),  # noqa: E731
+                                sheen_albedo.row(material.sheen_roughness))
+        scale = np.maximum(1 - sheen.max() * np.maximum(E(nv1), E(nl1)), 0.0)[..., None]
+        lobe = sheen_albedo.distribution(nh, sa) * sheen_albedo.visibility(np.maximum(nl1, 1e-30), nv1, sa)
+        diffuse, specular = diffuse * scale, specular * scale + math.pi * sheen * lobe[..., None] * w
     return LightTerms(L, H, f_att, f_spot, ndotl, nh, diffuse, specular, D=D, F=F, Vis=Vis)
 
 
@@ -121,8 +130,16 @@ def pbr_ambient(material: Material, lights, N, V, color=None) -> tuple[np.ndarra
     directional albedo's parts (core/brdf_albedo.py's table, read bilinearly as the shader reads it)."""
     Ia = sum((np.asarray(l.intensity, dtype=np.float64) for l in lights if isinstance(l, AmbientLight)), np.zeros(3))
     c_diff, f0, _ = pbr_factors(material, color)
-    A, B, E = np.moveaxis(brdf_albedo.lookup(np.einsum("...k,...k->...", N, V), material.roughness), -1, 0)
-    return Ia * c_diff * (1 - f0) * E[..., None], Ia * (f0 * A[..., None] + B[..., None])
+    nv = np.einsum("...k,...k->...", N, V)
+    A, B, E = np.moveaxis(brdf_albedo.lookup(nv, material.roughness), -1, 0)
+    diffuse, specular = Ia * c_diff * (1 - f0) * E[..., None], Ia * (f0 * A[..., None] + B[..., None])
+    if has_sheen(material):  # the base scaled by 1 − max3·E_sheen(N·V), the sheen's Ia·sheen_color·E_sheen added
+        sheen = np.asarray(material.sheen_color, dtype=np.float64)
+        e = np.interp(np.clip(nv, 0, 1), np.linspace(0, 1, sheen_albedo.SIZE),
+                      sheen_albedo.row(material.sheen_roughness))[..., None]
+        scale = np.maximum(1 - sheen.max() * e, 0.0)
+        diffuse, specular = diffuse * scale, specular * scale + Ia * sheen * e
+    return diffuse, specular
 
 
 def ambient_term(material: Material, lights) -> np.ndarray:

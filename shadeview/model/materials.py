@@ -74,6 +74,11 @@ class Material:
     attenuation_color: RGB = (1.0, 1.0, 1.0)
     attenuation_distance: float = 0.0
     thickness: float = 0.0
+    # KHR_materials_sheen under "pbr": a sheen layer over the base (the Charlie lobe, its albedo scaling of the
+    # base; README, "Illumination models"), of colour sheen_color (linear, whatever color_space says; (0, 0, 0)
+    # is no sheen) and sheen_roughness (α = sheen_roughness²).
+    sheen_color: RGB = (0.0, 0.0, 0.0)
+    sheen_roughness: float = 0.0
 
 
 # The fields every material's values are checked against, built in Python or read from a file.
@@ -100,6 +105,8 @@ MATERIAL_FIELDS = {
     "attenuation_color": (S.rgb(1.0), Material.attenuation_color),
     "attenuation_distance": (S.number(0.0), Material.attenuation_distance),
     "thickness": (S.number(0.0), Material.thickness),
+    "sheen_color": (S.rgb(1.0), Material.sheen_color),
+    "sheen_roughness": (S.number(0.0, 1.0), Material.sheen_roughness),
 }
 
 _CHECKED: "weakref.WeakValueDictionary[int, Material]" = weakref.WeakValueDictionary()
@@ -116,7 +123,7 @@ def material_from_keys(keys: dict, where: str = "material") -> Material:
 # The keys each model reads (emission ke, unlit, sides and opacity are every model's).
 MODEL_KEYS = {"phong": ("ka", "kd", "ks", "shininess"), "blinn": ("ka", "kd", "ks", "shininess"),
               "pbr": ("base_color", "metallic", "roughness", "ior", "specular", "specular_color", "transmission",
-                      "attenuation_color", "attenuation_distance", "thickness")}
+                      "attenuation_color", "attenuation_distance", "thickness", "sheen_color", "sheen_roughness")}
 
 
 def check_model_keys(keys: dict, where: str = "material") -> None:
@@ -158,6 +165,11 @@ def specular_f0(m: Material) -> np.ndarray:
     clipped at 1) and factor, as the extension defines it."""
     color = np.asarray(m.specular_color, dtype=np.float64)
     return np.minimum(dielectric_f0(float(m.ior)) * color, 1.0) * float(m.specular)
+def has_sheen(m: Material) -> bool:
+    """A lit ``pbr`` material with a sheen layer (KHR_materials_sheen: a sheen colour of 0 disables it)."""
+    return m.illumination == "pbr" and not m.unlit and any(c > 0.0 for c in m.sheen_color)
+
+
 def transmits(m: Material) -> bool:
     """Thin glass: a lit ``pbr`` material with transmission > 0 (drawn blended, after the opaque objects)."""
     return m.illumination == "pbr" and not m.unlit and m.transmission > 0.0

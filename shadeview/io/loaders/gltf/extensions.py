@@ -22,7 +22,10 @@ EXTENSIONS = {
                                             "diffuse as a base colour of metalness 0, specular as ks, "
                                             "1 − glossiness as the roughness"),
     "KHR_materials_clearcoat": ("ignored", "a clear coat", "the base layer alone"),
-    "KHR_materials_sheen": ("ignored", "sheen", "no sheen"),
+    "KHR_materials_sheen": ("implemented", "sheen",
+                            "a sheen layer under illumination pbr: the Charlie lobe over the base, which the "
+                            "spec's albedo scaling dims; the two pictures' means folded into the factors; "
+                            "none under phong"),
     "KHR_materials_transmission": ("implemented", "transmission",
                                    "thin glass under illumination pbr, approximately: the diffuse part × (1 − t) "
                                    "over what is behind × t·c_diff, the specular kept; no refraction and no rough "
@@ -62,7 +65,7 @@ EXTENSIONS = {
 def check_extensions(doc: dict, path: str) -> None:
     """Refuse a file that requires an extension the loader cannot decode or does not know; warn once of those
     it requires or uses and ignores. A required "ignored" one adds to a complete glTF material or scene (a
-    clear coat, sheen, iridescence...), so the file is drawn without it, as three.js does, and the warning
+    clear coat, iridescence...), so the file is drawn without it, as three.js does, and the warning
     says the file asked for it and what is drawn instead: a refusal would show nothing at all."""
     required = doc.get("extensionsRequired") or []
     used = doc.get("extensionsUsed") or []

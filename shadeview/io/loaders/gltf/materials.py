@@ -17,6 +17,7 @@ import numpy as np
 from PIL import UnidentifiedImageError
 
 from shadeview.core.errors import MeshError, warn
+from shadeview.core.srgb import decode
 from shadeview.model.texture import MaterialMaps, open_picture_file
 from shadeview.io.loaders.gltf.buffers import Buffers, MissingFile
 from shadeview.io.loaders.gltf.document import GLTF_WRAPS
@@ -238,6 +239,7 @@ class GltfMaterials:
             keys["specular"] = min(max(_number(specular.get("specularFactor"), 1.0), 0.0), 1.0)
             color = np.clip(_numbers(specular.get("specularColorFactor"), 3, (1.0, 1.0, 1.0)), 0.0, None)
             keys["specular_color"] = tuple(float(x) for x in color)
+        keys.update(self._sheen_keys(extensions))
         return keys
 
     def _glass_keys(self, extensions: dict) -> dict:
@@ -276,6 +278,33 @@ class GltfMaterials:
         packed = pbr.get("metallicRoughnessTexture")
         picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
         return pbr_keys(base, _number(pbr.get("metallicFactor"), 1.0), _number(pbr.get("roughnessFactor"), 1.0), picture)
+
+    def _sheen_keys(self, extensions: dict) -> dict:
+        """KHR_materials_sheen's sheenColorFactor (default black: no sheen) and sheenRoughnessFactor (default 0),
+        each times its picture's mean (sheenColorTexture's RGB, sRGB-decoded; sheenRoughnessTexture's alpha), one
+        value a material as the transmission picture's."""
+        sheen = extensions.get("KHR_materials_sheen")
+        if not isinstance(sheen, dict):
+            return {}
+        color = np.clip(_numbers(sheen.get("sheenColorFactor"), 3, (0.0, 0.0, 0.0)), 0.0, 1.0)
+        rough = min(max(_number(sheen.get("sheenRoughnessFactor"), 0.0), 0.0), 1.0)
+        picture = self._layer_picture(sheen.get("sheenColorTexture"), "RGB")
+        if picture is not None:
+            color = color * decode(picture).reshape(-1, 3).mean(axis=0)
+        picture = self._layer_picture(sheen.get("sheenRoughnessTexture"), "RGBA")
+        if picture is not None:
+            rough *= float(picture[..., 3].mean())
+        return {"sheen_color": tuple(float(x) for x in color), "sheen_roughness": rough}
+
+    def _layer_picture(self, info, mode: str):
+        """A layer's textureInfo's picture in ``mode``, as floats in [0, 1], or None (absent or unreadable)."""
+        picture = self._picture_of(info["index"]) if isinstance(info, dict) and "index" in info else None
+        if picture is None:
+            return None
+        try:
+            return np.asarray(picture.convert(mode), dtype=np.float64) / 255.0
+        except (OSError, ValueError):
+            return None
 
     def _texture(self, texture_index, material_index: int):
         """The Texture of textures[texture_index], with its sampler's wrap modes, or None."""
