@@ -28,6 +28,9 @@
 #ifndef SHEEN
 #define SHEEN 0
 #endif
+#ifndef CLEARCOAT
+#define CLEARCOAT 0
+#endif
 
 // Between the two: H along N when L = -V (no half vector), where N.H is then a cosine like any other.
 vec3 half_vector(vec3 L, vec3 V, vec3 N) {
@@ -120,6 +123,43 @@ vec3 sheen_light(vec3 N, vec3 L, vec3 V, vec3 H, float nl, vec3 E) {
 }
 #endif
 
+#if CLEARCOAT
+// KHR_materials_clearcoat (CLEARCOAT, only where the factor c is not 0), a layer over the base and its sheen,
+// as the extension writes it: coated = mix(material, D_c*Vis_c, c*F_c), that is
+//   f = f_base * (1 - c*F_c) + c*F_c*D_c*Vis_c,   F_c = 0.04 + 0.96 (1 - |N.V|)^5   (N.V, not V.H: the spec's)
+// D_c and Vis_c Appendix B's, of alpha_c = clearcoatRoughness^2 (floored at ALPHA_MIN), the coat's normal the
+// shading normal (clearcoatNormalTexture is not read). The coat is no colour C scales: it joins pbr_B. The
+// ambient Ia adds Ia*c*F_c*(A + B)(N.V, clearcoatRoughness), the coat lobe's directional albedo from the
+// base's table (its row on the host), and scales the rest by 1 - c*F_c.
+uniform float u_clearcoat;
+uniform float u_clearcoat_roughness;
+#if HAS_AMBIENT
+uniform float u_coat_row[BRDF_TABLE_SIZE];  // A + B at the N.V nodes, at the coat's roughness
+#endif
+
+float coat_weight(vec3 N, vec3 V) {
+    float u = 1.0 - min(abs(dot(N, V)), 1.0);
+    float u2 = u * u;
+    return u_clearcoat * (0.04 + 0.96 * (u2 * u2 * u));
+}
+
+// One light's coat lobe, pi * c*F_c*D_c*Vis_c * N.L * E, into pbr_B; returns E scaled for what lies beneath.
+vec3 coat_light(vec3 N, vec3 L, vec3 V, vec3 H, float nl, vec3 E) {
+    float w = coat_weight(N, V);
+    float nh = dot(N, H);
+    float vh = dot(V, H);
+    if (nh > 0.0 && dot(H, L) > 0.0 && vh > 0.0) {
+        float alpha = max(u_clearcoat_roughness * u_clearcoat_roughness, ALPHA_MIN);
+        float a2 = alpha * alpha;
+        float nv = abs(dot(N, V));
+        float t = nh * nh * (a2 - 1.0) + 1.0;
+        float g = (nl + sqrt(a2 + (1.0 - a2) * nl * nl)) * (nv + sqrt(a2 + (1.0 - a2) * nv * nv));
+        pbr_B += (w * a2 * nl / (t * t * g)) * E;
+    }
+    return E * (1.0 - w);
+}
+#endif
+
 #if HAS_MR_MAP
 // A metallic-roughness picture (material_maps_pars.glsl) makes the material per texel: the functions below
 // read pbr_metallic and pbr_roughness, the factors u_metallic and u_roughness times the texel, where they
@@ -151,6 +191,9 @@ void pbr_light(vec3 N, vec3 L, vec3 V, vec3 E, inout vec3 D, inout vec3 S) {
     float nl = dot(N, L);
     if (nl <= 0.0) return;
     vec3 H = half_vector(L, V, N);
+#if CLEARCOAT
+    E = coat_light(N, L, V, H, nl, E);
+#endif
 #if SHEEN
     E = sheen_light(N, L, V, H, nl, E);
 #endif
@@ -199,6 +242,13 @@ vec3 pbr_albedo(float nv) {
 // A uniform environment of radiance Ia: Ia times the directional albedo, split as the lights are.
 void pbr_ambient(vec3 N, vec3 V, vec3 Ia, inout vec3 D, inout vec3 S) {
     vec3 t = pbr_albedo(dot(N, V));
+#if CLEARCOAT
+    float w = coat_weight(N, V);
+    float x = clamp(dot(N, V), 0.0, 1.0) * float(BRDF_TABLE_SIZE - 1);
+    int i = min(int(x), BRDF_TABLE_SIZE - 2);
+    pbr_B += Ia * (w * mix(u_coat_row[i], u_coat_row[i + 1], x - float(i)));
+    Ia *= 1.0 - w;
+#endif
 #if SHEEN
     float e = sheen_E(dot(N, V));
     pbr_B += Ia * u_sheen_color * e;

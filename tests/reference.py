@@ -229,6 +229,14 @@ def sheen_terms(N, L, V, alpha):
     return D, vis
 
 
+# KHR_materials_clearcoat (a ``pbr`` material with clearcoat c > 0), as the extension writes it: coated =
+# mix(material, D_c·Vis_c, c·F_c), F_c = 0.04 + 0.96·(1 − |N·V|)⁵, D_c and Vis_c Appendix B's at
+# α_c = clearcoat_roughness² (floored as α), the shading normal; the ambient Ia adds Ia·c·F_c·(A + B) of the
+# shipped table at the coat's roughness and scales the rest (base and sheen) by 1 − c·F_c.
+def coat_weight(material, N, V):
+    return float(material.clearcoat) * (0.04 + 0.96 * (1 - np.minimum(np.abs(np.sum(N * V, axis=-1)), 1)) ** 5)
+
+
 def pbr_terms(N, L, V, alpha):
     """(D, Vis, s) of Appendix B at unit vectors (.., 3), the Heaviside factors included."""
     Hs = L + V
@@ -311,6 +319,10 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
     occlusion = getattr(material, "occlusion", None)  # glTF's occlusion picture, per point: the ambient's alone
     sheen = np.asarray(getattr(material, "sheen_color", (0.0, 0.0, 0.0)), float)
     sheen = sheen if model == "pbr" and sheen.max() > 0 else None
+    coat = None
+    if model == "pbr" and float(getattr(material, "clearcoat", 0.0)) > 0:
+        coat = coat_weight(material, N, V)
+        c_alpha = max(float(material.clearcoat_roughness) ** 2, PBR_ALPHA_MIN)
     if sheen is not None:
         s_rough = float(material.sheen_roughness)
         s_alpha = max(s_rough**2, PBR_ALPHA_MIN)
@@ -321,6 +333,10 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
             A_, B_, E_ = np.moveaxis(albedo_parts(np.sum(N * V, axis=-1), material.roughness), -1, 0)
             if occlusion is not None:
                 Ip = Ip * np.asarray(occlusion, float)[..., None]
+            if coat is not None:
+                A_c, B_c, _ = np.moveaxis(albedo_parts(np.sum(N * V, axis=-1), material.clearcoat_roughness), -1, 0)
+                B = B + (coat * (A_c + B_c))[..., None] * Ip
+                Ip = Ip * (1 - coat)[..., None]
             if sheen is not None:
                 e = sheen_E(np.sum(N * V, axis=-1), s_rough)  # N·V clamped into [0, 1] by the lookup
                 B = B + e[..., None] * sheen * Ip
@@ -366,6 +382,10 @@ def illuminate_parts(P, N, eye, material, lights, occluders=None):
         if model == "pbr":
             Dg, vis, s = pbr_terms(N, L, V, alpha)
             w = np.where(lit, f * np.maximum(ndotl, 0), 0.0)
+            if coat is not None:
+                Dc, vis_c, _ = pbr_terms(N, L, V, c_alpha)
+                B = B + (math.pi * coat * Dc * vis_c * w)[..., None] * Ip
+                w = w * (1 - coat)
             if sheen is not None:
                 Ds, Vs = sheen_terms(N, L, V, s_alpha)
                 B = B + (math.pi * Ds * Vs * w)[..., None] * sheen * Ip

@@ -236,14 +236,14 @@ def test_an_emissive_texture_is_the_emission_map_on_the_parts_uvs(tmp_path):
 def test_extensions_required_are_refused_unless_known_and_ignored_ones_warn_once(tmp_path):
     g = square_file()
     # A required material layer the loader lacks: drawn without it (as three.js does), in one warning saying so.
-    g.doc["extensionsRequired"] = ["KHR_materials_clearcoat", "KHR_materials_variants"]
-    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "KHR_materials_variants", "KHR_materials_iridescence"]
+    g.doc["extensionsRequired"] = ["KHR_materials_anisotropy", "KHR_materials_variants"]
+    g.doc["extensionsUsed"] = ["KHR_materials_anisotropy", "KHR_materials_variants", "KHR_materials_iridescence"]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         (part,) = load_parts(g.write_gltf(tmp_path / "r.gltf"))
     asked, used = [str(w.message) for w in caught if issubclass(w.category, ShadeviewWarning)]
-    assert "requires KHR_materials_clearcoat, KHR_materials_variants, which the loader does not implement" in asked
-    assert "KHR_materials_clearcoat: the base layer alone" in asked
+    assert "requires KHR_materials_anisotropy, KHR_materials_variants, which the loader does not implement" in asked
+    assert "KHR_materials_anisotropy: an isotropic lobe" in asked
     assert used.endswith("renders without the glTF extensions KHR_materials_iridescence (see the README's extension table)")
     assert len(part.mesh.faces) == 2
     g.doc["extensionsRequired"] = ["VENDOR_made_up"]
@@ -359,11 +359,11 @@ def test_an_ignored_extension_renders_with_one_warning_line(tmp_path):
     import sys
 
     g = square_file()
-    g.doc["extensionsUsed"] = ["KHR_materials_clearcoat", "EXT_lights_image_based"]
+    g.doc["extensionsUsed"] = ["KHR_materials_anisotropy", "EXT_lights_image_based"]
     path = g.write_glb(tmp_path / "coat.glb")
     r = subprocess.run([sys.executable, "-m", "shadeview", "render", str(path), "-o", "out.png", "--size", "32x32"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     (line,) = [x for x in r.stderr.splitlines() if x.strip()]
-    assert line.startswith("shadeview: warning: ") and "EXT_lights_image_based, KHR_materials_clearcoat" in line
+    assert line.startswith("shadeview: warning: ") and "EXT_lights_image_based, KHR_materials_anisotropy" in line
     assert (tmp_path / "out.png").exists()

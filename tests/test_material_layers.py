@@ -27,6 +27,7 @@ SHEENS = {
     "rough": dict(PBR, sheen_color=(1.0, 1.0, 1.0), sheen_roughness=1.0),
 }
 BOUNDS = (0.003 / 255, 0.0007 / 255)  # p99, RMSE; measured 0.0015/255 and 0.00032/255 (satin, mixed, Gouraud)
+COAT_BOUNDS = (0.003 / 255, 0.002 / 255)  # measured 0.0011/255 p99 (over a sheen, Phong); RMSE 0.00096/255 (lacquer, Phong)
 
 
 @pytest.mark.parametrize("lights", LIGHTS)
@@ -233,6 +234,155 @@ def test_explains_sum_with_a_sheen_is_the_rendered_pixel(renderer, shading, mate
     frame = renderer.render_frame(scene, shading, face=True, mask=True)
     ys, xs = np.nonzero(frame.face >= 0)
     pick = np.random.default_rng(5).choice(len(xs), size=25, replace=False)
+    errors = []
+    for k in pick:
+        x, y = int(xs[k]), int(ys[k])
+        e = explain(scene, renderer.surface_at(scene, x, y, shading), shading)
+        errors.append(float(np.abs(e.shown.output - frame.color[y, x]).max()))
+    assert max(errors) <= 0.005 / 255, np.max(errors) * 255
+
+
+# --- KHR_materials_clearcoat ---
+
+COATS = {
+    "lacquer": dict(PBR, roughness=0.8, clearcoat=1.0, clearcoat_roughness=0.15),
+    "half": dict(PBR, metallic=0.7, roughness=0.5, base_color=(0.8, 0.5, 0.2), clearcoat=0.5,
+                 clearcoat_roughness=0.4),
+    "over_sheen": dict(SHEENS["velvet"], clearcoat=0.8, clearcoat_roughness=0.25),
+}
+
+
+@pytest.mark.parametrize("lights", LIGHTS)
+@pytest.mark.parametrize("material", sorted(COATS))
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_clear_coated_sphere_matches_the_float64_reference(renderer, shading, material, lights):
+    scene = sphere_scene(lights, **COATS[material])
+    stats, frame, ref = compare_with_reference(renderer, scene, shading, p99=COAT_BOUNDS[0], rmse=COAT_BOUNDS[1],
+                                               min_covered=3000)
+    assert 0.02 < float(ref[frame.mask].mean()) < 0.98
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_coat_changes_the_picture_and_none_is_the_base_byte_for_byte(renderer, shading):
+    from shadeview.gpu.variants import key_for
+
+    base = sphere_scene("mixed", **PBR)
+    off = sphere_scene("mixed", **PBR, clearcoat=0.0, clearcoat_roughness=0.3)
+    assert "CLEARCOAT" not in key_for(off, shading).defines()
+    np.testing.assert_array_equal(renderer.render(off, shading), renderer.render(base, shading))
+    on = sphere_scene("mixed", **COATS["lacquer"])
+    assert key_for(on, shading).defines()["CLEARCOAT"] == 1
+    assert np.abs(renderer.render(on, shading) - renderer.render(sphere_scene("mixed", **dict(
+        COATS["lacquer"], clearcoat=0.0)), shading)).max() > 0.05
+
+
+@pytest.mark.parametrize("case", range(3))
+def test_the_clearcoat_term_is_the_extensions(renderer, case):
+    """One big facet, flat-shaded, one directional light, unclamped: mix(material, D_c·Vis_c, c·F_c) with
+    F_c = 0.04 + 0.96·(1 − |V·N|)⁵ and D_c, Vis_c Appendix B's of α = clearcoatRoughness², typed here."""
+    from shadeview import Camera, DirectionalLight, Material, Mesh, RenderSettings, Scene
+    from test_illumination import _spec_brdf_times_pi_nl
+
+    tilt = [(0.0, 0.0, 1.0), (0.3, 0.2, 1.0), (-0.4, 0.1, 1.0)][case]
+    coat, coat_rough = [(1.0, 0.3), (0.5, 0.6), (0.8, 0.45)][case]
+    metallic, roughness, base = [(0.0, 0.7, (0.3, 0.2, 0.5)), (0.5, 0.4, (0.8, 0.5, 0.3)), (1.0, 0.6, (0.6, 0.6, 0.7))][case]
+    n = np.asarray(tilt) / np.linalg.norm(tilt)
+    u = np.cross(n, [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    w = np.cross(n, u)
+    corners = np.array([-2 * u - 2 * w, 2 * u - 2 * w, 2 * w])
+    mesh = Mesh.from_arrays(corners, [[0, 1, 2]], normals="angle")
+    centroid = corners.mean(axis=0)
+    eye = centroid + 3.0 * np.array([0.1, 0.15, 1.0])
+    v = (eye - centroid) / np.linalg.norm(eye - centroid)
+    # the light near the eye's mirror image, so that the coat's highlight is at the facet's centroid
+    light = tuple(-(2 * (n @ v) * n - v + np.array([[0.05, -0.03, 0.0], [-0.08, 0.1, 0.0], [0.0, 0.15, 0.1]][case])))
+    Ip = np.array([1.3, 1.0, 0.8])
+    material = Material(illumination="pbr", metallic=metallic, roughness=roughness, base_color=base,
+                        clearcoat=coat, clearcoat_roughness=coat_rough)
+    scene = Scene(mesh=mesh, material=material, lights=(DirectionalLight(light, tuple(Ip)),),
+                  camera=Camera(eye=tuple(eye), target=tuple(centroid), up=(0, 1, 0), fov=30),
+                  render=RenderSettings(width=33, height=33))
+    frame = render_checked(renderer, scene, "flat", clamp=False)
+    assert frame.mask[16, 16]
+    L = -np.asarray(light) / np.linalg.norm(light)
+    V = (eye - centroid) / np.linalg.norm(eye - centroid)
+    H = (L + V) / np.linalg.norm(L + V)
+    NdotL, NdotV, NdotH = n @ L, n @ V, n @ H
+    a = coat_rough**2
+    D = a * a / (math.pi * (NdotH**2 * (a * a - 1) + 1) ** 2)
+    G = 1 / ((NdotL + math.sqrt(a * a + (1 - a * a) * NdotL**2)) * (NdotV + math.sqrt(a * a + (1 - a * a) * NdotV**2)))
+    fresnel = 0.04 + (1 - 0.04) * (1 - abs(NdotV)) ** 5
+    weight = coat * fresnel
+    material_term = _spec_brdf_times_pi_nl(n, L, eye - centroid, base, metallic, roughness)  # π·f·(N·L)
+    expected = Ip * (material_term * (1 - weight) + weight * math.pi * D * G * NdotL)
+    assert (Ip * weight * math.pi * D * G * NdotL).max() > 0.01
+    np.testing.assert_allclose(frame.color[16, 16], expected, rtol=1e-4, atol=2e-5)
+
+
+def test_a_scene_file_sets_the_coat_of_a_pbr_material(tmp_path):
+    from shadeview import Scene
+    from test_illumination import _scene_file
+
+    m = Scene.load(_scene_file(tmp_path, 'illumination = "pbr"\nclearcoat = 0.7\nclearcoat_roughness = 0.2')).material
+    assert (m.clearcoat, m.clearcoat_roughness) == (0.7, 0.2)
+    with pytest.raises(Exception, match="material.clearcoat: not read by illumination"):
+        Scene.load(_scene_file(tmp_path, 'illumination = "blinn"\nclearcoat = 0.5'))
+    for bad, what in (('illumination = "pbr"\nclearcoat = 1.5', "clearcoat"),
+                      ('illumination = "pbr"\nclearcoat_roughness = -0.2', "clearcoat_roughness")):
+        with pytest.raises(Exception, match=f"material.{what}"):
+            Scene.load(_scene_file(tmp_path, bad))
+
+
+def _coat_ball(tmp_path, coat):
+    import trimesh
+
+    from gltf_files import Gltf
+
+    ball = trimesh.creation.icosphere(subdivisions=3)
+    g = Gltf()
+    prim = g.primitive(ball.vertices, ball.faces, NORMAL=ball.vertex_normals)
+    ext = dict(coat)
+    for name in ("clearcoatTexture", "clearcoatRoughnessTexture"):
+        if name in ext:
+            ext[name] = {"index": g.picture(np.asarray(ext[name], np.uint8).reshape(2, 2, 3))}
+    prim["material"] = g.material(pbrMetallicRoughness={"baseColorFactor": [0.6, 0.1, 0.1, 1.0],
+                                                        "metallicFactor": 0.0, "roughnessFactor": 0.8},
+                                  extensions={"KHR_materials_clearcoat": ext})
+    g.node(mesh=g.mesh(prim))
+    g.doc["extensionsUsed"] = g.doc["extensionsRequired"] = ["KHR_materials_clearcoat"]
+    return g.write_glb(tmp_path / "coat.glb")
+
+
+def test_a_gltf_clearcoat_is_read_with_its_pictures_means_and_matches_the_reference(tmp_path, renderer, capfd):
+    from shadeview import Camera, RenderSettings, Scene
+
+    weight = [[255, 0, 0], [51, 255, 255], [255, 0, 0], [51, 255, 255]]  # red: mean 0.6
+    rough = [[0, 255, 0], [255, 102, 255], [0, 255, 0], [255, 102, 255]]  # green: mean 0.7
+    path = _coat_ball(tmp_path, {"clearcoatFactor": 0.9, "clearcoatRoughnessFactor": 0.5,
+                                 "clearcoatTexture": weight, "clearcoatRoughnessTexture": rough})
+    scene = Scene.from_mesh(path)
+    assert "KHR_materials_clearcoat" not in capfd.readouterr().err  # implemented: no warning names it
+    m = scene.material_of(scene.objects[0])
+    assert m.clearcoat == pytest.approx(0.9 * 0.6) and m.clearcoat_roughness == pytest.approx(0.5 * 0.7)
+    scene = scene.replace(lights=sphere_scene("mixed").lights, camera=Camera(eye=(0.0, 0.5, 3.2), fov=45),
+                          render=RenderSettings(width=64, height=64))
+    for shading in SHADINGS:
+        compare_with_reference(renderer, scene, shading, p99=COAT_BOUNDS[0], rmse=COAT_BOUNDS[1], min_covered=1500)
+    plain = Scene.from_mesh(_coat_ball(tmp_path, {}))
+    assert plain.material_of(plain.objects[0]).clearcoat == 0.0  # the extension's default: no coat
+
+
+@pytest.mark.parametrize("material", ["lacquer", "over_sheen"])
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_explains_sum_with_a_coat_is_the_rendered_pixel(renderer, shading, material):
+    from shadeview.lesson.explain import explain
+    from test_illumination import _coloured
+
+    scene = _coloured(sphere_scene("mixed", **COATS[material]))
+    frame = renderer.render_frame(scene, shading, face=True, mask=True)
+    ys, xs = np.nonzero(frame.face >= 0)
+    pick = np.random.default_rng(7).choice(len(xs), size=25, replace=False)
     errors = []
     for k in pick:
         x, y = int(xs[k]), int(ys[k])

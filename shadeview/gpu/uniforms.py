@@ -78,6 +78,13 @@ def light_uniforms(key, scene: Scene, origin: np.ndarray, eye: np.ndarray,
             del u["u_roughness"]  # the row holds the roughness: no light reads it
         if getattr(key, "sheen", False):  # KHR_materials_sheen's layer (brdf_pars.glsl's SHEEN)
             u.update(sheen_uniforms(m, bool(key.num_dir + key.num_point + key.num_spot)))
+        if getattr(key, "clearcoat", False):  # KHR_materials_clearcoat's layer (brdf_pars.glsl's CLEARCOAT)
+            u["u_clearcoat"] = np.array(float(m.clearcoat))
+            if key.num_dir + key.num_point + key.num_spot:
+                u["u_clearcoat_roughness"] = np.array(float(m.clearcoat_roughness))
+            if key.ambient:  # the coat lobe's directional albedo A + B (F = 1) at its roughness
+                row = brdf_row(float(m.clearcoat_roughness))
+                u["u_coat_row"] = row[:, 0] + row[:, 1]
     elif key.num_dir + key.num_point + key.num_spot:
         u["u_kd"] = np.array(m.kd)
     if key.ambient and getattr(key, "illumination", 0) != 2:

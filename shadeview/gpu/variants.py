@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shadeview.model import shading_models
-from shadeview.model.materials import has_sheen, transmits
+from shadeview.model.materials import has_clearcoat, has_sheen, transmits
 from shadeview.model.scene import LightsByType, Material, Object, Scene, lights_by_type
 from shadeview.gpu.shadows import spot_faces
 # Built in uniforms.py with every other uniform; still importable from here, where they were.
@@ -94,6 +94,7 @@ class VariantKey:
     transmission: bool = False
     # KHR_materials_sheen's layer (brdf_pars.glsl's SHEEN); off, its define absent, without a sheen colour.
     sheen: bool = False
+    clearcoat: bool = False  # KHR_materials_clearcoat's layer (brdf_pars.glsl's CLEARCOAT), likewise
     instanced: bool = False  # the object is drawn once per instance: per-instance model and normal matrices
     # The pixel inspector's pass (probe.frag): the fragment writes what the pictures gave it instead of its
     # colour: C, E or the normal map's bent normal, as u_probe says (Renderer.sampled_inputs).
@@ -166,6 +167,8 @@ class VariantKey:
             d["TRANSMISSION"] = 1
         if self.sheen and self.lit:
             d["SHEEN"] = 1
+        if self.clearcoat and self.lit:
+            d["CLEARCOAT"] = 1
         if self.alpha_mask or self.alpha_blend:
             d.update(ALPHA_MASK=int(self.alpha_mask), ALPHA_BLEND=int(self.alpha_blend),
                      HAS_TEXTURE_ALPHA=int(self.texture_alpha))
@@ -268,6 +271,7 @@ def key_for(scene: Scene, stage: str, *, clamp: bool = True, flip_y: bool = True
         # a cut-out's glass stays its cut-out, opaque (the reference's one layer an object has no holes)
         transmission=illumination == 2 and transmits(m) and m.alpha_mode != "mask",
         sheen=illumination == 2 and has_sheen(m),
+        clearcoat=illumination == 2 and has_clearcoat(m),
         instanced=instanced,
         dir_shadows=masks[0],
         point_shadows=masks[1],

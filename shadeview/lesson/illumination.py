@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from shadeview.core import brdf_albedo, sheen_albedo
-from shadeview.model.materials import has_sheen, specular_f0
+from shadeview.model.materials import has_clearcoat, has_sheen, specular_f0
 from shadeview.model.scene import AmbientLight, DirectionalLight, Material, SpotLight
 from shadeview.geometry.vectors import unit
 
@@ -96,6 +96,13 @@ def _pbr_terms(light, P, N, V, material, color) -> LightTerms:
         scale = np.maximum(1 - sheen.max() * np.maximum(E(nv1), E(nl1)), 0.0)[..., None]
         lobe = sheen_albedo.distribution(nh, sa) * sheen_albedo.visibility(np.maximum(nl1, 1e-30), nv1, sa)
         diffuse, specular = diffuse * scale, specular * scale + math.pi * sheen * lobe[..., None] * w
+    if has_clearcoat(material):  # KHR_materials_clearcoat: what lies beneath × (1 − c·F_c), the coat's lobe added
+        c = _coat_weight(material, anv)[..., None]
+        ca2 = float(brdf_albedo.alpha_of(material.clearcoat_roughness)) ** 2
+        Dc = np.where(nh > 0, ca2 / (math.pi * (nh * nh * (ca2 - 1) + 1) ** 2), 0.0)
+        Vc = np.where((hl > 0) & (hv > 0), 1.0 / ((anl + np.sqrt(ca2 + (1 - ca2) * anl**2))
+                                                  * (anv + np.sqrt(ca2 + (1 - ca2) * anv**2))), 0.0)
+        diffuse, specular = diffuse * (1 - c), specular * (1 - c) + math.pi * c * (Dc * Vc)[..., None] * w
     return LightTerms(L, H, f_att, f_spot, ndotl, nh, diffuse, specular, D=D, F=F, Vis=Vis)
 
 
@@ -139,7 +146,16 @@ def pbr_ambient(material: Material, lights, N, V, color=None) -> tuple[np.ndarra
                       sheen_albedo.row(material.sheen_roughness))[..., None]
         scale = np.maximum(1 - sheen.max() * e, 0.0)
         diffuse, specular = diffuse * scale, specular * scale + Ia * sheen * e
+    if has_clearcoat(material):  # the coat's albedo c·F_c·(A + B) at its roughness, the rest × (1 − c·F_c)
+        c = _coat_weight(material, np.abs(nv))[..., None]
+        Ac, Bc, _ = np.moveaxis(brdf_albedo.lookup(nv, material.clearcoat_roughness), -1, 0)
+        diffuse, specular = diffuse * (1 - c), specular * (1 - c) + Ia * c * (Ac + Bc)[..., None]
     return diffuse, specular
+
+
+def _coat_weight(material: Material, anv) -> np.ndarray:
+    """c·F_c, F_c = 0.04 + 0.96·(1 − |N·V|)⁵: KHR_materials_clearcoat's weight of its coat at |N·V|."""
+    return float(material.clearcoat) * (0.04 + 0.96 * (1 - np.minimum(anv, 1.0)) ** 5)
 
 
 def ambient_term(material: Material, lights) -> np.ndarray:

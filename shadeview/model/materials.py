@@ -79,6 +79,11 @@ class Material:
     # is no sheen) and sheen_roughness (α = sheen_roughness²).
     sheen_color: RGB = (0.0, 0.0, 0.0)
     sheen_roughness: float = 0.0
+    # KHR_materials_clearcoat under "pbr": a clear coat over the base and its sheen, of weight clearcoat (0: none)
+    # and roughness clearcoat_roughness (α = clearcoat_roughness²), its f0 0.04 (ior 1.5), its normal the
+    # shading normal.
+    clearcoat: float = 0.0
+    clearcoat_roughness: float = 0.0
 
 
 # The fields every material's values are checked against, built in Python or read from a file.
@@ -107,6 +112,8 @@ MATERIAL_FIELDS = {
     "thickness": (S.number(0.0), Material.thickness),
     "sheen_color": (S.rgb(1.0), Material.sheen_color),
     "sheen_roughness": (S.number(0.0, 1.0), Material.sheen_roughness),
+    "clearcoat": (S.number(0.0, 1.0), Material.clearcoat),
+    "clearcoat_roughness": (S.number(0.0, 1.0), Material.clearcoat_roughness),
 }
 
 _CHECKED: "weakref.WeakValueDictionary[int, Material]" = weakref.WeakValueDictionary()
@@ -123,7 +130,8 @@ def material_from_keys(keys: dict, where: str = "material") -> Material:
 # The keys each model reads (emission ke, unlit, sides and opacity are every model's).
 MODEL_KEYS = {"phong": ("ka", "kd", "ks", "shininess"), "blinn": ("ka", "kd", "ks", "shininess"),
               "pbr": ("base_color", "metallic", "roughness", "ior", "specular", "specular_color", "transmission",
-                      "attenuation_color", "attenuation_distance", "thickness", "sheen_color", "sheen_roughness")}
+                      "attenuation_color", "attenuation_distance", "thickness", "sheen_color", "sheen_roughness",
+                      "clearcoat", "clearcoat_roughness")}
 
 
 def check_model_keys(keys: dict, where: str = "material") -> None:
@@ -168,6 +176,11 @@ def specular_f0(m: Material) -> np.ndarray:
 def has_sheen(m: Material) -> bool:
     """A lit ``pbr`` material with a sheen layer (KHR_materials_sheen: a sheen colour of 0 disables it)."""
     return m.illumination == "pbr" and not m.unlit and any(c > 0.0 for c in m.sheen_color)
+
+
+def has_clearcoat(m: Material) -> bool:
+    """A lit ``pbr`` material with a clear coat (KHR_materials_clearcoat: a factor of 0 disables it)."""
+    return m.illumination == "pbr" and not m.unlit and m.clearcoat > 0.0
 
 
 def transmits(m: Material) -> bool:

@@ -21,7 +21,10 @@ EXTENSIONS = {
     "KHR_materials_pbrSpecularGlossiness": ("implemented", "specular-glossiness materials",
                                             "diffuse as a base colour of metalness 0, specular as ks, "
                                             "1 − glossiness as the roughness"),
-    "KHR_materials_clearcoat": ("ignored", "a clear coat", "the base layer alone"),
+    "KHR_materials_clearcoat": ("implemented", "a clear coat",
+                                "a coat under illumination pbr: a GGX lobe of f0 0.04 over the base, mixed in by "
+                                "clearcoat × Schlick at N·V; the two pictures' means folded into the factors, the "
+                                "coat's normal map not read, the emission not darkened; none under phong"),
     "KHR_materials_sheen": ("implemented", "sheen",
                             "a sheen layer under illumination pbr: the Charlie lobe over the base, which the "
                             "spec's albedo scaling dims; the two pictures' means folded into the factors; "
@@ -65,7 +68,7 @@ EXTENSIONS = {
 def check_extensions(doc: dict, path: str) -> None:
     """Refuse a file that requires an extension the loader cannot decode or does not know; warn once of those
     it requires or uses and ignores. A required "ignored" one adds to a complete glTF material or scene (a
-    clear coat, iridescence...), so the file is drawn without it, as three.js does, and the warning
+    iridescence, ...), so the file is drawn without it, as three.js does, and the warning
     says the file asked for it and what is drawn instead: a refusal would show nothing at all."""
     required = doc.get("extensionsRequired") or []
     used = doc.get("extensionsUsed") or []

@@ -240,6 +240,7 @@ class GltfMaterials:
             color = np.clip(_numbers(specular.get("specularColorFactor"), 3, (1.0, 1.0, 1.0)), 0.0, None)
             keys["specular_color"] = tuple(float(x) for x in color)
         keys.update(self._sheen_keys(extensions))
+        keys.update(self._clearcoat_keys(extensions))
         return keys
 
     def _glass_keys(self, extensions: dict) -> dict:
@@ -295,6 +296,23 @@ class GltfMaterials:
         if picture is not None:
             rough *= float(picture[..., 3].mean())
         return {"sheen_color": tuple(float(x) for x in color), "sheen_roughness": rough}
+
+    def _clearcoat_keys(self, extensions: dict) -> dict:
+        """KHR_materials_clearcoat's clearcoatFactor (default 0: no coat) and clearcoatRoughnessFactor (default 0),
+        each times its picture's mean (clearcoatTexture's red, clearcoatRoughnessTexture's green; linear), one value
+        a material; clearcoatNormalTexture is not read (the coat takes the shading normal)."""
+        coat = extensions.get("KHR_materials_clearcoat")
+        if not isinstance(coat, dict):
+            return {}
+        weight = min(max(_number(coat.get("clearcoatFactor"), 0.0), 0.0), 1.0)
+        rough = min(max(_number(coat.get("clearcoatRoughnessFactor"), 0.0), 0.0), 1.0)
+        picture = self._layer_picture(coat.get("clearcoatTexture"), "RGB")
+        if picture is not None:
+            weight *= float(picture[..., 0].mean())
+        picture = self._layer_picture(coat.get("clearcoatRoughnessTexture"), "RGB")
+        if picture is not None:
+            rough *= float(picture[..., 1].mean())
+        return {"clearcoat": weight, "clearcoat_roughness": rough}
 
     def _layer_picture(self, info, mode: str):
         """A layer's textureInfo's picture in ``mode``, as floats in [0, 1], or None (absent or unreadable)."""
