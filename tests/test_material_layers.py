@@ -389,3 +389,28 @@ def test_explains_sum_with_a_coat_is_the_rendered_pixel(renderer, shading, mater
         e = explain(scene, renderer.surface_at(scene, x, y, shading), shading)
         errors.append(float(np.abs(e.shown.output - frame.color[y, x]).max()))
     assert max(errors) <= 0.005 / 255, np.max(errors) * 255
+
+
+def test_the_most_lights_a_layered_material_passes_compile_and_one_more_is_refused(egl_renderer):
+    """The layers' rows are counted beside the lights (limits.layer_components): at the bound the GL's own linker
+    takes a sheen and a coat under an ambient light, one directional light more is refused in our words."""
+    import dataclasses
+
+    from shadeview import AmbientLight
+    from shadeview.core.errors import ShadeviewError
+    from shadeview.gpu import limits
+    from test_limits import _lit
+
+    have, _ = egl_renderer._light_limit.limit
+    layered = dict(COATS["over_sheen"])
+
+    def scene(n):
+        s = _lit(n)
+        return s.replace(material=dataclasses.replace(s.material, **layered),
+                         lights=(*s.lights, AmbientLight((0.2, 0.2, 0.2))))
+    key = limits.lit_key(scene(1))
+    assert key.sheen and key.clearcoat and limits.layer_components(key) == 2 * 32 * limits.SLOT
+    most = (have - limits.RESERVED_COMPONENTS - limits.layer_components(key)) // (2 * limits.SLOT)
+    assert egl_renderer.render_image(scene(most)).max() > 0
+    with pytest.raises(ShadeviewError, match=rf"at most {most:,} directional lights fit"):
+        egl_renderer.render_image(scene(most + 1))

@@ -62,6 +62,14 @@ def light_components(key: variants.VariantKey) -> int:
     return sum(n * slots * SLOT for n, slots in light_arrays(key).values())
 
 
+def layer_components(key: variants.VariantKey) -> int:
+    """The material layers' rows (brdf_pars.glsl): KHR_materials_sheen's E and the clear coat's albedo, a float at
+    each of the table's 32 N·V nodes, each element counted as a whole slot; beyond the reserve, which they would
+    otherwise eat into."""
+    rows = int(getattr(key, "sheen", False)) + int(getattr(key, "clearcoat", False) and key.ambient)
+    return rows * 32 * SLOT
+
+
 def uniform_limit(info: dict) -> tuple[int, str]:
     """(components, the limit's name): the smaller of the two stages' limits, since flat and Gouraud shading
     evaluate the lights in the vertex stage and Phong in the fragment stage; the fallback where neither is said."""
@@ -96,7 +104,7 @@ def check_lights(scene: Scene, limit: tuple[int, str]) -> None:
     if key is None:
         return
     have, name = limit
-    need = light_components(key) + RESERVED_COMPONENTS
+    need = light_components(key) + layer_components(key) + RESERVED_COMPONENTS
     counts = {"dir": key.num_dir, "point": key.num_point, "spot": key.num_spot}
     if need <= have or not any(counts.values()):  # without lights, the reserve is the GL's to judge
         return
