@@ -1,11 +1,12 @@
 """glTF's material layers under ``pbr``: KHR_materials_sheen (a sheen over the base, the Charlie lobe and the
-spec's albedo scaling) in each of flat, Gouraud and Phong shading against the float64 reference
-(tests/reference.py) under each light type; the sheen at one point against the extension's formulas typed here
-(not from the reference's code); the sheen's albedo table (shadeview/core/sheen_albedo.py) against a fresh
-integration of its own; a material without a sheen drawn as before, byte for byte; a glTF file's sheen, its
-pictures folded into the factors.
+spec's albedo scaling) and KHR_materials_clearcoat (a GGX coat mixed in by c·F_c) in each of flat, Gouraud and
+Phong shading against the float64 reference (tests/reference.py) under each light type; each layer at one point
+against the extension's formulas typed here (not from the reference's code); the sheen's albedo table
+(shadeview/core/sheen_albedo.py) against a fresh integration of its own; a material without a layer drawn as
+before, byte for byte; a glTF file's layers, their pictures folded into the factors; explain's sum.
 
-Bounds are about twice the largest error measured (llvmpipe, 96 × 96, every case below): see BOUNDS.
+Bounds are about twice the largest error measured (llvmpipe, 96 × 96, every case below): see BOUNDS and
+COAT_BOUNDS.
 """
 
 from __future__ import annotations
