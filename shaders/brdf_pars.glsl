@@ -25,6 +25,12 @@
 #ifndef TRANSMISSION
 #define TRANSMISSION 0
 #endif
+#ifndef SHEEN
+#define SHEEN 0
+#endif
+#ifndef CLEARCOAT
+#define CLEARCOAT 0
+#endif
 
 // Between the two: H along N when L = -V (no half vector), where N.H is then a cosine like any other.
 vec3 half_vector(vec3 L, vec3 V, vec3 N) {
@@ -84,6 +90,95 @@ uniform vec3 u_brdf_row[BRDF_TABLE_SIZE];
 
 vec3 pbr_B;
 
+#if SHEEN
+// KHR_materials_sheen (SHEEN, only where the sheen colour is not 0), a layer over the base:
+//   f = f_sheen + f_base * (1 - max3(sheenColor) * max(E(N.V), E(N.L)))    the spec's albedo scaling
+//   f_sheen = sheenColor * D * Vis,  alpha = sheenRoughness^2 (floored at ALPHA_MIN)
+//   D   = (2 + 1/alpha) sin(theta_h)^(1/alpha) / (2 pi)                    "Charlie" (Estevez and Kulla)
+//   Vis = min(1, 1 / ((1 + Lambda(N.V) + Lambda(N.L)) 4 |N.V| N.L))         their visibility, clamped at 1 as the
+//   Sample Renderer clamps it (finite where N.V is 0); E the lobe's directional albedo
+// (shadeview/core/sheen_albedo.py), its row at the material's sheen roughness. The sheen is no colour C scales,
+// so it joins pbr_B; the scaling, a number a light, multiplies that light's E before the base's sums take it.
+// The ambient Ia adds Ia * sheenColor * E(N.V), the base's ambient scaled by 1 - max3(sheenColor) * E(N.V).
+// The scaling is floored at 0: E passes 1 at grazing views of the smoothest sheens.
+uniform vec3 u_sheen_color;
+uniform float u_sheen_roughness;
+uniform float u_sheen_row[BRDF_TABLE_SIZE];
+
+float sheen_E(float x) {
+    float t = clamp(x, 0.0, 1.0) * float(BRDF_TABLE_SIZE - 1);
+    int i = min(int(t), BRDF_TABLE_SIZE - 2);
+    return mix(u_sheen_row[i], u_sheen_row[i + 1], t - float(i));
+}
+
+float sheen_max3() {
+    return max(max(u_sheen_color.r, u_sheen_color.g), u_sheen_color.b);
+}
+
+float sheen_l(float x, float alpha) {
+    float t = (1.0 - alpha) * (1.0 - alpha);
+    float a = mix(21.5473, 25.3245, t);
+    float b = mix(3.82987, 3.32435, t);
+    float c = mix(0.19823, 0.16801, t);
+    float d = mix(-1.97760, -1.27393, t);
+    float e = mix(-4.32054, -4.85967, t);
+    return a / (1.0 + b * pow(x, c)) + d * x + e;
+}
+
+float sheen_lambda(float x, float alpha) {
+    return x < 0.5 ? exp(sheen_l(x, alpha)) : exp(2.0 * sheen_l(0.5, alpha) - sheen_l(1.0 - x, alpha));
+}
+
+// One light's sheen lobe, pi * f_sheen * N.L * E, into pbr_B; returns E scaled for the base layer.
+vec3 sheen_light(vec3 N, vec3 L, vec3 V, vec3 H, float nl, vec3 E) {
+    float alpha = max(u_sheen_roughness * u_sheen_roughness, ALPHA_MIN);
+    float nv = min(abs(dot(N, V)), 1.0);
+    float nh = dot(N, H);
+    float d = (2.0 + 1.0 / alpha) * pow(max(1.0 - nh * nh, 0.0), 0.5 / alpha) / (2.0 * PI);
+    float den = (1.0 + sheen_lambda(nv, alpha) + sheen_lambda(min(nl, 1.0), alpha)) * 4.0 * nv * nl;
+    float vis = min(1.0, 1.0 / max(den, 1e-30));
+    pbr_B += (PI * d * vis * nl) * u_sheen_color * E;
+    return E * max(1.0 - sheen_max3() * max(sheen_E(nv), sheen_E(nl)), 0.0);
+}
+#endif
+
+#if CLEARCOAT
+// KHR_materials_clearcoat (CLEARCOAT, only where the factor c is not 0), a layer over the base and its sheen,
+// as the extension writes it: coated = mix(material, D_c*Vis_c, c*F_c), that is
+//   f = f_base * (1 - c*F_c) + c*F_c*D_c*Vis_c,   F_c = 0.04 + 0.96 (1 - |N.V|)^5   (N.V, not V.H: the spec's)
+// D_c and Vis_c Appendix B's, of alpha_c = clearcoatRoughness^2 (floored at ALPHA_MIN), the coat's normal the
+// shading normal (clearcoatNormalTexture is not read). The coat is no colour C scales: it joins pbr_B. The
+// ambient Ia adds Ia*c*F_c*(A + B)(N.V, clearcoatRoughness), the coat lobe's directional albedo from the
+// base's table (its row on the host), and scales the rest by 1 - c*F_c.
+uniform float u_clearcoat;
+uniform float u_clearcoat_roughness;
+#if HAS_AMBIENT
+uniform float u_coat_row[BRDF_TABLE_SIZE];  // A + B at the N.V nodes, at the coat's roughness
+#endif
+
+float coat_weight(vec3 N, vec3 V) {
+    float u = 1.0 - min(abs(dot(N, V)), 1.0);
+    float u2 = u * u;
+    return u_clearcoat * (0.04 + 0.96 * (u2 * u2 * u));
+}
+
+// One light's coat lobe, pi * c*F_c*D_c*Vis_c * N.L * E, into pbr_B; returns E scaled for what lies beneath.
+vec3 coat_light(vec3 N, vec3 L, vec3 V, vec3 H, float nl, vec3 E) {
+    float w = coat_weight(N, V);
+    float nh = dot(N, H);
+    float vh = dot(V, H);
+    if (nh > 0.0 && dot(H, L) > 0.0 && vh > 0.0) {
+        float alpha = max(u_clearcoat_roughness * u_clearcoat_roughness, ALPHA_MIN);
+        float a2 = alpha * alpha;
+        float nv = abs(dot(N, V));
+        float t = nh * nh * (a2 - 1.0) + 1.0;
+        float g = (nl + sqrt(a2 + (1.0 - a2) * nl * nl)) * (nv + sqrt(a2 + (1.0 - a2) * nv * nv));
+        pbr_B += (w * a2 * nl / (t * t * g)) * E;
+    }
+    return E * (1.0 - w);
+}
+#endif
+
 #if HAS_MR_MAP
 // A metallic-roughness picture (material_maps_pars.glsl) makes the material per texel: the functions below
 // read pbr_metallic and pbr_roughness, the factors u_metallic and u_roughness times the texel, where they
@@ -115,6 +210,12 @@ void pbr_light(vec3 N, vec3 L, vec3 V, vec3 E, inout vec3 D, inout vec3 S) {
     float nl = dot(N, L);
     if (nl <= 0.0) return;
     vec3 H = half_vector(L, V, N);
+#if CLEARCOAT
+    E = coat_light(N, L, V, H, nl, E);
+#endif
+#if SHEEN
+    E = sheen_light(N, L, V, H, nl, E);
+#endif
     float alpha = pbr_alpha();
     float a2 = alpha * alpha;
     float vh = dot(V, H);
@@ -160,6 +261,18 @@ vec3 pbr_albedo(float nv) {
 // A uniform environment of radiance Ia: Ia times the directional albedo, split as the lights are.
 void pbr_ambient(vec3 N, vec3 V, vec3 Ia, inout vec3 D, inout vec3 S) {
     vec3 t = pbr_albedo(dot(N, V));
+#if CLEARCOAT
+    float w = coat_weight(N, V);
+    float x = clamp(dot(N, V), 0.0, 1.0) * float(BRDF_TABLE_SIZE - 1);
+    int i = min(int(x), BRDF_TABLE_SIZE - 2);
+    pbr_B += Ia * (w * mix(u_coat_row[i], u_coat_row[i + 1], x - float(i)));
+    Ia *= 1.0 - w;
+#endif
+#if SHEEN
+    float e = sheen_E(dot(N, V));
+    pbr_B += Ia * u_sheen_color * e;
+    Ia *= max(1.0 - sheen_max3() * e, 0.0);
+#endif
     D += Ia * t.z;
     S += Ia * t.x;
     pbr_B += Ia * t.y;
