@@ -19,27 +19,14 @@ import numpy as np
 from PIL import UnidentifiedImageError
 
 from shadeview.core.errors import MeshError, warn
-from shadeview.core.srgb import decode
 from shadeview.model.texture import MaterialMaps, Texture, open_picture_file
 from shadeview.io.loaders.gltf.buffers import Buffers, MissingFile
 from shadeview.io.loaders.gltf.document import GLTF_WRAPS
+from shadeview.io.loaders.gltf.layers import clearcoat_keys, sheen_keys
+from shadeview.io.loaders.gltf.values import number as _number, numbers as _numbers
 from shadeview.io.loaders.gltf.specgloss import converted_pictures, picture_means, to_metal_rough
 from shadeview.io.loaders.materials import TextureHint, pbr_keys, shininess_of, texture_of
 from shadeview.io.loaders.records import PLAIN, Appearance, appearance_of
-
-
-def _numbers(value, n: int, default) -> np.ndarray:
-    """``n`` finite numbers of the file's JSON, or ``default`` where it gives none that fit."""
-    try:
-        a = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        return np.asarray(default, dtype=np.float64)
-    return a[:n] if len(a) >= n and np.isfinite(a[:n]).all() else np.asarray(default, dtype=np.float64)
-
-
-def _number(value, default: float) -> float:
-    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
-        and math.isfinite(value) else default
 
 
 def transformed_uvs(uv: np.ndarray, transform: dict) -> np.ndarray:
@@ -100,6 +87,14 @@ def alpha_keys(mat: dict, pbr: dict, where: str) -> dict:
         raise MeshError(f"{where}.alphaCutoff: expected a number >= 0, got {cutoff!r}")
     alpha = float(np.clip(_numbers(pbr.get("baseColorFactor"), 4, (1.0, 1.0, 1.0, 1.0))[3], 0.0, 1.0))
     return {"alpha_mode": mode.lower(), "alpha_cutoff": float(cutoff), "alpha": alpha}
+
+
+def converted_keys(gloss: dict) -> dict:
+    """illumination "pbr" with the base colour, metallic and roughness that the specular-glossiness factors
+    convert to (``specgloss.to_metal_rough``), ior 1.5 (the conversion's f0 = 0.04)."""
+    base, metal, rough = to_metal_rough(*_gloss_factors(gloss))
+    return {"illumination": "pbr", "base_color": tuple(float(x) for x in base), "metallic": float(metal),
+            "roughness": float(rough), "ior": 1.5}
 
 
 class GltfMaterials:
@@ -261,7 +256,8 @@ class GltfMaterials:
         extensions = mat.get("extensions") if isinstance(mat.get("extensions"), dict) else {}
         # glTF's own BRDF; the classic keys stay beside it, for illumination = "phong". A specular-glossiness
         # material's factors are converted to metallic-roughness (part_appearance converts its pictures).
-        keys.update(self._brdf_keys(pbr, extensions) if gloss is None else self._converted_keys(gloss, extensions))
+        keys.update(self._brdf_keys(pbr, extensions) if gloss is None else {**converted_keys(gloss),
+                                                                                          **self._glass_keys(extensions)})
         strength = (extensions.get("KHR_materials_emissive_strength") or {})
         strength = _number(strength.get("emissiveStrength"), 1.0) if isinstance(strength, dict) else 1.0
         emissive = np.clip(_numbers(mat.get("emissiveFactor"), 3, (0.0, 0.0, 0.0)), 0.0, None)
@@ -291,16 +287,9 @@ class GltfMaterials:
             keys["specular"] = min(max(_number(specular.get("specularFactor"), 1.0), 0.0), 1.0)
             color = np.clip(_numbers(specular.get("specularColorFactor"), 3, (1.0, 1.0, 1.0)), 0.0, None)
             keys["specular_color"] = tuple(float(x) for x in color)
-        keys.update(self._sheen_keys(extensions))
-        keys.update(self._clearcoat_keys(extensions))
+        keys.update(sheen_keys(extensions, self._layer_picture))
+        keys.update(clearcoat_keys(extensions, self._layer_picture))
         return keys
-
-    def _converted_keys(self, gloss: dict, extensions: dict) -> dict:
-        """illumination "pbr" with the base colour, metallic and roughness that the specular-glossiness
-        factors convert to (``specgloss.to_metal_rough``), ior 1.5 (the conversion's f0 = 0.04)."""
-        base, metal, rough = to_metal_rough(*_gloss_factors(gloss))
-        return {"illumination": "pbr", "base_color": tuple(float(x) for x in base), "metallic": float(metal),
-                "roughness": float(rough), "ior": 1.5, **self._glass_keys(extensions)}
 
     def _glass_keys(self, extensions: dict) -> dict:
         """KHR_materials_transmission's factor and KHR_materials_volume's attenuation colour, distance (absent,
@@ -348,40 +337,6 @@ class GltfMaterials:
         packed = pbr.get("metallicRoughnessTexture")
         picture = self._picture_of(packed["index"]) if isinstance(packed, dict) and "index" in packed else None
         return pbr_keys(base, _number(pbr.get("metallicFactor"), 1.0), _number(pbr.get("roughnessFactor"), 1.0), picture)
-
-    def _sheen_keys(self, extensions: dict) -> dict:
-        """KHR_materials_sheen's sheenColorFactor (default black: no sheen) and sheenRoughnessFactor (default 0),
-        each times its picture's mean (sheenColorTexture's RGB, sRGB-decoded; sheenRoughnessTexture's alpha), one
-        value a material as the transmission picture's."""
-        sheen = extensions.get("KHR_materials_sheen")
-        if not isinstance(sheen, dict):
-            return {}
-        color = np.clip(_numbers(sheen.get("sheenColorFactor"), 3, (0.0, 0.0, 0.0)), 0.0, 1.0)
-        rough = min(max(_number(sheen.get("sheenRoughnessFactor"), 0.0), 0.0), 1.0)
-        picture = self._layer_picture(sheen.get("sheenColorTexture"), "RGB")
-        if picture is not None:
-            color = color * decode(picture).reshape(-1, 3).mean(axis=0)
-        picture = self._layer_picture(sheen.get("sheenRoughnessTexture"), "RGBA")
-        if picture is not None:
-            rough *= float(picture[..., 3].mean())
-        return {"sheen_color": tuple(float(x) for x in color), "sheen_roughness": rough}
-
-    def _clearcoat_keys(self, extensions: dict) -> dict:
-        """KHR_materials_clearcoat's clearcoatFactor (default 0: no coat) and clearcoatRoughnessFactor (default 0),
-        each times its picture's mean (clearcoatTexture's red, clearcoatRoughnessTexture's green; linear), one value
-        a material; clearcoatNormalTexture is not read (the coat takes the shading normal)."""
-        coat = extensions.get("KHR_materials_clearcoat")
-        if not isinstance(coat, dict):
-            return {}
-        weight = min(max(_number(coat.get("clearcoatFactor"), 0.0), 0.0), 1.0)
-        rough = min(max(_number(coat.get("clearcoatRoughnessFactor"), 0.0), 0.0), 1.0)
-        picture = self._layer_picture(coat.get("clearcoatTexture"), "RGB")
-        if picture is not None:
-            weight *= float(picture[..., 0].mean())
-        picture = self._layer_picture(coat.get("clearcoatRoughnessTexture"), "RGB")
-        if picture is not None:
-            rough *= float(picture[..., 1].mean())
-        return {"clearcoat": weight, "clearcoat_roughness": rough}
 
     def _layer_picture(self, info, mode: str):
         """A layer's textureInfo's picture in ``mode``, as floats in [0, 1], or None (absent or unreadable)."""
