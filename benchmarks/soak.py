@@ -60,9 +60,11 @@ P95_RATIO = 1.2
 SLACK = 0.10
 # Buffers and vertex arrays move most: each cached mesh holds those of the layouts drawn from it lately
 # (smooth, flat, overlays), and which meshes are cached changes with the tabs' visits (a scene of eleven).
-FLOORS = {"rss_mb": 40.0, "fds": 12, "threads": 4, "log_lines_per_s": 5.0, "gl_buffers": 24,
-          "gl_vertex_arrays": 24, "mesh_vertex_arrays": 24, "moderngl_alive": 24}
 COUNT_FLOOR = 8  # every other GL object count and cache size
+# Shaders are two a program (moderngl keeps both attached until the program goes): the programs' floor twice
+# (a 20-second soak on a loaded machine still compiles variants in its last third: 52 to 61 shaders once).
+FLOORS = {"rss_mb": 40.0, "fds": 12, "threads": 4, "log_lines_per_s": 5.0, "gl_buffers": 24,
+          "gl_vertex_arrays": 24, "mesh_vertex_arrays": 24, "moderngl_alive": 24, "gl_shaders": 2 * COUNT_FLOOR}
 NOT_COUNTS = ("t", "sample", "probe_p95_ms", "probe_render_p95_ms", "probe_frames", "tab_frames", "tabs_opened",
               "meshes_fed", "log_lines", "tracebacks")
 
