@@ -115,6 +115,12 @@ def lookup(mu, roughness, tab: np.ndarray | None = None) -> np.ndarray:
 
 def write(path: Path = PATH, size: int = SIZE, m: int = GRID) -> float:
     """Integrate the table, write it atomically, and return its integration error (vs a 2m grid)."""
+    return write_table(path, integrate, size, m)
+
+
+def write_table(path: Path, integrate, size: int, m: int) -> float:
+    """``integrate(size, m)`` written atomically to ``path`` beside its error against the 2m grid, returned;
+    the sheen's table (sheen_albedo.py) is written the same way."""
     tab = integrate(size, m)
     error = float(np.abs(integrate(size, 2 * m) - tab).max())
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")

@@ -22,14 +22,12 @@ from __future__ import annotations
 
 import functools
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from shadeview.core.brdf_albedo import ALPHA_MIN
+from shadeview.core.brdf_albedo import ALPHA_MIN, write_table
 
 SIZE = 32  # nodes along N·V and along sheen roughness
 GRID = 256  # the midpoint rule's samples per axis
@@ -112,18 +110,7 @@ def row(roughness: float, tab: np.ndarray | None = None) -> np.ndarray:
 
 def write(path: Path = PATH, size: int = SIZE, m: int = GRID) -> float:
     """Integrate the table, write it atomically, and return its integration error (vs a 2m grid)."""
-    tab = integrate(size, m)
-    error = float(np.abs(integrate(size, 2 * m) - tab).max())
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-    os.close(fd)
-    try:
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, table=tab, grid=np.array(m), error=np.array(error))
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return error
+    return write_table(path, integrate, size, m)
 
 
 if __name__ == "__main__":
