@@ -211,19 +211,16 @@ def bind_pictures(prog, textures, scene: Scene, shared: dict, texture, alpha: bo
         textures.texture(emission_map, scene.srgb).use(EMISSION_MAP_UNIT)
         prog.set_sampler("u_emission_map", EMISSION_MAP_UNIT)
     if material_maps is not None:  # data, as stored: never sRGB-decoded (material_maps_pars.glsl)
-        if material_maps.metallic_roughness is not None and "u_mr_map" in prog.uniforms:
-            textures.texture(material_maps.metallic_roughness, srgb=False).use(MR_MAP_UNIT)
-            prog.set_sampler("u_mr_map", MR_MAP_UNIT)
+        for field, name, unit in (("metallic_roughness", "u_mr_map", MR_MAP_UNIT),
+                                  ("occlusion", "u_occlusion_map", OCCLUSION_MAP_UNIT),
+                                  ("transmission", "u_transmission_map", TRANSMISSION_MAP_UNIT),
+                                  ("thickness", "u_thickness_map", THICKNESS_MAP_UNIT)):
+            picture = getattr(material_maps, field)
+            if picture is not None and name in prog.uniforms:
+                textures.texture(picture, srgb=False).use(unit)
+                prog.set_sampler(name, unit)
         if material_maps.occlusion is not None and "u_occlusion_map" in prog.uniforms:
-            textures.texture(material_maps.occlusion, srgb=False).use(OCCLUSION_MAP_UNIT)
-            prog.set_sampler("u_occlusion_map", OCCLUSION_MAP_UNIT)
             shared["u_occlusion_strength"] = np.array(float(material_maps.occlusion_strength))
-        if material_maps.transmission is not None and "u_transmission_map" in prog.uniforms:
-            textures.texture(material_maps.transmission, srgb=False).use(TRANSMISSION_MAP_UNIT)
-            prog.set_sampler("u_transmission_map", TRANSMISSION_MAP_UNIT)
-        if material_maps.thickness is not None and "u_thickness_map" in prog.uniforms:
-            textures.texture(material_maps.thickness, srgb=False).use(THICKNESS_MAP_UNIT)
-            prog.set_sampler("u_thickness_map", THICKNESS_MAP_UNIT)
     if "u_brdf_albedo" in prog.uniforms:
         textures.brdf_albedo().use(BRDF_ALBEDO_UNIT)
         prog.set_sampler("u_brdf_albedo", BRDF_ALBEDO_UNIT)
